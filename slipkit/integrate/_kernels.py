@@ -1,0 +1,222 @@
+"""Compiled adaptive integrator (DOP853) with directional event location.
+
+The Butcher tableau is scipy's (``scipy.integrate._ivp.dop853_coefficients``),
+so the stepping and the error estimate are those of ``solve_ivp(method="DOP853")``;
+the step-size controller follows scipy's ``RungeKutta._step_impl``.
+
+Vector fields and events are numba-compiled module-level functions, bound by
+:func:`make_integrator`:
+
+* ``rhs(t, y, args) -> dy`` (1-D float array),
+* ``events(t, y, args, out)`` writes the value of each guard into ``out``.
+
+Trigger rule (Drake's witness rule): guard ``i`` with direction ``+1`` fires when
+its value goes from ``< 0`` to ``>= 0`` inside a step, direction ``-1`` from ``> 0`` to
+``<= 0``.  A guard that is zero at the start of an integration never fires there.
+An event is located by root-finding on the *step itself*: the state at
+``t + tau`` is a DOP853 step of size ``tau`` from the step start, so the event
+state carries the method's full order (no interpolant error).
+"""
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+from scipy.integrate._ivp import dop853_coefficients as _c
+
+N_STAGES = _c.N_STAGES
+A = np.ascontiguousarray(_c.A[:N_STAGES, :N_STAGES])
+B = np.ascontiguousarray(_c.B)
+C = np.ascontiguousarray(_c.C[:N_STAGES])
+E3 = np.ascontiguousarray(_c.E3)
+E5 = np.ascontiguousarray(_c.E5)
+
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERR_EXPONENT = -1.0 / 8.0
+
+# integrate() return codes
+REACHED_END = 0
+EVENT = 1
+MAX_STEPS = 2
+STEP_UNDERFLOW = 3
+
+
+@njit(cache=True)
+def error_norm(K, h, y, y_new, rtol, atol):
+    n = y.shape[0]
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        sc = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(N_STAGES + 1):
+            a5 += K[j, i] * E5[j]
+            a3 += K[j, i] * E3[j]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
+
+
+@njit(cache=True)
+def _crossed(g0, g1, direction):
+    if direction > 0:
+        return g0 < 0.0 and g1 >= 0.0
+    if direction < 0:
+        return g0 > 0.0 and g1 <= 0.0
+    return (g0 < 0.0 and g1 >= 0.0) or (g0 > 0.0 and g1 <= 0.0)
+
+
+
+
+class Integrator(NamedTuple):
+    """Compiled functions specialised to one vector field and one set of guards."""
+
+    integrate: Any
+    rk_step: Any
+
+
+def make_integrator(rhs, events):
+    """Build ``integrate`` and ``rk_step`` specialised to ``rhs`` and ``events``.
+
+    ``rhs`` and ``events`` must be ``numba.njit`` functions defined at module
+    level.  The returned functions are closures over them, which numba compiles
+    with direct calls and caches on disk (a function passed as an argument
+    would be a dynamic global and defeat the cache).
+    """
+    @njit(cache=True)
+    def rk_step(t, y, f0, h, args, K):
+        """One DOP853 step of size ``h``; fills ``K`` (13 x n); returns (y_new, f_new)."""
+        n = y.shape[0]
+        K[0, :] = f0
+        ytmp = np.empty(n)
+        for s in range(1, N_STAGES):
+            for i in range(n):
+                acc = 0.0
+                for j in range(s):
+                    acc += A[s, j] * K[j, i]
+                ytmp[i] = y[i] + h * acc
+            K[s, :] = rhs(t + C[s] * h, ytmp, args)
+        y_new = np.empty(n)
+        for i in range(n):
+            acc = 0.0
+            for j in range(N_STAGES):
+                acc += B[j] * K[j, i]
+            y_new[i] = y[i] + h * acc
+        f_new = rhs(t + h, y_new, args)
+        K[N_STAGES, :] = f_new
+        return y_new, f_new
+
+    @njit(cache=True)
+    def _locate(k, direction, t, y, f0, h, g_lo, g_hi, args, K, gbuf):
+        """Root of guard ``k`` on the step [t, t+h]: Illinois on the sub-step size."""
+        a = 0.0
+        b = h
+        fa = g_lo
+        fb = g_hi
+        side = 0
+        tau = h
+        tol = 4.0 * 2.220446049250313e-16 * max(abs(t), abs(t + h), 1e-300)
+        for _ in range(100):
+            if b - a <= tol:
+                break
+            tau = (a * fb - b * fa) / (fb - fa)
+            if not (a < tau < b):
+                tau = 0.5 * (a + b)
+            yt, _f = rk_step(t, y, f0, tau, args, K)
+            events(t + tau, yt, args, gbuf)
+            ft = gbuf[k]
+            if _crossed(fa, ft, direction) or ft == 0.0:
+                b = tau
+                fb = ft
+                if side == -1:
+                    fa *= 0.5
+                side = -1
+            else:
+                a = tau
+                fa = ft
+                if side == 1:
+                    fb *= 0.5
+                side = 1
+        return b
+
+    @njit(cache=True)
+    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps):
+        """Integrate from ``t0`` until ``t_end`` or the first event.
+
+        Returns ``(code, t, y, event_index, n_steps)`` with ``code`` one of
+        REACHED_END, EVENT, MAX_STEPS, STEP_UNDERFLOW and ``event_index`` -1 when no
+        event fired.
+        """
+        n = y0.shape[0]
+        K = np.empty((N_STAGES + 1, n))
+        t = t0
+        y = y0.copy()
+        f = rhs(t, y, args)
+        g_old = np.empty(max(n_events, 1))
+        g_new = np.empty(max(n_events, 1))
+        gbuf = np.empty(max(n_events, 1))
+        if n_events > 0:
+            events(t, y, args, g_old)
+        h_abs = min(abs(h0), abs(t_end - t0)) if t_end > t0 else 0.0
+        if h_abs == 0.0:
+            return REACHED_END, t, y, -1, 0
+        steps = 0
+        while steps < max_steps:
+            min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+            if h_abs < min_step:
+                return STEP_UNDERFLOW, t, y, -1, steps
+            rejected = False
+            while True:
+                h = h_abs
+                last = False
+                if t + h >= t_end:
+                    h = t_end - t
+                    last = True
+                y_new, f_new = rk_step(t, y, f, h, args, K)
+                en = error_norm(K, h, y, y_new, rtol, atol)
+                if en < 1.0:
+                    if en == 0.0:
+                        fac = MAX_FACTOR
+                    else:
+                        fac = min(MAX_FACTOR, SAFETY * en ** ERR_EXPONENT)
+                    if rejected:
+                        fac = min(1.0, fac)
+                    h_next = h_abs * fac
+                    break
+                h_abs *= max(MIN_FACTOR, SAFETY * en ** ERR_EXPONENT)
+                rejected = True
+                last = False
+                if h_abs < min_step:
+                    return STEP_UNDERFLOW, t, y, -1, steps
+            steps += 1
+            if n_events > 0:
+                events(t + h, y_new, args, g_new)
+                best = -1
+                best_tau = h
+                for k in range(n_events):
+                    if _crossed(g_old[k], g_new[k], directions[k]):
+                        tau = _locate(k, directions[k], t, y, f, h,
+                                      g_old[k], g_new[k], args, K, gbuf)
+                        if best < 0 or tau < best_tau:
+                            best = k
+                            best_tau = tau
+                if best >= 0:
+                    ye, _f = rk_step(t, y, f, best_tau, args, K)
+                    return EVENT, t + best_tau, ye, best, steps
+                for k in range(n_events):
+                    g_old[k] = g_new[k]
+            t = t + h
+            y = y_new
+            f = f_new
+            h_abs = h_next
+            if last:
+                return REACHED_END, t_end, y, -1, steps
+        return MAX_STEPS, t, y, -1, steps
+
+    return Integrator(integrate, rk_step)

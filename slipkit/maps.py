@@ -1,0 +1,243 @@
+"""The return-map contract shared by every model, exact or approximate.
+
+A *return map* takes the state at one Poincaré section (the apex) and a control,
+and returns the state at the next apex together with the event times of the
+stride and a typed :class:`StepStatus`.  Exact and approximate maps implement
+the same contract, so every controller and analysis in :mod:`slipkit.control`
+and :mod:`slipkit.analysis` runs on either.
+
+Implementer's contract (subclass :class:`ReturnMap`):
+
+1. Set the class attributes ``map_id`` (registry id) and ``is_exact``.
+2. Implement ``_validate(state, control)``: return the normalised inputs or raise
+   :class:`~slipkit.errors.ParameterError` naming the argument.
+3. Implement ``_step(state, control) -> Step`` for one validated stride.
+4. Implement ``_step_batch(states, controls) -> StepBatch`` (compiled or
+   vectorised); row ``i`` must equal ``step(states[i], controls[i])``.
+5. Implement ``sample_inputs(n, rng)``: valid inputs drawn from the paper's
+   ranges (used by :func:`check_return_map`).
+6. Physical failures are statuses; numerical failures are the codes >= 100.
+   Neither is ever a NaN: a failed scalar step reports ``None`` for the
+   quantities it could not compute, a failed batch row is masked.
+"""
+from __future__ import annotations
+
+import importlib
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, fields
+from enum import IntEnum
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "SupportsJacobian",
+           "register_map", "registry", "check_return_map", "masked"]
+
+
+class StepStatus(IntEnum):
+    """Outcome of one stride.  Codes < 100 are physical, >= 100 numerical."""
+
+    OK = 0
+    #: the starting apex is at or below the touchdown height (no flight phase)
+    APEX_BELOW_TOUCHDOWN = 1
+    #: the leg force never returns to zero after the bottom (no lift-off / take-off)
+    NO_LIFTOFF = 2
+    #: vertical velocity <= 0 at lift-off / take-off: no apex follows
+    LIFTOFF_VELOCITY_NONPOSITIVE = 3
+    #: the next apex lies below the next touchdown height
+    NEXT_APEX_BELOW_TOUCHDOWN = 4
+    #: the leg would pull (force <= 0) just after touchdown or during compression
+    LEG_FORCE_NONPOSITIVE = 5
+    #: the forward velocity reached zero during stance (the hopper falls back)
+    NEGATIVE_FORWARD_SPEED = 6
+    #: the spring compressed below its minimum length
+    SPRING_BOTTOM_OUT = 7
+    #: the actuator would have to pre-load the spring in tension at touchdown
+    SPRING_TENSION_AT_TOUCHDOWN = 8
+    #: the integrator hit its step limit
+    MAX_STEPS = 100
+    #: the integrator failed (step size underflow)
+    SOLVER_FAILED = 101
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[self]
+
+    @property
+    def physical(self) -> bool:
+        return 0 < self.value < 100
+
+
+_MESSAGES = {
+    StepStatus.OK: "stride completed",
+    StepStatus.APEX_BELOW_TOUCHDOWN: "apex at or below touchdown height: the leg cannot swing into place",
+    StepStatus.NO_LIFTOFF: "the leg force does not return to zero after the bottom",
+    StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE: "vertical velocity <= 0 at lift-off: no apex follows",
+    StepStatus.NEXT_APEX_BELOW_TOUCHDOWN: "the next apex is below the touchdown height",
+    StepStatus.LEG_FORCE_NONPOSITIVE: "the leg force is <= 0 after touchdown (the leg would pull)",
+    StepStatus.NEGATIVE_FORWARD_SPEED: "forward velocity reached zero during stance",
+    StepStatus.SPRING_BOTTOM_OUT: "the spring bottomed out (shorter than its minimum length)",
+    StepStatus.SPRING_TENSION_AT_TOUCHDOWN: "the actuator would pre-load the spring in tension at touchdown",
+    StepStatus.MAX_STEPS: "integrator step limit reached",
+    StepStatus.SOLVER_FAILED: "integrator failed (step size underflow)",
+}
+
+
+@dataclass(frozen=True)
+class Step:
+    """Result of one stride.  Subclasses add model-specific fields."""
+
+    status: StepStatus
+
+    @property
+    def ok(self) -> bool:
+        return self.status is StepStatus.OK
+
+    @property
+    def state(self) -> Any:
+        """The next apex state, or ``None`` when the stride failed."""
+        raise NotImplementedError
+
+
+def masked(values: np.ndarray, ok: np.ndarray) -> np.ma.MaskedArray:
+    """Values of a batch field, masked where the stride failed (never NaN)."""
+    data = np.where(ok, values, 0.0) if values.dtype.kind == "f" else values
+    return np.ma.MaskedArray(data, mask=~ok)
+
+
+@dataclass(frozen=True)
+class StepBatch:
+    """Result of a batch of strides: every field an array, plus ``status``.
+
+    Float fields are :class:`numpy.ma.MaskedArray`, masked where the stride
+    failed; ``status`` is an integer array of :class:`StepStatus` codes.
+    """
+
+    status: np.ndarray
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.status == StepStatus.OK
+
+    def __len__(self) -> int:
+        return len(self.status)
+
+    def row(self, i: int) -> dict[str, Any]:
+        """Row ``i`` as a dict of Python scalars (``None`` where masked)."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, np.ma.MaskedArray):
+                out[f.name] = None if v.mask[i] else v.data[i].item() if v.data.ndim == 1 else v.data[i].copy()
+            else:
+                out[f.name] = v[i]
+        out["status"] = StepStatus(int(self.status[i]))
+        return out
+
+    def status_counts(self) -> dict[str, int]:
+        """How many strides ended in each status (by name)."""
+        codes, counts = np.unique(self.status, return_counts=True)
+        return {StepStatus(int(c)).name: int(n) for c, n in zip(codes, counts)}
+
+
+class ReturnMap(ABC):
+    """Apex-to-apex map ``P(state, control) -> next state`` (see module docstring)."""
+
+    map_id: ClassVar[str]
+    is_exact: ClassVar[bool]
+
+    def step(self, state: Any, control: Any) -> Step:
+        """One stride from ``state`` under ``control``."""
+        s, u = self._validate(state, control)
+        return self._step(s, u)
+
+    def step_batch(self, states: Any, controls: Any) -> StepBatch:
+        """A batch of independent strides; row ``i`` equals ``step(states[i], controls[i])``."""
+        s, u = self._validate_batch(states, controls)
+        return self._step_batch(s, u)
+
+    @abstractmethod
+    def _validate(self, state: Any, control: Any) -> tuple[Any, Any]: ...
+
+    @abstractmethod
+    def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]: ...
+
+    @abstractmethod
+    def _step(self, state: Any, control: Any) -> Step: ...
+
+    @abstractmethod
+    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> StepBatch: ...
+
+    @abstractmethod
+    def sample_inputs(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` valid (states, controls) drawn from the paper's ranges."""
+
+
+@runtime_checkable
+class SupportsJacobian(Protocol):
+    """A map that provides its own Jacobian with respect to state and control."""
+
+    def jacobian(self, state: Any, control: Any) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+_REGISTRY: dict[str, type[ReturnMap]] = {}
+_MODEL_PACKAGES = ("slipkit.scm", "slipkit.aslip")
+
+
+def register_map(cls: type[ReturnMap]) -> type[ReturnMap]:
+    """Class decorator: add a map to the registry under ``cls.map_id``."""
+    if cls.map_id in _REGISTRY and _REGISTRY[cls.map_id] is not cls:
+        raise ValueError(f"map id {cls.map_id!r} registered twice")
+    _REGISTRY[cls.map_id] = cls
+    return cls
+
+
+def registry() -> dict[str, type[ReturnMap]]:
+    """All registered maps by id (imports the model packages on first use)."""
+    for name in _MODEL_PACKAGES:
+        importlib.import_module(name)
+    return dict(_REGISTRY)
+
+
+def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, Any]:
+    """Check that a map honours the contract; raise ``AssertionError`` if not.
+
+    Checks determinism, batch == scalar, finite outputs for OK strides, typed
+    statuses, and a ``ParameterError`` on a NaN state.  Returns a summary.
+    """
+    rng = np.random.default_rng(seed)
+    states, controls = map_.sample_inputs(n, rng)
+    batch = map_.step_batch(states, controls)
+    again = map_.step_batch(states, controls)
+    assert np.array_equal(batch.status, again.status), "batch is not deterministic (status)"
+    for f in fields(batch):
+        a, b = getattr(batch, f.name), getattr(again, f.name)
+        if isinstance(a, np.ma.MaskedArray):
+            assert np.array_equal(a.filled(0), b.filled(0)), f"batch field {f.name} not deterministic"
+            assert np.all(np.isfinite(a.filled(0.0))), f"batch field {f.name} has non-finite values"
+    for i in range(n):
+        one = map_.step(states[i], controls[i])
+        assert isinstance(one.status, StepStatus), f"row {i}: status is not a StepStatus"
+        row = batch.row(i)
+        assert one.status == row["status"], f"row {i}: scalar {one.status!r} != batch {row['status']!r}"
+        for name, val in row.items():
+            if name == "status" or not hasattr(one, name):
+                continue
+            sv = getattr(one, name)
+            if val is None or sv is None:
+                assert (val is None) == (sv is None), f"row {i}: {name} scalar {sv} vs batch {val}"
+                continue
+            assert np.allclose(sv, val, rtol=1e-12, atol=1e-13), f"row {i}: {name} scalar {sv} != batch {val}"
+        if one.ok:
+            assert one.state is not None
+    bad = np.array(states[0], dtype=float, copy=True)
+    bad.flat[-1] = np.nan
+    try:
+        map_.step(bad if bad.ndim else float(bad), controls[0])
+    except ParameterError:
+        pass
+    else:
+        raise AssertionError("a NaN state did not raise ParameterError")
+    return {"n": n, "status_counts": batch.status_counts()}

@@ -1,0 +1,298 @@
+"""Exact and approximate apex-to-apex maps of the SLIP-SCM hopper."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..maps import ReturnMap, Step, StepBatch, StepStatus, masked, register_map
+from ..params import check_value
+from . import _kernels as K
+from .params import ScmParams
+
+__all__ = ["ScmExactMap", "ScmApproxMap", "ScmStep", "ScmStepBatch"]
+
+#: default integration tolerances of the numerical phase-1 path (l1 != l2)
+RTOL = 1e-12
+ATOL = 1e-14
+
+
+@dataclass(frozen=True)
+class ScmStep(Step):
+    """One SLIP-SCM stride.  Times: ``t_touchdown`` from the apex, the others from touchdown."""
+
+    apex: float | None = None           #: next apex height [m]
+    y_liftoff: float | None = None      #: height at lift-off [m]
+    v_liftoff: float | None = None      #: vertical velocity at lift-off [m/s]
+    t_touchdown: float | None = None    #: fall time apex -> touchdown [s]
+    t_bottom: float | None = None       #: touchdown -> bottom (ẏ = 0) [s]
+    t_liftoff: float | None = None      #: touchdown -> lift-off [s]
+    theta_lock: float | None = None     #: crank angle held from the lock to lift-off [rad]
+    crank_reached: bool | None = None   #: whether the crank reached θ2 before the bottom
+
+    @property
+    def state(self) -> float | None:
+        return self.apex if self.ok else None
+
+
+@dataclass(frozen=True)
+class ScmStepBatch(StepBatch):
+    """A batch of SLIP-SCM strides (masked float arrays, see :class:`StepBatch`)."""
+
+    apex: np.ma.MaskedArray = None
+    y_liftoff: np.ma.MaskedArray = None
+    v_liftoff: np.ma.MaskedArray = None
+    t_touchdown: np.ma.MaskedArray = None
+    t_bottom: np.ma.MaskedArray = None
+    t_liftoff: np.ma.MaskedArray = None
+    theta_lock: np.ma.MaskedArray = None
+    crank_reached: np.ma.MaskedArray = None
+
+
+def _unpack_scalar(o: np.ndarray) -> ScmStep:
+    st = StepStatus(int(o[0]))
+    ok = st is StepStatus.OK
+    has_td = st is not StepStatus.APEX_BELOW_TOUCHDOWN
+    has_b = ok or st in (StepStatus.NO_LIFTOFF, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE,
+                         StepStatus.NEXT_APEX_BELOW_TOUCHDOWN)
+    has_lo = ok or st in (StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE, StepStatus.NEXT_APEX_BELOW_TOUCHDOWN)
+    return ScmStep(
+        status=st,
+        apex=float(o[1]) if ok else None,
+        y_liftoff=float(o[2]) if has_lo else None,
+        v_liftoff=float(o[3]) if has_lo else None,
+        t_touchdown=float(o[4]) if has_td else None,
+        t_bottom=float(o[5]) if has_b else None,
+        t_liftoff=float(o[6]) if has_lo else None,
+        theta_lock=float(o[7]) if has_b else None,
+        crank_reached=bool(o[8]) if has_b else None,
+    )
+
+
+_B_CODES = np.array([StepStatus.OK, StepStatus.NO_LIFTOFF, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE,
+                     StepStatus.NEXT_APEX_BELOW_TOUCHDOWN])
+_LO_CODES = np.array([StepStatus.OK, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE,
+                      StepStatus.NEXT_APEX_BELOW_TOUCHDOWN])
+
+
+def _unpack_batch(o: np.ndarray) -> ScmStepBatch:
+    st = o[:, 0].astype(np.int64)
+    ok = st == StepStatus.OK
+    td = st != StepStatus.APEX_BELOW_TOUCHDOWN
+    b = np.isin(st, _B_CODES)
+    lo = np.isin(st, _LO_CODES)
+    return ScmStepBatch(
+        status=st, apex=masked(o[:, 1], ok), y_liftoff=masked(o[:, 2], lo),
+        v_liftoff=masked(o[:, 3], lo), t_touchdown=masked(o[:, 4], td), t_bottom=masked(o[:, 5], b),
+        t_liftoff=masked(o[:, 6], lo), theta_lock=masked(o[:, 7], b),
+        crank_reached=np.ma.MaskedArray(o[:, 8] > 0.5, mask=~b))
+
+
+class _ScmMap(ReturnMap):
+    """Shared validation and plumbing of the SLIP-SCM maps."""
+
+    _method: int
+    _newton: int
+
+    def __init__(self, params: ScmParams | None = None) -> None:
+        if params is None:
+            params = ScmParams()
+        if not isinstance(params, ScmParams):
+            raise ParameterError(f"params = {params!r} is not an ScmParams")
+        self.params = params
+        self._P = params._kernel_args()
+
+    # -- validation -------------------------------------------------------
+    @staticmethod
+    def _theta2(theta2: Any) -> float:
+        return check_value("theta2", theta2, 0.0, math.pi / 2, "[]", "rad", "ScmControl, paper eq. 5",
+                           "pass radians, not degrees")
+
+    @staticmethod
+    def _y(y_apex: Any) -> float:
+        if isinstance(y_apex, tuple):          # ScmApex
+            y_apex = y_apex[0]
+        return check_value("y_apex", y_apex, -math.inf, math.inf, "()", "m", "apex height")
+
+    def _validate(self, state: Any, control: Any) -> tuple[float, float]:
+        if isinstance(control, tuple):         # ScmControl
+            control = control[0]
+        return self._y(state), self._theta2(control)
+
+    def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
+        y = np.ascontiguousarray(np.asarray(states, dtype=float).reshape(-1))
+        th = np.ascontiguousarray(np.asarray(controls, dtype=float).reshape(-1))
+        if th.size == 1 and y.size > 1:
+            th = np.full_like(y, th[0])
+        if y.size == 1 and th.size > 1:
+            y = np.full_like(th, y[0])
+        if y.shape != th.shape:
+            raise ParameterError(f"y_apex has {y.size} entries but theta2 has {th.size}; they must match")
+        if not np.all(np.isfinite(y)):
+            i = int(np.flatnonzero(~np.isfinite(y))[0])
+            raise ParameterError(f"y_apex[{i}] = {y[i]} is not finite (apex height, m)")
+        bad = ~((th >= 0.0) & (th <= math.pi / 2))
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            raise ParameterError(f"theta2[{i}] = {th[i]:g} rad is outside [0, pi/2] "
+                                 "(ScmControl, paper eq. 5); pass radians, not degrees")
+        return y, th
+
+    # -- stepping ----------------------------------------------------------
+    def _step(self, state: float, control: float) -> ScmStep:
+        o = K.stride_scalar(state, control, self._P, self._method, self._newton, self.rtol, self.atol)
+        return _unpack_scalar(o)
+
+    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> ScmStepBatch:
+        o = K.stride_batch(states, controls, self._P, self._method, self._newton, self.rtol, self.atol)
+        return _unpack_batch(o)
+
+    def step(self, y_apex: Any, theta2: Any) -> ScmStep:  # type: ignore[override]
+        """One stride from apex height ``y_apex`` [m] with crank target ``theta2`` [rad].
+
+        Parameters
+        ----------
+        y_apex : float
+            Apex height [m].  At or below the touchdown height l0 + r(θ1) the
+            result has status ``APEX_BELOW_TOUCHDOWN``.
+        theta2 : float
+            Crank angle the motor drives to during compression, in [0, π/2] rad.
+        """
+        return super().step(y_apex, theta2)
+
+    def step_batch(self, y_apex: Any, theta2: Any) -> ScmStepBatch:  # type: ignore[override]
+        """Strides for arrays ``y_apex`` and ``theta2`` (broadcast if one is scalar).
+
+        Parameters
+        ----------
+        y_apex : array_like
+            Apex heights [m].
+        theta2 : array_like
+            Crank targets [rad].
+        """
+        return super().step_batch(y_apex, theta2)
+
+    def sample_inputs(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Apex heights in [0.4, 0.8] m and θ2 in [15°, 45°] (paper Table II).
+
+        Parameters
+        ----------
+        n : int
+            Number of samples.
+        rng : numpy.random.Generator
+            Random source.
+        """
+        lo = max(0.4, self.params.y_touchdown + 1e-3)
+        return rng.uniform(lo, max(0.8, lo + 0.1), n), rng.uniform(math.radians(15), math.radians(45), n)
+
+
+@register_map
+class ScmExactMap(_ScmMap):
+    """ScmExactMap — exact apex-to-apex map of the SLIP-SCM hopper (paper eq. 2-6).
+
+    State        | symbol | meaning                    | unit
+    apex         | y_a    | apex height                | m
+    Control      | θ2     | crank target               | rad, [0, π/2]
+
+    Guards (touchdown clock)
+    -------------------------
+    expression                      | direction | meaning
+    y - (l0 + r1)                    | down      | touchdown (explicit: fall time sqrt(2(y_a - y_td)/g))
+    ẏ                                | up        | bottom; locks the crank if θ2 not yet reached
+    θ - θ2                           | toward θ2 | crank reaches θ2 (explicit: |θ2 - θ1|/|ω|)
+    k(y - l0 - r) + d̄ ẏ              | up        | lift-off (first crossing after the bottom)
+
+    Statuses: OK, APEX_BELOW_TOUCHDOWN, LEG_FORCE_NONPOSITIVE (leg unloads during
+    compression; only when the crank retracts, θ2 > θ1), NO_LIFTOFF,
+    LIFTOFF_VELOCITY_NONPOSITIVE, NEXT_APEX_BELOW_TOUCHDOWN, MAX_STEPS/SOLVER_FAILED.
+
+    Decisions (also in docs/decisions.md): the crank moves at |ω| toward θ2 from
+    touchdown and locks at θ2 or at the bottom, whichever is first; the damper
+    acts on the absolute ẏ; the leg is massless, so the crank is reset to θ1 in
+    flight and the next touchdown is again at l0 + r1.
+
+    Method: for l1 = l2, r(t) = 2 l1 cos(θ1 + Ωt) and the whole stance is closed
+    form (linear ODE with sinusoidal forcing, then a damped oscillator); event
+    times come from bracketed root finding (Illinois) to machine precision.  For
+    l1 != l2 (or undamped resonance Ω = w0) the moving-crank phase is integrated
+    by the compiled DOP853 with event location (``rtol``, ``atol``), and the
+    locked phase stays closed form.
+
+    Parameters
+    ----------
+    params : ScmParams, optional
+        Model parameters (defaults: paper Table II and PAPER-NOTES).
+    rtol : float, optional
+        Relative tolerance of the numerical phase (l1 != l2 only).
+    atol : float, optional
+        Absolute tolerance of the numerical phase (l1 != l2 only).
+    numeric : bool, optional
+        Integrate the moving-crank phase even when the closed form applies.
+
+    Examples
+    --------
+    >>> from slipkit.scm import ScmExactMap
+    >>> import math
+    >>> s = ScmExactMap().step(0.6, math.radians(24))
+    >>> s.status.name, round(s.apex, 6)
+    ('OK', 0.606499)
+    """
+
+    map_id = "scm-exact"
+    is_exact = True
+
+    def __init__(self, params: ScmParams | None = None, rtol: float = RTOL, atol: float = ATOL,
+                 numeric: bool = False) -> None:
+        super().__init__(params)
+        self.rtol = check_value("rtol", rtol, 1e-15, 1e-3, "[]", "", "ScmExactMap")
+        self.atol = check_value("atol", atol, 0.0, 1.0, "(]", "", "ScmExactMap")
+        self._method = K.EXACT_NUMERIC if numeric else K.EXACT_AUTO
+        self._newton = -1
+
+
+@register_map
+class ScmApproxMap(_ScmMap):
+    """ScmApproxMap — approximate analytic map f̂ of the SLIP-SCM hopper (paper Sec. III).
+
+    The crank jumps from θ1 to θ2 at touchdown (instantaneous compression), so the
+    stance is the damped linear oscillator of eq. (7), solved in closed form with
+    the corrected coefficients of PAPER-NOTES:
+    y(t) = e^(-st)(A1 cos w_d t + A2 sin w_d t) + y_eq, y_eq = l0 + r2 - g/w0²,
+    A1 = y_td - y_eq, A2 = (ẏ_td + s A1)/w_d, B1 = ẏ_td, B2 = -(w_d A1 + s A2);
+    bottom w_d t_b = atan2(-B1, B2) in (0, π).
+
+    Lift-off time: ``newton_steps=None`` (default) gives the exact root of
+    h = k(y - l0 - r2) + d̄ ẏ for the approximate stance (bracketed between the
+    bottom and the next maximum of h; this is what the paper's figures need);
+    ``newton_steps=n`` takes n Newton steps from 2 t_b (``n=1`` is the paper's
+    eq. 13 as printed).
+
+    Statuses: OK, APEX_BELOW_TOUCHDOWN, LEG_FORCE_NONPOSITIVE (h >= 0 just after
+    touchdown, possible when r2 < r1), NO_LIFTOFF, LIFTOFF_VELOCITY_NONPOSITIVE,
+    NEXT_APEX_BELOW_TOUCHDOWN.
+
+    Parameters
+    ----------
+    params : ScmParams, optional
+        Model parameters.
+    newton_steps : int or None, optional
+        None for the converged lift-off time, or the number of Newton steps (>= 1).
+    """
+
+    map_id = "scm-approx"
+    is_exact = False
+    rtol = RTOL
+    atol = ATOL
+
+    def __init__(self, params: ScmParams | None = None, newton_steps: int | None = None) -> None:
+        super().__init__(params)
+        if newton_steps is not None:
+            if isinstance(newton_steps, bool) or not isinstance(newton_steps, (int, np.integer)) or newton_steps < 1:
+                raise ParameterError(f"newton_steps = {newton_steps!r}; allowed None (converged) "
+                                     "or an integer >= 1 (1 = the paper's eq. 13)")
+        self.newton_steps = newton_steps
+        self._method = K.APPROX
+        self._newton = -1 if newton_steps is None else int(newton_steps)
