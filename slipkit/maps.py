@@ -102,7 +102,15 @@ class Step:
 
 
 def masked(values: np.ndarray, ok: np.ndarray) -> np.ma.MaskedArray:
-    """Values of a batch field, masked where the stride failed (never NaN)."""
+    """Values of a batch field, masked where the stride failed (never NaN).
+
+    Parameters
+    ----------
+    values : ndarray
+        Raw kernel output.
+    ok : ndarray of bool
+        Where the value is defined.
+    """
     data = np.where(ok, values, 0.0) if values.dtype.kind == "f" else values
     return np.ma.MaskedArray(data, mask=~ok)
 
@@ -123,6 +131,11 @@ class StepBatch:
 
     def __len__(self) -> int:
         return len(self.status)
+
+    @property
+    def state(self) -> np.ma.MaskedArray:
+        """The next apex states, masked where the stride failed."""
+        raise NotImplementedError
 
     def row(self, i: int) -> dict[str, Any]:
         """Row ``i`` as a dict of Python scalars (``None`` where masked)."""
@@ -149,12 +162,28 @@ class ReturnMap(ABC):
     is_exact: ClassVar[bool]
 
     def step(self, state: Any, control: Any) -> Step:
-        """One stride from ``state`` under ``control``."""
+        """One stride from ``state`` under ``control``.
+
+        Parameters
+        ----------
+        state : Any
+            The apex state (model-specific record or tuple).
+        control : Any
+            The stride's control (model-specific record or tuple).
+        """
         s, u = self._validate(state, control)
         return self._step(s, u)
 
     def step_batch(self, states: Any, controls: Any) -> StepBatch:
-        """A batch of independent strides; row ``i`` equals ``step(states[i], controls[i])``."""
+        """A batch of independent strides; row ``i`` equals ``step(states[i], controls[i])``.
+
+        Parameters
+        ----------
+        states : array_like
+            One state per row.
+        controls : array_like
+            One control per row.
+        """
         s, u = self._validate_batch(states, controls)
         return self._step_batch(s, u)
 
@@ -172,7 +201,15 @@ class ReturnMap(ABC):
 
     @abstractmethod
     def sample_inputs(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """``n`` valid (states, controls) drawn from the paper's ranges."""
+        """``n`` valid (states, controls) drawn from the paper's ranges.
+
+        Parameters
+        ----------
+        n : int
+            Number of samples.
+        rng : numpy.random.Generator
+            Random source.
+        """
 
 
 @runtime_checkable
@@ -206,6 +243,15 @@ def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, A
 
     Checks determinism, batch == scalar, finite outputs for OK strides, typed
     statuses, and a ``ParameterError`` on a NaN state.  Returns a summary.
+
+    Parameters
+    ----------
+    map_ : ReturnMap
+        The map to check.
+    n : int, optional
+        Number of sampled inputs.
+    seed : int, optional
+        Seed of the sampler.
     """
     rng = np.random.default_rng(seed)
     states, controls = map_.sample_inputs(n, rng)

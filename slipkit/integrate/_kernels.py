@@ -146,10 +146,11 @@ def make_integrator(rhs, events):
         return b
 
     @njit(cache=True)
-    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps):
+    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf):
         """Integrate from ``t0`` until ``t_end`` or the first event.
 
-        Returns ``(code, t, y, event_index, n_steps)`` with ``code`` one of
+        ``max_step`` caps the step size (use it so that a guard cannot cross
+        zero twice inside one step unseen).  Returns ``(code, t, y, event_index, n_steps)`` with ``code`` one of
         REACHED_END, EVENT, MAX_STEPS, STEP_UNDERFLOW and ``event_index`` -1 when no
         event fired.
         """

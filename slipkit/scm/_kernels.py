@@ -50,6 +50,13 @@ def crank_r(theta, l1, l2):
     return l1 * math.cos(theta) + l2 * math.sqrt(1.0 - s * s)
 
 
+@njit(cache=True)
+def crank_dr(theta, l1, l2):
+    """dr/dθ."""
+    s = math.sin(theta)
+    return -l1 * s - l1 * l1 * s * math.cos(theta) / math.sqrt(l2 * l2 - l1 * l1 * s * s)
+
+
 # ---------------------------------------------------------------- phase 2
 @njit(cache=True)
 def _osc_coeffs(y2, v2, r_l, P):
@@ -123,33 +130,39 @@ def phase2(y2, v2, r_l, P, newton_steps):
     hm = _h_eval(tau_m, s, wd, c1, c2, mg)
     if hm < 0.0:
         return NO_LIFTOFF, tau_b, 0.0, 0.0, 0.0
-    # Illinois on the monotone bracket [tau_b, tau_m]
+    # safeguarded Newton on the monotone bracket [tau_b, tau_m], started at 2 tau_b (the paper's guess)
     a = tau_b
     b = tau_m
-    fa = hb
-    fb = hm
-    side = 0
-    for _ in range(200):
-        if b - a <= 4.0 * _EPS * b:
+    t = 2.0 * tau_b
+    if not (a < t < b):
+        t = 0.5 * (a + b)
+    dc1 = -s * c1 + wd * c2
+    dc2 = -s * c2 - wd * c1
+    for _ in range(100):
+        e = math.exp(-s * t)
+        c = math.cos(wd * t)
+        sn = math.sin(wd * t)
+        ft = e * (c1 * c + c2 * sn) - mg
+        if ft == 0.0:
             break
-        t = (a * fb - b * fa) / (fb - fa)
-        if not (a < t < b):
-            t = 0.5 * (a + b)
-        ft = _h_eval(t, s, wd, c1, c2, mg)
-        if ft >= 0.0:
+        if ft > 0.0:
             b = t
-            fb = ft
-            if side == -1:
-                fa *= 0.5
-            side = -1
         else:
             a = t
-            fa = ft
-            if side == 1:
-                fb *= 0.5
-            side = 1
-    # the point of the final bracket with the smaller |h|
-    t = b if abs(fb) <= abs(fa) else a
+        dft = e * (dc1 * c + dc2 * sn)
+        if dft > 0.0:
+            dt = ft / dft
+            if abs(dt) <= 4.0 * _EPS * t:      # converged (checked before the bracket test)
+                t -= dt
+                break
+            tn = t - dt
+        else:
+            tn = 0.5 * (a + b)
+        if not (a < tn < b):
+            tn = 0.5 * (a + b)
+        if b - a <= 4.0 * _EPS * b:
+            break
+        t = tn
     y, v = _osc_eval(t, s, wd, y_eq, a1, a2, b1, b2)
     return OK, tau_b, t, y, v
 
@@ -253,7 +266,9 @@ def _rhs(t, z, P):
 def _events(t, z, P, out):
     k, d, m, l0, l1, l2, g, th1, om = P
     out[0] = z[1]                                               # bottom: ẏ crosses 0 upward
-    out[1] = k * (z[0] - l0 - crank_r(th1 + om * t, l1, l2)) + d * z[1]   # leg unloads
+    # leg unloads: h crosses a tiny threshold upward (h is exactly 0 at touchdown when d = 0, and
+    # Drake's rule would ignore a guard that starts at zero, dips and comes back within one step)
+    out[1] = k * (z[0] - l0 - crank_r(th1 + om * t, l1, l2)) + d * z[1] - 1e-12 * k * l0
 
 
 _INTEGRATOR = make_integrator(_rhs, _events)
@@ -267,7 +282,9 @@ def phase1_numeric(y_td, v_td, om, t_end, P, rtol, atol):
     Pn = (k, d, m, l0, l1, l2, g, th1, om)
     z0 = np.array([y_td, v_td])
     h0 = min(t_end, 0.01 / math.sqrt(k / m))
-    code, t, z, ev, ns = _INTEGRATOR.integrate(2, _DIRS, 0.0, z0, t_end, Pn, rtol, atol, h0, 100000)
+    # guards are checked at least 16 times per half period of the fastest motion (as in phase1_closed)
+    hmax = min(math.pi / math.sqrt(k / m), math.pi / abs(om)) / 16.0
+    code, t, z, ev, ns = _INTEGRATOR.integrate(2, _DIRS, 0.0, z0, t_end, Pn, rtol, atol, h0, 100000, hmax)
     if code == EVENT:
         if ev == 0:
             return OK, t, z[0], 0.0, True
@@ -298,7 +315,9 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out):
         r_l = crank_r(theta2, l1, l2)
         out[7] = theta2
         out[8] = 1.0
-        if k * (y_td - l0 - r_l) + d * v_td >= 0.0:
+        h0 = k * (r1 - r_l) + d * v_td      # y_td - l0 - r2 without the round-off of l0 + r1 - l0
+        # leg force -h must be > 0 just after touchdown: h(0) < 0, or h(0) = 0 and falling
+        if h0 > 0.0 or (h0 == 0.0 and k * v_td - d * g >= 0.0):
             out[0] = LEG_FORCE_NONPOSITIVE
             return LEG_FORCE_NONPOSITIVE
         code, tau_b, tau_lo, y_lo, v_lo = phase2(y_td, v_td, r_l, P, newton_steps)
@@ -312,6 +331,13 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out):
         s = d / (2.0 * m)
         den = (w02 - om * om) ** 2 + (2.0 * s * om) ** 2
         closed = method == EXACT_AUTO and l1 == l2 and den > 1e-9 * w02 * w02
+        # touchdown: the spring is at rest, h(0) = d ẏ_td; with d = 0 the leg loads only if h is falling
+        h0 = d * v_td
+        om_eff = om if t_star > 0.0 else 0.0
+        dh0 = k * (v_td - om_eff * crank_dr(th1, l1, l2)) + d * (-g - h0 / m)
+        if h0 > 0.0 or (h0 == 0.0 and dh0 >= 0.0):
+            out[0] = LEG_FORCE_NONPOSITIVE
+            return LEG_FORCE_NONPOSITIVE
         if t_star > 0.0:
             if closed:
                 code, t1, y1, v1, bottom = phase1_closed(y_td, v_td, om, t_star, P)

@@ -51,6 +51,10 @@ class ScmStepBatch(StepBatch):
     theta_lock: np.ma.MaskedArray = None
     crank_reached: np.ma.MaskedArray = None
 
+    @property
+    def state(self) -> np.ma.MaskedArray:
+        return self.apex
+
 
 def _unpack_scalar(o: np.ndarray) -> ScmStep:
     st = StepStatus(int(o[0]))

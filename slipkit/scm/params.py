@@ -24,7 +24,15 @@ class ScmControl(NamedTuple):
 
 
 def crank_radius(theta: float, l1: float, l2: float) -> float:
-    """r(θ) = l1 cos θ + l2 cos α with sin α = (l1/l2) sin θ (paper eq. 4)."""
+    """r(θ) = l1 cos θ + l2 cos α with sin α = (l1/l2) sin θ (paper eq. 4).
+
+    Parameters
+    ----------
+    theta : float
+        Crank angle [rad].
+    l1, l2 : float
+        Crank arm and connecting rod lengths [m].
+    """
     s = (l1 / l2) * math.sin(theta)
     return l1 * math.cos(theta) + l2 * math.sqrt(1.0 - s * s)
 

@@ -19,7 +19,7 @@ def r_of(theta, l1, l2):
 
 
 def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2=0.1, g=9.81,
-                     theta1=math.radians(45.0), omega=74.32):
+                     theta1=math.radians(45.0), omega=74.32, rtol=RTOL, atol=ATOL):
     """Return dict(apex, v_liftoff, y_liftoff, t_bottom, t_liftoff) or None if it fails."""
     y_td = l0 + r_of(theta1, l1, l2)
     if y_apex <= y_td:
@@ -41,7 +41,7 @@ def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2
     t0, z0 = 0.0, [y_td, v_td]
     theta_lock = theta2
     if t_star > 0:
-        sol = solve_ivp(rhs_moving, (0.0, t_star), z0, method="DOP853", rtol=RTOL, atol=ATOL,
+        sol = solve_ivp(rhs_moving, (0.0, t_star), z0, method="DOP853", rtol=rtol, atol=atol,
                         events=bottom)
         if sol.t_events[0].size:
             t_b = sol.t_events[0][0]
@@ -55,7 +55,7 @@ def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2
         return [z[1], -g - k / m * (z[0] - l0 - r_l) - d / m * z[1]]
 
     if t_b is None:
-        sol = solve_ivp(rhs_locked, (t0, t0 + 10.0), z0, method="DOP853", rtol=RTOL, atol=ATOL,
+        sol = solve_ivp(rhs_locked, (t0, t0 + 10.0), z0, method="DOP853", rtol=rtol, atol=atol,
                         events=bottom)
         t_b = sol.t_events[0][0]
         t0, z0 = t_b, list(sol.y_events[0][0])
@@ -65,8 +65,8 @@ def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2
     liftoff.terminal = True
     liftoff.direction = 1
     w0 = math.sqrt(k / m)
-    sol = solve_ivp(rhs_locked, (t0, t0 + 4 * math.pi / w0), z0, method="DOP853", rtol=RTOL,
-                    atol=ATOL, events=liftoff)
+    sol = solve_ivp(rhs_locked, (t0, t0 + 4 * math.pi / w0), z0, method="DOP853", rtol=rtol,
+                    atol=atol, events=liftoff)
     if not sol.t_events[0].size:
         return None
     y_lo, v_lo = sol.y_events[0][0]

@@ -1,0 +1,65 @@
+"""Command line: ``slipkit study list | study run ID --out DIR [--quick] | reproduce --out DIR [--quick]``."""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Sequence
+
+from ._version import __version__
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="slipkit", description="SLIP-family hopping models: maps, controllers, paper studies")
+    ap.add_argument("--version", action="version", version=f"slipkit {__version__}")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    st = sub.add_parser("study", help="list or run one study")
+    ssub = st.add_subparsers(dest="study_cmd", required=True)
+    ssub.add_parser("list", help="list the registered studies")
+    run = ssub.add_parser("run", help="run one study")
+    run.add_argument("study_id")
+    run.add_argument("--out", default="results", help="output folder (default: results)")
+    run.add_argument("--quick", action="store_true", help="smaller sample sizes")
+    rep = sub.add_parser("reproduce", help="run every study and write report.md")
+    rep.add_argument("--out", default="results", help="output folder (default: results)")
+    rep.add_argument("--quick", action="store_true", help="smaller sample sizes (under 2 minutes)")
+    rep.add_argument("--only", nargs="*", default=None, help="run only these study ids")
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``slipkit`` console script; returns the exit code."""
+    args = _parser().parse_args(argv)
+    from .studies import get_study, reproduce, run_study, studies
+    if args.cmd == "study" and args.study_cmd == "list":
+        for s in studies().values():
+            print(f"{s.study_id:<22} {s.title}  [{s.source}]")
+        return 0
+    if args.cmd == "study" and args.study_cmd == "run":
+        try:
+            get_study(args.study_id)
+        except KeyError as e:
+            print(f"slipkit: {e.args[0]}", file=sys.stderr)
+            return 2
+        res, folder = run_study(args.study_id, args.out, args.quick)
+        print(f"{args.study_id}: {res.elapsed_s:.2f} s -> {folder}")
+        w = max([len(c.quantity) for c in res.comparisons] + [8])
+        for c in res.comparisons:
+            print(f"  {c.quantity:<{w}}  paper: {c.paper:<26} ours: {c.ours}  {c.note}")
+        return 0
+    if args.cmd == "reproduce":
+        if args.only:
+            known = studies()
+            bad = [s for s in args.only if s not in known]
+            if bad:
+                print(f"slipkit: unknown study id(s) {', '.join(bad)}; known: {', '.join(known)}", file=sys.stderr)
+                return 2
+        report = reproduce(args.out, quick=args.quick, only=args.only)
+        print(f"report: {report}")
+        return 0
+    return 2  # pragma: no cover
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,236 @@
+"""Dead-beat control of one-dimensional return maps (SLIP-SCM eq. 16) and closed-loop runs.
+
+A controller *plans* on one map and is *executed* on another:
+
+>>> from slipkit.scm import ScmApproxMap, ScmExactMap
+>>> import numpy as np
+>>> ctl = DeadbeatController(ScmApproxMap())
+>>> log = run_strides(ScmExactMap(), ctl, start=0.6, targets=np.full(3, 0.62))
+>>> bool(np.all(np.abs(log.states[1:] - 0.62) < 0.02))
+True
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy import optimize
+
+from ..errors import ParameterError
+from ..maps import ReturnMap, StepStatus
+
+__all__ = ["DeadbeatController", "AdaptiveDeadbeatController", "StrideLog", "run_strides"]
+
+
+class DeadbeatController:
+    """θ* = argmin_θ |P̂(y_n, θ) + b(y_n, θ) - y*| over ``bounds`` (eq. 16 on the current apex).
+
+    The objective is non-smooth and the exact SLIP-SCM map is flat in θ2 where
+    the motor cannot reach θ2, so the search is a scan with the batched map
+    followed by ``brentq`` on a sign change (ties: the bracket closest to the
+    previous control) or, without a sign change, a bounded scalar search
+    around the best scan point.  ``b`` is zero here; subclasses learn it.
+
+    Parameters
+    ----------
+    planning_map : ReturnMap
+        The map the controller plans on (exact or approximate).
+    bounds : tuple of float, optional
+        Control bounds [rad]; default the paper's validated range [15°, 45°].
+    n_scan : int, optional
+        Scan resolution.
+    xtol : float, optional
+        Control tolerance of the final search [rad].
+    """
+
+    def __init__(self, planning_map: ReturnMap, bounds: tuple[float, float] | None = None,
+                 n_scan: int = 121, xtol: float = 1e-13) -> None:
+        self.planning_map = planning_map
+        lo, hi = bounds if bounds is not None else (math.radians(15.0), math.radians(45.0))
+        if not (0.0 <= lo < hi <= math.pi / 2):
+            raise ParameterError(f"bounds = ({lo:g}, {hi:g}) rad must satisfy 0 <= lo < hi <= pi/2")
+        self.bounds = (float(lo), float(hi))
+        if int(n_scan) < 3:
+            raise ParameterError(f"n_scan = {n_scan} must be >= 3")
+        self.n_scan = int(n_scan)
+        self.xtol = float(xtol)
+        self._grid = np.linspace(lo, hi, self.n_scan)
+        self._last: float | None = None
+
+    def correction(self, y: float, theta: np.ndarray | float) -> np.ndarray | float:
+        """Additive model correction b(y, θ) (zero for the plain dead-beat)."""
+        return 0.0 * np.asarray(theta, dtype=float)
+
+    def predict(self, y: float, theta: float) -> float | None:
+        """Planned next apex P̂(y, θ) + b(y, θ), or None if the planned stride fails."""
+        s = self.planning_map.step(y, theta)
+        return float(s.state) + float(self.correction(y, theta)) if s.ok else None
+
+    def control_for(self, state: float, target: float) -> float:
+        """The control that brings ``state`` to ``target`` in one stride (per the plan).
+
+        Parameters
+        ----------
+        state : float
+            Current apex height [m].
+        target : float
+            Desired next apex height [m].
+        """
+        y = float(state)
+        b = self.planning_map.step_batch(np.full(self.n_scan, y), self._grid)
+        pred = np.asarray(b.state.filled(0.0)) + self.correction(y, self._grid)
+        ok = b.ok
+        if not np.any(ok):
+            return self._grid[-1] if self._last is None else self._last
+        err = np.where(ok, pred - target, np.nan)
+        sgn = np.flatnonzero(ok[:-1] & ok[1:] & (err[:-1] * err[1:] <= 0.0))
+
+        def f(th):
+            p = self.predict(y, th)
+            return (p - target) if p is not None else np.nan
+        if sgn.size:
+            ref = self._last if self._last is not None else 0.5 * sum(self.bounds)
+            i = sgn[np.argmin(np.abs(self._grid[sgn] - ref))]
+            a, c = self._grid[i], self._grid[i + 1]
+            fa, fc = err[i], err[i + 1]
+            if fa == 0.0:
+                th = a
+            elif fc == 0.0:
+                th = c
+            else:
+                th = optimize.brentq(f, a, c, xtol=self.xtol, rtol=4 * np.finfo(float).eps)
+        else:
+            i = int(np.nanargmin(np.abs(err)))
+            a = self._grid[max(i - 1, 0)]
+            c = self._grid[min(i + 1, self.n_scan - 1)]
+            r = optimize.minimize_scalar(lambda th: abs(f(th)) if np.isfinite(f(th)) else np.inf,
+                                         bounds=(a, c), method="bounded", options=dict(xatol=self.xtol))
+            th = float(r.x) if abs(f(r.x)) <= abs(err[i]) else float(self._grid[i])
+        self._last = float(th)
+        return float(th)
+
+    def observe(self, state: float, control: float, next_state: float) -> None:
+        """Feedback after a stride (unused by the plain dead-beat).
+
+        Parameters
+        ----------
+        state : float
+            Apex before the stride.
+        control : float
+            Control applied.
+        next_state : float
+            Apex measured after the stride.
+        """
+
+
+class AdaptiveDeadbeatController(DeadbeatController):
+    """Dead-beat on P̂ plus a learned bias b(y, θ) = w·φ(y - y_ref, θ - θ_ref).
+
+    φ = [1, Δy, Δθ, Δy², ΔyΔθ, Δθ²] (a local quadratic model of the planning
+    map's error).  After each stride the one-step prediction error
+    e = y_{n+1} - P̂(y_n, θ_n) updates ``w`` by recursive least squares with
+    forgetting factor ``lam``.  f̂'s error is smooth in (y, θ), so a local
+    model of it removes most of the bias while the controller still plans on
+    the fast approximate map.  The reference point (y_ref, θ_ref) is the first
+    observed stride.
+
+    Parameters
+    ----------
+    planning_map : ReturnMap
+        The (approximate) map planned on.
+    bounds : tuple of float, optional
+        Control bounds [rad].
+    lam : float, optional
+        RLS forgetting factor in (0, 1].
+    n_scan : int, optional
+        Scan resolution.
+    xtol : float, optional
+        Control tolerance [rad].
+    """
+
+    def __init__(self, planning_map: ReturnMap, bounds: tuple[float, float] | None = None,
+                 lam: float = 0.7, n_scan: int = 121, xtol: float = 1e-13) -> None:
+        super().__init__(planning_map, bounds, n_scan, xtol)
+        if not (0.0 < lam <= 1.0):
+            raise ParameterError(f"lam = {lam:g} is outside (0, 1] (RLS forgetting factor)")
+        self.lam = float(lam)
+        self.w = np.zeros(6)
+        self.Pm = np.eye(6) * 1e4
+        self._ref: tuple[float, float] | None = None
+
+    def _phi(self, y: float, theta: np.ndarray | float) -> np.ndarray:
+        y0, t0 = self._ref if self._ref is not None else (y, float(np.mean(self.bounds)))
+        dt = np.asarray(theta, dtype=float) - t0
+        dy = np.full_like(dt, y - y0)
+        return np.stack([np.ones_like(dt), dy, dt, dy * dy, dy * dt, dt * dt], axis=-1)
+
+    def correction(self, y: float, theta: np.ndarray | float) -> np.ndarray | float:
+        return self._phi(y, theta) @ self.w
+
+    def observe(self, state: float, control: float, next_state: float) -> None:
+        if self._ref is None:
+            self._ref = (float(state), float(control))
+        s = self.planning_map.step(state, control)
+        if not s.ok:
+            return
+        e = float(next_state) - float(s.state)
+        phi = self._phi(float(state), float(control))
+        Pp = self.Pm @ phi
+        gain = Pp / (self.lam + phi @ Pp)
+        self.w = self.w + gain * (e - phi @ self.w)
+        self.Pm = (self.Pm - np.outer(gain, Pp)) / self.lam
+
+
+@dataclass
+class StrideLog:
+    """A closed-loop run: ``states[n]`` is the apex before stride n."""
+
+    states: np.ndarray
+    controls: np.ndarray
+    targets: np.ndarray
+    predicted: np.ndarray
+    status: list[StepStatus] = field(default_factory=list)
+
+    @property
+    def tracking_error_percent(self) -> np.ndarray:
+        """100 |y_{n+1} - y*_n| / y*_n for the completed strides."""
+        n = len(self.controls)
+        return 100.0 * np.abs(self.states[1:n + 1] - self.targets[:n]) / self.targets[:n]
+
+
+def run_strides(execution_map: ReturnMap, controller: DeadbeatController, start: float,
+                targets: Any) -> StrideLog:
+    """Run ``controller`` in closed loop on ``execution_map`` for ``len(targets)`` strides.
+
+    Sequential by nature (each control depends on the last measured apex); the
+    run stops early at the first failed stride.
+
+    Parameters
+    ----------
+    execution_map : ReturnMap
+        The plant.
+    controller : DeadbeatController
+        Controller (plans on its own map).
+    start : float
+        Initial apex.
+    targets : array_like
+        Desired apex after each stride.
+    """
+    targets = np.asarray(targets, dtype=float)
+    states, controls, predicted, status = [float(start)], [], [], []
+    for tgt in targets:
+        y = states[-1]
+        u = controller.control_for(y, float(tgt))
+        pred = controller.predict(y, u)
+        s = execution_map.step(y, u)
+        status.append(s.status)
+        controls.append(u)
+        predicted.append(np.nan if pred is None else pred)
+        if not s.ok:
+            break
+        controller.observe(y, u, float(s.state))
+        states.append(float(s.state))
+    return StrideLog(states=np.array(states), controls=np.array(controls), targets=targets,
+                     predicted=np.array(predicted), status=status)

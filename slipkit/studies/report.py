@@ -1,0 +1,62 @@
+"""``slipkit reproduce``: run every study and write ``report.md``."""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+from typing import TextIO
+
+from .._version import __version__
+from .base import run_study, studies
+
+__all__ = ["reproduce"]
+
+
+def _bar(i: int, n: int, label: str, stream: TextIO, t0: float) -> None:
+    width = 30
+    filled = int(width * i / max(n, 1))
+    stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {i}/{n} {time.perf_counter() - t0:6.1f}s {label[:40]:<40}")
+    stream.flush()
+
+
+def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = None,
+              stream: TextIO | None = None) -> Path:
+    """Run every registered study (or ``only`` those) and write ``out/report.md``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder.
+    quick : bool
+        Smaller sample sizes.
+    only : list of str, optional
+        Study ids to run.
+    stream : file, optional
+        Where the progress bar goes (default stderr).
+    """
+    stream = sys.stderr if stream is None else stream
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [s for s in studies().values() if only is None or s.study_id in only]
+    lines = [f"# slipkit {__version__} — paper reproduction report", "",
+             f"Settings: {'quick (reduced sample sizes)' if quick else 'full (paper sample sizes)'}.", "",
+             "Each section: the figure, the paper's numbers next to ours, and the decisions that matter.",
+             "Data (CSV/JSON with parameters, seed and version) sits next to each figure.", ""]
+    t0 = time.perf_counter()
+    for i, st in enumerate(todo):
+        _bar(i, len(todo), st.study_id, stream, t0)
+        res, folder = run_study(st.study_id, out, quick)
+        rel = folder.relative_to(out)
+        lines += [f"## {st.study_id} — {st.title}", "", f"Reproduces: {st.source}. Run time {res.elapsed_s:.2f} s.", "",
+                  f"![{st.study_id}]({rel.as_posix()}/figure.png)", ""]
+        if res.comparisons:
+            lines += ["| quantity | paper | ours | note |", "|---|---|---|---|"]
+            lines += [f"| {c.quantity} | {c.paper} | {c.ours} | {c.note} |" for c in res.comparisons]
+            lines.append("")
+        if res.decisions:
+            lines += ["Decisions:", ""] + [f"- {d}" for d in res.decisions] + [""]
+    _bar(len(todo), len(todo), "done", stream, t0)
+    stream.write("\n")
+    report = out / "report.md"
+    report.write_text("\n".join(lines))
+    return report
