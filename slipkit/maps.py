@@ -143,7 +143,11 @@ class StepBatch:
         for f in fields(self):
             v = getattr(self, f.name)
             if isinstance(v, np.ma.MaskedArray):
-                out[f.name] = None if v.mask[i] else v.data[i].item() if v.data.ndim == 1 else v.data[i].copy()
+                m = np.ma.getmaskarray(v)[i]
+                if np.any(m):
+                    out[f.name] = None
+                else:
+                    out[f.name] = v.data[i].item() if v.data.ndim == 1 else tuple(v.data[i].tolist())
             else:
                 out[f.name] = v[i]
         out["status"] = StepStatus(int(self.status[i]))

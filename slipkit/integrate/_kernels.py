@@ -45,8 +45,7 @@ STEP_UNDERFLOW = 3
 
 
 @njit(cache=True)
-def error_norm(K, h, y, y_new, rtol, atol):
-    n = y.shape[0]
+def error_norm(K, h, y, y_new, rtol, atol, n):
     e5 = 0.0
     e3 = 0.0
     for i in range(n):
@@ -146,15 +145,19 @@ def make_integrator(rhs, events):
         return b
 
     @njit(cache=True)
-    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf):
+    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf,
+                  n_err=-1):
         """Integrate from ``t0`` until ``t_end`` or the first event.
 
         ``max_step`` caps the step size (use it so that a guard cannot cross
-        zero twice inside one step unseen).  Returns ``(code, t, y, event_index, n_steps)`` with ``code`` one of
+        zero twice inside one step unseen); only the first ``n_err`` components
+        are error-controlled (-1: all; quadrature states such as work integrals
+        ride along at the method's order).  Returns ``(code, t, y, event_index, n_steps)`` with ``code`` one of
         REACHED_END, EVENT, MAX_STEPS, STEP_UNDERFLOW and ``event_index`` -1 when no
         event fired.
         """
         n = y0.shape[0]
+        ne = n if n_err < 0 else n_err
         K = np.empty((N_STAGES + 1, n))
         t = t0
         y = y0.copy()
@@ -180,7 +183,7 @@ def make_integrator(rhs, events):
                     h = t_end - t
                     last = True
                 y_new, f_new = rk_step(t, y, f, h, args, K)
-                en = error_norm(K, h, y, y_new, rtol, atol)
+                en = error_norm(K, h, y, y_new, rtol, atol, ne)
                 if en < 1.0:
                     if en == 0.0:
                         fac = MAX_FACTOR

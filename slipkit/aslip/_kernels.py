@@ -1,0 +1,418 @@
+"""Compiled kernels of the active-SLIP exact map.
+
+Parameter tuple ``P = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g)``
+(``AslipParams._kernel_args``).  Stance in polar coordinates about the foot
+(foot at the origin, hip at ℓ(cos θ, sin θ), θ counter-clockwise from +x), eq. (3) and (2):
+
+    ℓ̈ = -(k/M)(ℓ - ℓ0 - ℓ_act) - g sin θ + ℓ θ̇²,   θ̈ = -2 ℓ̇ θ̇ / ℓ - g cos θ / ℓ.
+
+Actuation modes: ``ACT_NONE`` (ℓ_act ≡ 0, passive SLIP), ``ACT_PFL``
+(ℓ_act = ℓ_nl + ℓ_c, eq. 4, two-element ℓ_c schedule), ``ACT_PFL_ONLY`` (ℓ_c ≡ 0).
+With ``sat`` the actuator is a rate- and position-limited state tracking ℓ_nl + ℓ_c.
+
+ℓ_c schedule (PAPER-NOTES): ℓ_c(TD) = 0, signed ramp at v_c toward ℓ_c1; at the
+bottom (ℓ̇ crosses 0 upward) the target becomes ℓ_c2 and the ramp restarts from
+wherever ℓ_c has got to.  Each ramp or hold is one *segment*; under PFL without
+saturation the leg length in a segment is exactly
+
+    ℓ(τ) = ℓ0 + ℓ_c,start + u τ + A cos ωτ + B sin ωτ,   ω = sqrt(k/M)
+
+(the paper's (5)/(6) with local time), the bottom time is explicit and only the
+angle (θ, θ̇) is integrated (``fast`` path).  Every other case integrates the full
+state (ℓ, ℓ̇, θ, θ̇, ℓ_act).  Two quadrature states carry the actuator work
+∫|P_act| dt and ∫P_act dt, P_act = -k δ ℓ̇_act, δ = ℓ - ℓ0 - ℓ_act (spring deflection).
+
+Guards: 0 bottom ℓ̇ ↑ (pre-bottom only), 1 take-off δ ↑, 2 forward speed ẋ ↓,
+3 bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, 4 body on the ground y ↓.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..integrate import EVENT, MAX_STEPS, REACHED_END, make_integrator
+
+OK = 0
+APEX_BELOW_TOUCHDOWN = 1
+NO_LIFTOFF = 2
+LIFTOFF_VELOCITY_NONPOSITIVE = 3
+LEG_FORCE_NONPOSITIVE = 5
+NEGATIVE_FORWARD_SPEED = 6
+SPRING_BOTTOM_OUT = 7
+SPRING_TENSION_AT_TOUCHDOWN = 8
+S_MAX_STEPS = 100
+S_SOLVER_FAILED = 101
+
+ACT_NONE = 0
+ACT_PFL = 1
+ACT_PFL_ONLY = 2
+
+# output layout
+O_STATUS, O_X, O_Y, O_DX = 0, 1, 2, 3
+O_TTD, O_TB, O_TTO = 4, 5, 6
+O_XTO, O_YTO, O_DXTO, O_DYTO, O_THTO = 7, 8, 9, 10, 11
+O_THB, O_WABS, O_WSGN, O_EPRE, O_LNLTD, O_XF, O_LTO, O_LDTO, O_THDTO = 12, 13, 14, 15, 16, 17, 18, 19, 20
+N_OUT = 21
+
+_DIRS = np.array([1, 1, -1, -1, -1])
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def touchdown_state(x_a, y_a, dx_a, th_td, P):
+    """(code, t_fall, x_foot, ℓ̇_TD, θ̇_TD) of the flight from the apex to touchdown."""
+    ell0, g = P[1], P[9]
+    y_td = ell0 * math.sin(th_td)
+    if not (y_a > y_td):
+        return APEX_BELOW_TOUCHDOWN, 0.0, 0.0, 0.0, 0.0
+    tf = math.sqrt(2.0 * (y_a - y_td) / g)
+    dy = -g * tf
+    xr = ell0 * math.cos(th_td)
+    x_f = x_a + dx_a * tf - xr
+    ld = (xr * dx_a + y_td * dy) / ell0
+    thd = (xr * dy - y_td * dx_a) / (ell0 * ell0)
+    return OK, tf, x_f, ld, thd
+
+
+@njit(cache=True)
+def l_nl(th, thd, l, P):
+    """ℓ_nl = (M/k)(g sin θ - ℓ θ̇²) (eq. 4)."""
+    return (P[0] / P[4]) * (P[9] * math.sin(th) - l * thd * thd)
+
+
+# ------------------------------------------------------------ full state
+@njit(cache=True)
+def _full_terms(t, z, a):
+    # a = P (10) + (lc_start, u, t_seg, pre_bottom, act, sat, gain)
+    M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9]
+    lc = a[10] + a[11] * (t - a[12])
+    lcd = a[11]
+    act = a[14]
+    sat = a[15]
+    l, ld, th, thd = z[0], z[1], z[2], z[3]
+    sth = math.sin(th)
+    cth = math.cos(th)
+    thdd = -2.0 * ld * thd / l - g * cth / l
+    if act == ACT_NONE:
+        la = 0.0
+        lad = 0.0
+    else:
+        if act == ACT_PFL_ONLY:
+            lc = 0.0
+            lcd = 0.0
+        nl = (M / k) * (g * sth - l * thd * thd)
+        if sat == 0:
+            la = nl + lc
+            # ℓ̇_act = ℓ̇_nl + ℓ̇_c, ℓ̇_nl = (M/k)(g cos θ θ̇ - ℓ̇ θ̇² - 2 ℓ θ̇ θ̈)
+            lad = (M / k) * (g * cth * thd - ld * thd * thd - 2.0 * l * thd * thdd) + lcd
+        else:
+            la = z[4]
+            cmd = nl + lc
+            dcmd = (M / k) * (g * cth * thd - ld * thd * thd - 2.0 * l * thd * thdd) + lcd
+            if cmd > lact_max:
+                ref = lact_max
+                dref = 0.0
+            elif cmd < -lact_max:
+                ref = -lact_max
+                dref = 0.0
+            else:
+                ref = cmd
+                dref = dcmd
+            lad = dref + a[16] * (ref - la)
+            if lad > vact_max:
+                lad = vact_max
+            elif lad < -vact_max:
+                lad = -vact_max
+            if (la >= lact_max and lad > 0.0) or (la <= -lact_max and lad < 0.0):
+                lad = 0.0
+    ldd = -(k / M) * (l - ell0 - la) - g * sth + l * thd * thd
+    return l, ld, th, thd, ldd, thdd, la, lad
+
+
+@njit(cache=True)
+def _rhs_full(t, z, a):
+    l, ld, th, thd, ldd, thdd, la, lad = _full_terms(t, z, a)
+    k, ell0 = a[4], a[1]
+    out = np.empty(7)
+    out[0] = ld
+    out[1] = ldd
+    out[2] = thd
+    out[3] = thdd
+    out[4] = lad if a[15] != 0 else 0.0
+    p = -k * (l - ell0 - la) * lad
+    out[5] = abs(p)
+    out[6] = p
+    return out
+
+
+@njit(cache=True)
+def _ev_full(t, z, a, out):
+    l, ld, th, thd, ldd, thdd, la, lad = _full_terms(t, z, a)
+    ell0, ellk0, ellk_min = a[1], a[2], a[3]
+    dl = l - ell0 - la
+    out[0] = ld if a[13] > 0.5 else -1.0
+    out[1] = dl
+    out[2] = ld * math.cos(th) - l * thd * math.sin(th)
+    out[3] = dl - (ellk_min - ellk0)
+    out[4] = l * math.sin(th)
+
+
+_FULL = make_integrator(_rhs_full, _ev_full)
+
+
+# ------------------------------------------------------------- PFL fast path
+@njit(cache=True)
+def seg_eval(tau, r0, u, A, B, w):
+    """Closed-form leg length in a segment: (ℓ, ℓ̇, ℓ̈) at local time tau."""
+    c = math.cos(w * tau)
+    s = math.sin(w * tau)
+    l = r0 + u * tau + A * c + B * s
+    ld = u - A * w * s + B * w * c
+    ldd = -w * w * (A * c + B * s)
+    return l, ld, ldd
+
+
+@njit(cache=True)
+def seg_bottom(A, B, u, w):
+    """First local time > 0 where ℓ̇ = u - Aω sin ωτ + Bω cos ωτ crosses 0 upward (inf if none)."""
+    R = math.hypot(A, B)
+    if R == 0.0:
+        return math.inf
+    q = u / (w * R)
+    if q >= 1.0 or q <= -1.0:
+        return math.inf
+    phi = math.atan2(B, A)
+    x = phi + math.pi - math.asin(q)
+    # smallest representative > 0
+    x = x - _TWO_PI * math.floor(x / _TWO_PI)
+    if x <= 1e-14:
+        x += _TWO_PI
+    return x / w
+
+
+@njit(cache=True)
+def _pfl_terms(t, z, a):
+    # a = P (10) + (t_seg, r0, u, A, B, lc_start, pre_bottom)
+    M, ell0, k, g = a[0], a[1], a[4], a[9]
+    w = math.sqrt(k / M)
+    tau = t - a[10]
+    l, ld, ldd = seg_eval(tau, a[11], a[12], a[13], a[14], w)
+    lc = a[15] + a[12] * tau
+    th, thd = z[0], z[1]
+    sth = math.sin(th)
+    cth = math.cos(th)
+    thdd = -2.0 * ld * thd / l - g * cth / l
+    nl = (M / k) * (g * sth - l * thd * thd)
+    la = nl + lc
+    lad = (M / k) * (g * cth * thd - ld * thd * thd - 2.0 * l * thd * thdd) + a[12]
+    return l, ld, th, thd, thdd, la, lad
+
+
+@njit(cache=True)
+def _rhs_pfl(t, z, a):
+    l, ld, th, thd, thdd, la, lad = _pfl_terms(t, z, a)
+    out = np.empty(4)
+    out[0] = thd
+    out[1] = thdd
+    p = -a[4] * (l - a[1] - la) * lad
+    out[2] = abs(p)
+    out[3] = p
+    return out
+
+
+@njit(cache=True)
+def _ev_pfl(t, z, a, out):
+    l, ld, th, thd, thdd, la, lad = _pfl_terms(t, z, a)
+    dl = l - a[1] - la
+    out[0] = -1.0
+    out[1] = dl
+    out[2] = ld * math.cos(th) - l * thd * math.sin(th)
+    out[3] = dl - (a[3] - a[2])
+    out[4] = l * math.sin(th)
+
+
+_PFL = make_integrator(_rhs_pfl, _ev_pfl)
+
+
+# ------------------------------------------------------------------ stride
+@njit(cache=True)
+def _finish(out, code, ev, t, l, ld, th, thd, x_f, g):
+    """Map the end of stance (event ``ev`` at time t) to a status and the next apex."""
+    if code == MAX_STEPS:
+        return S_MAX_STEPS
+    if code != EVENT and code != REACHED_END:
+        return S_SOLVER_FAILED
+    if code == REACHED_END:
+        return NO_LIFTOFF
+    if ev == 2:
+        return NEGATIVE_FORWARD_SPEED
+    if ev == 3:
+        return SPRING_BOTTOM_OUT
+    if ev == 4:
+        return NO_LIFTOFF
+    # take-off
+    out[O_TTO] = t
+    cth = math.cos(th)
+    sth = math.sin(th)
+    x = x_f + l * cth
+    y = l * sth
+    dx = ld * cth - l * thd * sth
+    dy = ld * sth + l * thd * cth
+    out[O_XTO] = x
+    out[O_YTO] = y
+    out[O_DXTO] = dx
+    out[O_DYTO] = dy
+    out[O_THTO] = th
+    out[O_LTO] = l
+    out[O_LDTO] = ld
+    out[O_THDTO] = thd
+    if not (dx > 0.0):
+        return NEGATIVE_FORWARD_SPEED
+    if not (dy > 0.0):
+        return LIFTOFF_VELOCITY_NONPOSITIVE
+    out[O_X] = x + dx * dy / g
+    out[O_Y] = y + dy * dy / (2.0 * g)
+    out[O_DX] = dx
+    return OK
+
+
+@njit(cache=True)
+def _schedule_next(lc_now, target, v_c):
+    """(u, duration) of a signed ramp from lc_now to target at speed v_c."""
+    d = target - lc_now
+    if d == 0.0 or v_c == 0.0:
+        return 0.0, 0.0
+    return (v_c if d > 0.0 else -v_c), abs(d) / v_c
+
+
+@njit(cache=True)
+def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out):
+    """One apex-to-apex jump; fills ``out`` (N_OUT) and returns the status."""
+    M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
+    for i in range(N_OUT):
+        out[i] = 0.0
+    out[O_TB] = -1.0          # bottom not reached
+    code, tf, x_f, ld0, thd0 = touchdown_state(x_a, y_a, dx_a, th_td, P)
+    if code != OK:
+        out[0] = code
+        return code
+    out[O_TTD] = tf
+    out[O_XF] = x_f
+    w = math.sqrt(k / M)
+    if act == ACT_PFL_ONLY or act == ACT_NONE:
+        lc1 = 0.0
+        lc2 = 0.0
+    # actuator pre-positioned in flight: ℓ_act(TD) = ℓ_nl,TD (spring pre-loaded)
+    la0 = 0.0
+    if act != ACT_NONE:
+        la0 = l_nl(th_td, thd0, ell0, P)
+        out[O_LNLTD] = la0
+        if la0 < 0.0:
+            out[0] = SPRING_TENSION_AT_TOUCHDOWN
+            return SPRING_TENSION_AT_TOUCHDOWN
+        if sat != 0 and la0 > lact_max:
+            la0 = lact_max
+    e_pre = 0.5 * k * la0 * la0
+    out[O_EPRE] = e_pre
+    # leg must load just after touchdown: δ(0) = -ℓ_act(0) < 0, or = 0 and falling
+    if la0 == 0.0 and ld0 >= 0.0:
+        out[0] = LEG_FORCE_NONPOSITIVE
+        return LEG_FORCE_NONPOSITIVE
+    t_max = 4.0 * _TWO_PI / w
+    h0 = 0.02 / w
+    hmax = (math.pi / w) / 8.0
+    t = 0.0
+    lc_now = 0.0
+    target = lc1
+    pre_bottom = ld0 < 0.0
+    if not pre_bottom:
+        out[O_TB] = 0.0
+        out[O_THB] = th_td
+        target = lc2
+    wabs = e_pre
+    wsgn = e_pre
+    if fast and act != ACT_NONE and sat == 0:
+        l, ld, th, thd = ell0, ld0, th_td, thd0
+        z = np.array([th, thd, wabs, wsgn])
+        while True:
+            u, dur = _schedule_next(lc_now, target, v_c)
+            r0 = ell0 + lc_now
+            A = l - r0
+            B = (ld - u) / w
+            t_end = t + dur if dur > 0.0 else t_max
+            at_bottom = False
+            if pre_bottom:
+                tb = t + seg_bottom(A, B, u, w)
+                if tb <= t_end:
+                    t_end = tb
+                    at_bottom = True
+            if t_end > t_max:
+                t_end = t_max
+                at_bottom = False
+            a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, 0.0)
+            code, t1, z1, ev, ns = _PFL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, 2)
+            l1, ld1, ldd1 = seg_eval(t1 - t, r0, u, A, B, w)
+            if code != REACHED_END or t1 >= t_max:
+                out[O_WABS] = z1[2]
+                out[O_WSGN] = z1[3]
+                st = _finish(out, code, ev, t1, l1, ld1, z1[0], z1[1], x_f, g)
+                out[0] = st
+                return st
+            if at_bottom:
+                pre_bottom = False
+                out[O_TB] = t1
+                out[O_THB] = z1[0]
+                lc_now = target if (dur > 0.0 and t1 >= t + dur) else lc_now + u * (t1 - t)
+                target = lc2
+            else:
+                lc_now = target       # ramp completed
+            t = t1
+            l, ld = l1, ld1
+            z = z1
+    # full state
+    z = np.array([ell0, ld0, th_td, thd0, la0, wabs, wsgn])
+    n_err = 5 if sat != 0 else 4
+    while True:
+        u, dur = _schedule_next(lc_now, target, v_c)
+        t_end = t + dur if dur > 0.0 else t_max
+        if t_end > t_max:
+            t_end = t_max
+        a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, lc_now, u, t,
+             1.0 if pre_bottom else 0.0, float(act), float(sat), 40.0 * w)
+        code, t1, z1, ev, ns = _FULL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, n_err)
+        if code == EVENT and ev == 0:
+            pre_bottom = False
+            out[O_TB] = t1
+            out[O_THB] = z1[2]
+            lc_now = lc_now + u * (t1 - t)
+            target = lc2
+            t = t1
+            z = z1
+            continue
+        if code != REACHED_END or t1 >= t_max:
+            out[O_WABS] = z1[5]
+            out[O_WSGN] = z1[6]
+            st = _finish(out, code, ev, t1, z1[0], z1[1], z1[2], z1[3], x_f, g)
+            out[0] = st
+            return st
+        lc_now = target
+        t = t1
+        z = z1
+
+
+@njit(cache=True)
+def stride_scalar(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol):
+    out = np.empty(N_OUT)
+    stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out)
+    return out
+
+
+@njit(cache=True, parallel=True)
+def stride_batch(S, U, P, act, sat, fast, rtol, atol):
+    n = S.shape[0]
+    out = np.empty((n, N_OUT))
+    for i in prange(n):
+        stride(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, rtol, atol, out[i])
+    return out

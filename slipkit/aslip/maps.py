@@ -1,0 +1,276 @@
+"""Active-SLIP return maps: the exact map (this module) and the shared result types."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..maps import ReturnMap, Step, StepBatch, StepStatus, masked, register_map
+from ..params import check_value
+from . import _kernels as K
+from .params import ActiveApex, AslipParams
+
+__all__ = ["AslipExactMap", "AslipStep", "AslipStepBatch", "ACTUATIONS"]
+
+ACTUATIONS = {"none": K.ACT_NONE, "pfl": K.ACT_PFL, "pfl_only": K.ACT_PFL_ONLY}
+RTOL = 1e-11
+ATOL = 1e-12
+
+_TO_CODES = (StepStatus.OK, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE)
+
+
+@dataclass(frozen=True)
+class AslipStep(Step):
+    """One active-SLIP jump.  ``t_touchdown`` is from the apex; the other times from touchdown."""
+
+    apex: ActiveApex | None = None                  #: next apex (x, y, ẋ)
+    t_touchdown: float | None = None                #: fall time apex -> touchdown [s]
+    t_bottom: float | None = None                   #: touchdown -> leg-length minimum [s]
+    t_takeoff: float | None = None                  #: touchdown -> take-off [s]
+    takeoff: tuple[float, float, float, float] | None = None   #: (x, y, ẋ, ẏ) at take-off
+    theta_takeoff: float | None = None              #: leg angle at take-off [rad]
+    theta_bottom: float | None = None               #: leg angle at the bottom [rad]
+    foot_x: float | None = None                     #: foothold [m]
+    work_abs: float | None = None                   #: ∫|P_act| dt + pre-load energy [J] (paper's W_act,tot)
+    work_signed: float | None = None                #: ∫P_act dt + pre-load energy [J] (= ΔE at apex)
+    preload_energy: float | None = None             #: k ℓ_nl,TD² / 2 [J]
+    l_nl_td: float | None = None                    #: ℓ_nl at touchdown [m]
+
+    @property
+    def state(self) -> ActiveApex | None:
+        return self.apex if self.ok else None
+
+
+@dataclass(frozen=True)
+class AslipStepBatch(StepBatch):
+    """A batch of active-SLIP jumps (masked arrays; ``apex`` and ``takeoff`` are (N, 3) / (N, 4))."""
+
+    apex: np.ma.MaskedArray = None
+    t_touchdown: np.ma.MaskedArray = None
+    t_bottom: np.ma.MaskedArray = None
+    t_takeoff: np.ma.MaskedArray = None
+    takeoff: np.ma.MaskedArray = None
+    theta_takeoff: np.ma.MaskedArray = None
+    theta_bottom: np.ma.MaskedArray = None
+    foot_x: np.ma.MaskedArray = None
+    work_abs: np.ma.MaskedArray = None
+    work_signed: np.ma.MaskedArray = None
+    preload_energy: np.ma.MaskedArray = None
+    l_nl_td: np.ma.MaskedArray = None
+
+    @property
+    def state(self) -> np.ma.MaskedArray:
+        return self.apex
+
+
+def unpack_scalar(o: np.ndarray) -> AslipStep:
+    st = StepStatus(int(o[K.O_STATUS]))
+    ok = st is StepStatus.OK
+    td = st is not StepStatus.APEX_BELOW_TOUCHDOWN
+    stance = td and st not in (StepStatus.SPRING_TENSION_AT_TOUCHDOWN, StepStatus.LEG_FORCE_NONPOSITIVE)
+    to = st in _TO_CODES
+    hb = stance and o[K.O_TB] >= 0.0
+    f = float
+    return AslipStep(
+        status=st,
+        apex=ActiveApex(f(o[K.O_X]), f(o[K.O_Y]), f(o[K.O_DX])) if ok else None,
+        t_touchdown=f(o[K.O_TTD]) if td else None,
+        t_bottom=f(o[K.O_TB]) if hb else None,
+        t_takeoff=f(o[K.O_TTO]) if to else None,
+        takeoff=(f(o[K.O_XTO]), f(o[K.O_YTO]), f(o[K.O_DXTO]), f(o[K.O_DYTO])) if to else None,
+        theta_takeoff=f(o[K.O_THTO]) if to else None,
+        theta_bottom=f(o[K.O_THB]) if hb else None,
+        foot_x=f(o[K.O_XF]) if td else None,
+        work_abs=f(o[K.O_WABS]) if to else None,
+        work_signed=f(o[K.O_WSGN]) if to else None,
+        preload_energy=f(o[K.O_EPRE]) if stance else None,
+        l_nl_td=f(o[K.O_LNLTD]) if td else None,
+    )
+
+
+def unpack_batch(o: np.ndarray) -> AslipStepBatch:
+    st = o[:, K.O_STATUS].astype(np.int64)
+    ok = st == StepStatus.OK
+    td = st != StepStatus.APEX_BELOW_TOUCHDOWN
+    stance = td & ~np.isin(st, [StepStatus.SPRING_TENSION_AT_TOUCHDOWN, StepStatus.LEG_FORCE_NONPOSITIVE])
+    to = np.isin(st, np.array(_TO_CODES))
+    hb = stance & (o[:, K.O_TB] >= 0.0)
+    m2 = lambda cols, mask: np.ma.MaskedArray(np.where(mask[:, None], o[:, cols], 0.0),   # noqa: E731
+                                              mask=np.repeat(~mask[:, None], len(cols), axis=1))
+    return AslipStepBatch(
+        status=st, apex=m2([K.O_X, K.O_Y, K.O_DX], ok), t_touchdown=masked(o[:, K.O_TTD], td),
+        t_bottom=masked(o[:, K.O_TB], hb), t_takeoff=masked(o[:, K.O_TTO], to),
+        takeoff=m2([K.O_XTO, K.O_YTO, K.O_DXTO, K.O_DYTO], to), theta_takeoff=masked(o[:, K.O_THTO], to),
+        theta_bottom=masked(o[:, K.O_THB], hb), foot_x=masked(o[:, K.O_XF], td),
+        work_abs=masked(o[:, K.O_WABS], to), work_signed=masked(o[:, K.O_WSGN], to),
+        preload_energy=masked(o[:, K.O_EPRE], stance), l_nl_td=masked(o[:, K.O_LNLTD], td))
+
+
+class AslipMapBase(ReturnMap):
+    """Validation and plumbing shared by the active-SLIP maps."""
+
+    def __init__(self, params: AslipParams | None = None) -> None:
+        if params is None:
+            params = AslipParams()
+        if not isinstance(params, AslipParams):
+            raise ParameterError(f"params = {params!r} is not an AslipParams")
+        self.params = params
+        self._P = params._kernel_args()
+
+    def _check_control(self, theta_td: float, lc1: float, lc2: float, where: str = "") -> tuple[float, float, float]:
+        p = self.params
+        th = check_value(f"theta_td{where}", theta_td, 0.0, math.pi, "()", "rad", "AslipControl",
+                         "pass radians, not degrees")
+        a = check_value(f"lc1{where}", lc1, -p.lc_max, p.lc_max, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
+        b = check_value(f"lc2{where}", lc2, -p.lc_max, p.lc_max, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
+        return th, a, b
+
+    def _validate(self, state: Any, control: Any) -> tuple[np.ndarray, np.ndarray]:
+        s = np.asarray(state, dtype=float).reshape(-1)
+        if s.size != 3:
+            raise ParameterError(f"apex = {state!r} must be (x, y, xdot)")
+        for name, v in zip(("apex.x", "apex.y", "apex.xdot"), s):
+            check_value(name, v, -math.inf, math.inf, "()", "", "ActiveApex")
+        u = np.asarray(control, dtype=float).reshape(-1)
+        if u.size != 3:
+            raise ParameterError(f"control = {control!r} must be (theta_td, lc1, lc2)")
+        return s, np.array(self._check_control(*u))
+
+    def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
+        S = np.ascontiguousarray(np.asarray(states, dtype=float).reshape(-1, 3))
+        U = np.ascontiguousarray(np.asarray(controls, dtype=float).reshape(-1, 3))
+        if U.shape[0] == 1 and S.shape[0] > 1:
+            U = np.ascontiguousarray(np.repeat(U, S.shape[0], axis=0))
+        if S.shape[0] != U.shape[0]:
+            raise ParameterError(f"apex has {S.shape[0]} rows but control has {U.shape[0]}; they must match")
+        if not np.all(np.isfinite(S)):
+            i = int(np.flatnonzero(~np.all(np.isfinite(S), axis=1))[0])
+            raise ParameterError(f"apex[{i}] = {S[i]} is not finite")
+        bad = ~((U[:, 0] > 0) & (U[:, 0] < math.pi))
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            raise ParameterError(f"theta_td[{i}] = {U[i, 0]:g} rad is outside (0, pi) (AslipControl); "
+                                 "pass radians, not degrees")
+        lm = self.params.lc_max
+        bad = ~(np.abs(U[:, 1:]) <= lm).all(axis=1)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            raise ParameterError(f"lc1, lc2 [{i}] = {U[i, 1]:g}, {U[i, 2]:g} m outside [-{lm:g}, {lm:g}] "
+                                 "(AslipControl, |ℓ_c| <= lc_max)")
+        return S, U
+
+    def step(self, apex: Any, control: Any) -> AslipStep:  # type: ignore[override]
+        """One jump from ``apex`` = (x, y, ẋ) under ``control`` = (θ_TD, ℓ_c1, ℓ_c2).
+
+        Parameters
+        ----------
+        apex : tuple of float
+            (x [m], y [m], ẋ [m/s]) at the apex.
+        control : tuple of float
+            (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with |ℓ_c| <= lc_max.
+        """
+        return super().step(apex, control)
+
+    def step_batch(self, apex: Any, control: Any) -> AslipStepBatch:  # type: ignore[override]
+        """Jumps for ``apex`` (N, 3) and ``control`` (N, 3) (a single control row broadcasts).
+
+        Parameters
+        ----------
+        apex : array_like
+            (N, 3) apex states.
+        control : array_like
+            (N, 3) or (3,) controls.
+        """
+        return super().step_batch(apex, control)
+
+    def sample_inputs(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Fig. 11's ranges: y ∈ [ℓ0, 1.8ℓ0], ẋ ∈ [0.5, 3] ℓ0/τ, θ_TD ∈ [90°, 135°], ℓ_c ∈ ±lc_max.
+
+        Parameters
+        ----------
+        n : int
+            Number of samples.
+        rng : numpy.random.Generator
+            Random source.
+        """
+        p = self.params
+        S = np.column_stack([np.zeros(n), rng.uniform(p.ell0, 1.8 * p.ell0, n), rng.uniform(0.5, 3.0, n)])
+        U = np.column_stack([np.radians(rng.uniform(90, 135, n)), rng.uniform(-p.lc_max, p.lc_max, n),
+                             rng.uniform(-p.lc_max, p.lc_max, n)])
+        return S, U
+
+
+@register_map
+class AslipExactMap(AslipMapBase):
+    """AslipExactMap — exact apex-to-apex map of the active SLIP [Piovan & Byl, seeds/001].
+
+    State   | symbol       | meaning                         | unit
+    apex    | (x, y, ẋ)    | forward position, height, speed | m, m, m/s
+    Control | θ_TD         | touchdown angle from +x (CCW)   | rad, (0, π); > π/2: foot ahead
+            | ℓ_c1, ℓ_c2   | actuator targets before / after the bottom | m, |ℓ_c| <= lc_max
+
+    Guards (touchdown clock)
+    ------------------------
+    y - ℓ0 sin θ_TD (↓, explicit), ℓ̇ (↑, bottom, switches ℓ_c target), δ = ℓ - ℓ0 - ℓ_act (↑, take-off),
+    ẋ (↓, reversal), δ - (ℓ_k,min - ℓ_k0) (↓, bottom-out), y (↓, body on the ground).
+
+    Statuses: OK, APEX_BELOW_TOUCHDOWN, SPRING_TENSION_AT_TOUCHDOWN (ℓ_nl,TD < 0),
+    LEG_FORCE_NONPOSITIVE (passive, ℓ̇_TD >= 0), NEGATIVE_FORWARD_SPEED, SPRING_BOTTOM_OUT,
+    NO_LIFTOFF (no take-off within 4 natural periods, or the body reaches the ground),
+    LIFTOFF_VELOCITY_NONPOSITIVE, MAX_STEPS / SOLVER_FAILED.
+
+    Actuation: ``"pfl"`` ℓ_act = ℓ_nl + ℓ_c (eq. 4 and the two-element ℓ_c schedule);
+    ``"pfl_only"`` ℓ_c ≡ 0; ``"none"`` passive SLIP.  With PFL and no saturation the
+    leg length is the closed form (5)/(6) per segment and only (θ, θ̇) is integrated
+    (compiled DOP853, ``rtol``/``atol``).  ``saturation=True`` makes ℓ_act a state:
+    ℓ̇_act = clip(ṙ + G (r - ℓ_act), ±vact_max), r = clip(ℓ_nl + ℓ_c, ±lact_max)
+    (ṙ = 0 while clipped), G = 40 ω, and ℓ_act held at ±lact_max; the full state
+    (ℓ, ℓ̇, θ, θ̇, ℓ_act) is integrated.  Decisions: docs/decisions.md.
+
+    Parameters
+    ----------
+    params : AslipParams, optional
+        Model parameters (Table I).
+    actuation : str, optional
+        "pfl" (default), "pfl_only" or "none".
+    saturation : bool, optional
+        Apply Table I's actuator position and rate limits.
+    rtol, atol : float, optional
+        Integration tolerances.
+    fast : bool, optional
+        Use the closed-form leg length under PFL (default); False integrates eq. (3).
+
+    Examples
+    --------
+    >>> import math
+    >>> s = AslipExactMap().step((0.0, 1.4, 2.0), (math.radians(103), 0.02, -0.01))
+    >>> s.status.name, [round(v, 4) for v in s.apex]
+    ('OK', [1.4041, 1.4006, 1.5948])
+    """
+
+    map_id = "aslip-exact"
+    is_exact = True
+
+    def __init__(self, params: AslipParams | None = None, actuation: str = "pfl", saturation: bool = False,
+                 rtol: float = RTOL, atol: float = ATOL, fast: bool = True) -> None:
+        super().__init__(params)
+        if actuation not in ACTUATIONS:
+            raise ParameterError(f"actuation = {actuation!r}; allowed {sorted(ACTUATIONS)}")
+        self.actuation = actuation
+        self.saturation = bool(saturation)
+        self.rtol = check_value("rtol", rtol, 1e-14, 1e-3, "[]", "", "AslipExactMap")
+        self.atol = check_value("atol", atol, 0.0, 1.0, "(]", "", "AslipExactMap")
+        self.fast = bool(fast)
+        self._act = ACTUATIONS[actuation]
+
+    def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
+        o = K.stride_scalar(state[0], state[1], state[2], control[0], control[1], control[2], self._P,
+                            self._act, int(self.saturation), self.fast, self.rtol, self.atol)
+        return unpack_scalar(o)
+
+    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
+        o = K.stride_batch(states, controls, self._P, self._act, int(self.saturation), self.fast, self.rtol, self.atol)
+        return unpack_batch(o)
