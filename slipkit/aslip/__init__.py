@@ -4,9 +4,12 @@ Public names
 ------------
 AslipParams, ActiveApex, AslipControl   parameters (Table I), apex state, control
 AslipExactMap                           exact map (PFL closed-form leg length + compiled DOP853)
+AslipApproxMap                          approximate map, method 'paper' (corrected δ̃) or 'improved'
+YuLiCaiMap                              Yu–Li–Cai map of the passive SLIP (Fig. 10 baseline)
 AslipStep, AslipStepBatch               results
 """
-from .maps import AslipExactMap, AslipStep, AslipStepBatch
+from .maps import AslipApproxMap, AslipExactMap, AslipStep, AslipStepBatch, YuLiCaiMap
 from .params import ActiveApex, AslipControl, AslipParams
 
-__all__ = ["AslipParams", "ActiveApex", "AslipControl", "AslipExactMap", "AslipStep", "AslipStepBatch"]
+__all__ = ["AslipParams", "ActiveApex", "AslipControl", "AslipExactMap", "AslipApproxMap", "YuLiCaiMap",
+           "AslipStep", "AslipStepBatch"]

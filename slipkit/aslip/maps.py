@@ -13,7 +13,7 @@ from ..params import check_value
 from . import _kernels as K
 from .params import ActiveApex, AslipParams
 
-__all__ = ["AslipExactMap", "AslipStep", "AslipStepBatch", "ACTUATIONS"]
+__all__ = ["AslipExactMap", "AslipApproxMap", "YuLiCaiMap", "AslipStep", "AslipStepBatch", "ACTUATIONS"]
 
 ACTUATIONS = {"none": K.ACT_NONE, "pfl": K.ACT_PFL, "pfl_only": K.ACT_PFL_ONLY}
 RTOL = 1e-11
@@ -274,3 +274,89 @@ class AslipExactMap(AslipMapBase):
     def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
         o = K.stride_batch(states, controls, self._P, self._act, int(self.saturation), self.fast, self.rtol, self.atol)
         return unpack_batch(o)
+
+
+# ------------------------------------------------------------ approximate maps
+from . import _approx as KA  # noqa: E402
+
+_METHODS = {"paper": KA.METHOD_PAPER, "improved": KA.METHOD_IMPROVED}
+
+
+@register_map
+class AslipApproxMap(AslipMapBase):
+    """AslipApproxMap — approximate stance map of the active SLIP under PFL (Sec. III-A).
+
+    The leg length is the exact closed form (5)/(6) per ℓ_c segment; the angle is
+    the small-angle Mathieu approximation α = (u0 + ε u1)/ℓ with closed-form u0,
+    u1 (see :mod:`slipkit.aslip._approx`).  The take-off time is the root of the
+    spring deflection on the approximate solution.
+
+    ``method="paper"`` is the faithful method with the corrected δ̃ of PAPER-NOTES
+    (its errors are the honest baseline: mean PE_ẋ ≈ 15 % at γ = 20, ≈ 4 % at
+    γ = 200).  ``method="improved"`` keeps the same closed form with better
+    coefficients: the exact mean, first and second Fourier harmonics of
+    1/(1 + ε cos ψ) instead of its first-order truncation, and a least-squares fit
+    of the ramp term ξψ over each segment's own phase range instead of its
+    tangent at ψ = π/2.  It cuts PE_x, PE_y, PE_ẋ 5-14x at no extra order of cost.
+
+    Statuses: as the exact map; reversal and bottom-out are checked at 10 samples
+    per segment; the actuator work is a trapezoid quadrature over those samples.
+
+    Parameters
+    ----------
+    params : AslipParams, optional
+        Model parameters.
+    method : str, optional
+        "paper" or "improved".
+    actuation : str, optional
+        "pfl" (two-element strategy) or "pfl_only" (ℓ_c ≡ 0, Fig. 10).
+    """
+
+    map_id = "aslip-approx"
+    is_exact = False
+
+    def __init__(self, params: AslipParams | None = None, method: str = "paper", actuation: str = "pfl") -> None:
+        super().__init__(params)
+        if method not in _METHODS:
+            raise ParameterError(f"method = {method!r}; allowed {sorted(_METHODS)}")
+        if actuation not in ("pfl", "pfl_only"):
+            raise ParameterError(f"actuation = {actuation!r}; the approximation needs PFL: 'pfl' or 'pfl_only'")
+        self.method = method
+        self.actuation = actuation
+        self._m = _METHODS[method]
+        self._only = actuation == "pfl_only"
+
+    def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
+        return unpack_scalar(KA.approx_scalar(state[0], state[1], state[2], control[0], control[1], control[2],
+                                              self._P, self._m, self._only))
+
+    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
+        return unpack_batch(KA.approx_batch(states, controls, self._P, self._m, self._only))
+
+
+@register_map
+class YuLiCaiMap(AslipMapBase):
+    """YuLiCaiMap — Yu, Li & Cai's perturbation stance map of the passive SLIP (ICRA 2012).
+
+    The baseline of paper Fig. 10.  Dimensionless (t̄ = t/√(ℓ0/g), k̄ = γ): angular
+    momentum frozen at touchdown, C = r̄²θ̄' (r̄ = 1); linearised radial motion
+    r̄ = r_b + a cos(ω0 t̄ + β), r_b = (k̄ + 4C² - 1)/(k̄ + 3C²), ω0 = √(k̄ + 3C²);
+    θ = π/2 + u/r̄ with u'' - (λ² - εδ cos ψ) u = 0, λ² = 1/r_b, ε = a/r_b,
+    δ = ω0² + 1/r_b, first-order perturbation solution; take-off at r̄ = 1.
+    The control's ℓ_c1, ℓ_c2 are ignored (passive leg).
+
+    Parameters
+    ----------
+    params : AslipParams, optional
+        Model parameters (only M, ℓ0, k, g, ℓ_k0, ℓ_k,min are used).
+    """
+
+    map_id = "aslip-yulicai"
+    is_exact = False
+
+    def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
+        return unpack_scalar(KA.approx_scalar(state[0], state[1], state[2], control[0], control[1], control[2],
+                                              self._P, KA.METHOD_YLC, True))
+
+    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
+        return unpack_batch(KA.approx_batch(states, controls, self._P, KA.METHOD_YLC, True))
