@@ -28,3 +28,15 @@ def scm_params(draw, damping=True, equal_links=None):
         return ScmParams(**kw)
     except ParameterError:
         assume(False)
+
+
+from slipkit.aslip import AslipParams  # noqa: E402
+
+
+@st.composite
+def aslip_case(draw, gamma=(10.0, 200.0)):
+    """(params, apex, control) from the paper's sampling ranges (Fig. 11; γ ∈ [10, 200])."""
+    p = AslipParams.from_gamma(draw(st.floats(*gamma)))
+    apex = (draw(st.floats(-2.0, 2.0)), draw(st.floats(1.0, 1.8)), draw(st.floats(0.5, 3.0)))
+    ctl = (math.radians(draw(st.floats(90.0, 135.0))), draw(st.floats(-0.05, 0.05)), draw(st.floats(-0.05, 0.05)))
+    return p, apex, ctl

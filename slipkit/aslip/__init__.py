@@ -6,10 +6,12 @@ AslipParams, ActiveApex, AslipControl   parameters (Table I), apex state, contro
 AslipExactMap                           exact map (PFL closed-form leg length + compiled DOP853)
 AslipApproxMap                          approximate map, method 'paper' (corrected δ̃) or 'improved'
 YuLiCaiMap                              Yu–Li–Cai map of the passive SLIP (Fig. 10 baseline)
+trajectory, AslipTrajectory             time series of one jump (x, y, ℓ, θ, ℓ_act, spring force)
 AslipStep, AslipStepBatch               results
 """
 from .maps import AslipApproxMap, AslipExactMap, AslipStep, AslipStepBatch, YuLiCaiMap
 from .params import ActiveApex, AslipControl, AslipParams
+from .trajectory import AslipTrajectory, trajectory
 
 __all__ = ["AslipParams", "ActiveApex", "AslipControl", "AslipExactMap", "AslipApproxMap", "YuLiCaiMap",
-           "AslipStep", "AslipStepBatch"]
+           "AslipStep", "AslipStepBatch", "trajectory", "AslipTrajectory"]

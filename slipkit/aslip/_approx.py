@@ -43,7 +43,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._kernels import (APEX_BELOW_TOUCHDOWN, LEG_FORCE_NONPOSITIVE, LIFTOFF_VELOCITY_NONPOSITIVE,
+from ._kernels import (O_SL, O_SLA, O_SLC, O_SLD, O_STH, O_STHD, SAMPLED, APEX_BELOW_TOUCHDOWN, LEG_FORCE_NONPOSITIVE, LIFTOFF_VELOCITY_NONPOSITIVE,
                        N_OUT, NEGATIVE_FORWARD_SPEED, NO_LIFTOFF, O_DX, O_DXTO, O_DYTO, O_EPRE, O_LDTO,
                        O_LNLTD, O_LTO, O_STATUS, O_TB, O_THB, O_THDTO, O_THTO, O_TTD, O_TTO, O_WABS,
                        O_WSGN, O_X, O_XF, O_XTO, O_Y, O_YTO, OK, SPRING_BOTTOM_OUT,
@@ -201,8 +201,11 @@ def _finish_apex(out, t, l, ld, th, thd, x_f, g):
 
 
 @njit(cache=True)
-def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out):
-    """Approximate jump under PFL (``only_nl``: ℓ_c ≡ 0); same output layout as the exact kernel."""
+def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=-1.0):
+    """Approximate jump under PFL (``only_nl``: ℓ_c ≡ 0); same output layout as the exact kernel.
+
+    ``t_stop >= 0``: write the approximate state at that touchdown-clock time and return SAMPLED.
+    """
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
     for i in range(N_OUT):
         out[i] = 0.0
@@ -270,6 +273,16 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out):
             D0 = r0 - u * beta / w
             L, Q1, Q2 = ramp_coeffs(c2 / D0, u / (w * D0), g / (w * w * D0), method, beta, beta + w * (t_end - t))
         mc = mathieu_setup(uu0, du0, L, Q1, Q2, beta)
+        if t_stop >= 0.0 and t_stop <= t_end:
+            sl, sld, sth, sthd = _seg_state(t_stop - t, r0, u, A, B, w, mc)
+            out[O_SL] = sl
+            out[O_SLD] = sld
+            out[O_STH] = sth
+            out[O_STHD] = sthd
+            out[O_SLC] = lc_now + u * (t_stop - t)
+            out[O_SLA] = l_nl(sth, sthd, sl, P) + out[O_SLC]
+            out[O_STATUS] = SAMPLED
+            return SAMPLED
         # samples of the segment
         T = t_end - t
         n = N_SAMPLES if T < t_max - t else 4 * N_SAMPLES
@@ -407,7 +420,16 @@ def ylc_stride(x_a, y_a, dx_a, th_td, P, out):
 def stride_any(x, y, dx, th, lc1, lc2, P, method, only_nl, out):
     if method == METHOD_YLC:
         return ylc_stride(x, y, dx, th, P, out)
-    return pfl_stride(x, y, dx, th, lc1, lc2, P, method, only_nl, out)
+    return pfl_stride(x, y, dx, th, lc1, lc2, P, method, only_nl, out, -1.0)
+
+
+@njit(cache=True)
+def approx_samples(x, y, dx, th, lc1, lc2, P, method, only_nl, ts):
+    """Approximate stance states at touchdown-clock times ``ts`` (PFL methods)."""
+    out = np.empty((ts.shape[0], N_OUT))
+    for i in range(ts.shape[0]):
+        pfl_stride(x, y, dx, th, lc1, lc2, P, method, only_nl, out[i], ts[i])
+    return out
 
 
 @njit(cache=True)

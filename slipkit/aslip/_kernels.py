@@ -54,7 +54,10 @@ O_STATUS, O_X, O_Y, O_DX = 0, 1, 2, 3
 O_TTD, O_TB, O_TTO = 4, 5, 6
 O_XTO, O_YTO, O_DXTO, O_DYTO, O_THTO = 7, 8, 9, 10, 11
 O_THB, O_WABS, O_WSGN, O_EPRE, O_LNLTD, O_XF, O_LTO, O_LDTO, O_THDTO = 12, 13, 14, 15, 16, 17, 18, 19, 20
-N_OUT = 21
+# state at t_stop (trajectory sampling): ℓ, ℓ̇, θ, θ̇, ℓ_act, ℓ_c
+O_SL, O_SLD, O_STH, O_STHD, O_SLA, O_SLC = 21, 22, 23, 24, 25, 26
+N_OUT = 27
+SAMPLED = 99   # internal code: stopped at t_stop
 
 _DIRS = np.array([1, 1, -1, -1, -1])
 _TWO_PI = 2.0 * math.pi
@@ -288,8 +291,12 @@ def _schedule_next(lc_now, target, v_c):
 
 
 @njit(cache=True)
-def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out):
-    """One apex-to-apex jump; fills ``out`` (N_OUT) and returns the status."""
+def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, t_stop=-1.0):
+    """One apex-to-apex jump; fills ``out`` (N_OUT) and returns the status.
+
+    With ``t_stop >= 0`` the stance stops there (if it lasts that long), the state
+    is written to O_SL.. and SAMPLED is returned (used by ``trajectory``).
+    """
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
     for i in range(N_OUT):
         out[i] = 0.0
@@ -321,6 +328,9 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out):
         out[0] = LEG_FORCE_NONPOSITIVE
         return LEG_FORCE_NONPOSITIVE
     t_max = 4.0 * _TWO_PI / w
+    sampling = t_stop >= 0.0
+    if sampling and t_stop < t_max:
+        t_max = t_stop
     h0 = 0.02 / w
     hmax = (math.pi / w) / 8.0
     t = 0.0
@@ -354,6 +364,17 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out):
             a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, 0.0)
             code, t1, z1, ev, ns = _PFL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, 2)
             l1, ld1, ldd1 = seg_eval(t1 - t, r0, u, A, B, w)
+            if sampling and code == REACHED_END and t1 >= t_max:
+                out[O_SL] = l1
+                out[O_SLD] = ld1
+                out[O_STH] = z1[0]
+                out[O_STHD] = z1[1]
+                out[O_SLC] = 0.0 if act == ACT_PFL_ONLY else lc_now + u * (t1 - t)
+                out[O_SLA] = l_nl(z1[0], z1[1], l1, P) + out[O_SLC]
+                out[O_WABS] = z1[2]
+                out[O_WSGN] = z1[3]
+                out[0] = SAMPLED
+                return SAMPLED
             if code != REACHED_END or t1 >= t_max:
                 out[O_WABS] = z1[2]
                 out[O_WSGN] = z1[3]
@@ -391,6 +412,23 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out):
             t = t1
             z = z1
             continue
+        if sampling and code == REACHED_END and t1 >= t_max:
+            out[O_SL] = z1[0]
+            out[O_SLD] = z1[1]
+            out[O_STH] = z1[2]
+            out[O_STHD] = z1[3]
+            lcs = 0.0 if act != ACT_PFL else lc_now + u * (t1 - t)
+            out[O_SLC] = lcs
+            if act == ACT_NONE:
+                out[O_SLA] = 0.0
+            elif sat != 0:
+                out[O_SLA] = z1[4]
+            else:
+                out[O_SLA] = l_nl(z1[2], z1[3], z1[0], P) + lcs
+            out[O_WABS] = z1[5]
+            out[O_WSGN] = z1[6]
+            out[0] = SAMPLED
+            return SAMPLED
         if code != REACHED_END or t1 >= t_max:
             out[O_WABS] = z1[5]
             out[O_WSGN] = z1[6]
@@ -405,7 +443,16 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out):
 @njit(cache=True)
 def stride_scalar(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol):
     out = np.empty(N_OUT)
-    stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out)
+    stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out, -1.0)
+    return out
+
+
+@njit(cache=True)
+def stance_samples(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, ts):
+    """Stance states at touchdown-clock times ``ts`` (one re-run per sample; rows of N_OUT)."""
+    out = np.empty((ts.shape[0], N_OUT))
+    for i in range(ts.shape[0]):
+        stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out[i], ts[i])
     return out
 
 
@@ -414,5 +461,5 @@ def stride_batch(S, U, P, act, sat, fast, rtol, atol):
     n = S.shape[0]
     out = np.empty((n, N_OUT))
     for i in prange(n):
-        stride(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, rtol, atol, out[i])
+        stride(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, rtol, atol, out[i], -1.0)
     return out
