@@ -49,6 +49,10 @@ ACT_NONE = 0
 ACT_PFL = 1
 ACT_PFL_ONLY = 2
 
+SAT_NONE = 0      # ideal actuator
+SAT_LIMITS = 1    # rate- and position-limited actuator state
+SAT_NOISY = 2     # PFL law sampled at a fixed rate from noisy θ, θ̇, ℓ (zero-order hold)
+
 # output layout
 O_STATUS, O_X, O_Y, O_DX = 0, 1, 2, 3
 O_TTD, O_TB, O_TTO = 4, 5, 6
@@ -106,7 +110,11 @@ def _full_terms(t, z, a):
             lc = 0.0
             lcd = 0.0
         nl = (M / k) * (g * sth - l * thd * thd)
-        if sat == 0:
+        if sat == SAT_NOISY:
+            # sampled PFL law: ℓ_nl held from the last (noisy) sample, ℓ_c continuous
+            la = a[17] + lc
+            lad = lcd
+        elif sat == 0:
             la = nl + lc
             # ℓ̇_act = ℓ̇_nl + ℓ̇_c, ℓ̇_nl = (M/k)(g cos θ θ̇ - ℓ̇ θ̇² - 2 ℓ θ̇ θ̈)
             lad = (M / k) * (g * cth * thd - ld * thd * thd - 2.0 * l * thd * thdd) + lcd
@@ -135,10 +143,9 @@ def _full_terms(t, z, a):
 
 
 @njit(cache=True)
-def _rhs_full(t, z, a):
+def _rhs_full(t, z, a, out):
     l, ld, th, thd, ldd, thdd, la, lad = _full_terms(t, z, a)
     k, ell0 = a[4], a[1]
-    out = np.empty(7)
     out[0] = ld
     out[1] = ldd
     out[2] = thd
@@ -147,7 +154,6 @@ def _rhs_full(t, z, a):
     p = -k * (l - ell0 - la) * lad
     out[5] = abs(p)
     out[6] = p
-    return out
 
 
 @njit(cache=True)
@@ -197,9 +203,9 @@ def seg_bottom(A, B, u, w):
 
 @njit(cache=True)
 def _pfl_terms(t, z, a):
-    # a = P (10) + (t_seg, r0, u, A, B, lc_start, pre_bottom)
+    # a = P (10) + (t_seg, r0, u, A, B, lc_start, ω)
     M, ell0, k, g = a[0], a[1], a[4], a[9]
-    w = math.sqrt(k / M)
+    w = a[16]
     tau = t - a[10]
     l, ld, ldd = seg_eval(tau, a[11], a[12], a[13], a[14], w)
     lc = a[15] + a[12] * tau
@@ -214,15 +220,13 @@ def _pfl_terms(t, z, a):
 
 
 @njit(cache=True)
-def _rhs_pfl(t, z, a):
+def _rhs_pfl(t, z, a, out):
     l, ld, th, thd, thdd, la, lad = _pfl_terms(t, z, a)
-    out = np.empty(4)
     out[0] = thd
     out[1] = thdd
     p = -a[4] * (l - a[1] - la) * lad
     out[2] = abs(p)
     out[3] = p
-    return out
 
 
 @njit(cache=True)
@@ -291,11 +295,12 @@ def _schedule_next(lc_now, target, v_c):
 
 
 @njit(cache=True)
-def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, t_stop=-1.0):
+def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, t_stop, nz):
     """One apex-to-apex jump; fills ``out`` (N_OUT) and returns the status.
 
     With ``t_stop >= 0`` the stance stops there (if it lasts that long), the state
     is written to O_SL.. and SAMPLED is returned (used by ``trajectory``).
+    ``nz = (σ_θ, σ_θ̇, σ_ℓ, period, seed)`` configures ``sat == SAT_NOISY``.
     """
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
     for i in range(N_OUT):
@@ -319,8 +324,14 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
         if la0 < 0.0:
             out[0] = SPRING_TENSION_AT_TOUCHDOWN
             return SPRING_TENSION_AT_TOUCHDOWN
-        if sat != 0 and la0 > lact_max:
+        if sat == SAT_LIMITS and la0 > lact_max:
             la0 = lact_max
+        if sat == SAT_NOISY:
+            np.random.seed(int(nz[4]))
+            la0 = l_nl(th_td + nz[0] * np.random.randn(), thd0 + nz[1] * np.random.randn(),
+                       ell0 + nz[2] * np.random.randn(), P)
+            if la0 < 0.0:
+                la0 = 0.0
     e_pre = 0.5 * k * la0 * la0
     out[O_EPRE] = e_pre
     # leg must load just after touchdown: δ(0) = -ℓ_act(0) < 0, or = 0 and falling
@@ -331,7 +342,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
     sampling = t_stop >= 0.0
     if sampling and t_stop < t_max:
         t_max = t_stop
-    h0 = 0.02 / w
+    h0 = 0.2 / w          # first step; later segments continue with the controller's proposal
     hmax = (math.pi / w) / 8.0
     t = 0.0
     lc_now = 0.0
@@ -343,7 +354,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
         target = lc2
     wabs = e_pre
     wsgn = e_pre
-    if fast and act != ACT_NONE and sat == 0:
+    if fast and act != ACT_NONE and sat == SAT_NONE:
         l, ld, th, thd = ell0, ld0, th_td, thd0
         z = np.array([th, thd, wabs, wsgn])
         while True:
@@ -361,8 +372,8 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
             if t_end > t_max:
                 t_end = t_max
                 at_bottom = False
-            a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, 0.0)
-            code, t1, z1, ev, ns = _PFL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, 2)
+            a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, w)
+            code, t1, z1, ev, ns, h0 = _PFL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, 2)
             l1, ld1, ldd1 = seg_eval(t1 - t, r0, u, A, B, w)
             if sampling and code == REACHED_END and t1 >= t_max:
                 out[O_SL] = l1
@@ -394,20 +405,39 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
             z = z1
     # full state
     z = np.array([ell0, ld0, th_td, thd0, la0, wabs, wsgn])
-    n_err = 5 if sat != 0 else 4
+    n_err = 5 if sat == SAT_LIMITS else 4
+    held = la0
+    next_sample = nz[3] if sat == SAT_NOISY else math.inf
+    t_seg = t
+    lc_seg = lc_now
     while True:
-        u, dur = _schedule_next(lc_now, target, v_c)
-        t_end = t + dur if dur > 0.0 else t_max
-        if t_end > t_max:
-            t_end = t_max
-        a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, lc_now, u, t,
-             1.0 if pre_bottom else 0.0, float(act), float(sat), 40.0 * w)
-        code, t1, z1, ev, ns = _FULL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, n_err)
+        u, dur = _schedule_next(lc_seg, target, v_c)
+        seg_end = t_seg + dur if dur > 0.0 else t_max
+        t_end = min(seg_end, t_max, next_sample)
+        a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, lc_seg, u, t_seg,
+             1.0 if pre_bottom else 0.0, float(act), float(sat), 40.0 * w, held)
+        code, t1, z1, ev, ns, h0 = _FULL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, n_err)
+        if code == REACHED_END and t1 < min(seg_end, t_max) and t1 >= next_sample:
+            # sample instant of the noisy PFL law: new held ℓ_nl; δ may jump across a guard here
+            held = l_nl(z1[2] + nz[0] * np.random.randn(), z1[3] + nz[1] * np.random.randn(),
+                        z1[0] + nz[2] * np.random.randn(), P)
+            next_sample += nz[3]
+            dl = z1[0] - ell0 - held - (lc_seg + u * (t1 - t_seg))
+            t = t1
+            z = z1
+            if dl >= 0.0 or dl < ellk_min - ellk0:
+                out[O_WABS] = z1[5]
+                out[O_WSGN] = z1[6]
+                st = _finish(out, EVENT, 1 if dl >= 0.0 else 3, t1, z1[0], z1[1], z1[2], z1[3], x_f, g)
+                out[0] = st
+                return st
+            continue
         if code == EVENT and ev == 0:
             pre_bottom = False
             out[O_TB] = t1
             out[O_THB] = z1[2]
-            lc_now = lc_now + u * (t1 - t)
+            lc_seg = lc_seg + u * (t1 - t_seg)
+            t_seg = t1
             target = lc2
             t = t1
             z = z1
@@ -417,12 +447,14 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
             out[O_SLD] = z1[1]
             out[O_STH] = z1[2]
             out[O_STHD] = z1[3]
-            lcs = 0.0 if act != ACT_PFL else lc_now + u * (t1 - t)
+            lcs = 0.0 if act != ACT_PFL else lc_seg + u * (t1 - t_seg)
             out[O_SLC] = lcs
             if act == ACT_NONE:
                 out[O_SLA] = 0.0
-            elif sat != 0:
+            elif sat == SAT_LIMITS:
                 out[O_SLA] = z1[4]
+            elif sat == SAT_NOISY:
+                out[O_SLA] = held + lcs
             else:
                 out[O_SLA] = l_nl(z1[2], z1[3], z1[0], P) + lcs
             out[O_WABS] = z1[5]
@@ -435,31 +467,35 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
             st = _finish(out, code, ev, t1, z1[0], z1[1], z1[2], z1[3], x_f, g)
             out[0] = st
             return st
-        lc_now = target
+        lc_seg = target       # ramp completed
+        t_seg = t1
         t = t1
         z = z1
 
 
 @njit(cache=True)
-def stride_scalar(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol):
+def stride_scalar(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, nz):
     out = np.empty(N_OUT)
-    stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out, -1.0)
+    stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out, -1.0, nz)
     return out
 
 
 @njit(cache=True)
-def stance_samples(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, ts):
+def stance_samples(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, ts, nz):
     """Stance states at touchdown-clock times ``ts`` (one re-run per sample; rows of N_OUT)."""
     out = np.empty((ts.shape[0], N_OUT))
     for i in range(ts.shape[0]):
-        stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out[i], ts[i])
+        stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out[i], ts[i], nz)
     return out
 
 
 @njit(cache=True, parallel=True)
-def stride_batch(S, U, P, act, sat, fast, rtol, atol):
+def stride_batch(S, U, P, act, sat, fast, rtol, atol, nz):
+    """Batch of jumps; with SAT_NOISY row i uses the seed nz[4] + i."""
     n = S.shape[0]
     out = np.empty((n, N_OUT))
     for i in prange(n):
-        stride(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, rtol, atol, out[i], -1.0)
+        nzi = nz.copy()
+        nzi[4] = nz[4] + i
+        stride(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, rtol, atol, out[i], -1.0, nzi)
     return out

@@ -13,13 +13,37 @@ from ..params import check_value
 from . import _kernels as K
 from .params import ActiveApex, AslipParams
 
-__all__ = ["AslipExactMap", "AslipApproxMap", "YuLiCaiMap", "AslipStep", "AslipStepBatch", "ACTUATIONS"]
+__all__ = ["AslipExactMap", "AslipApproxMap", "YuLiCaiMap", "AslipStep", "AslipStepBatch", "SensorNoise", "ACTUATIONS"]
 
 ACTUATIONS = {"none": K.ACT_NONE, "pfl": K.ACT_PFL, "pfl_only": K.ACT_PFL_ONLY}
-RTOL = 1e-11
+RTOL = 1e-10
 ATOL = 1e-12
 
 _TO_CODES = (StepStatus.OK, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE)
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Measurement noise of the PFL law (paper Sec. IV-C, Fig. 12).
+
+    The controller samples θ, θ̇, ℓ every ``period`` seconds with zero-mean Gaussian
+    noise and holds ℓ_nl until the next sample (zero-order hold); ℓ_c stays
+    continuous.  Row i of a batch uses the seed ``seed + i``; a scalar step uses ``seed``.
+    """
+
+    sigma_theta: float = 0.1      #: σ of θ [rad]
+    sigma_thetadot: float = 0.1   #: σ of θ̇ [rad/s]
+    sigma_ell: float = 0.01       #: σ of ℓ [m]
+    period: float = 1e-3          #: controller period [s] (1000 Hz)
+    seed: int = 0                 #: seed of the noise
+
+    def __post_init__(self) -> None:
+        for name in ("sigma_theta", "sigma_thetadot", "sigma_ell"):
+            check_value(name, getattr(self, name), 0.0, math.inf, "[)", "", "SensorNoise")
+        check_value("period", self.period, 1e-6, 1.0, "[]", "s", "SensorNoise")
+
+    def _array(self) -> np.ndarray:
+        return np.array([self.sigma_theta, self.sigma_thetadot, self.sigma_ell, self.period, float(self.seed)])
 
 
 @dataclass(frozen=True)
@@ -242,6 +266,8 @@ class AslipExactMap(AslipMapBase):
         Integration tolerances.
     fast : bool, optional
         Use the closed-form leg length under PFL (default); False integrates eq. (3).
+    sensor_noise : SensorNoise, optional
+        Run the PFL law from noisy, sampled measurements (Fig. 12); the full state is integrated.
 
     Examples
     --------
@@ -255,8 +281,13 @@ class AslipExactMap(AslipMapBase):
     is_exact = True
 
     def __init__(self, params: AslipParams | None = None, actuation: str = "pfl", saturation: bool = False,
-                 rtol: float = RTOL, atol: float = ATOL, fast: bool = True) -> None:
+                 rtol: float = RTOL, atol: float = ATOL, fast: bool = True, sensor_noise: SensorNoise | None = None) -> None:
         super().__init__(params)
+        if sensor_noise is not None and saturation:
+            raise ParameterError("sensor_noise and saturation cannot be combined (choose one actuator model)")
+        if sensor_noise is not None and actuation == "none":
+            raise ParameterError("sensor_noise needs a PFL actuation ('pfl' or 'pfl_only')")
+        self.sensor_noise = sensor_noise
         if actuation not in ACTUATIONS:
             raise ParameterError(f"actuation = {actuation!r}; allowed {sorted(ACTUATIONS)}")
         self.actuation = actuation
@@ -265,14 +296,16 @@ class AslipExactMap(AslipMapBase):
         self.atol = check_value("atol", atol, 0.0, 1.0, "(]", "", "AslipExactMap")
         self.fast = bool(fast)
         self._act = ACTUATIONS[actuation]
+        self._sat = K.SAT_NOISY if sensor_noise is not None else (K.SAT_LIMITS if self.saturation else K.SAT_NONE)
+        self._nz = sensor_noise._array() if sensor_noise is not None else np.zeros(5)
 
     def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
         o = K.stride_scalar(state[0], state[1], state[2], control[0], control[1], control[2], self._P,
-                            self._act, int(self.saturation), self.fast, self.rtol, self.atol)
+                            self._act, self._sat, self.fast, self.rtol, self.atol, self._nz)
         return unpack_scalar(o)
 
     def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
-        o = K.stride_batch(states, controls, self._P, self._act, int(self.saturation), self.fast, self.rtol, self.atol)
+        o = K.stride_batch(states, controls, self._P, self._act, self._sat, self.fast, self.rtol, self.atol, self._nz)
         return unpack_batch(o)
 
 

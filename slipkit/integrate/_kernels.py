@@ -7,7 +7,7 @@ the step-size controller follows scipy's ``RungeKutta._step_impl``.
 Vector fields and events are numba-compiled module-level functions, bound by
 :func:`make_integrator`:
 
-* ``rhs(t, y, args) -> dy`` (1-D float array),
+* ``rhs(t, y, args, out)`` writes dy/dt into ``out`` (no allocation in the step loop),
 * ``events(t, y, args, out)`` writes the value of each guard into ``out``.
 
 Trigger rule (Drake's witness rule): guard ``i`` with direction ``+1`` fires when
@@ -89,45 +89,58 @@ def make_integrator(rhs, events):
     would be a dynamic global and defeat the cache).
     """
     @njit(cache=True)
-    def rk_step(t, y, f0, h, args, K):
-        """One DOP853 step of size ``h``; fills ``K`` (13 x n); returns (y_new, f_new)."""
+    def rk_step(t, y, h, args, K, ytmp, y_new):
+        """One DOP853 step of size ``h`` from (t, y) with K[0] = f(t, y) already set.
+
+        Fills K[1..12] and ``y_new``; K[12] becomes f(t + h, y_new).
+        """
         n = y.shape[0]
-        K[0, :] = f0
-        ytmp = np.empty(n)
         for s in range(1, N_STAGES):
             for i in range(n):
                 acc = 0.0
                 for j in range(s):
                     acc += A[s, j] * K[j, i]
                 ytmp[i] = y[i] + h * acc
-            K[s, :] = rhs(t + C[s] * h, ytmp, args)
-        y_new = np.empty(n)
+            rhs(t + C[s] * h, ytmp, args, K[s])
         for i in range(n):
             acc = 0.0
             for j in range(N_STAGES):
                 acc += B[j] * K[j, i]
             y_new[i] = y[i] + h * acc
-        f_new = rhs(t + h, y_new, args)
-        K[N_STAGES, :] = f_new
-        return y_new, f_new
+        rhs(t + h, y_new, args, K[N_STAGES])
 
     @njit(cache=True)
-    def _locate(k, direction, t, y, f0, h, g_lo, g_hi, args, K, gbuf):
-        """Root of guard ``k`` on the step [t, t+h]: Illinois on the sub-step size."""
+    def _locate(k, direction, t, y, h, g_lo, g_hi, args, K, ytmp, yt, gbuf, y1):
+        """Root of guard ``k`` on the step [t, t+h].
+
+        1. Illinois on the guard along the cubic Hermite interpolant of the step
+           (no vector-field evaluations) gives a guess tau0.
+        2. Illinois on the exact sub-step guard g(tau) = guard(DOP853 step of
+           size tau), with the bracket first tightened around tau0, finishes in
+           a few sub-steps; the event state carries the method's full order.
+        K[0] = f(t, y) and K[12] = f(t + h, y1) on entry.
+        """
+        n = y.shape[0]
+        f1 = K[N_STAGES].copy()
+        # -- 1. guess on the Hermite interpolant
         a = 0.0
         b = h
         fa = g_lo
         fb = g_hi
         side = 0
-        tau = h
-        tol = 4.0 * 2.220446049250313e-16 * max(abs(t), abs(t + h), 1e-300)
-        for _ in range(100):
-            if b - a <= tol:
+        for _ in range(60):
+            if b - a <= 1e-10 * h:
                 break
             tau = (a * fb - b * fa) / (fb - fa)
             if not (a < tau < b):
                 tau = 0.5 * (a + b)
-            yt, _f = rk_step(t, y, f0, tau, args, K)
+            th = tau / h
+            h00 = (1.0 + 2.0 * th) * (1.0 - th) ** 2
+            h10 = th * (1.0 - th) ** 2
+            h01 = th * th * (3.0 - 2.0 * th)
+            h11 = th * th * (th - 1.0)
+            for i in range(n):
+                yt[i] = h00 * y[i] + h10 * h * K[0, i] + h01 * y1[i] + h11 * h * f1[i]
             events(t + tau, yt, args, gbuf)
             ft = gbuf[k]
             if _crossed(fa, ft, direction) or ft == 0.0:
@@ -142,7 +155,46 @@ def make_integrator(rhs, events):
                 if side == 1:
                     fb *= 0.5
                 side = 1
-        return b
+        tau0 = 0.5 * (a + b)
+        # -- 2. exact sub-steps, bracket [lo, hi] with g(lo) on the start side
+        lo = 0.0
+        hi = h
+        glo = g_lo
+        ghi = g_hi
+        tol = 4.0 * 2.220446049250313e-16 * max(abs(t), abs(t + h), 1e-300)
+        delta = max(1e-7 * h, tol)
+        probes = 0
+        side = 0
+        tau = tau0
+        for it in range(100):
+            if hi - lo <= tol:
+                break
+            if probes >= 2:
+                tau = (lo * ghi - hi * glo) / (ghi - glo)
+            if not (lo < tau < hi):
+                tau = 0.5 * (lo + hi)
+            rk_step(t, y, tau, args, K, ytmp, yt)
+            events(t + tau, yt, args, gbuf)
+            ft = gbuf[k]
+            crossed = _crossed(glo, ft, direction) or ft == 0.0
+            if crossed:
+                hi = tau
+                ghi = ft
+                if side == -1:
+                    glo *= 0.5
+                side = -1
+            else:
+                lo = tau
+                glo = ft
+                if side == 1:
+                    ghi *= 0.5
+                side = 1
+            probes += 1
+            if probes == 1:
+                # second probe just across the guess: a tight bracket if the guess was good
+                tau = tau - delta if crossed else tau + delta
+                side = 0
+        return hi
 
     @njit(cache=True)
     def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf,
@@ -152,37 +204,43 @@ def make_integrator(rhs, events):
         ``max_step`` caps the step size (use it so that a guard cannot cross
         zero twice inside one step unseen); only the first ``n_err`` components
         are error-controlled (-1: all; quadrature states such as work integrals
-        ride along at the method's order).  Returns ``(code, t, y, event_index, n_steps)`` with ``code`` one of
-        REACHED_END, EVENT, MAX_STEPS, STEP_UNDERFLOW and ``event_index`` -1 when no
-        event fired.
+        ride along at the method's order).  Returns ``(code, t, y, event_index, n_steps, h_next)``
+        with ``code`` one of REACHED_END, EVENT, MAX_STEPS, STEP_UNDERFLOW and
+        ``event_index`` -1 when no event fired; ``h_next`` is the step size the
+        controller proposes next (pass it as ``h0`` of a continuation).
         """
         n = y0.shape[0]
         ne = n if n_err < 0 else n_err
         K = np.empty((N_STAGES + 1, n))
-        t = t0
+        ytmp = np.empty(n)
         y = y0.copy()
-        f = rhs(t, y, args)
-        g_old = np.empty(max(n_events, 1))
-        g_new = np.empty(max(n_events, 1))
-        gbuf = np.empty(max(n_events, 1))
+        y_new = np.empty(n)
+        yt = np.empty(n)
+        t = t0
+        rhs(t, y, args, K[0])
+        m = max(n_events, 1)
+        g_old = np.empty(m)
+        g_new = np.empty(m)
+        gbuf = np.empty(m)
         if n_events > 0:
             events(t, y, args, g_old)
         h_abs = min(abs(h0), abs(t_end - t0)) if t_end > t0 else 0.0
-        if h_abs == 0.0:
-            return REACHED_END, t, y, -1, 0
+        if h_abs <= 10.0 * abs(np.nextafter(t, np.inf) - t):
+            # empty or round-off-sized interval: nothing to integrate
+            return REACHED_END, max(t, t_end), y, -1, 0, h0
         steps = 0
         while steps < max_steps:
             min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
             if h_abs < min_step:
-                return STEP_UNDERFLOW, t, y, -1, steps
+                return STEP_UNDERFLOW, t, y, -1, steps, h_abs
             rejected = False
             while True:
-                h = h_abs
+                h = min(h_abs, max_step)
                 last = False
                 if t + h >= t_end:
                     h = t_end - t
                     last = True
-                y_new, f_new = rk_step(t, y, f, h, args, K)
+                rk_step(t, y, h, args, K, ytmp, y_new)
                 en = error_norm(K, h, y, y_new, rtol, atol, ne)
                 if en < 1.0:
                     if en == 0.0:
@@ -191,13 +249,13 @@ def make_integrator(rhs, events):
                         fac = min(MAX_FACTOR, SAFETY * en ** ERR_EXPONENT)
                     if rejected:
                         fac = min(1.0, fac)
-                    h_next = h_abs * fac
+                    h_next = h * fac
                     break
-                h_abs *= max(MIN_FACTOR, SAFETY * en ** ERR_EXPONENT)
+                h_abs = h * max(MIN_FACTOR, SAFETY * en ** ERR_EXPONENT)
                 rejected = True
                 last = False
                 if h_abs < min_step:
-                    return STEP_UNDERFLOW, t, y, -1, steps
+                    return STEP_UNDERFLOW, t, y, -1, steps, h_abs
             steps += 1
             if n_events > 0:
                 events(t + h, y_new, args, g_new)
@@ -205,22 +263,23 @@ def make_integrator(rhs, events):
                 best_tau = h
                 for k in range(n_events):
                     if _crossed(g_old[k], g_new[k], directions[k]):
-                        tau = _locate(k, directions[k], t, y, f, h,
-                                      g_old[k], g_new[k], args, K, gbuf)
+                        # K[0] holds f(t, y); K[1..] are scratch from here on
+                        tau = _locate(k, directions[k], t, y, h, g_old[k], g_new[k], args, K, ytmp, yt, gbuf, y_new)
                         if best < 0 or tau < best_tau:
                             best = k
                             best_tau = tau
                 if best >= 0:
-                    ye, _f = rk_step(t, y, f, best_tau, args, K)
-                    return EVENT, t + best_tau, ye, best, steps
+                    rk_step(t, y, best_tau, args, K, ytmp, yt)
+                    return EVENT, t + best_tau, yt, best, steps, h_next
                 for k in range(n_events):
                     g_old[k] = g_new[k]
             t = t + h
-            y = y_new
-            f = f_new
+            for i in range(n):
+                y[i] = y_new[i]
+                K[0, i] = K[N_STAGES, i]
             h_abs = h_next
             if last:
-                return REACHED_END, t_end, y, -1, steps
-        return MAX_STEPS, t, y, -1, steps
+                return REACHED_END, t_end, y, -1, steps, h_abs
+        return MAX_STEPS, t, y, -1, steps, h_abs
 
     return Integrator(integrate, rk_step)

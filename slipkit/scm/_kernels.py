@@ -253,13 +253,11 @@ def phase1_closed(y_td, v_td, om, t_end, P):
 
 # ----------------------------------------------- phase 1, numerical (any l1, l2)
 @njit(cache=True)
-def _rhs(t, z, P):
+def _rhs(t, z, P, out):
     k, d, m, l0, l1, l2, g, th1, om = P
     r = crank_r(th1 + om * t, l1, l2)
-    out = np.empty(2)
     out[0] = z[1]
     out[1] = -g - (k / m) * (z[0] - l0 - r) - (d / m) * z[1]
-    return out
 
 
 @njit(cache=True)
@@ -284,7 +282,7 @@ def phase1_numeric(y_td, v_td, om, t_end, P, rtol, atol):
     h0 = min(t_end, 0.01 / math.sqrt(k / m))
     # guards are checked at least 16 times per half period of the fastest motion (as in phase1_closed)
     hmax = min(math.pi / math.sqrt(k / m), math.pi / abs(om)) / 16.0
-    code, t, z, ev, ns = _INTEGRATOR.integrate(2, _DIRS, 0.0, z0, t_end, Pn, rtol, atol, h0, 100000, hmax)
+    code, t, z, ev, ns, hn = _INTEGRATOR.integrate(2, _DIRS, 0.0, z0, t_end, Pn, rtol, atol, h0, 100000, hmax)
     if code == EVENT:
         if ev == 0:
             return OK, t, z[0], 0.0, True
@@ -408,7 +406,7 @@ def phase1_samples(ts, y_td, v_td, om, P, closed, rtol, atol):
     h0 = 0.01 / math.sqrt(k / m)
     for i in range(n):
         if ts[i] > t:
-            code, t, z, ev, ns = _INTEGRATOR.integrate(0, _DIRS, t, z, ts[i], Pn, rtol, atol, h0, 100000)
+            code, t, z, ev, ns, hn = _INTEGRATOR.integrate(0, _DIRS, t, z, ts[i], Pn, rtol, atol, h0, 100000)
         out[i, 0] = z[0]
         out[i, 1] = z[1]
     return out
