@@ -347,14 +347,16 @@ def errors_by_gamma(gammas, n: int, rng: np.random.Generator, saturation: bool) 
 def aslip_errors(quick: bool = False) -> StudyResult:
     rng = np.random.default_rng(SEED)
     g10 = [20, 100, 200] if quick else [20, 40, 60, 80, 100, 120, 140, 160, 180, 200]
-    n10 = 300 if quick else 5000
+    n10 = 300 if quick else 2000
     g11 = [20, 50, 100, 200] if quick else [20, 30, 50, 75, 100, 150, 200]
     n11 = 2000 if quick else 60000
+    n_sat = 500 if quick else 6000     # the saturated exact map integrates the full state (about 10x slower)
     res = StudyResult("aslip-errors", seed=SEED, params=_pd(AslipParams()),
                       config=dict(fig10=dict(gammas=g10, n=n10, y=[1, 2.5], dx=[0.3, 3], theta_deg=[85, 150],
                                              actuator_limits=[0.05, 0.5]),
                                   fig11=dict(gammas=g11, n_per_gamma=n11, y=[1, 1.8], dx=[0.5, 3], theta_deg=[90, 135],
-                                             lc=[-0.05, 0.05], saturation="both (reported)")))
+                                             lc=[-0.05, 0.05], saturation="both (reported)",
+                                             n_per_gamma_saturated=n_sat)))
     f10: dict[str, list] = {"gamma": g10}
     for gm in g10:
         p = AslipParams.from_gamma(gm)
@@ -383,7 +385,7 @@ def aslip_errors(quick: bool = False) -> StudyResult:
     res.tables["fig10"] = {k: np.asarray(v, float) for k, v in f10.items()}
     t0 = time.perf_counter()
     unsat = errors_by_gamma(g11, n11, rng, saturation=False)
-    sat = errors_by_gamma(g11, n11, rng, saturation=True)
+    sat = errors_by_gamma(g11, min(n11, n_sat), rng, saturation=True)
     res.extras["fig11_seconds"] = time.perf_counter() - t0
     f11: dict[str, list] = {"gamma": g11}
     for meth in ("paper", "improved"):
@@ -429,7 +431,8 @@ def aslip_errors(quick: bool = False) -> StudyResult:
         "PE (eq. 13) per jump, then mean and std over the jumps where both maps succeed; failures are counted by "
         "type and the jumps where only one map fails are counted separately (result.json).",
         "Fig. 11 is computed twice: against the ideal-PFL exact map (the approximation's own error, the numbers "
-        "PAPER-NOTES quotes) and against the exact map with Table I saturation (the caption's set-up).",
+        "PAPER-NOTES quotes) and against the exact map with Table I saturation (the caption's set-up) on a "
+        "6,000-state subsample per γ (the saturated map integrates the full state).",
         "Fig. 10: PFL approximation with ℓ_c ≡ 0 against the ideal-PFL exact map (plotted), and against the exact "
         "map with the caption's limits (0.05 ℓ0, 0.5 ℓ0/τ, saturating; in the table); Yu–Li–Cai against the "
         "passive exact map. Symmetric = θ(t_bottom) = π/2 for each model.",
