@@ -13,9 +13,10 @@ Vector fields and events are numba-compiled module-level functions, bound by
 Trigger rule (Drake's witness rule): guard ``i`` with direction ``+1`` fires when
 its value goes from ``< 0`` to ``>= 0`` inside a step, direction ``-1`` from ``> 0`` to
 ``<= 0``.  A guard that is zero at the start of an integration never fires there.
-An event is located by root-finding on the *step itself*: the state at
-``t + tau`` is a DOP853 step of size ``tau`` from the step start, so the event
-state carries the method's full order (no interpolant error).
+An event is located by root-finding (Illinois) on DOP853's 7th-order dense
+output of the step (scipy's ``Dop853DenseOutput``: three extra stages per
+located step), so locating costs three vector-field evaluations and the event
+state carries the interpolant's error, of the order of the step's local error.
 """
 from __future__ import annotations
 
@@ -26,9 +27,13 @@ from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _c
 
 N_STAGES = _c.N_STAGES
+N_EXT = _c.N_STAGES_EXTENDED
 A = np.ascontiguousarray(_c.A[:N_STAGES, :N_STAGES])
 B = np.ascontiguousarray(_c.B)
 C = np.ascontiguousarray(_c.C[:N_STAGES])
+A_EXTRA = np.ascontiguousarray(_c.A[N_STAGES + 1:])
+C_EXTRA = np.ascontiguousarray(_c.C[N_STAGES + 1:])
+D_DENSE = np.ascontiguousarray(_c.D)
 E3 = np.ascontiguousarray(_c.E3)
 E5 = np.ascontiguousarray(_c.E5)
 
@@ -110,37 +115,66 @@ def make_integrator(rhs, events):
         rhs(t + h, y_new, args, K[N_STAGES])
 
     @njit(cache=True)
-    def _locate(k, direction, t, y, h, g_lo, g_hi, args, K, ytmp, yt, gbuf, y1):
-        """Root of guard ``k`` on the step [t, t+h].
+    def _dense(t, y, h, y1, args, K, KX, F, ytmp):
+        """Coefficients F (7 x n) of the step's dense output (scipy's DOP853 interpolant).
 
-        1. Illinois on the guard along the cubic Hermite interpolant of the step
-           (no vector-field evaluations) gives a guess tau0.
-        2. Illinois on the exact sub-step guard g(tau) = guard(DOP853 step of
-           size tau), with the bracket first tightened around tau0, finishes in
-           a few sub-steps; the event state carries the method's full order.
-        K[0] = f(t, y) and K[12] = f(t + h, y1) on entry.
+        K[0..12] hold the step's stages with K[12] = f(t + h, y1); KX (3 x n) gets the
+        three extra stages.
         """
         n = y.shape[0]
-        f1 = K[N_STAGES].copy()
-        # -- 1. guess on the Hermite interpolant
+        for e in range(3):
+            s = N_STAGES + 1 + e
+            for i in range(n):
+                acc = 0.0
+                for j in range(N_STAGES + 1):
+                    acc += A_EXTRA[e, j] * K[j, i]
+                for j in range(e):
+                    acc += A_EXTRA[e, N_STAGES + 1 + j] * KX[j, i]
+                ytmp[i] = y[i] + h * acc
+            rhs(t + C_EXTRA[e] * h, ytmp, args, KX[e])
+        for i in range(n):
+            dy = y1[i] - y[i]
+            F[0, i] = dy
+            F[1, i] = h * K[0, i] - dy
+            F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
+            for r in range(4):
+                acc = 0.0
+                for j in range(N_STAGES + 1):
+                    acc += D_DENSE[r, j] * K[j, i]
+                for j in range(3):
+                    acc += D_DENSE[r, N_STAGES + 1 + j] * KX[j, i]
+                F[3 + r, i] = h * acc
+
+    @njit(cache=True)
+    def _dense_eval(x, y, F, out):
+        """Dense output at the fraction x of the step (scipy's Dop853DenseOutput)."""
+        n = y.shape[0]
+        for i in range(n):
+            v = 0.0
+            for q in range(7):
+                v += F[6 - q, i]
+                if q % 2 == 0:
+                    v *= x
+                else:
+                    v *= 1.0 - x
+            out[i] = v + y[i]
+
+    @njit(cache=True)
+    def _locate(k, direction, t, y, h, g_lo, g_hi, args, F, yt, gbuf):
+        """Root of guard ``k`` on the step [t, t+h] by Illinois on the dense output."""
         a = 0.0
         b = h
         fa = g_lo
         fb = g_hi
         side = 0
-        for _ in range(60):
-            if b - a <= 1e-10 * h:
+        tol = 4.0 * 2.220446049250313e-16 * max(abs(t), abs(t + h), 1e-300)
+        for _ in range(200):
+            if b - a <= tol:
                 break
             tau = (a * fb - b * fa) / (fb - fa)
             if not (a < tau < b):
                 tau = 0.5 * (a + b)
-            th = tau / h
-            h00 = (1.0 + 2.0 * th) * (1.0 - th) ** 2
-            h10 = th * (1.0 - th) ** 2
-            h01 = th * th * (3.0 - 2.0 * th)
-            h11 = th * th * (th - 1.0)
-            for i in range(n):
-                yt[i] = h00 * y[i] + h10 * h * K[0, i] + h01 * y1[i] + h11 * h * f1[i]
+            _dense_eval(tau / h, y, F, yt)
             events(t + tau, yt, args, gbuf)
             ft = gbuf[k]
             if _crossed(fa, ft, direction) or ft == 0.0:
@@ -155,46 +189,7 @@ def make_integrator(rhs, events):
                 if side == 1:
                     fb *= 0.5
                 side = 1
-        tau0 = 0.5 * (a + b)
-        # -- 2. exact sub-steps, bracket [lo, hi] with g(lo) on the start side
-        lo = 0.0
-        hi = h
-        glo = g_lo
-        ghi = g_hi
-        tol = 4.0 * 2.220446049250313e-16 * max(abs(t), abs(t + h), 1e-300)
-        delta = max(1e-7 * h, tol)
-        probes = 0
-        side = 0
-        tau = tau0
-        for it in range(100):
-            if hi - lo <= tol:
-                break
-            if probes >= 2:
-                tau = (lo * ghi - hi * glo) / (ghi - glo)
-            if not (lo < tau < hi):
-                tau = 0.5 * (lo + hi)
-            rk_step(t, y, tau, args, K, ytmp, yt)
-            events(t + tau, yt, args, gbuf)
-            ft = gbuf[k]
-            crossed = _crossed(glo, ft, direction) or ft == 0.0
-            if crossed:
-                hi = tau
-                ghi = ft
-                if side == -1:
-                    glo *= 0.5
-                side = -1
-            else:
-                lo = tau
-                glo = ft
-                if side == 1:
-                    ghi *= 0.5
-                side = 1
-            probes += 1
-            if probes == 1:
-                # second probe just across the guess: a tight bracket if the guess was good
-                tau = tau - delta if crossed else tau + delta
-                side = 0
-        return hi
+        return b
 
     @njit(cache=True)
     def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf,
@@ -219,6 +214,8 @@ def make_integrator(rhs, events):
         t = t0
         rhs(t, y, args, K[0])
         m = max(n_events, 1)
+        KX = np.empty((3, n))
+        F = np.empty((7, n))
         g_old = np.empty(m)
         g_new = np.empty(m)
         gbuf = np.empty(m)
@@ -261,15 +258,22 @@ def make_integrator(rhs, events):
                 events(t + h, y_new, args, g_new)
                 best = -1
                 best_tau = h
+                have_dense = False
                 for k in range(n_events):
                     if _crossed(g_old[k], g_new[k], directions[k]):
-                        # K[0] holds f(t, y); K[1..] are scratch from here on
-                        tau = _locate(k, directions[k], t, y, h, g_old[k], g_new[k], args, K, ytmp, yt, gbuf, y_new)
+                        if not have_dense:
+                            _dense(t, y, h, y_new, args, K, KX, F, ytmp)
+                            have_dense = True
+                        tau = _locate(k, directions[k], t, y, h, g_old[k], g_new[k], args, F, yt, gbuf)
                         if best < 0 or tau < best_tau:
                             best = k
                             best_tau = tau
                 if best >= 0:
-                    rk_step(t, y, best_tau, args, K, ytmp, yt)
+                    if best_tau >= h:
+                        for i in range(n):
+                            yt[i] = y_new[i]
+                    else:
+                        _dense_eval(best_tau / h, y, F, yt)
                     return EVENT, t + best_tau, yt, best, steps, h_next
                 for k in range(n_events):
                     g_old[k] = g_new[k]
