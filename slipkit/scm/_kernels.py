@@ -97,14 +97,18 @@ def phase2(y2, v2, r_l, P, newton_steps):
     k, d, m = P[0], P[1], P[2]
     g = P[6]
     s, wd, y_eq, a1, a2, b1, b2 = _osc_coeffs(y2, v2, r_l, P)
-    if v2 < 0.0:
-        tau_b = math.atan2(-b1, b2) / wd
-    else:
-        tau_b = 0.0
     c1 = k * a1 + d * b1
     c2 = k * a2 + d * b2
     mg = m * g
-    hb = _h_eval(tau_b, s, wd, c1, c2, mg)
+    if v2 < 0.0:
+        xb = math.atan2(-b1, b2)
+        tau_b = xb / wd
+        # cos, sin of wd*tau_b straight from the atan2 arguments (no trig)
+        rb = math.hypot(b1, b2)
+        hb = math.exp(-s * tau_b) * (c1 * b2 - c2 * b1) / rb - mg
+    else:
+        tau_b = 0.0
+        hb = c1 - mg
     if hb >= 0.0:
         return LEG_FORCE_NONPOSITIVE, tau_b, 0.0, 0.0, 0.0
     if newton_steps >= 0:
@@ -127,17 +131,27 @@ def phase2(y2, v2, r_l, P, newton_steps):
     tau_m = base + n * period
     if tau_m <= tau_b:
         tau_m += period
-    hm = _h_eval(tau_m, s, wd, c1, c2, mg)
+    R = math.hypot(c1, c2)
+    em = math.exp(-s * tau_m)
+    # h at its maximum, cos(wd tau_m - phi) = cos(atan(s/wd)) = wd / sqrt(wd² + s²)
+    hm = em * R * wd / math.sqrt(wd * wd + s * s) - mg
     if hm < 0.0:
         return NO_LIFTOFF, tau_b, 0.0, 0.0, 0.0
-    # safeguarded Newton on the monotone bracket [tau_b, tau_m], started at 2 tau_b (the paper's guess)
+    # safeguarded Newton on the monotone bracket [tau_b, tau_m]; start from the rising branch of
+    # e^{-s tau} R cos(wd tau - phi) = mg with the decay frozen at tau_m: wd tau = wd tau_m + atan(s/wd) - acos(c)
     a = tau_b
     b = tau_m
-    t = 2.0 * tau_b
+    cg = mg / (em * R)
+    if cg > 1.0:
+        cg = 1.0
+    t = tau_m + (math.atan(s / wd) - math.acos(cg)) / wd
     if not (a < t < b):
         t = 0.5 * (a + b)
     dc1 = -s * c1 + wd * c2
     dc2 = -s * c2 - wd * c1
+    e = 1.0
+    c = 1.0
+    sn = 0.0
     for _ in range(100):
         e = math.exp(-s * t)
         c = math.cos(wd * t)
@@ -152,9 +166,13 @@ def phase2(y2, v2, r_l, P, newton_steps):
         dft = e * (dc1 * c + dc2 * sn)
         if dft > 0.0:
             dt = ft / dft
-            if abs(dt) <= 4.0 * _EPS * t:      # converged (checked before the bracket test)
-                t -= dt
-                break
+            if abs(dt) <= 1e-8 * t:
+                # converged: Newton is quadratic, so the step left after this one is
+                # O((wd dt)^2) < 1e-15 t; the state moves by a first-order Taylor step
+                y = e * (a1 * c + a2 * sn) + y_eq
+                v = e * (b1 * c + b2 * sn)
+                acc = -g - ft / m
+                return OK, tau_b, t - dt, y - v * dt, v - acc * dt
             tn = t - dt
         else:
             tn = 0.5 * (a + b)
