@@ -41,7 +41,7 @@ def main() -> None:
     rows = [["solve_ivp DOP853 rtol 1e-10 (Python)", len(ok), f"{t_ivp * 1e6:,.0f} µs", f"{1 / t_ivp:,.0f}", "1",
              f"{e_ivp:.1e}"]]
     equal = None
-    for rtol in (1e-8, 1e-9, 1e-10, 1e-11):
+    for rtol in (1e-8, 1e-9, 3e-10, 1e-10, 1e-11):
         m = AslipExactMap(p, rtol=rtol, atol=1e-12)
         t = best_time(lambda: m.step_batch(S, U)) / a.n
         e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).apex.data - ref) / scale))

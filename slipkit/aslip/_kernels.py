@@ -32,7 +32,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..integrate import EVENT, MAX_STEPS, REACHED_END, make_integrator
+from ..integrate import EVENT, MAX_STEPS, REACHED_END, WS_ROWS, make_integrator
 
 OK = 0
 APEX_BELOW_TOUCHDOWN = 1
@@ -357,6 +357,8 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
     if fast and act != ACT_NONE and sat == SAT_NONE:
         l, ld, th, thd = ell0, ld0, th_td, thd0
         z = np.array([th, thd, wabs, wsgn])
+        W = np.empty((WS_ROWS, 4))
+        G = np.empty((3, 5))
         while True:
             u, dur = _schedule_next(lc_now, target, v_c)
             r0 = ell0 + lc_now
@@ -373,7 +375,11 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
                 t_end = t_max
                 at_bottom = False
             a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, w)
-            code, t1, z1, ev, ns, h0 = _PFL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, 2)
+            code, t1, zw, ev, ns, h0 = _PFL.integrate_ws(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, 2,
+                                                           W, G)
+            z1 = z
+            for i in range(4):
+                z1[i] = zw[i]
             l1, ld1, ldd1 = seg_eval(t1 - t, r0, u, A, B, w)
             if sampling and code == REACHED_END and t1 >= t_max:
                 out[O_SL] = l1

@@ -5,6 +5,6 @@
 guards as arguments.  :mod:`slipkit.integrate.roots` has compiled scalar root
 finders used for closed-form event times.
 """
-from ._kernels import EVENT, MAX_STEPS, REACHED_END, STEP_UNDERFLOW, Integrator, make_integrator
+from ._kernels import EVENT, MAX_STEPS, REACHED_END, STEP_UNDERFLOW, WS_ROWS, Integrator, make_integrator
 
-__all__ = ["make_integrator", "Integrator", "REACHED_END", "EVENT", "MAX_STEPS", "STEP_UNDERFLOW"]
+__all__ = ["make_integrator", "Integrator", "WS_ROWS", "REACHED_END", "EVENT", "MAX_STEPS", "STEP_UNDERFLOW"]

@@ -42,6 +42,9 @@ MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 ERR_EXPONENT = -1.0 / 8.0
 
+# rows of the integrate_ws workspace: K (13), extra stages (3), dense coefficients (7), 4 vectors
+WS_ROWS = N_STAGES + 15
+
 # integrate() return codes
 REACHED_END = 0
 EVENT = 1
@@ -82,6 +85,7 @@ class Integrator(NamedTuple):
     """Compiled functions specialised to one vector field and one set of guards."""
 
     integrate: Any
+    integrate_ws: Any
     rk_step: Any
 
 
@@ -192,33 +196,27 @@ def make_integrator(rhs, events):
         return b
 
     @njit(cache=True)
-    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf,
-                  n_err=-1):
-        """Integrate from ``t0`` until ``t_end`` or the first event.
+    def integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step, n_err, W, G):
+        """``integrate`` with caller-provided workspace: W (WS_ROWS x n), G (3 x max(n_events, 1)).
 
-        ``max_step`` caps the step size (use it so that a guard cannot cross
-        zero twice inside one step unseen); only the first ``n_err`` components
-        are error-controlled (-1: all; quadrature states such as work integrals
-        ride along at the method's order).  Returns ``(code, t, y, event_index, n_steps, h_next)``
-        with ``code`` one of REACHED_END, EVENT, MAX_STEPS, STEP_UNDERFLOW and
-        ``event_index`` -1 when no event fired; ``h_next`` is the step size the
-        controller proposes next (pass it as ``h0`` of a continuation).
+        The returned state is a row of W: copy it before W is reused.
         """
         n = y0.shape[0]
         ne = n if n_err < 0 else n_err
-        K = np.empty((N_STAGES + 1, n))
-        ytmp = np.empty(n)
-        y = y0.copy()
-        y_new = np.empty(n)
-        yt = np.empty(n)
+        K = W[0:N_STAGES + 1]
+        KX = W[N_STAGES + 1:N_STAGES + 4]
+        F = W[N_STAGES + 4:N_STAGES + 11]
+        ytmp = W[N_STAGES + 11]
+        y = W[N_STAGES + 12]
+        y_new = W[N_STAGES + 13]
+        yt = W[N_STAGES + 14]
+        for i in range(n):
+            y[i] = y0[i]
         t = t0
         rhs(t, y, args, K[0])
-        m = max(n_events, 1)
-        KX = np.empty((3, n))
-        F = np.empty((7, n))
-        g_old = np.empty(m)
-        g_new = np.empty(m)
-        gbuf = np.empty(m)
+        g_old = G[0]
+        g_new = G[1]
+        gbuf = G[2]
         if n_events > 0:
             events(t, y, args, g_old)
         h_abs = min(abs(h0), abs(t_end - t0)) if t_end > t0 else 0.0
@@ -286,4 +284,24 @@ def make_integrator(rhs, events):
                 return REACHED_END, t_end, y, -1, steps, h_abs
         return MAX_STEPS, t, y, -1, steps, h_abs
 
-    return Integrator(integrate, rk_step)
+    @njit(cache=True)
+    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf,
+                  n_err=-1):
+        """Integrate from ``t0`` until ``t_end`` or the first event.
+
+        ``max_step`` caps the step size (use it so that a guard cannot cross
+        zero twice inside one step unseen); only the first ``n_err`` components
+        are error-controlled (-1: all; quadrature states such as work integrals
+        ride along at the method's order).  Returns ``(code, t, y, event_index, n_steps, h_next)``
+        with ``code`` one of REACHED_END, EVENT, MAX_STEPS, STEP_UNDERFLOW and
+        ``event_index`` -1 when no event fired; ``h_next`` is the step size the
+        controller proposes next (pass it as ``h0`` of a continuation).
+        """
+        n = y0.shape[0]
+        W = np.empty((WS_ROWS, n))
+        G = np.empty((3, max(n_events, 1)))
+        code, t, y, ev, steps, hn = integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0,
+                                                 max_steps, max_step, n_err, W, G)
+        return code, t, y.copy(), ev, steps, hn
+
+    return Integrator(integrate, integrate_ws, rk_step)
