@@ -69,7 +69,9 @@ def test_energy_budget_sums_exactly(case):
     e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx ** 2
     # ΔE at the apex = pre-load energy put in during flight + ∫ P_act dt over stance
     assert e1 - e0 == pytest.approx(s.work_signed, rel=1e-6, abs=1e-6 * e0)
-    assert s.work_abs >= abs(s.work_signed) - 1e-6 * e0
+    # ∫|P_act| rides along the integration without error control (its integrand has kinks where P
+    # changes sign; docs/decisions.md states ~1e-4 relative): the triangle inequality holds to that band
+    assert s.work_abs >= abs(s.work_signed) * (1 - 1e-4) - 1e-9 * e0
 
 
 @given(case=aslip_case(), dx=st.floats(-5, 5))

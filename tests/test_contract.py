@@ -4,7 +4,6 @@ import inspect
 import json
 import re
 
-import numpy as np
 import pytest
 
 import slipkit

@@ -43,12 +43,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._kernels import (O_SL, O_SLA, O_SLC, O_SLD, O_STH, O_STHD, SAMPLED, APEX_BELOW_TOUCHDOWN, LEG_FORCE_NONPOSITIVE, LIFTOFF_VELOCITY_NONPOSITIVE,
-                       N_OUT, NEGATIVE_FORWARD_SPEED, NO_LIFTOFF, O_DX, O_DXTO, O_DYTO, O_EPRE, O_LDTO,
-                       O_LNLTD, O_LTO, O_STATUS, O_TB, O_THB, O_THDTO, O_THTO, O_TTD, O_TTO, O_WABS,
-                       O_WSGN, O_X, O_XF, O_XTO, O_Y, O_YTO, OK, SPRING_BOTTOM_OUT,
-                       SPRING_TENSION_AT_TOUCHDOWN, _schedule_next, l_nl, seg_bottom, seg_eval,
-                       touchdown_state)
+from ._kernels import (LEG_FORCE_NONPOSITIVE, N_OUT, NEGATIVE_FORWARD_SPEED, NO_LIFTOFF, O_EPRE, O_LNLTD, O_SL,
+                       O_SLA, O_SLC, O_SLD, O_STATUS, O_STH, O_STHD, O_TB, O_THB, O_WABS, O_WSGN, OK, SAMPLED,
+                       SPRING_BOTTOM_OUT, SPRING_TENSION_AT_TOUCHDOWN, _schedule_next, begin_stride, l_nl, seg_bottom,
+                       seg_eval, takeoff_to_apex)
 
 METHOD_PAPER = 0
 METHOD_IMPROVED = 1
@@ -174,48 +172,15 @@ def _power(l, ld, th, thd, lc, u, P):
 
 
 @njit(cache=True)
-def _finish_apex(out, t, l, ld, th, thd, x_f, g):
-    out[O_TTO] = t
-    c = math.cos(th)
-    s = math.sin(th)
-    x = x_f + l * c
-    y = l * s
-    dx = ld * c - l * thd * s
-    dy = ld * s + l * thd * c
-    out[O_XTO] = x
-    out[O_YTO] = y
-    out[O_DXTO] = dx
-    out[O_DYTO] = dy
-    out[O_THTO] = th
-    out[O_LTO] = l
-    out[O_LDTO] = ld
-    out[O_THDTO] = thd
-    if not (dx > 0.0):
-        return NEGATIVE_FORWARD_SPEED
-    if not (dy > 0.0):
-        return LIFTOFF_VELOCITY_NONPOSITIVE
-    out[O_X] = x + dx * dy / g
-    out[O_Y] = y + dy * dy / (2.0 * g)
-    out[O_DX] = dx
-    return OK
-
-
-@njit(cache=True)
 def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=-1.0):
     """Approximate jump under PFL (``only_nl``: ℓ_c ≡ 0); same output layout as the exact kernel.
 
     ``t_stop >= 0``: write the approximate state at that touchdown-clock time and return SAMPLED.
     """
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
-    for i in range(N_OUT):
-        out[i] = 0.0
-    out[O_TB] = -1.0
-    code, tf, x_f, ld0, thd0 = touchdown_state(x_a, y_a, dx_a, th_td, P)
+    code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
     if code != OK:
-        out[O_STATUS] = code
         return code
-    out[O_TTD] = tf
-    out[O_XF] = x_f
     if only_nl:
         lc1 = 0.0
         lc2 = 0.0
@@ -346,7 +311,7 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             sl, sld, sth, sthd = _seg_state(tto, r0, u, A, B, w, mc)
             out[O_WABS] = wabs
             out[O_WSGN] = wsgn
-            st = _finish_apex(out, t + tto, sl, sld, sth, sthd, x_f, g)
+            st = takeoff_to_apex(out, t + tto, sl, sld, sth, sthd, x_f, g)
             out[O_STATUS] = st
             return st
         l, ld, th, thd = _seg_state(T, r0, u, A, B, w, mc)
@@ -367,15 +332,9 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
 def ylc_stride(x_a, y_a, dx_a, th_td, P, out):
     """Yu–Li–Cai approximate jump of the passive SLIP (dimensionless perturbation map)."""
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
-    for i in range(N_OUT):
-        out[i] = 0.0
-    out[O_TB] = -1.0
-    code, tf, x_f, ld0, thd0 = touchdown_state(x_a, y_a, dx_a, th_td, P)
+    code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
     if code != OK:
-        out[O_STATUS] = code
         return code
-    out[O_TTD] = tf
-    out[O_XF] = x_f
     if ld0 >= 0.0:
         out[O_STATUS] = LEG_FORCE_NONPOSITIVE
         return LEG_FORCE_NONPOSITIVE
@@ -410,7 +369,7 @@ def ylc_stride(x_a, y_a, dx_a, th_td, P, out):
             return NEGATIVE_FORWARD_SPEED
         if i == N_SAMPLES:
             out[O_TB] = (_PI - beta) / w0 * T
-            st = _finish_apex(out, s_to / w0 * T, ell0 * r, rd * ell0 / T, th, ald / T, x_f, g)
+            st = takeoff_to_apex(out, s_to / w0 * T, ell0 * r, rd * ell0 / T, th, ald / T, x_f, g)
             out[O_STATUS] = st
             return st
     return NO_LIFTOFF

@@ -84,6 +84,20 @@ def touchdown_state(x_a, y_a, dx_a, th_td, P):
 
 
 @njit(cache=True)
+def begin_stride(out, x_a, y_a, dx_a, th_td, P):
+    """Clear ``out`` and fill the flight to touchdown; returns touchdown_state's tuple (status in out[0])."""
+    for i in range(N_OUT):
+        out[i] = 0.0
+    out[O_TB] = -1.0          # bottom not reached
+    code, tf, x_f, ld0, thd0 = touchdown_state(x_a, y_a, dx_a, th_td, P)
+    out[O_STATUS] = code
+    if code == OK:
+        out[O_TTD] = tf
+        out[O_XF] = x_f
+    return code, tf, x_f, ld0, thd0
+
+
+@njit(cache=True)
 def l_nl(th, thd, l, P):
     """ℓ_nl = (M/k)(g sin θ - ℓ θ̇²) (eq. 4)."""
     return (P[0] / P[4]) * (P[9] * math.sin(th) - l * thd * thd)
@@ -92,8 +106,8 @@ def l_nl(th, thd, l, P):
 # ------------------------------------------------------------ full state
 @njit(cache=True)
 def _full_terms(t, z, a):
-    # a = P (10) + (lc_start, u, t_seg, pre_bottom, act, sat, gain)
-    M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9]
+    # a = P (10) + (lc_start, u, t_seg, pre_bottom, act, sat, gain, held ℓ_nl)
+    M, ell0, k, lact_max, vact_max, g = a[0], a[1], a[4], a[7], a[8], a[9]
     lc = a[10] + a[11] * (t - a[12])
     lcd = a[11]
     act = a[14]
@@ -204,7 +218,7 @@ def seg_bottom(A, B, u, w):
 @njit(cache=True)
 def _pfl_terms(t, z, a):
     # a = P (10) + (t_seg, r0, u, A, B, lc_start, ω)
-    M, ell0, k, g = a[0], a[1], a[4], a[9]
+    M, k, g = a[0], a[4], a[9]
     w = a[16]
     tau = t - a[10]
     l, ld, ldd = seg_eval(tau, a[11], a[12], a[13], a[14], w)
@@ -259,14 +273,19 @@ def _finish(out, code, ev, t, l, ld, th, thd, x_f, g):
         return SPRING_BOTTOM_OUT
     if ev == 4:
         return NO_LIFTOFF
-    # take-off
+    return takeoff_to_apex(out, t, l, ld, th, thd, x_f, g)
+
+
+@njit(cache=True)
+def takeoff_to_apex(out, t, l, ld, th, thd, x_f, g):
+    """Write the take-off state at time t (polar ℓ, ℓ̇, θ, θ̇ about the foot x_f) and the ballistic next apex."""
     out[O_TTO] = t
-    cth = math.cos(th)
-    sth = math.sin(th)
-    x = x_f + l * cth
-    y = l * sth
-    dx = ld * cth - l * thd * sth
-    dy = ld * sth + l * thd * cth
+    c = math.cos(th)
+    s = math.sin(th)
+    x = x_f + l * c
+    y = l * s
+    dx = ld * c - l * thd * s
+    dy = ld * s + l * thd * c
     out[O_XTO] = x
     out[O_YTO] = y
     out[O_DXTO] = dx
@@ -303,15 +322,9 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
     ``nz = (σ_θ, σ_θ̇, σ_ℓ, period, seed)`` configures ``sat == SAT_NOISY``.
     """
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
-    for i in range(N_OUT):
-        out[i] = 0.0
-    out[O_TB] = -1.0          # bottom not reached
-    code, tf, x_f, ld0, thd0 = touchdown_state(x_a, y_a, dx_a, th_td, P)
+    code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
     if code != OK:
-        out[0] = code
         return code
-    out[O_TTD] = tf
-    out[O_XF] = x_f
     w = math.sqrt(k / M)
     if act == ACT_PFL_ONLY or act == ACT_NONE:
         lc1 = 0.0

@@ -9,7 +9,6 @@ import numpy as np
 
 from ..plotting import figure
 from ..studies.base import StudyResult, register
-from . import _kernels as K
 from .maps import AslipApproxMap, AslipExactMap, SensorNoise, YuLiCaiMap
 from .params import AslipParams
 from .symmetry import symmetric_touchdown_angle
@@ -250,7 +249,6 @@ def lnl_demand(m: AslipExactMap, S: np.ndarray, U: np.ndarray, n: int = 40) -> t
     n : int
         Samples per stance.
     """
-    p = m.params
     out_l = np.full(len(S), np.nan)
     out_v = np.full(len(S), np.nan)
     for i in range(len(S)):
@@ -259,12 +257,10 @@ def lnl_demand(m: AslipExactMap, S: np.ndarray, U: np.ndarray, n: int = 40) -> t
         except ValueError:
             continue
         st = tr.phase == 1
-        ell, th = tr.ell[st], tr.theta[st]
         tt = tr.t[st]
         lnl = tr.l_act[st] - tr.l_c[st]
         out_l[i] = np.max(np.abs(lnl))
         out_v[i] = np.max(np.abs(np.gradient(lnl, tt)))
-    del p
     return out_l, out_v
 
 

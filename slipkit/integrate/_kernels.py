@@ -127,7 +127,6 @@ def make_integrator(rhs, events):
         """
         n = y.shape[0]
         for e in range(3):
-            s = N_STAGES + 1 + e
             for i in range(n):
                 acc = 0.0
                 for j in range(N_STAGES + 1):

@@ -7,7 +7,6 @@ upward crossing of h = k(y - l0 - r) + d ẏ after the bottom.
 """
 import math
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
 RTOL = 1e-12
