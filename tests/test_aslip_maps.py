@@ -204,3 +204,16 @@ def test_yulicai_is_worse_than_pfl_approximation_at_low_stiffness():
     pe_ylc = 100 * np.abs(a.apex.data[ok] - y.apex.data[ok]).mean(axis=0)
     pe_pfl = _pe(20, "paper", n=3000, act="pfl_only")
     assert pe_ylc[2] > pe_pfl[2] > 0
+
+
+def test_trajectory_is_continuous_and_ends_at_takeoff():
+    p = AslipParams.from_gamma(20)
+    for m in (AslipExactMap(p), AslipApproxMap(p, method="improved"), AslipExactMap(p, actuation="none")):
+        tr = trajectory(m, (0.0, 1.4, 2.0), (103 * DEG, 0.03, -0.02), n=80)
+        st = tr.phase == 1
+        assert tr.y[-1] == pytest.approx(tr.step.apex.y, abs=1e-9)
+        assert tr.x[-1] == pytest.approx(tr.step.apex.x, abs=1e-9)
+        assert tr.y[st][-1] == pytest.approx(tr.step.takeoff[1], abs=1e-9)
+        # spring force vanishes at take-off and is continuous through the stance
+        assert abs(tr.spring_force[st][-1]) < 1e-6 * p.k
+        assert np.max(np.abs(np.diff(tr.spring_force[st]))) < 0.2 * np.max(tr.spring_force)

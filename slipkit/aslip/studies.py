@@ -222,8 +222,9 @@ def aslip_energy(quick: bool = False) -> StudyResult:
 
 # ------------------------------------------------------------------- Fig. 9
 def _plot_feasibility(res: StudyResult):
-    fig, ax = figure(1, 2, width=11, height=4.5)
-    for j, key in enumerate(("a", "b")):
+    fig, axs = figure(2, 2, width=11, height=8.5)
+    ax = axs.ravel()
+    for j, key in enumerate(("a", "b", "a10", "b10")):
         t = res.tables[f"alloc_{key}"]
         ny, nx = res.extras["grid_shape"]
         G = np.asarray(t["min_gamma"]).reshape(ny, nx)
@@ -273,7 +274,8 @@ def aslip_feasibility(quick: bool = False) -> StudyResult:
     dxs = np.linspace(0.5, 3.0, nx)
     Y, X = np.meshgrid(ys, dxs, indexing="ij")
     S = np.column_stack([np.zeros(ny * nx), Y.ravel(), X.ravel()])
-    allocs = {"a": (0.5, 0.5), "b": (0.4, 0.3)}
+    # as printed, and a tenth of it (ℓ_nl ≈ ℓ0/γ, so the printed 0.5 ℓ0 never binds for γ >= 20)
+    allocs = {"a": (0.5, 0.5), "b": (0.4, 0.3), "a10": (0.05, 0.05), "b10": (0.04, 0.03)}
     res = StudyResult("aslip-feasibility", params=_pd(AslipParams()),
                       config=dict(gammas=gammas, grid=[ny, nx], allocations=allocs, samples_per_stance=40))
     res.extras["grid_shape"] = [ny, nx]
@@ -295,12 +297,15 @@ def aslip_feasibility(quick: bool = False) -> StudyResult:
         res.extras[f"label_{k}"] = f"Fig. 9({k}): ℓ_nl ≤ {la} ℓ0, v_nl ≤ {va} ℓ0/τ"
         res.extras[f"feasible_fraction_{k}"] = dict(zip(sorted(gammas, reverse=True), frac[k]))
         fr = dict(zip(sorted(gammas, reverse=True), frac[k]))
-        res.compare(f"feasible fraction of the grid, allocation ({k})", "works well for γ ≥ 100; small for γ ≤ 10",
-                    ", ".join(f"γ={g}: {fr[g]:.2f}" for g in gammas))
+        res.compare(f"feasible fraction of the grid, ℓ_nl ≤ {la} ℓ0, v_nl ≤ {va} ℓ0/τ",
+                    "works well for γ ≥ 100; small for γ ≤ 10", ", ".join(f"γ={g}: {fr[g]:.2f}" for g in gammas),
+                    "as printed" if k in ("a", "b") else "a tenth of the printed allocation")
     res.decisions += [
         "A symmetric jump: θ_TD such that θ(t_bottom) = π/2 under PFL with ℓ_c ≡ 0 (batched bisection). Take-off "
         "happens when the pre-loaded spring unloads, so ℓ(TO) ≠ ℓ0 and the apex changes even then.",
-        "Allocations as printed in the caption (0.5 ℓ0, 0.5 ℓ0/τ and 0.4 ℓ0, 0.3 ℓ0/τ); v_nl by finite "
+        "Allocations as printed in the caption (0.5 ℓ0, 0.5 ℓ0/τ and 0.4 ℓ0, 0.3 ℓ0/τ) and a tenth of them: "
+        "ℓ_nl is about ℓ0/γ, so the printed values never bind for γ ≥ 20 and cannot give the paper's 'γ ≥ 100' "
+        "picture; the tenfold smaller reading is shown beside it as a finding, not a correction. v_nl by finite "
         "differences of ℓ_nl over 40 stance samples; bottom-out or reversal = infeasible."]
     return res
 

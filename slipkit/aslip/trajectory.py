@@ -56,13 +56,18 @@ def trajectory(map_: AslipExactMap | AslipApproxMap, apex, control, n: int = 200
     p = map_.params
     s, u = map_._validate(apex, control)
     ts = np.linspace(0.0, st.t_takeoff, n)
-    ts[-1] = st.t_takeoff * (1 - 1e-12)
     if map_.is_exact:
         o = K.stance_samples(s[0], s[1], s[2], u[0], u[1], u[2], map_._P, map_._act, map_._sat,
                              map_.fast, map_.rtol, map_.atol, ts, map_._nz)
     else:
         o = KA.approx_samples(s[0], s[1], s[2], u[0], u[1], u[2], map_._P, map_._m, map_._only, ts)
-    l, th, la, lc = o[:, K.O_SL], o[:, K.O_STH], o[:, K.O_SLA], o[:, K.O_SLC]
+    l, th, la, lc = (o[:, K.O_SL].copy(), o[:, K.O_STH].copy(), o[:, K.O_SLA].copy(), o[:, K.O_SLC].copy())
+    # samples at (or, by round-off, after) take-off: the run ended at take-off before reaching them
+    done = o[:, K.O_STATUS] != K.SAMPLED
+    for i in np.flatnonzero(done):
+        l[i], th[i] = o[i, K.O_LTO], o[i, K.O_THTO]
+        la[i] = l[i] - p.ell0          # the spring is at rest at take-off
+        lc[i] = lc[i - 1] if i > 0 else 0.0
     g = p.g
     t_d = np.linspace(0.0, st.t_touchdown, n, endpoint=False)
     x_to, y_to, dx_to, dy_to = st.takeoff

@@ -28,7 +28,7 @@ def _plot_stride(res: StudyResult):
     fig, ax = figure(3, 1, height=7.0, sharex=True)
     for name, style in (("exact", "-"), ("approx", "--")):
         t = res.tables[name]
-        lab = "exact f" if name == "exact" else "approximate f̂"
+        lab = "exact $f$" if name == "exact" else r"approximate $\hat{f}$"
         ax[0].plot(t["t"], t["y"], style, label=lab)
         ax[1].plot(t["t"], t["ydot"], style, label=lab)
         ax[2].plot(t["t"], np.degrees(t["theta"]), style, label=lab)
@@ -158,8 +158,8 @@ def _plot_deadbeat(res: StudyResult):
     t = res.tables["tracking"]
     n = np.arange(1, len(t["target"]) + 1)
     ax[0].plot(n, t["target"], "k-", lw=2, label="reference y*")
-    for key, lab in (("plan_approx", "dead-beat on f̂"), ("plan_exact", "dead-beat on f"),
-                     ("adaptive", "adaptive bias-corrected on f̂")):
+    for key, lab in (("plan_approx", r"dead-beat on $\hat{f}$ (approximate)"), ("plan_exact", "dead-beat on $f$ (exact)"),
+                     ("adaptive", r"adaptive bias-corrected, on $\hat{f}$")):
         ax[0].plot(n, t[key], ".", ms=4, label=lab)
         ax[1].semilogy(n, np.maximum(100 * np.abs(t[key] - t["target"]) / t["target"], 1e-14), ".-", ms=3, lw=0.6, label=lab)
     ax[1].axhline(9.5e-3, color="r", ls=":", label="paper: 9.5e-3 %")
@@ -230,7 +230,7 @@ def _plot_stability(res: StudyResult):
     fig, ax = figure(3, 1, height=8.0, sharex=True)
     for name, style in (("exact", "o-"), ("approx", "s--")):
         t = res.tables[name]
-        lab = "exact f" if name == "exact" else "approximate f̂"
+        lab = "exact $f$" if name == "exact" else r"approximate $\hat{f}$"
         th = np.degrees(t["theta2"])
         ax[0].plot(th, t["fixed_point"], style, ms=3, label=lab)
         ax[1].plot(th, t["dfdtheta"], style, ms=3, label=lab)
