@@ -226,11 +226,15 @@ def phase1_closed(y_td, v_td, om, t_end, P):
     s, wd, c0, pc, qc, ah, bh, den = _p1_coeffs(y_td, v_td, om, P)
     dt = min(math.pi / wd, math.pi / max(abs(om), 1e-300)) / 16.0
     n = max(4, int(math.ceil(t_end / dt)))
-    dt = t_end / n
+    # a retracting crank (θ increasing, r shrinking) can unload the leg for a moment right after
+    # touchdown: sample densely there (quadratic spacing); an extending crank only loads it further
+    retract = om > 0.0
+    if retract:
+        n = max(n, 64)
     t_prev = 0.0
     v_prev = v_td
     for i in range(1, n + 1):
-        t = i * dt
+        t = t_end * (i / n) ** 2 if retract else t_end * i / n
         y, v = _p1_eval(t, om, th1, s, wd, c0, pc, qc, ah, bh)
         if v >= 0.0:
             a = t_prev
