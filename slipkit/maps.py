@@ -97,8 +97,8 @@ class Step:
 
     @property
     def state(self) -> Any:
-        """The next apex state, or ``None`` when the stride failed."""
-        raise NotImplementedError
+        """The next apex state (the subclass's ``apex`` field), or ``None`` when the stride failed."""
+        return getattr(self, "apex", None) if self.ok else None
 
 
 def masked(values: np.ndarray, ok: np.ndarray) -> np.ma.MaskedArray:
@@ -134,8 +134,8 @@ class StepBatch:
 
     @property
     def state(self) -> np.ma.MaskedArray:
-        """The next apex states, masked where the stride failed."""
-        raise NotImplementedError
+        """The next apex states (the subclass's ``apex`` field), masked where the stride failed."""
+        return getattr(self, "apex")
 
     def row(self, i: int) -> dict[str, Any]:
         """Row ``i`` as a dict of Python scalars (``None`` where masked)."""
@@ -246,7 +246,8 @@ def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, A
     """Check that a map honours the contract; raise ``AssertionError`` if not.
 
     Checks determinism, batch == scalar, finite outputs for OK strides, typed
-    statuses, and a ``ParameterError`` on a NaN state.  Returns a summary.
+    statuses, a ``ParameterError`` on a NaN state and, for maps with a scalar
+    state, a fixed-point round trip.  Returns a summary.
 
     Parameters
     ----------
@@ -282,6 +283,16 @@ def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, A
             assert np.allclose(sv, val, rtol=1e-12, atol=1e-13), f"row {i}: {name} scalar {sv} != batch {val}"
         if one.ok:
             assert one.state is not None
+    fixed_point = None
+    if np.ndim(states[0]) == 0:
+        # fixed-point round trip (scalar maps): a fixed point found by the analysis maps onto itself
+        from .analysis import scalar_fixed_points
+        lo, hi = float(np.min(states)), float(np.max(states))
+        for fp in scalar_fixed_points(map_, controls[0], lo, hi + (hi - lo), n=200):
+            back = map_.step(fp.state, controls[0])
+            assert back.ok and abs(float(back.state) - fp.state) <= 1e-9 * max(1.0, abs(fp.state)), \
+                f"fixed point {fp.state} does not map onto itself"
+            fixed_point = fp.state
     bad = np.array(states[0], dtype=float, copy=True)
     bad.flat[-1] = np.nan
     try:
@@ -290,4 +301,4 @@ def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, A
         pass
     else:
         raise AssertionError("a NaN state did not raise ParameterError")
-    return {"n": n, "status_counts": batch.status_counts()}
+    return {"n": n, "status_counts": batch.status_counts(), "fixed_point": fixed_point}

@@ -217,3 +217,21 @@ def test_trajectory_is_continuous_and_ends_at_takeoff():
         # spring force vanishes at take-off and is continuous through the stance
         assert abs(tr.spring_force[st][-1]) < 1e-6 * p.k
         assert np.max(np.abs(np.diff(tr.spring_force[st]))) < 0.2 * np.max(tr.spring_force)
+
+
+@given(case=aslip_case(gamma=(20.0, 200.0)))
+def test_conservative_map_jacobian_preserves_energy_gradient(case):
+    """∇E(P(z)) · J(z) = ∇E(z) for the passive SLIP (E = M g y + M ẋ²/2 is conserved)."""
+    from slipkit.analysis import map_jacobian
+    p, apex, ctl = case
+    ctl = (ctl[0], 0.0, 0.0)           # the passive leg ignores ℓ_c; keep the control perturbations valid
+    m = AslipExactMap(p, actuation="none", rtol=1e-12)
+    s = m.step(apex, ctl)
+    assume(s.ok)
+    # stay away from the failure boundaries, where central differences straddle a status change
+    for d in (1e-3, -1e-3):
+        assume(m.step((apex[0], apex[1] + d, apex[2] + d), ctl).ok)
+    J, _ = map_jacobian(m, np.array(apex), np.array(ctl))
+    grad = lambda z: np.array([0.0, p.M * p.g, p.M * z[2]])   # noqa: E731
+    lhs = grad(np.array(s.apex)) @ J
+    np.testing.assert_allclose(lhs, grad(np.array(apex)), rtol=1e-5, atol=1e-5 * p.M * p.g)

@@ -20,6 +20,8 @@ def test_registered_maps_honour_the_contract(map_id):
     cls = registry()[map_id]
     summary = check_return_map(cls(), n=32)
     assert summary["n"] == 32
+    if map_id.startswith("scm"):
+        assert summary["fixed_point"] is not None       # the SLIP-SCM maps have one at the sampled θ2
 
 
 def test_status_codes_are_typed_and_documented():

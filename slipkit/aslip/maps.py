@@ -63,9 +63,6 @@ class AslipStep(Step):
     preload_energy: float | None = None             #: k ℓ_nl,TD² / 2 [J]
     l_nl_td: float | None = None                    #: ℓ_nl at touchdown [m]
 
-    @property
-    def state(self) -> ActiveApex | None:
-        return self.apex if self.ok else None
 
 
 @dataclass(frozen=True)
@@ -85,9 +82,6 @@ class AslipStepBatch(StepBatch):
     preload_energy: np.ma.MaskedArray = None
     l_nl_td: np.ma.MaskedArray = None
 
-    @property
-    def state(self) -> np.ma.MaskedArray:
-        return self.apex
 
 
 def unpack_scalar(o: np.ndarray) -> AslipStep:

@@ -33,9 +33,6 @@ class ScmStep(Step):
     theta_lock: float | None = None     #: crank angle held from the lock to lift-off [rad]
     crank_reached: bool | None = None   #: whether the crank reached θ2 before the bottom
 
-    @property
-    def state(self) -> float | None:
-        return self.apex if self.ok else None
 
 
 @dataclass(frozen=True)
@@ -51,9 +48,6 @@ class ScmStepBatch(StepBatch):
     theta_lock: np.ma.MaskedArray = None
     crank_reached: np.ma.MaskedArray = None
 
-    @property
-    def state(self) -> np.ma.MaskedArray:
-        return self.apex
 
 
 def _unpack_scalar(o: np.ndarray) -> ScmStep:
