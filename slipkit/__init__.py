@@ -4,6 +4,8 @@ Everyday names
 --------------
 ParameterError, StepStatus             errors and stride statuses (:mod:`slipkit.maps`)
 ScmParams, ScmExactMap, ScmApproxMap   SLIP-SCM vertical hopper (:mod:`slipkit.scm`)
+AslipParams, AslipExactMap,            active SLIP (:mod:`slipkit.aslip`)
+AslipApproxMap
 
 Subpackages
 -----------
@@ -18,6 +20,8 @@ slipkit.aslip         active SLIP model, maps and studies
 from ._version import __version__
 from .errors import ParameterError
 from .maps import StepStatus
+from .aslip import AslipApproxMap, AslipExactMap, AslipParams
 from .scm import ScmApproxMap, ScmExactMap, ScmParams
 
-__all__ = ["__version__", "ParameterError", "StepStatus", "ScmParams", "ScmExactMap", "ScmApproxMap"]
+__all__ = ["__version__", "ParameterError", "StepStatus", "ScmParams", "ScmExactMap", "ScmApproxMap",
+           "AslipParams", "AslipExactMap", "AslipApproxMap"]
