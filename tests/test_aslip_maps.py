@@ -40,6 +40,7 @@ def test_closed_form_leg_length_equals_integrating_eq3(case, act):
         np.testing.assert_allclose(np.array(fast.apex), np.array(full.apex), rtol=1e-10, atol=1e-10)
         assert fast.t_bottom == pytest.approx(full.t_bottom, abs=1e-10)
         assert fast.work_signed == pytest.approx(full.work_signed, rel=1e-7, abs=1e-6)
+        assert fast.work_abs == pytest.approx(full.work_abs, rel=1e-5)
 
 
 def test_leg_length_closed_form_against_trajectory_integration():
@@ -69,9 +70,9 @@ def test_energy_budget_sums_exactly(case):
     e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx ** 2
     # ΔE at the apex = pre-load energy put in during flight + ∫ P_act dt over stance
     assert e1 - e0 == pytest.approx(s.work_signed, rel=1e-6, abs=1e-6 * e0)
-    # ∫|P_act| rides along the integration without error control (its integrand has kinks where P
-    # changes sign; docs/decisions.md states ~1e-4 relative): the triangle inequality holds to that band
-    assert s.work_abs >= abs(s.work_signed) * (1 - 1e-4) - 1e-9 * e0
+    # ∫|P_act| rides along without error control (restarted at every kink of |ℓ̇_act|; about 1e-5
+    # relative at the default rtol, docs/decisions.md): the triangle inequality holds to that band
+    assert s.work_abs >= abs(s.work_signed) * (1 - 1e-5) - 1e-9 * e0
 
 
 @given(case=aslip_case(), dx=st.floats(-5, 5))

@@ -23,7 +23,10 @@ state (ℓ, ℓ̇, θ, θ̇, ℓ_act).  Two quadrature states carry the actuator
 ∫|P_act| dt and ∫P_act dt, P_act = -k δ ℓ̇_act, δ = ℓ - ℓ0 - ℓ_act (spring deflection).
 
 Guards: 0 bottom ℓ̇ ↑ (pre-bottom only), 1 take-off δ ↑, 2 forward speed ẋ ↓,
-3 bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, 4 body on the ground y ↓.
+3 bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, 4 body on the ground y ↓, 5 actuator velocity ℓ̇_act
+crossing 0 (either way): not a phase change, the integration just restarts there so that
+the quadrature of |P_act| = k|δ||ℓ̇_act| never steps across its kink (δ < 0 in stance, so
+ℓ̇_act carries every sign change of P_act; using P itself would tie with take-off, δ = 0).
 """
 from __future__ import annotations
 
@@ -63,7 +66,8 @@ O_SL, O_SLD, O_STH, O_STHD, O_SLA, O_SLC = 21, 22, 23, 24, 25, 26
 N_OUT = 27
 SAMPLED = 99   # internal code: stopped at t_stop
 
-_DIRS = np.array([1, 1, -1, -1, -1])
+_DIRS = np.array([1, 1, -1, -1, -1, 0])
+N_GUARDS = 6
 _TWO_PI = 2.0 * math.pi
 
 
@@ -165,8 +169,12 @@ def _rhs_full(t, z, a, out):
     out[2] = thd
     out[3] = thdd
     out[4] = lad if a[15] != 0 else 0.0
-    p = -k * (l - ell0 - la) * lad
-    out[5] = abs(p)
+    dl = l - ell0 - la
+    p = -k * dl * lad
+    # |P_act| written as k(-δ)|ℓ̇_act|: δ <= 0 in stance, and unlike abs(P) it stays smooth through
+    # δ = 0, so the step that straddles take-off integrates it at full order (kinks of |ℓ̇_act| are
+    # guard 5, where the integration restarts)
+    out[5] = -k * dl * abs(lad)
     out[6] = p
 
 
@@ -180,6 +188,7 @@ def _ev_full(t, z, a, out):
     out[2] = ld * math.cos(th) - l * thd * math.sin(th)
     out[3] = dl - (ellk_min - ellk0)
     out[4] = l * math.sin(th)
+    out[5] = lad
 
 
 _FULL = make_integrator(_rhs_full, _ev_full)
@@ -238,9 +247,9 @@ def _rhs_pfl(t, z, a, out):
     l, ld, th, thd, thdd, la, lad = _pfl_terms(t, z, a)
     out[0] = thd
     out[1] = thdd
-    p = -a[4] * (l - a[1] - la) * lad
-    out[2] = abs(p)
-    out[3] = p
+    dl = l - a[1] - la
+    out[2] = -a[4] * dl * abs(lad)      # |P_act| = k(-δ)|ℓ̇_act|, smooth through take-off (see _rhs_full)
+    out[3] = -a[4] * dl * lad
 
 
 @njit(cache=True)
@@ -252,6 +261,7 @@ def _ev_pfl(t, z, a, out):
     out[2] = ld * math.cos(th) - l * thd * math.sin(th)
     out[3] = dl - (a[3] - a[2])
     out[4] = l * math.sin(th)
+    out[5] = lad
 
 
 _PFL = make_integrator(_rhs_pfl, _ev_pfl)
@@ -367,11 +377,12 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
         target = lc2
     wabs = e_pre
     wsgn = e_pre
+    kinks = 0
     if fast and act != ACT_NONE and sat == SAT_NONE:
         l, ld, th, thd = ell0, ld0, th_td, thd0
         z = np.array([th, thd, wabs, wsgn])
         W = np.empty((WS_ROWS, 4))
-        G = np.empty((3, 5))
+        G = np.empty((3, N_GUARDS))
         while True:
             u, dur = _schedule_next(lc_now, target, v_c)
             r0 = ell0 + lc_now
@@ -388,11 +399,22 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
                 t_end = t_max
                 at_bottom = False
             a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, w)
-            code, t1, zw, ev, ns, h0 = _PFL.integrate_ws(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, 2,
-                                                           W, G)
+            t_int = t
+            while True:
+                code, t1, zw, ev, ns, h0 = _PFL.integrate_ws(N_GUARDS, _DIRS, t_int, z, t_end, a, rtol, atol, h0,
+                                                               100000, hmax, 2, W, G)
+                for i in range(4):
+                    z[i] = zw[i]
+                if code == EVENT and ev == 5:
+                    # |P_act| kink: restart the integration there, same segment and arguments
+                    kinks += 1
+                    if kinks > 256:
+                        out[0] = S_MAX_STEPS
+                        return S_MAX_STEPS
+                    t_int = t1
+                    continue
+                break
             z1 = z
-            for i in range(4):
-                z1[i] = zw[i]
             l1, ld1, ldd1 = seg_eval(t1 - t, r0, u, A, B, w)
             if sampling and code == REACHED_END and t1 >= t_max:
                 out[O_SL] = l1
@@ -435,7 +457,20 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
         t_end = min(seg_end, t_max, next_sample)
         a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, lc_seg, u, t_seg,
              1.0 if pre_bottom else 0.0, float(act), float(sat), 40.0 * w, held)
-        code, t1, z1, ev, ns, h0 = _FULL.integrate(5, _DIRS, t, z, t_end, a, rtol, atol, h0, 100000, hmax, n_err)
+        t_int = t
+        while True:
+            code, t1, z1, ev, ns, h0 = _FULL.integrate(N_GUARDS, _DIRS, t_int, z, t_end, a, rtol, atol, h0, 100000,
+                                                       hmax, n_err)
+            if code == EVENT and ev == 5:
+                # |P_act| kink: restart the integration there, same segment and arguments
+                kinks += 1
+                if kinks > 256:
+                    out[0] = S_MAX_STEPS
+                    return S_MAX_STEPS
+                t_int = t1
+                z = z1
+                continue
+            break
         if code == REACHED_END and t1 < min(seg_end, t_max) and t1 >= next_sample:
             # sample instant of the noisy PFL law: new held ℓ_nl; δ may jump across a guard here
             held = l_nl(z1[2] + nz[0] * np.random.randn(), z1[3] + nz[1] * np.random.randn(),

@@ -15,8 +15,9 @@ its value goes from ``< 0`` to ``>= 0`` inside a step, direction ``-1`` from ``>
 ``<= 0``.  A guard that is zero at the start of an integration never fires there.
 An event is located by root-finding (Illinois) on DOP853's 7th-order dense
 output of the step (scipy's ``Dop853DenseOutput``: three extra stages per
-located step), so locating costs three vector-field evaluations and the event
-state carries the interpolant's error, of the order of the step's local error.
+located step); the event state then comes from one fresh DOP853 step of size
+tau from the step start, so it carries the method's full order and no stage
+straddles the event.
 """
 from __future__ import annotations
 
@@ -270,7 +271,10 @@ def make_integrator(rhs, events):
                         for i in range(n):
                             yt[i] = y_new[i]
                     else:
-                        _dense_eval(best_tau / h, y, F, yt)
+                        # the event state from a fresh step of size tau: full order, and its stages
+                        # never straddle the event (a kink of the vector field there, e.g. take-off
+                        # or a sign change inside a quadrature integrand, does not pollute it)
+                        rk_step(t, y, best_tau, args, K, ytmp, yt)
                     return EVENT, t + best_tau, yt, best, steps, h_next
                 for k in range(n_events):
                     g_old[k] = g_new[k]
