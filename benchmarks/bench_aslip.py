@@ -49,13 +49,14 @@ def main() -> None:
                      f"{t_ivp / t:,.0f}", f"{e:.1e}"])
         if e <= e_ivp and equal is None:
             equal = (rtol, t)
-    for label, m in (("AslipExactMap, full state (eq. 3 integrated)", AslipExactMap(p, fast=False)),
+    for label, m in (("AslipExactMap rtol 1e-10, track_work=False", AslipExactMap(p, track_work=False)),
+                     ("AslipExactMap, full state (eq. 3 integrated)", AslipExactMap(p, fast=False)),
                      ("AslipExactMap, saturated actuator", AslipExactMap(p, saturation=True)),
                      ("AslipApproxMap paper (batch)", AslipApproxMap(p)),
                      ("AslipApproxMap improved (batch)", AslipApproxMap(p, method="improved")),
                      ("YuLiCaiMap (batch)", YuLiCaiMap(p))):
         t = best_time(lambda: m.step_batch(S, U)) / a.n
-        if m.is_exact and label.startswith("AslipExactMap, full"):
+        if m.is_exact and m.saturation is False:
             e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).apex.data - ref) / scale))
             err = f"{e:.1e}"
         else:

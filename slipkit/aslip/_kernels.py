@@ -324,12 +324,14 @@ def _schedule_next(lc_now, target, v_c):
 
 
 @njit(cache=True)
-def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, t_stop, nz):
+def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol, out, t_stop, nz):
     """One apex-to-apex jump; fills ``out`` (N_OUT) and returns the status.
 
     With ``t_stop >= 0`` the stance stops there (if it lasts that long), the state
     is written to O_SL.. and SAMPLED is returned (used by ``trajectory``).
-    ``nz = (σ_θ, σ_θ̇, σ_ℓ, period, seed)`` configures ``sat == SAT_NOISY``.
+    ``nz = (σ_θ, σ_θ̇, σ_ℓ, period, seed)`` configures ``sat == SAT_NOISY``.  With ``work`` the
+    kink guard 5 is active, so the ∫|P_act| quadrature never steps across a kink; without it
+    the work states are not meaningful (the maps then report them as None).
     """
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
     code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
@@ -378,6 +380,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
     wabs = e_pre
     wsgn = e_pre
     kinks = 0
+    n_guards = N_GUARDS if work else N_GUARDS - 1
     if fast and act != ACT_NONE and sat == SAT_NONE:
         l, ld, th, thd = ell0, ld0, th_td, thd0
         z = np.array([th, thd, wabs, wsgn])
@@ -401,7 +404,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
             a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, w)
             t_int = t
             while True:
-                code, t1, zw, ev, ns, h0 = _PFL.integrate_ws(N_GUARDS, _DIRS, t_int, z, t_end, a, rtol, atol, h0,
+                code, t1, zw, ev, ns, h0 = _PFL.integrate_ws(n_guards, _DIRS, t_int, z, t_end, a, rtol, atol, h0,
                                                                100000, hmax, 2, W, G)
                 for i in range(4):
                     z[i] = zw[i]
@@ -459,7 +462,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
              1.0 if pre_bottom else 0.0, float(act), float(sat), 40.0 * w, held)
         t_int = t
         while True:
-            code, t1, z1, ev, ns, h0 = _FULL.integrate(N_GUARDS, _DIRS, t_int, z, t_end, a, rtol, atol, h0, 100000,
+            code, t1, z1, ev, ns, h0 = _FULL.integrate(n_guards, _DIRS, t_int, z, t_end, a, rtol, atol, h0, 100000,
                                                        hmax, n_err)
             if code == EVENT and ev == 5:
                 # |P_act| kink: restart the integration there, same segment and arguments
@@ -528,28 +531,29 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, rtol, atol, out, 
 
 
 @njit(cache=True)
-def stride_scalar(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, nz):
+def stride_scalar(x, y, dx, th, lc1, lc2, P, act, sat, fast, work, rtol, atol, nz):
     out = np.empty(N_OUT)
-    stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out, -1.0, nz)
+    stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, work, rtol, atol, out, -1.0, nz)
     return out
 
 
 @njit(cache=True)
-def stance_samples(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, ts, nz):
+def stance_samples(x, y, dx, th, lc1, lc2, P, act, sat, fast, work, rtol, atol, ts, nz):
     """Stance states at touchdown-clock times ``ts`` (one re-run per sample; rows of N_OUT)."""
     out = np.empty((ts.shape[0], N_OUT))
     for i in range(ts.shape[0]):
-        stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, rtol, atol, out[i], ts[i], nz)
+        stride(x, y, dx, th, lc1, lc2, P, act, sat, fast, work, rtol, atol, out[i], ts[i], nz)
     return out
 
 
 @njit(cache=True, parallel=True)
-def stride_batch(S, U, P, act, sat, fast, rtol, atol, nz):
+def stride_batch(S, U, P, act, sat, fast, work, rtol, atol, nz):
     """Batch of jumps; with SAT_NOISY row i uses the seed nz[4] + i."""
     n = S.shape[0]
     out = np.empty((n, N_OUT))
     for i in prange(n):
         nzi = nz.copy()
         nzi[4] = nz[4] + i
-        stride(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, rtol, atol, out[i], -1.0, nzi)
+        stride(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, work, rtol, atol, out[i], -1.0,
+               nzi)
     return out

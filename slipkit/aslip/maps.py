@@ -84,7 +84,7 @@ class AslipStepBatch(StepBatch):
 
 
 
-def unpack_scalar(o: np.ndarray) -> AslipStep:
+def unpack_scalar(o: np.ndarray, work: bool = True) -> AslipStep:
     st = StepStatus(int(o[K.O_STATUS]))
     ok = st is StepStatus.OK
     td = st is not StepStatus.APEX_BELOW_TOUCHDOWN
@@ -102,14 +102,14 @@ def unpack_scalar(o: np.ndarray) -> AslipStep:
         theta_takeoff=f(o[K.O_THTO]) if to else None,
         theta_bottom=f(o[K.O_THB]) if hb else None,
         foot_x=f(o[K.O_XF]) if td else None,
-        work_abs=f(o[K.O_WABS]) if to else None,
-        work_signed=f(o[K.O_WSGN]) if to else None,
+        work_abs=f(o[K.O_WABS]) if to and work else None,
+        work_signed=f(o[K.O_WSGN]) if to and work else None,
         preload_energy=f(o[K.O_EPRE]) if stance else None,
         l_nl_td=f(o[K.O_LNLTD]) if td else None,
     )
 
 
-def unpack_batch(o: np.ndarray) -> AslipStepBatch:
+def unpack_batch(o: np.ndarray, work: bool = True) -> AslipStepBatch:
     st = o[:, K.O_STATUS].astype(np.int64)
     ok = st == StepStatus.OK
     td = st != StepStatus.APEX_BELOW_TOUCHDOWN
@@ -123,7 +123,7 @@ def unpack_batch(o: np.ndarray) -> AslipStepBatch:
         t_bottom=masked(o[:, K.O_TB], hb), t_takeoff=masked(o[:, K.O_TTO], to),
         takeoff=m2([K.O_XTO, K.O_YTO, K.O_DXTO, K.O_DYTO], to), theta_takeoff=masked(o[:, K.O_THTO], to),
         theta_bottom=masked(o[:, K.O_THB], hb), foot_x=masked(o[:, K.O_XF], td),
-        work_abs=masked(o[:, K.O_WABS], to), work_signed=masked(o[:, K.O_WSGN], to),
+        work_abs=masked(o[:, K.O_WABS], to & work), work_signed=masked(o[:, K.O_WSGN], to & work),
         preload_energy=masked(o[:, K.O_EPRE], stance), l_nl_td=masked(o[:, K.O_LNLTD], td))
 
 
@@ -262,6 +262,10 @@ class AslipExactMap(AslipMapBase):
         Use the closed-form leg length under PFL (default); False integrates eq. (3).
     sensor_noise : SensorNoise, optional
         Run the PFL law from noisy, sampled measurements (Fig. 12); the full state is integrated.
+    track_work : bool, optional
+        Integrate the actuator work (``work_abs``, ``work_signed``) with a restart at every
+        kink of |P_act| (default).  False skips that guard (about 15 % faster) and reports
+        the work fields as None.
 
     Examples
     --------
@@ -275,13 +279,15 @@ class AslipExactMap(AslipMapBase):
     is_exact = True
 
     def __init__(self, params: AslipParams | None = None, actuation: str = "pfl", saturation: bool = False,
-                 rtol: float = RTOL, atol: float = ATOL, fast: bool = True, sensor_noise: SensorNoise | None = None) -> None:
+                 rtol: float = RTOL, atol: float = ATOL, fast: bool = True, sensor_noise: SensorNoise | None = None,
+                 track_work: bool = True) -> None:
         super().__init__(params)
         if sensor_noise is not None and saturation:
             raise ParameterError("sensor_noise and saturation cannot be combined (choose one actuator model)")
         if sensor_noise is not None and actuation == "none":
             raise ParameterError("sensor_noise needs a PFL actuation ('pfl' or 'pfl_only')")
         self.sensor_noise = sensor_noise
+        self.track_work = bool(track_work)
         if actuation not in ACTUATIONS:
             raise ParameterError(f"actuation = {actuation!r}; allowed {sorted(ACTUATIONS)}")
         self.actuation = actuation
@@ -295,12 +301,13 @@ class AslipExactMap(AslipMapBase):
 
     def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
         o = K.stride_scalar(state[0], state[1], state[2], control[0], control[1], control[2], self._P,
-                            self._act, self._sat, self.fast, self.rtol, self.atol, self._nz)
-        return unpack_scalar(o)
+                            self._act, self._sat, self.fast, self.track_work, self.rtol, self.atol, self._nz)
+        return unpack_scalar(o, self.track_work)
 
     def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
-        o = K.stride_batch(states, controls, self._P, self._act, self._sat, self.fast, self.rtol, self.atol, self._nz)
-        return unpack_batch(o)
+        o = K.stride_batch(states, controls, self._P, self._act, self._sat, self.fast, self.track_work, self.rtol,
+                           self.atol, self._nz)
+        return unpack_batch(o, self.track_work)
 
 
 # ------------------------------------------------------------ approximate maps

@@ -58,7 +58,7 @@ def trajectory(map_: AslipExactMap | AslipApproxMap, apex, control, n: int = 200
     ts = np.linspace(0.0, st.t_takeoff, n)
     if map_.is_exact:
         o = K.stance_samples(s[0], s[1], s[2], u[0], u[1], u[2], map_._P, map_._act, map_._sat,
-                             map_.fast, map_.rtol, map_.atol, ts, map_._nz)
+                             map_.fast, map_.track_work, map_.rtol, map_.atol, ts, map_._nz)
     else:
         o = KA.approx_samples(s[0], s[1], s[2], u[0], u[1], u[2], map_._P, map_._m, map_._only, ts)
     l, th, la, lc = (o[:, K.O_SL].copy(), o[:, K.O_STH].copy(), o[:, K.O_SLA].copy(), o[:, K.O_SLC].copy())
