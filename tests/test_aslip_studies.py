@@ -83,3 +83,16 @@ def test_symmetric_angle_gives_a_vertical_leg_at_the_bottom():
     b = m.step_batch(S, np.column_stack([th.data, [0, 0], [0, 0]]))
     cot = cost_of_transport(p, S, b)
     assert np.all(cot > 0)
+
+
+def test_adaptive_apex_control_converges_on_the_papers_three_cases():
+    from slipkit.control import AdaptiveApexController, ApexController, run_jumps
+    from slipkit.aslip import AslipApproxMap
+    p = AslipParams()
+    plant = AslipExactMap(p)
+    for y, dx in ((2.4, 2.8), (1.8, 1.6), (1.3, 0.8)):
+        plain = run_jumps(plant, ApexController(AslipApproxMap(p, method="improved")), (0, y, dx), (y, dx), 6)
+        adapt = run_jumps(plant, AdaptiveApexController(AslipApproxMap(p, method="improved")), (0, y, dx), (y, dx), 6)
+        assert len(adapt.cost) == 6 and len(plain.cost) == 6
+        # the plain controller keeps the planning map's bias; the adaptive one removes it (Fig. 15)
+        assert adapt.cost[-1] < 0.05 < plain.cost[-1] or adapt.cost[-1] < plain.cost[-1] / 10

@@ -1,4 +1,6 @@
 """Controllers that plan on one return map and run on another."""
+from .apex import AdaptiveApexController, ApexController, JumpLog, apex_cost, run_jumps
 from .deadbeat import AdaptiveDeadbeatController, DeadbeatController, StrideLog, run_strides
 
-__all__ = ["DeadbeatController", "AdaptiveDeadbeatController", "StrideLog", "run_strides"]
+__all__ = ["DeadbeatController", "AdaptiveDeadbeatController", "StrideLog", "run_strides",
+           "ApexController", "AdaptiveApexController", "JumpLog", "run_jumps", "apex_cost"]
