@@ -158,12 +158,28 @@ class AdaptiveApexController(ApexController):
         self.commanded: tuple[float, float] | None = None
 
     def control_for(self, state: Any, target: Any) -> np.ndarray:
+        """The control for ``state``, planned toward the adapted target (the goal is ``target``).
+
+        Parameters
+        ----------
+        state : tuple of float
+            Current apex (x, y, ẋ).
+        target : tuple of float
+            The true goal (y_des,0, ẋ_des,0); a new goal restarts the adaptation.
+        """
         if self.goal is None or (float(target[0]), float(target[1])) != self.goal:
             self.goal = (float(target[0]), float(target[1]))
             self.commanded = self.goal
         return super().control_for(state, self.commanded)
 
     def observe(self, state: Any, control: Any, next_state: Any) -> None:
+        """Move the commanded target by -σ (reached - goal) (eqs. 17-18).
+
+        Parameters
+        ----------
+        state, control, next_state : Any
+            The jump just executed.
+        """
         if self.goal is None or self.commanded is None:
             return
         dy = float(next_state[1]) - self.goal[0]
