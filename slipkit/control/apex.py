@@ -63,7 +63,7 @@ class ApexController:
     """
 
     def __init__(self, planning_map: ReturnMap, theta_bounds: tuple[float, float] | None = None,
-                 n_scan: int = 5, xatol: float = 1e-6) -> None:
+                 n_scan: int = 9, xatol: float = 1e-6) -> None:
         self.planning_map = planning_map
         p = planning_map.params
         lo, hi = theta_bounds if theta_bounds is not None else (math.radians(90.0), math.radians(135.0))
@@ -148,7 +148,7 @@ class AdaptiveApexController(ApexController):
     """
 
     def __init__(self, planning_map: ReturnMap, sigma: tuple[float, float] = (0.8, 0.8),
-                 theta_bounds: tuple[float, float] | None = None, n_scan: int = 5, xatol: float = 1e-6) -> None:
+                 theta_bounds: tuple[float, float] | None = None, n_scan: int = 9, xatol: float = 1e-6) -> None:
         super().__init__(planning_map, theta_bounds, n_scan, xatol)
         for name, s in zip(("sigma1", "sigma2"), sigma):
             if not (0.0 < s < 1.0):
