@@ -626,7 +626,8 @@ def aslip_timing(quick: bool = False) -> StudyResult:
                     f"{ivp_t / d['approximate, paper (batch)']:,.0f}x vs solve_ivp; "
                     f"{d['exact, compiled (batch)'] / d['approximate, paper (batch)']:.0f}x vs our compiled exact map")
     res.decisions += ["Times are minima over repeats after a warm-up (compilation excluded), on this machine's "
-                      "2 cores; solve_ivp is the independent reference of the test-suite, timed per stance in Python."]
+                      "2 cores; solve_ivp is the independent reference of the test-suite (tests/reference), timed per "
+                      "stance in Python — it is only available from a source checkout, elsewhere its row is omitted."]
     return res
 
 
