@@ -17,11 +17,15 @@ slipkit.studies       study registry, data/figure output, the report
 slipkit.scm           SLIP-SCM model, maps and studies
 slipkit.aslip         active SLIP model, maps and studies
 """
-from ._version import __version__
-from .errors import ParameterError
-from .maps import StepStatus
-from .aslip import AslipApproxMap, AslipExactMap, AslipParams
-from .scm import ScmApproxMap, ScmExactMap, ScmParams
+from ._numba_cache import configure as _configure_numba_cache
+
+_configure_numba_cache()          # before any kernel module is imported (see slipkit/_numba_cache.py)
+
+from ._version import __version__  # noqa: E402
+from .errors import ParameterError  # noqa: E402
+from .maps import StepStatus  # noqa: E402
+from .aslip import AslipApproxMap, AslipExactMap, AslipParams  # noqa: E402
+from .scm import ScmApproxMap, ScmExactMap, ScmParams  # noqa: E402
 
 __all__ = ["__version__", "ParameterError", "StepStatus", "ScmParams", "ScmExactMap", "ScmApproxMap",
            "AslipParams", "AslipExactMap", "AslipApproxMap"]

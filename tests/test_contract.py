@@ -86,3 +86,15 @@ def test_every_public_parameter_is_documented(qual, func, doc):
     for n in names:
         assert re.search(rf"(^|\n)\s*{n}\b[^\n]*:", doc) or re.search(rf"(^|\n)\s*[\w, ]*\b{n}\b[\w, ]*:", doc), \
             f"{qual}: parameter {n!r} is not documented under Parameters"
+
+
+def test_numba_cache_is_keyed_by_the_kernel_sources():
+    import os
+
+    import numba
+
+    from slipkit._numba_cache import kernel_hash
+    h = kernel_hash()
+    assert len(h) == 12 and int(h, 16) >= 0
+    if not os.environ.get("NUMBA_CACHE_DIR"):
+        assert str(numba.config.CACHE_DIR).endswith(f"numba-{h}")

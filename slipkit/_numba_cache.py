@@ -1,0 +1,43 @@
+"""Where numba caches slipkit's compiled kernels.
+
+numba keys a cached function on its own source file only: a kernel that calls
+a compiled function defined in *another* file (every model calls the shared
+integrator of ``slipkit/integrate/_kernels.py``) keeps its stale machine code
+when only that other file changes.  To make that impossible, slipkit points
+numba's cache at a folder named after a hash of all kernel sources, so any
+change to any kernel starts a fresh cache.  A user's own ``NUMBA_CACHE_DIR``
+is respected.  The folder is ``$XDG_CACHE_HOME/slipkit`` (default ``~/.cache``),
+outside the source tree and out of git.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+_KERNELS = ("integrate/_kernels.py", "scm/_kernels.py", "aslip/_kernels.py", "aslip/_approx.py")
+
+
+def kernel_hash() -> str:
+    """Hash of the kernel sources (12 hex digits)."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha1()
+    for rel in _KERNELS:
+        p = root / rel
+        h.update(rel.encode())
+        h.update(p.read_bytes() if p.exists() else b"")
+    return h.hexdigest()[:12]
+
+
+def configure() -> None:
+    """Point numba's cache at a folder keyed by the kernel sources (unless the user chose one)."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    import numba
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "slipkit"
+    folder = base / f"numba-{kernel_hash()}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return                     # read-only home: numba's default (next to the sources) applies
+    numba.config.CACHE_DIR = str(folder)
