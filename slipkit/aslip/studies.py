@@ -633,7 +633,7 @@ def aslip_timing(quick: bool = False) -> StudyResult:
 
 # --------------------------------------------------------------- Figs. 14-15
 def _plot_adaptive(res: StudyResult):
-    fig, axs = figure(2, 4, width=14, height=6.5)
+    fig, axs = figure(3, 4, width=14, height=9.5)
     t = res.tables["fig14"]
     ny, nx = res.extras["shape"]
     for r, meth in enumerate(("paper", "improved")):
@@ -644,7 +644,18 @@ def _plot_adaptive(res: StudyResult):
             axs[r, c].set_title(f"{meth}: J after {n} jump{'s' if n > 1 else ''}", fontsize=9)
             axs[r, c].set_xlabel("ẋ [m/s]")
         axs[r, 0].set_ylabel("y [m]")
-    fig.colorbar(cs, ax=axs, label="log10 J [%] (eq. 16); white = failed")
+    fig.colorbar(cs, ax=axs[:2, :], label="log10 J [%] (eq. 16); white = failed")
+    cases = [k for k in res.tables if k.startswith("fig15_")]
+    for c, key in enumerate(cases[:3]):
+        f = res.tables[key]
+        ax = axs[2, c]
+        ax.semilogy(f["jump"], np.maximum(np.abs(f["dy"]), 1e-12), "o-", ms=3, label="|Δy| [m]")
+        ax.semilogy(f["jump"], np.maximum(np.abs(f["ddx"]), 1e-12), "s-", ms=3, label="|Δẋ| [m/s]")
+        ax.semilogy(f["jump"], np.maximum(f["J"], 1e-12), "k^-", ms=3, label="J [%]")
+        ax.set_title("Fig. 15: {" + key[6:].replace("_", ", ") + "}", fontsize=9)
+        ax.set_xlabel("jump")
+    axs[2, 0].legend(fontsize=7)
+    axs[2, 3].axis("off")
     return fig
 
 
