@@ -45,8 +45,8 @@ from numba import njit, prange
 
 from ._kernels import (LEG_FORCE_NONPOSITIVE, N_OUT, NEGATIVE_FORWARD_SPEED, NO_LIFTOFF, O_EPRE, O_LNLTD, O_SL,
                        O_SLA, O_SLC, O_SLD, O_STATUS, O_STH, O_STHD, O_TB, O_THB, O_WABS, O_WSGN, OK, SAMPLED,
-                       SPRING_BOTTOM_OUT, SPRING_TENSION_AT_TOUCHDOWN, _schedule_next, begin_stride, l_nl, seg_bottom,
-                       seg_eval, takeoff_to_apex)
+                       SPRING_BOTTOM_OUT, SPRING_TENSION_AT_TOUCHDOWN, begin_stride, l_nl, plan_segment, seg_eval,
+                       takeoff_to_apex)
 
 METHOD_PAPER = 0
 METHOD_IMPROVED = 1
@@ -211,20 +211,7 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
     first = True
     dl_prev = -la0
     while t < t_max:
-        u, dur = _schedule_next(lc_now, target, v_c)
-        r0 = ell0 + lc_now
-        A = l - r0
-        B = (ld - u) / w
-        t_end = t + dur if dur > 0.0 else t_max
-        at_bottom = False
-        if pre_bottom:
-            tb = t + seg_bottom(A, B, u, w)
-            if tb <= t_end:
-                t_end = tb
-                at_bottom = True
-        if t_end > t_max:
-            t_end = t_max
-            at_bottom = False
+        u, dur, r0, A, B, t_end, at_bottom = plan_segment(t, l, ld, lc_now, target, pre_bottom, t_max, ell0, v_c, w)
         # angle approximation of this segment
         c2 = math.hypot(A, B)
         beta = math.atan2(-B, A)

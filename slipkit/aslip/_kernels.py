@@ -315,6 +315,31 @@ def takeoff_to_apex(out, t, l, ld, th, thd, x_f, g):
 
 
 @njit(cache=True)
+def plan_segment(t, l, ld, lc_now, target, pre_bottom, t_max, ell0, v_c, w):
+    """The next ℓ_c segment from time t and leg state (ℓ, ℓ̇): a ramp toward ``target`` or a hold.
+
+    Returns (u, duration, r0, A, B, t_end, at_bottom): the closed form
+    ℓ = r0 + uτ + A cos ωτ + B sin ωτ, its end (ramp end, explicit bottom when
+    ``pre_bottom``, or t_max) and whether that end is the bottom.
+    """
+    u, dur = _schedule_next(lc_now, target, v_c)
+    r0 = ell0 + lc_now
+    A = l - r0
+    B = (ld - u) / w
+    t_end = t + dur if dur > 0.0 else t_max
+    at_bottom = False
+    if pre_bottom:
+        tb = t + seg_bottom(A, B, u, w)
+        if tb <= t_end:
+            t_end = tb
+            at_bottom = True
+    if t_end > t_max:
+        t_end = t_max
+        at_bottom = False
+    return u, dur, r0, A, B, t_end, at_bottom
+
+
+@njit(cache=True)
 def _schedule_next(lc_now, target, v_c):
     """(u, duration) of a signed ramp from lc_now to target at speed v_c."""
     d = target - lc_now
@@ -387,20 +412,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         W = np.empty((WS_ROWS, 4))
         G = np.empty((3, N_GUARDS))
         while True:
-            u, dur = _schedule_next(lc_now, target, v_c)
-            r0 = ell0 + lc_now
-            A = l - r0
-            B = (ld - u) / w
-            t_end = t + dur if dur > 0.0 else t_max
-            at_bottom = False
-            if pre_bottom:
-                tb = t + seg_bottom(A, B, u, w)
-                if tb <= t_end:
-                    t_end = tb
-                    at_bottom = True
-            if t_end > t_max:
-                t_end = t_max
-                at_bottom = False
+            u, dur, r0, A, B, t_end, at_bottom = plan_segment(t, l, ld, lc_now, target, pre_bottom, t_max, ell0, v_c, w)
             a = (M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g, t, r0, u, A, B, lc_now, w)
             t_int = t
             while True:

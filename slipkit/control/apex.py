@@ -72,6 +72,9 @@ class ApexController:
         if int(n_scan) < 2:
             raise ParameterError(f"n_scan = {n_scan} must be >= 2")
         self.bounds = [(lo, hi), (-p.lc_max, p.lc_max), (-p.lc_max, p.lc_max)]
+        self._lo = np.array([b[0] for b in self.bounds])
+        self._hi = np.array([b[1] for b in self.bounds])
+        self._centre = 0.5 * (self._lo + self._hi)
         self.ell0 = p.ell0
         self.xatol = float(xatol)
         axes = [np.linspace(a, b, int(n_scan)) for a, b in self.bounds]
@@ -87,8 +90,7 @@ class ApexController:
         b = self.planning_map.step_batch(np.repeat(apex[None, :], len(U), axis=0), U)
         A = b.apex.filled(0.0)
         J = 100.0 * np.hypot((A[:, 1] - target[0]) / self.ell0, (A[:, 2] - target[1]) / self.ell0)
-        centre = np.array([0.5 * (lo + hi) for lo, hi in self.bounds])
-        return np.where(b.ok, J, FAIL_COST + np.linalg.norm(U - centre, axis=1))
+        return np.where(b.ok, J, FAIL_COST + np.linalg.norm(U - self._centre, axis=1))
 
     def control_for(self, state: Any, target: Any) -> np.ndarray:
         """The control (θ_TD, ℓ_c1, ℓ_c2) taking ``state`` to ``target`` = (y_des, ẋ_des) per the plan.
@@ -107,11 +109,10 @@ class ApexController:
         x0 = cands[int(np.argmin(J))]
 
         def f(u):
-            return float(self._costs(apex, np.clip(u, [b[0] for b in self.bounds], [b[1] for b in self.bounds])[None, :],
-                                     tgt)[0])
+            return float(self._costs(apex, np.clip(u, self._lo, self._hi)[None, :], tgt)[0])
         r = optimize.minimize(f, x0, method="Nelder-Mead", bounds=self.bounds,
                               options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600))
-        u = np.clip(r.x, [b[0] for b in self.bounds], [b[1] for b in self.bounds])
+        u = np.clip(r.x, self._lo, self._hi)
         self._last = u
         self.last_cost = float(r.fun)
         return u

@@ -58,18 +58,8 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
     z = np.array([ell0, ld0, th_td, thd0])
     t = 0.0
     lc_fun, t_ramp = ramp(0.0, lc1, 0.0)
-    # compression: stop at the ramp end (kink) and at the bottom
-    while True:
-        t_stop = t_ramp if t_ramp > t else t + 5.0
-        sol = solve_ivp(make_rhs(lc_fun), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol,
-                        events=bottom)
-        if sol.t_events[0].size:
-            t, z = sol.t_events[0][0], sol.y_events[0][0]
-            break
-        t, z = sol.t[-1], sol.y[:, -1]
-    lc_b = lc_fun(t)
-    lc_fun, t_ramp = ramp(lc_b, lc2, t)
 
+    # take-off: the spring returns to rest (crossing upward) at any time in stance, also before the bottom
     def takeoff(tt, zz):
         return zz[0] - ell0 - lact(tt, zz, lc_fun)
     takeoff.terminal, takeoff.direction = True, 1
@@ -77,7 +67,25 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
     def reverse(tt, zz):
         return zz[1] * math.cos(zz[2]) - zz[0] * zz[3] * math.sin(zz[2])
     reverse.terminal, reverse.direction = True, -1
+    # compression: stop at the ramp end (kink) and at the bottom
+    early = False
     while True:
+        t_stop = t_ramp if t_ramp > t else t + 5.0
+        sol = solve_ivp(make_rhs(lc_fun), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol,
+                        events=[bottom, takeoff, reverse])
+        if sol.t_events[2].size:
+            return None
+        if sol.t_events[1].size:
+            t, z = sol.t_events[1][0], sol.y_events[1][0]
+            early = True
+            break
+        if sol.t_events[0].size:
+            t, z = sol.t_events[0][0], sol.y_events[0][0]
+            break
+        t, z = sol.t[-1], sol.y[:, -1]
+    lc_b = lc_fun(t)
+    lc_fun, t_ramp = ramp(lc_b, lc2, t)
+    while not early:
         t_stop = t_ramp if t_ramp > t else t + 5.0
         sol = solve_ivp(make_rhs(lc_fun), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol,
                         events=[takeoff, reverse])
