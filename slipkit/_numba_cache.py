@@ -15,16 +15,26 @@ import hashlib
 import os
 from pathlib import Path
 
-_KERNELS = ("integrate/_kernels.py", "scm/_kernels.py", "aslip/_kernels.py", "aslip/_approx.py")
+#: the shared machinery's compiled code (every model's kernels call into it)
+SHARED_KERNEL_DIRS = ("integrate",)
+
+
+def kernel_files() -> list[Path]:
+    """The shared machinery's kernel files plus every model's declared ones (``model.py``)."""
+    from .models import model_specs
+    root = Path(__file__).resolve().parent
+    files = sorted(f for d in SHARED_KERNEL_DIRS for f in (root / d).glob("*.py"))
+    for spec in model_specs():
+        files += spec.kernel_paths()
+    return files
 
 
 def kernel_hash() -> str:
     """Hash of the kernel sources (12 hex digits)."""
     root = Path(__file__).resolve().parent
     h = hashlib.sha1()
-    for rel in _KERNELS:
-        p = root / rel
-        h.update(rel.encode())
+    for p in kernel_files():
+        h.update(p.relative_to(root).as_posix().encode())
         h.update(p.read_bytes() if p.exists() else b"")
     return h.hexdigest()[:12]
 

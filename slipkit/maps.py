@@ -22,7 +22,6 @@ Implementer's contract (subclass :class:`ReturnMap`):
 """
 from __future__ import annotations
 
-import importlib
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, fields
 from enum import IntEnum
@@ -32,7 +31,7 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "SupportsJacobian",
+__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "SupportsJacobian", "SupportsTracking",
            "register_map", "registry", "check_return_map", "masked"]
 
 
@@ -223,8 +222,27 @@ class SupportsJacobian(Protocol):
     def jacobian(self, state: Any, control: Any) -> tuple[np.ndarray, np.ndarray]: ...
 
 
+@runtime_checkable
+class SupportsTracking(Protocol):
+    """What a model tells a controller: its control box, the apex outputs tracked and their scales.
+
+    Controllers in :mod:`slipkit.control` read these instead of model-specific fields.
+
+    * ``control_bounds()`` -> (lo, hi): arrays of the planning box of one control;
+    * ``tracked(batch)`` -> (N, m) plain array of the tracked outputs of the next apex
+      (active SLIP: (y, ẋ); SLIP-SCM: y), 0 where the stride failed;
+    * ``tracked_scales`` -> (m,) scales that make the tracked outputs dimensionless in a cost.
+    """
+
+    def control_bounds(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def tracked(self, batch: Any) -> np.ndarray: ...
+
+    @property
+    def tracked_scales(self) -> np.ndarray: ...
+
+
 _REGISTRY: dict[str, type[ReturnMap]] = {}
-_MODEL_PACKAGES = ("slipkit.scm", "slipkit.aslip")
 
 
 def register_map(cls: type[ReturnMap]) -> type[ReturnMap]:
@@ -236,9 +254,11 @@ def register_map(cls: type[ReturnMap]) -> type[ReturnMap]:
 
 
 def registry() -> dict[str, type[ReturnMap]]:
-    """All registered maps by id (imports the model packages on first use)."""
-    for name in _MODEL_PACKAGES:
-        importlib.import_module(name)
+    """All registered maps by id (the maps every model package declares in its ``model.py``)."""
+    from .models import model_specs
+    for spec in model_specs():
+        for cls in spec.map_classes():
+            register_map(cls)
     return dict(_REGISTRY)
 
 

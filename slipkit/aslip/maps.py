@@ -11,7 +11,7 @@ from ..errors import ParameterError
 from ..maps import ReturnMap, Step, StepBatch, StepStatus, masked, register_map
 from ..params import check_value
 from . import _kernels as K
-from .params import ActiveApex, AslipParams
+from .params import ActiveApex, AslipParams, SensorNoise
 
 __all__ = ["AslipExactMap", "AslipApproxMap", "YuLiCaiMap", "AslipStep", "AslipStepBatch", "SensorNoise", "ACTUATIONS"]
 
@@ -20,30 +20,6 @@ RTOL = 1e-10
 ATOL = 1e-12
 
 _TO_CODES = (StepStatus.OK, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE)
-
-
-@dataclass(frozen=True)
-class SensorNoise:
-    """Measurement noise of the PFL law (paper Sec. IV-C, Fig. 12).
-
-    The controller samples θ, θ̇, ℓ every ``period`` seconds with zero-mean Gaussian
-    noise and holds ℓ_nl until the next sample (zero-order hold); ℓ_c stays
-    continuous.  Row i of a batch uses the seed ``seed + i``; a scalar step uses ``seed``.
-    """
-
-    sigma_theta: float = 0.1      #: σ of θ [rad]
-    sigma_thetadot: float = 0.1   #: σ of θ̇ [rad/s]
-    sigma_ell: float = 0.01       #: σ of ℓ [m]
-    period: float = 1e-3          #: controller period [s] (1000 Hz)
-    seed: int = 0                 #: seed of the noise
-
-    def __post_init__(self) -> None:
-        for name in ("sigma_theta", "sigma_thetadot", "sigma_ell"):
-            check_value(name, getattr(self, name), 0.0, math.inf, "[)", "", "SensorNoise")
-        check_value("period", self.period, 1e-6, 1.0, "[]", "s", "SensorNoise")
-
-    def _array(self) -> np.ndarray:
-        return np.array([self.sigma_theta, self.sigma_thetadot, self.sigma_ell, self.period, float(self.seed)])
 
 
 @dataclass(frozen=True)
@@ -203,6 +179,26 @@ class AslipMapBase(ReturnMap):
             (N, 3) or (3,) controls.
         """
         return super().step_batch(apex, control)
+
+    def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Planning box of (θ_TD, ℓ_c1, ℓ_c2): θ_TD ∈ [90°, 135°] (validated range, PAPER-NOTES), |ℓ_c| <= lc_max."""
+        lm = self.params.lc_max
+        return (np.array([math.radians(90.0), -lm, -lm]), np.array([math.radians(135.0), lm, lm]))
+
+    def tracked(self, batch: AslipStepBatch) -> np.ndarray:
+        """(y, ẋ) of the next apex per row, 0 where the jump failed (plain array).
+
+        Parameters
+        ----------
+        batch : AslipStepBatch
+            Result of :meth:`step_batch`.
+        """
+        return np.asarray(batch.apex.filled(0.0))[:, 1:3]
+
+    @property
+    def tracked_scales(self) -> np.ndarray:
+        """(ℓ0, ℓ0/τ) with τ = 1 s: eq. (16) divides both errors by ℓ0."""
+        return np.array([self.params.ell0, self.params.ell0])
 
     def sample_inputs(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Fig. 11's ranges: y ∈ [ℓ0, 1.8ℓ0], ẋ ∈ [0.5, 3] ℓ0/τ, θ_TD ∈ [90°, 135°], ℓ_c ∈ ±lc_max.

@@ -6,10 +6,12 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numpy as np
+
 from ..errors import ParameterError
 from ..params import check_ranges, check_value, param, param_table
 
-__all__ = ["AslipParams", "ActiveApex", "AslipControl"]
+__all__ = ["AslipParams", "ActiveApex", "AslipControl", "SensorNoise"]
 
 
 class ActiveApex(NamedTuple):
@@ -89,3 +91,27 @@ class AslipParams:
 
 
 AslipParams.__doc__ += "\n\nParameters\n----------\n" + param_table(AslipParams)
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Measurement noise of the PFL law (paper Sec. IV-C, Fig. 12).
+
+    The controller samples θ, θ̇, ℓ every ``period`` seconds with zero-mean Gaussian
+    noise and holds ℓ_nl until the next sample (zero-order hold); ℓ_c stays
+    continuous.  Row i of a batch uses the seed ``seed + i``; a scalar step uses ``seed``.
+    """
+
+    sigma_theta: float = 0.1      #: σ of θ [rad]
+    sigma_thetadot: float = 0.1   #: σ of θ̇ [rad/s]
+    sigma_ell: float = 0.01       #: σ of ℓ [m]
+    period: float = 1e-3          #: controller period [s] (1000 Hz)
+    seed: int = 0                 #: seed of the noise
+
+    def __post_init__(self) -> None:
+        for name in ("sigma_theta", "sigma_thetadot", "sigma_ell"):
+            check_value(name, getattr(self, name), 0.0, math.inf, "[)", "", "SensorNoise")
+        check_value("period", self.period, 1e-6, 1.0, "[]", "s", "SensorNoise")
+
+    def _array(self) -> np.ndarray:
+        return np.array([self.sigma_theta, self.sigma_thetadot, self.sigma_ell, self.period, float(self.seed)])

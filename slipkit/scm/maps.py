@@ -173,6 +173,25 @@ class _ScmMap(ReturnMap):
         """
         return super().step_batch(y_apex, theta2)
 
+    def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Planning box of θ2: the paper's validated range [15°, 45°]."""
+        return np.array([math.radians(15.0)]), np.array([math.radians(45.0)])
+
+    def tracked(self, batch: ScmStepBatch) -> np.ndarray:
+        """Next apex height per row as an (N, 1) plain array, 0 where the stride failed.
+
+        Parameters
+        ----------
+        batch : ScmStepBatch
+            Result of :meth:`step_batch`.
+        """
+        return np.asarray(batch.apex.filled(0.0)).reshape(-1, 1)
+
+    @property
+    def tracked_scales(self) -> np.ndarray:
+        """(l0 + l1 + l2,): the rest length of the stretched leg."""
+        return np.array([self.params.l_rest])
+
     def sample_inputs(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Apex heights in [0.4, 0.8] m and θ2 in [15°, 45°] (paper Table II).
 

@@ -8,7 +8,6 @@ the decisions) and ``figure.png``.
 from __future__ import annotations
 
 import csv
-import importlib
 import json
 import math
 import platform
@@ -106,7 +105,6 @@ class Study:
 
 
 _STUDIES: dict[str, Study] = {}
-_STUDY_MODULES = ("slipkit.scm.studies", "slipkit.aslip.studies")
 
 
 def register(study_id: str, title: str, source: str, plot: Callable[[StudyResult], Any]):
@@ -133,12 +131,9 @@ def register(study_id: str, title: str, source: str, plot: Callable[[StudyResult
 
 def studies() -> dict[str, Study]:
     """All registered studies by id, in registration order."""
-    for name in _STUDY_MODULES:
-        try:
-            importlib.import_module(name)
-        except ModuleNotFoundError as e:
-            if e.name != name:
-                raise
+    from ..models import model_specs
+    for spec in model_specs():
+        spec.import_studies()
     return dict(_STUDIES)
 
 

@@ -1,0 +1,11 @@
+"""Declaration of the active-SLIP model package (read by :mod:`slipkit.models`)."""
+from ..models import ModelSpec
+
+MODEL = ModelSpec(
+    name="aslip",
+    title="Active SLIP: planar SLIP with a series leg actuator (seeds/001)",
+    maps=("maps:AslipExactMap", "maps:AslipApproxMap", "maps:YuLiCaiMap"),
+    studies=("studies",),
+    order=1,
+    kernels=("_kernels.py", "_approx.py"),
+)

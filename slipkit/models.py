@@ -1,0 +1,91 @@
+"""Model packages declare themselves; the shared machinery reads the declarations.
+
+A model is a sub-package ``slipkit/<name>/`` holding a ``model.py`` whose
+``MODEL`` is a :class:`ModelSpec`.  ``model.py`` must stay import-light (plain
+strings, no kernels): it is read before numba's cache folder is configured
+(the cache key hashes the declared kernel files, see ``slipkit/_numba_cache.py``).
+
+From the declarations come the map registry (:func:`slipkit.maps.registry`), the
+study list (:func:`slipkit.studies.studies`) and the numba cache key.  A new model
+is a new folder with a ``model.py``: no shared file changes.
+"""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["ModelSpec", "discover", "model_specs"]
+
+_ROOT = Path(__file__).resolve().parent
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """What a model package provides.
+
+    Parameters
+    ----------
+    name : str
+        Package name under ``slipkit`` (``"scm"``, ``"aslip"``, ...).
+    title : str
+        One-line description.
+    maps : tuple of str
+        ``"module:Class"`` (module relative to the package) of each registered return map.
+    studies : tuple of str
+        Modules (relative to the package) whose import registers the model's studies.
+    kernels : tuple of str
+        Files (relative to the package folder) with numba kernels; they key the numba cache.
+    order : int
+        Position in listings and the report (lower first; ties by name).
+    """
+
+    name: str
+    title: str
+    maps: tuple[str, ...] = ()
+    studies: tuple[str, ...] = ()
+    kernels: tuple[str, ...] = ()
+    order: int = 100
+
+    @property
+    def package(self) -> str:
+        return f"slipkit.{self.name}"
+
+    def kernel_paths(self) -> list[Path]:
+        """Absolute paths of the declared kernel files."""
+        return [_ROOT / self.name / k for k in self.kernels]
+
+    def map_classes(self) -> list[type]:
+        """Import and return the declared map classes."""
+        out = []
+        for ref in self.maps:
+            mod, _, cls = ref.partition(":")
+            out.append(getattr(importlib.import_module(f"{self.package}.{mod}"), cls))
+        return out
+
+    def import_studies(self) -> None:
+        """Import the modules that register the model's studies."""
+        for mod in self.studies:
+            importlib.import_module(f"{self.package}.{mod}")
+
+
+def discover() -> list[str]:
+    """Names of the model packages: sub-folders of ``slipkit`` with a ``model.py`` (sorted)."""
+    return sorted(p.parent.name for p in _ROOT.glob("*/model.py"))
+
+
+_SPECS: list[ModelSpec] | None = None
+
+
+def model_specs() -> list[ModelSpec]:
+    """The :class:`ModelSpec` of every model package (``model.py`` modules are import-light)."""
+    global _SPECS
+    if _SPECS is None:
+        specs = []
+        for name in discover():
+            spec = importlib.import_module(f"slipkit.{name}.model").MODEL
+            if not isinstance(spec, ModelSpec) or spec.name != name:
+                raise TypeError(f"slipkit/{name}/model.py: MODEL must be ModelSpec(name={name!r}, ...)")
+            specs.append(spec)
+        _SPECS = sorted(specs, key=lambda sp: (sp.order, sp.name))
+    return list(_SPECS)

@@ -1,0 +1,11 @@
+"""Declaration of the SLIP-SCM model package (read by :mod:`slipkit.models`)."""
+from ..models import ModelSpec
+
+MODEL = ModelSpec(
+    name="scm",
+    title="SLIP-SCM: vertical lossy SLIP hopper with a slider-crank (seeds/000)",
+    maps=("maps:ScmExactMap", "maps:ScmApproxMap"),
+    studies=("studies",),
+    order=0,
+    kernels=("_kernels.py",),
+)
