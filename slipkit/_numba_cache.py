@@ -15,8 +15,10 @@ import hashlib
 import os
 from pathlib import Path
 
-#: the shared machinery's compiled code (every model's kernels call into it)
+#: the shared machinery's compiled code (every model's kernels call into it, and compiles in
+#: the status codes and the output layouts as constants)
 SHARED_KERNEL_DIRS = ("integrate",)
+SHARED_KERNEL_FILES = ("status.py", "outputs.py")
 
 
 def kernel_files() -> list[Path]:
@@ -24,6 +26,7 @@ def kernel_files() -> list[Path]:
     from .models import model_specs
     root = Path(__file__).resolve().parent
     files = sorted(f for d in SHARED_KERNEL_DIRS for f in (root / d).glob("*.py"))
+    files += [root / f for f in SHARED_KERNEL_FILES]
     for spec in model_specs():
         files += spec.kernel_paths()
     return files

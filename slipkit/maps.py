@@ -23,139 +23,16 @@ Implementer's contract (subclass :class:`ReturnMap`):
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, fields
-from enum import IntEnum
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
 from .errors import ParameterError
+from .outputs import Step, StepBatch, masked
+from .status import StepStatus
 
 __all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "SupportsJacobian", "SupportsTracking",
            "register_map", "registry", "check_return_map", "masked"]
-
-
-class StepStatus(IntEnum):
-    """Outcome of one stride.  Codes < 100 are physical, >= 100 numerical."""
-
-    OK = 0
-    #: the starting apex is at or below the touchdown height (no flight phase)
-    APEX_BELOW_TOUCHDOWN = 1
-    #: the leg force never returns to zero after the bottom (no lift-off / take-off)
-    NO_LIFTOFF = 2
-    #: vertical velocity <= 0 at lift-off / take-off: no apex follows
-    LIFTOFF_VELOCITY_NONPOSITIVE = 3
-    #: the next apex lies below the next touchdown height
-    NEXT_APEX_BELOW_TOUCHDOWN = 4
-    #: the leg would pull (force <= 0) just after touchdown or during compression
-    LEG_FORCE_NONPOSITIVE = 5
-    #: the forward velocity reached zero during stance (the hopper falls back)
-    NEGATIVE_FORWARD_SPEED = 6
-    #: the spring compressed below its minimum length
-    SPRING_BOTTOM_OUT = 7
-    #: the actuator would have to pre-load the spring in tension at touchdown
-    SPRING_TENSION_AT_TOUCHDOWN = 8
-    #: the integrator hit its step limit
-    MAX_STEPS = 100
-    #: the integrator failed (step size underflow)
-    SOLVER_FAILED = 101
-
-    @property
-    def message(self) -> str:
-        return _MESSAGES[self]
-
-    @property
-    def physical(self) -> bool:
-        return 0 < self.value < 100
-
-
-_MESSAGES = {
-    StepStatus.OK: "stride completed",
-    StepStatus.APEX_BELOW_TOUCHDOWN: "apex at or below touchdown height: the leg cannot swing into place",
-    StepStatus.NO_LIFTOFF: "the leg force does not return to zero after the bottom",
-    StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE: "vertical velocity <= 0 at lift-off: no apex follows",
-    StepStatus.NEXT_APEX_BELOW_TOUCHDOWN: "the next apex is below the touchdown height",
-    StepStatus.LEG_FORCE_NONPOSITIVE: "the leg force is <= 0 after touchdown (the leg would pull)",
-    StepStatus.NEGATIVE_FORWARD_SPEED: "forward velocity reached zero during stance",
-    StepStatus.SPRING_BOTTOM_OUT: "the spring bottomed out (shorter than its minimum length)",
-    StepStatus.SPRING_TENSION_AT_TOUCHDOWN: "the actuator would pre-load the spring in tension at touchdown",
-    StepStatus.MAX_STEPS: "integrator step limit reached",
-    StepStatus.SOLVER_FAILED: "integrator failed (step size underflow)",
-}
-
-
-@dataclass(frozen=True)
-class Step:
-    """Result of one stride.  Subclasses add model-specific fields."""
-
-    status: StepStatus
-
-    @property
-    def ok(self) -> bool:
-        return self.status is StepStatus.OK
-
-    @property
-    def state(self) -> Any:
-        """The next apex state (the subclass's ``apex`` field), or ``None`` when the stride failed."""
-        return getattr(self, "apex", None) if self.ok else None
-
-
-def masked(values: np.ndarray, ok: np.ndarray) -> np.ma.MaskedArray:
-    """Values of a batch field, masked where the stride failed (never NaN).
-
-    Parameters
-    ----------
-    values : ndarray
-        Raw kernel output.
-    ok : ndarray of bool
-        Where the value is defined.
-    """
-    data = np.where(ok, values, 0.0) if values.dtype.kind == "f" else values
-    return np.ma.MaskedArray(data, mask=~ok)
-
-
-@dataclass(frozen=True)
-class StepBatch:
-    """Result of a batch of strides: every field an array, plus ``status``.
-
-    Float fields are :class:`numpy.ma.MaskedArray`, masked where the stride
-    failed; ``status`` is an integer array of :class:`StepStatus` codes.
-    """
-
-    status: np.ndarray
-
-    @property
-    def ok(self) -> np.ndarray:
-        return self.status == StepStatus.OK
-
-    def __len__(self) -> int:
-        return len(self.status)
-
-    @property
-    def state(self) -> np.ma.MaskedArray:
-        """The next apex states (the subclass's ``apex`` field), masked where the stride failed."""
-        return getattr(self, "apex")
-
-    def row(self, i: int) -> dict[str, Any]:
-        """Row ``i`` as a dict of Python scalars (``None`` where masked)."""
-        out: dict[str, Any] = {}
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if isinstance(v, np.ma.MaskedArray):
-                m = np.ma.getmaskarray(v)[i]
-                if np.any(m):
-                    out[f.name] = None
-                else:
-                    out[f.name] = v.data[i].item() if v.data.ndim == 1 else tuple(v.data[i].tolist())
-            else:
-                out[f.name] = v[i]
-        out["status"] = StepStatus(int(self.status[i]))
-        return out
-
-    def status_counts(self) -> dict[str, int]:
-        """How many strides ended in each status (by name)."""
-        codes, counts = np.unique(self.status, return_counts=True)
-        return {StepStatus(int(c)).name: int(n) for c, n in zip(codes, counts)}
 
 
 class ReturnMap(ABC):
@@ -283,11 +160,10 @@ def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, A
     batch = map_.step_batch(states, controls)
     again = map_.step_batch(states, controls)
     assert np.array_equal(batch.status, again.status), "batch is not deterministic (status)"
-    for f in fields(batch):
-        a, b = getattr(batch, f.name), getattr(again, f.name)
-        if isinstance(a, np.ma.MaskedArray):
-            assert np.array_equal(a.filled(0), b.filled(0)), f"batch field {f.name} not deterministic"
-            assert np.all(np.isfinite(a.filled(0.0))), f"batch field {f.name} has non-finite values"
+    for name in batch.field_names:
+        a, b = getattr(batch, name), getattr(again, name)
+        assert np.array_equal(a.filled(0), b.filled(0)), f"batch field {name} not deterministic"
+        assert np.all(np.isfinite(a.filled(0.0))), f"batch field {name} has non-finite values"
     for i in range(n):
         one = map_.step(states[i], controls[i])
         assert isinstance(one.status, StepStatus), f"row {i}: status is not a StepStatus"

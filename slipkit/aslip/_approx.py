@@ -43,10 +43,11 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._kernels import (LEG_FORCE_NONPOSITIVE, N_OUT, NEGATIVE_FORWARD_SPEED, NO_LIFTOFF, O_EPRE, O_LNLTD, O_SL,
-                       O_SLA, O_SLC, O_SLD, O_STATUS, O_STH, O_STHD, O_TB, O_THB, O_WABS, O_WSGN, OK, SAMPLED,
-                       SPRING_BOTTOM_OUT, SPRING_TENSION_AT_TOUCHDOWN, begin_stride, l_nl, plan_segment, seg_eval,
-                       takeoff_to_apex)
+from ..status import StepStatus as S
+from ._closed import begin_stride, l_nl, plan_segment, seg_eval, takeoff_to_apex
+
+#: internal code of ``pfl_stride(..., t_stop)``: stopped at the sampling time
+SAMPLED = -1
 
 METHOD_PAPER = 0
 METHOD_IMPROVED = 1
@@ -56,7 +57,7 @@ N_SAMPLES = 10      # samples per segment for the take-off bracket, failure chec
 _PI = math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hold_coeffs(r, eps, zeta, method):
     """(L, Q1, Q2) of a hold segment: u'' = (L - Q1 cos ψ - Q2 cos 2ψ) u."""
     if method == METHOD_IMPROVED:
@@ -68,7 +69,7 @@ def hold_coeffs(r, eps, zeta, method):
     return zeta, eps * (1.0 + zeta), 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def psi_fit(p, q):
     """Least-squares fit ψ ≈ a + b cos ψ over [p, q] (returns a, b)."""
     i1 = q - p
@@ -82,7 +83,7 @@ def psi_fit(p, q):
     return (icc * ip - ic * ipc) / det, (i1 * ipc - ic * ip) / det
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ramp_coeffs(kappa, xi, zeta, method, psi_a, psi_b):
     """(L, Q1, Q2) of a ramp segment, u'' = u(-1 + (1 + ζ + ξψ)/(1 + κ cos ψ + ξψ)) (eq. 10).
 
@@ -108,7 +109,7 @@ def ramp_coeffs(kappa, xi, zeta, method, psi_a, psi_b):
     return zeta / D, n1 + n0 * et, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mathieu_setup(u0, du0, L, Q1, Q2, beta):
     """First-order solution of u'' = (L - Q1 cos ψ - Q2 cos 2ψ) u, s = ψ - β, u(0) = u0, u'(0) = du0.
 
@@ -133,7 +134,7 @@ def mathieu_setup(u0, du0, L, Q1, Q2, beta):
     return lam, cp + dp, cm + dm, k1p, k1m, k2p, k2m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mathieu_eval(s, lam, ap, am, k1p, k1m, k2p, k2m):
     """(u, u') at s."""
     ep = math.exp(lam * s)
@@ -150,7 +151,7 @@ def mathieu_eval(s, lam, ap, am, k1p, k1m, k2p, k2m):
     return u, du
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _seg_state(tau, r0, u, A, B, w, mc):
     """(ℓ, ℓ̇, θ, θ̇) at local time tau of a segment (approximate angle; ``mc`` from mathieu_setup)."""
     l, ld, ldd = seg_eval(tau, r0, u, A, B, w)
@@ -160,7 +161,7 @@ def _seg_state(tau, r0, u, A, B, w, mc):
     return l, ld, 0.5 * _PI + al, ald
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _power(l, ld, th, thd, lc, u, P):
     """(δ, P_act) with ℓ̇_act = ℓ̇_nl + u, θ̈ from eq. (2)."""
     M, ell0, k, g = P[0], P[1], P[4], P[9]
@@ -171,7 +172,7 @@ def _power(l, ld, th, thd, lc, u, P):
     return dl, -k * dl * lad
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=-1.0):
     """Approximate jump under PFL (``only_nl``: ℓ_c ≡ 0); same output layout as the exact kernel.
 
@@ -179,21 +180,21 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
     """
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
     code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
-    if code != OK:
+    if code != S.OK:
         return code
     if only_nl:
         lc1 = 0.0
         lc2 = 0.0
     la0 = l_nl(th_td, thd0, ell0, P)
-    out[O_LNLTD] = la0
+    out.l_nl_td = la0
     if la0 < 0.0:
-        out[O_STATUS] = SPRING_TENSION_AT_TOUCHDOWN
-        return SPRING_TENSION_AT_TOUCHDOWN
+        out.status = S.SPRING_TENSION_AT_TOUCHDOWN
+        return S.SPRING_TENSION_AT_TOUCHDOWN
     if la0 == 0.0 and ld0 >= 0.0:
-        out[O_STATUS] = LEG_FORCE_NONPOSITIVE
-        return LEG_FORCE_NONPOSITIVE
+        out.status = S.LEG_FORCE_NONPOSITIVE
+        return S.LEG_FORCE_NONPOSITIVE
     e_pre = 0.5 * k * la0 * la0
-    out[O_EPRE] = e_pre
+    out.preload_energy = e_pre
     w = math.sqrt(k / M)
     t_max = 4.0 * 2.0 * _PI / w
     t = 0.0
@@ -201,8 +202,9 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
     target = lc1
     pre_bottom = ld0 < 0.0
     if not pre_bottom:
-        out[O_TB] = 0.0
-        out[O_THB] = th_td
+        out.reached_bottom = 1.0
+        out.t_bottom = 0.0
+        out.theta_bottom = th_td
         target = lc2
     l, ld, th, thd = ell0, ld0, th_td, thd0
     wabs = e_pre
@@ -225,15 +227,19 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             D0 = r0 - u * beta / w
             L, Q1, Q2 = ramp_coeffs(c2 / D0, u / (w * D0), g / (w * w * D0), method, beta, beta + w * (t_end - t))
         mc = mathieu_setup(uu0, du0, L, Q1, Q2, beta)
+        if not (mc[0] > 0.0 and math.isfinite(mc[0]) and math.isfinite(mc[1]) and math.isfinite(mc[2])):
+            # L <= 0: the angle equation is no longer of the form the closed form solves
+            out.status = S.OUTSIDE_VALIDITY
+            return S.OUTSIDE_VALIDITY
         if t_stop >= 0.0 and t_stop <= t_end:
             sl, sld, sth, sthd = _seg_state(t_stop - t, r0, u, A, B, w, mc)
-            out[O_SL] = sl
-            out[O_SLD] = sld
-            out[O_STH] = sth
-            out[O_STHD] = sthd
-            out[O_SLC] = lc_now + u * (t_stop - t)
-            out[O_SLA] = l_nl(sth, sthd, sl, P) + out[O_SLC]
-            out[O_STATUS] = SAMPLED
+            out.sample[0] = sl
+            out.sample[1] = sld
+            out.sample[2] = sth
+            out.sample[3] = sthd
+            out.sample[5] = lc_now + u * (t_stop - t)
+            out.sample[4] = l_nl(sth, sthd, sl, P) + out.sample[5]
+            out.status = SAMPLED
             return SAMPLED
         # samples of the segment
         T = t_end - t
@@ -258,11 +264,11 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             wsgn += 0.5 * (p_prev + pw) * dtau
             p_prev = pw
             if sld * math.cos(sth) - sl * sthd * math.sin(sth) <= 0.0:
-                out[O_STATUS] = NEGATIVE_FORWARD_SPEED
-                return NEGATIVE_FORWARD_SPEED
+                out.status = S.NEGATIVE_FORWARD_SPEED
+                return S.NEGATIVE_FORWARD_SPEED
             if dl < ellk_min - ellk0:
-                out[O_STATUS] = SPRING_BOTTOM_OUT
-                return SPRING_BOTTOM_OUT
+                out.status = S.SPRING_BOTTOM_OUT
+                return S.SPRING_BOTTOM_OUT
             if dl >= 0.0 and dl_prev < 0.0:
                 found = True
                 tau_lo = tau_prev
@@ -296,35 +302,36 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
                     side = 1
             tto = tau_hi if abs(f_hi) <= abs(f_lo) else tau_lo
             sl, sld, sth, sthd = _seg_state(tto, r0, u, A, B, w, mc)
-            out[O_WABS] = wabs
-            out[O_WSGN] = wsgn
+            out.work_abs = wabs
+            out.work_signed = wsgn
             st = takeoff_to_apex(out, t + tto, sl, sld, sth, sthd, x_f, g)
-            out[O_STATUS] = st
+            out.status = st
             return st
         l, ld, th, thd = _seg_state(T, r0, u, A, B, w, mc)
         if at_bottom:
             pre_bottom = False
-            out[O_TB] = t_end
-            out[O_THB] = th
+            out.reached_bottom = 1.0
+            out.t_bottom = t_end
+            out.theta_bottom = th
             lc_now = target if (dur > 0.0 and t_end >= t + dur) else lc_now + u * T
             target = lc2
         else:
             lc_now = target
         t = t_end
-    out[O_STATUS] = NO_LIFTOFF
-    return NO_LIFTOFF
+    out.status = S.NO_LIFTOFF
+    return S.NO_LIFTOFF
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ylc_stride(x_a, y_a, dx_a, th_td, P, out):
     """Yu–Li–Cai approximate jump of the passive SLIP (dimensionless perturbation map)."""
     M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
     code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
-    if code != OK:
+    if code != S.OK:
         return code
     if ld0 >= 0.0:
-        out[O_STATUS] = LEG_FORCE_NONPOSITIVE
-        return LEG_FORCE_NONPOSITIVE
+        out.status = S.LEG_FORCE_NONPOSITIVE
+        return S.LEG_FORCE_NONPOSITIVE
     T = math.sqrt(ell0 / g)
     kb = k * ell0 / (M * g)
     C = thd0 * T
@@ -334,8 +341,8 @@ def ylc_stride(x_a, y_a, dx_a, th_td, P, out):
     a = math.hypot(1.0 - rb, rd0 / w0)
     beta = math.atan2(-rd0 / w0, 1.0 - rb)
     if rb - a < (ellk_min - ellk0 + ell0) / ell0:
-        out[O_STATUS] = SPRING_BOTTOM_OUT
-        return SPRING_BOTTOM_OUT
+        out.status = S.SPRING_BOTTOM_OUT
+        return S.SPRING_BOTTOM_OUT
     L = (1.0 / rb) / (w0 * w0)
     Q = (a / rb) * (w0 * w0 + 1.0 / rb) / (w0 * w0)
     al0 = th_td - 0.5 * _PI
@@ -352,43 +359,83 @@ def ylc_stride(x_a, y_a, dx_a, th_td, P, out):
         ald = (w0 * du - al * rd) / r
         th = 0.5 * _PI + al
         if rd * math.cos(th) - r * ald * math.sin(th) <= 0.0:
-            out[O_STATUS] = NEGATIVE_FORWARD_SPEED
-            return NEGATIVE_FORWARD_SPEED
+            out.status = S.NEGATIVE_FORWARD_SPEED
+            return S.NEGATIVE_FORWARD_SPEED
         if i == N_SAMPLES:
-            out[O_TB] = (_PI - beta) / w0 * T
+            sb = _PI - beta
+            ub, dub = mathieu_eval(sb, mc[0], mc[1], mc[2], mc[3], mc[4], mc[5], mc[6])
+            out.reached_bottom = 1.0
+            out.t_bottom = sb / w0 * T
+            out.theta_bottom = 0.5 * _PI + ub / (rb - a)
             st = takeoff_to_apex(out, s_to / w0 * T, ell0 * r, rd * ell0 / T, th, ald / T, x_f, g)
-            out[O_STATUS] = st
+            out.status = st
             return st
-    return NO_LIFTOFF
+    return S.NO_LIFTOFF
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def validity(out, st, x_a, y_a, dx_a, P):
+    """OUTSIDE_VALIDITY where an approximate result is physically impossible, else ``st``.
+
+    Impossible: take-off at or below the ground, θ_takeoff outside (0, π), a
+    non-positive stance time, a non-finite value, or an actuator work beyond 100
+    times the jump's energy scale (apex energy plus the largest spring energy the
+    actuator range can store).
+    """
+    M, ell0, k, lc_max, lact_max, g = P[0], P[1], P[4], P[6], P[7], P[9]
+    if out.reached_bottom > 0.5 and not (math.isfinite(out.t_bottom) and math.isfinite(out.theta_bottom)):
+        return S.OUTSIDE_VALIDITY
+    if st == S.OK or st == S.LIFTOFF_VELOCITY_NONPOSITIVE:
+        if not (out.takeoff[1] > 0.0 and 0.0 < out.theta_takeoff < _PI and out.t_takeoff > 0.0):
+            return S.OUTSIDE_VALIDITY
+        e_scale = M * g * y_a + 0.5 * M * dx_a * dx_a + 0.5 * k * (lc_max + lact_max) ** 2
+        wa = out.work_abs
+        ws = out.work_signed
+        if not (math.isfinite(wa) and math.isfinite(ws) and abs(wa) <= 100.0 * e_scale
+                and abs(ws) <= 100.0 * e_scale):
+            return S.OUTSIDE_VALIDITY
+    if st == S.OK and not (math.isfinite(out.apex[0]) and out.apex[1] > 0.0 and math.isfinite(out.apex[1])
+                           and math.isfinite(out.apex[2])):
+        return S.OUTSIDE_VALIDITY
+    return st
+
+
+@njit(cache=True, error_model="numpy")
 def stride_any(x, y, dx, th, lc1, lc2, P, method, only_nl, out):
     if method == METHOD_YLC:
-        return ylc_stride(x, y, dx, th, P, out)
-    return pfl_stride(x, y, dx, th, lc1, lc2, P, method, only_nl, out, -1.0)
+        st = ylc_stride(x, y, dx, th, P, out)
+    else:
+        st = pfl_stride(x, y, dx, th, lc1, lc2, P, method, only_nl, out, -1.0)
+    st = validity(out, st, x, y, dx, P)
+    out.status = st
+    return st
 
 
-@njit(cache=True)
-def approx_samples(x, y, dx, th, lc1, lc2, P, method, only_nl, ts):
-    """Approximate stance states at touchdown-clock times ``ts`` (PFL methods)."""
-    out = np.empty((ts.shape[0], N_OUT))
+@njit(cache=True, error_model="numpy")
+def approx_samples(x, y, dx, th, lc1, lc2, P, method, only_nl, ts, out):
+    """Approximate stance states at touchdown-clock times ``ts`` (PFL methods) into records ``out``."""
     for i in range(ts.shape[0]):
         pfl_stride(x, y, dx, th, lc1, lc2, P, method, only_nl, out[i], ts[i])
     return out
 
 
-@njit(cache=True)
-def approx_scalar(x, y, dx, th, lc1, lc2, P, method, only_nl):
-    out = np.empty(N_OUT)
-    stride_any(x, y, dx, th, lc1, lc2, P, method, only_nl, out)
+@njit(cache=True, error_model="numpy")
+def approx_one(x, y, dx, th, lc1, lc2, P, method, only_nl, out):
+    """One approximate jump into the one-record array ``out`` (the scalar ``step``)."""
+    return stride_any(x, y, dx, th, lc1, lc2, P, method, only_nl, out[0])
+
+
+@njit(cache=True, error_model="numpy")
+def approx_rows(S_, U, P, method, only_nl, out):
+    """Rows of approximate jumps, serial (small batches)."""
+    for i in range(S_.shape[0]):
+        stride_any(S_[i, 0], S_[i, 1], S_[i, 2], U[i, 0], U[i, 1], U[i, 2], P, method, only_nl, out[i])
     return out
 
 
-@njit(cache=True, parallel=True)
-def approx_batch(S, U, P, method, only_nl):
-    n = S.shape[0]
-    out = np.empty((n, N_OUT))
-    for i in prange(n):
-        stride_any(S[i, 0], S[i, 1], S[i, 2], U[i, 0], U[i, 1], U[i, 2], P, method, only_nl, out[i])
+@njit(cache=True, error_model="numpy", parallel=True)
+def approx_rows_par(S_, U, P, method, only_nl, out):
+    """Rows of approximate jumps on all threads."""
+    for i in prange(S_.shape[0]):
+        stride_any(S_[i, 0], S_[i, 1], S_[i, 2], U[i, 0], U[i, 1], U[i, 2], P, method, only_nl, out[i])
     return out

@@ -1,110 +1,87 @@
-"""Active-SLIP return maps: the exact map (this module) and the shared result types."""
+"""Active-SLIP return maps: the exact map, the approximate maps, and their result types.
+
+The result types are generated from the one output declaration
+:data:`slipkit.aslip._layout.OUTPUTS` (fields, units, and for which statuses each
+field is defined).
+"""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..maps import ReturnMap, Step, StepBatch, StepStatus, masked, register_map
+from ..maps import ReturnMap
 from ..params import check_value
+
+try:  # pragma: no cover - until the validation helpers land
+    from ..params import check_flag, check_int
+except ImportError:  # pragma: no cover
+    def check_flag(name, value, where=""):
+        if not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"{name} = {value!r} must be True or False")
+        return bool(value)
+
+    def check_int(name, value, lo, hi, where=""):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"{name} = {value!r} must be an integer")
+        if not lo <= value <= hi:
+            raise ParameterError(f"{name} = {value} is outside [{lo}, {hi}]")
+        return int(value)
+from . import _approx as KA
 from . import _kernels as K
-from .params import ActiveApex, AslipParams, SensorNoise
+from ._layout import ACT_NONE, ACT_PFL, ACT_PFL_ONLY, OUTPUTS, SAT_LIMITS, SAT_NOISY, SAT_NONE
+from .params import AslipParams, SensorNoise
 
 __all__ = ["AslipExactMap", "AslipApproxMap", "YuLiCaiMap", "AslipStep", "AslipStepBatch", "SensorNoise", "ACTUATIONS"]
 
-ACTUATIONS = {"none": K.ACT_NONE, "pfl": K.ACT_PFL, "pfl_only": K.ACT_PFL_ONLY}
+ACTUATIONS = {"none": ACT_NONE, "pfl": ACT_PFL, "pfl_only": ACT_PFL_ONLY}
 RTOL = 1e-10
 ATOL = 1e-12
+#: batches smaller than this run the serial kernel (a thread launch costs more than a few jumps)
+SERIAL_BELOW = 32
+_NO_WORK = frozenset({"track_work"})
+_INF = math.inf
 
-_TO_CODES = (StepStatus.OK, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE)
-
-
-@dataclass(frozen=True)
-class AslipStep(Step):
-    """One active-SLIP jump.  ``t_touchdown`` is from the apex; the other times from touchdown."""
-
-    apex: ActiveApex | None = None                  #: next apex (x, y, ẋ)
-    t_touchdown: float | None = None                #: fall time apex -> touchdown [s]
-    t_bottom: float | None = None                   #: touchdown -> leg-length minimum [s]
-    t_takeoff: float | None = None                  #: touchdown -> take-off [s]
-    takeoff: tuple[float, float, float, float] | None = None   #: (x, y, ẋ, ẏ) at take-off
-    theta_takeoff: float | None = None              #: leg angle at take-off [rad]
-    theta_bottom: float | None = None               #: leg angle at the bottom [rad]
-    foot_x: float | None = None                     #: foothold [m]
-    work_abs: float | None = None                   #: ∫|P_act| dt + pre-load energy [J] (paper's W_act,tot)
-    work_signed: float | None = None                #: ∫P_act dt + pre-load energy [J] (= ΔE at apex)
-    preload_energy: float | None = None             #: k ℓ_nl,TD² / 2 [J]
-    l_nl_td: float | None = None                    #: ℓ_nl at touchdown [m]
+AslipStep = OUTPUTS.step_class(
+    "AslipStep", "One active-SLIP jump.  ``t_touchdown`` is from the apex; the other times from touchdown.")
+AslipStepBatch = OUTPUTS.batch_class("AslipStepBatch", "A batch of active-SLIP jumps.")
+AslipStep.__module__ = AslipStepBatch.__module__ = __name__
 
 
-
-@dataclass(frozen=True)
-class AslipStepBatch(StepBatch):
-    """A batch of active-SLIP jumps (masked arrays; ``apex`` and ``takeoff`` are (N, 3) / (N, 4))."""
-
-    apex: np.ma.MaskedArray = None
-    t_touchdown: np.ma.MaskedArray = None
-    t_bottom: np.ma.MaskedArray = None
-    t_takeoff: np.ma.MaskedArray = None
-    takeoff: np.ma.MaskedArray = None
-    theta_takeoff: np.ma.MaskedArray = None
-    theta_bottom: np.ma.MaskedArray = None
-    foot_x: np.ma.MaskedArray = None
-    work_abs: np.ma.MaskedArray = None
-    work_signed: np.ma.MaskedArray = None
-    preload_energy: np.ma.MaskedArray = None
-    l_nl_td: np.ma.MaskedArray = None
+def _bad_type(name: str, value: Any) -> TypeError:
+    return TypeError(f"{name} = {value!r} is not a real number ({type(value).__name__})")
 
 
-
-def unpack_scalar(o: np.ndarray, work: bool = True) -> AslipStep:
-    st = StepStatus(int(o[K.O_STATUS]))
-    ok = st is StepStatus.OK
-    td = st is not StepStatus.APEX_BELOW_TOUCHDOWN
-    stance = td and st not in (StepStatus.SPRING_TENSION_AT_TOUCHDOWN, StepStatus.LEG_FORCE_NONPOSITIVE)
-    to = st in _TO_CODES
-    hb = stance and o[K.O_TB] >= 0.0
-    f = float
-    return AslipStep(
-        status=st,
-        apex=ActiveApex(f(o[K.O_X]), f(o[K.O_Y]), f(o[K.O_DX])) if ok else None,
-        t_touchdown=f(o[K.O_TTD]) if td else None,
-        t_bottom=f(o[K.O_TB]) if hb else None,
-        t_takeoff=f(o[K.O_TTO]) if to else None,
-        takeoff=(f(o[K.O_XTO]), f(o[K.O_YTO]), f(o[K.O_DXTO]), f(o[K.O_DYTO])) if to else None,
-        theta_takeoff=f(o[K.O_THTO]) if to else None,
-        theta_bottom=f(o[K.O_THB]) if hb else None,
-        foot_x=f(o[K.O_XF]) if td else None,
-        work_abs=f(o[K.O_WABS]) if to and work else None,
-        work_signed=f(o[K.O_WSGN]) if to and work else None,
-        preload_energy=f(o[K.O_EPRE]) if stance else None,
-        l_nl_td=f(o[K.O_LNLTD]) if td else None,
-    )
+def _real(name: str, v: Any) -> float:
+    """A finite real (the fast path for floats; everything else via check_value)."""
+    if isinstance(v, float) and -_INF < v < _INF:
+        return float(v)
+    return check_value(name, v, -_INF, _INF, "()", "", "ActiveApex")
 
 
-def unpack_batch(o: np.ndarray, work: bool = True) -> AslipStepBatch:
-    st = o[:, K.O_STATUS].astype(np.int64)
-    ok = st == StepStatus.OK
-    td = st != StepStatus.APEX_BELOW_TOUCHDOWN
-    stance = td & ~np.isin(st, [StepStatus.SPRING_TENSION_AT_TOUCHDOWN, StepStatus.LEG_FORCE_NONPOSITIVE])
-    to = np.isin(st, np.array(_TO_CODES))
-    hb = stance & (o[:, K.O_TB] >= 0.0)
-    m2 = lambda cols, mask: np.ma.MaskedArray(np.where(mask[:, None], o[:, cols], 0.0),   # noqa: E731
-                                              mask=np.repeat(~mask[:, None], len(cols), axis=1))
-    return AslipStepBatch(
-        status=st, apex=m2([K.O_X, K.O_Y, K.O_DX], ok), t_touchdown=masked(o[:, K.O_TTD], td),
-        t_bottom=masked(o[:, K.O_TB], hb), t_takeoff=masked(o[:, K.O_TTO], to),
-        takeoff=m2([K.O_XTO, K.O_YTO, K.O_DXTO, K.O_DYTO], to), theta_takeoff=masked(o[:, K.O_THTO], to),
-        theta_bottom=masked(o[:, K.O_THB], hb), foot_x=masked(o[:, K.O_XF], td),
-        work_abs=masked(o[:, K.O_WABS], to & work), work_signed=masked(o[:, K.O_WSGN], to & work),
-        preload_energy=masked(o[:, K.O_EPRE], stance), l_nl_td=masked(o[:, K.O_LNLTD], td))
+def _rows(name: str, a: Any, width: int) -> np.ndarray:
+    """``a`` as a C-contiguous (N, width) float array; (width,) is one row.  Wrong types or shapes raise."""
+    arr = np.asarray(a)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
+                        f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
+    if arr.ndim == 1 and arr.shape[0] == width:
+        arr = arr.reshape(1, width)
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ParameterError(f"{name} has shape {arr.shape}; expected (N, {width}) or ({width},)")
+    return np.ascontiguousarray(arr, dtype=np.float64)
 
 
 class AslipMapBase(ReturnMap):
-    """Validation and plumbing shared by the active-SLIP maps."""
+    """Validation and plumbing shared by the active-SLIP maps (a lean call path).
+
+    Subclasses implement ``_run(S, U, seeds, out)`` filling the output records
+    ``out`` for rows of validated states ``S`` (N, 3) and controls ``U`` (N, 3).
+    """
+
+    _disabled: frozenset = frozenset()
 
     def __init__(self, params: AslipParams | None = None) -> None:
         if params is None:
@@ -113,49 +90,57 @@ class AslipMapBase(ReturnMap):
             raise ParameterError(f"params = {params!r} is not an AslipParams")
         self.params = params
         self._P = params._kernel_args()
+        self._lc_max = params.lc_max
+        self._blank = OUTPUTS.new(1)
 
-    def _check_control(self, theta_td: float, lc1: float, lc2: float, where: str = "") -> tuple[float, float, float]:
-        p = self.params
+    # -- validation ------------------------------------------------------------
+    def _check_control(self, theta_td: Any, lc1: Any, lc2: Any, where: str = "") -> tuple[float, float, float]:
+        lm = self._lc_max
+        if (isinstance(theta_td, float) and 0.0 < theta_td < math.pi and isinstance(lc1, float) and -lm <= lc1 <= lm
+                and isinstance(lc2, float) and -lm <= lc2 <= lm):
+            return float(theta_td), float(lc1), float(lc2)
         th = check_value(f"theta_td{where}", theta_td, 0.0, math.pi, "()", "rad", "AslipControl",
                          "pass radians, not degrees")
-        a = check_value(f"lc1{where}", lc1, -p.lc_max, p.lc_max, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
-        b = check_value(f"lc2{where}", lc2, -p.lc_max, p.lc_max, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
+        a = check_value(f"lc1{where}", lc1, -lm, lm, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
+        b = check_value(f"lc2{where}", lc2, -lm, lm, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
         return th, a, b
 
-    def _validate(self, state: Any, control: Any) -> tuple[np.ndarray, np.ndarray]:
-        s = np.asarray(state, dtype=float).reshape(-1)
-        if s.size != 3:
-            raise ParameterError(f"apex = {state!r} must be (x, y, xdot)")
-        for name, v in zip(("apex.x", "apex.y", "apex.xdot"), s):
-            check_value(name, v, -math.inf, math.inf, "()", "", "ActiveApex")
-        u = np.asarray(control, dtype=float).reshape(-1)
-        if u.size != 3:
-            raise ParameterError(f"control = {control!r} must be (theta_td, lc1, lc2)")
-        return s, np.array(self._check_control(*u))
+    def _validate(self, state: Any, control: Any) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        st = state.tolist() if isinstance(state, np.ndarray) else state
+        if not isinstance(st, (tuple, list)) or len(st) != 3:
+            raise ParameterError(f"apex = {state!r} must be (x, y, xdot): three numbers")
+        ct = control.tolist() if isinstance(control, np.ndarray) else control
+        if not isinstance(ct, (tuple, list)) or len(ct) != 3:
+            raise ParameterError(f"control = {control!r} must be (theta_td, lc1, lc2): three numbers")
+        s = (_real("apex.x", st[0]), _real("apex.y", st[1]), _real("apex.xdot", st[2]))
+        return s, self._check_control(ct[0], ct[1], ct[2])
 
     def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
-        S = np.ascontiguousarray(np.asarray(states, dtype=float).reshape(-1, 3))
-        U = np.ascontiguousarray(np.asarray(controls, dtype=float).reshape(-1, 3))
+        S = _rows("apex", states, 3)
+        U = _rows("control", controls, 3)
         if U.shape[0] == 1 and S.shape[0] > 1:
-            U = np.ascontiguousarray(np.repeat(U, S.shape[0], axis=0))
+            U = np.ascontiguousarray(np.broadcast_to(U, S.shape))
         if S.shape[0] != U.shape[0]:
             raise ParameterError(f"apex has {S.shape[0]} rows but control has {U.shape[0]}; they must match")
-        if not np.all(np.isfinite(S)):
+        if not np.isfinite(S).all():
             i = int(np.flatnonzero(~np.all(np.isfinite(S), axis=1))[0])
             raise ParameterError(f"apex[{i}] = {S[i]} is not finite")
-        bad = ~((U[:, 0] > 0) & (U[:, 0] < math.pi))
-        if np.any(bad):
-            i = int(np.flatnonzero(bad)[0])
+        th = U[:, 0]
+        if not ((th > 0.0) & (th < math.pi)).all():
+            i = int(np.flatnonzero(~((th > 0) & (th < math.pi)))[0])
             raise ParameterError(f"theta_td[{i}] = {U[i, 0]:g} rad is outside (0, pi) (AslipControl); "
                                  "pass radians, not degrees")
-        lm = self.params.lc_max
-        bad = ~(np.abs(U[:, 1:]) <= lm).all(axis=1)
-        if np.any(bad):
-            i = int(np.flatnonzero(bad)[0])
+        lm = self._lc_max
+        if not (np.abs(U[:, 1:]) <= lm).all():
+            i = int(np.flatnonzero(~(np.abs(U[:, 1:]) <= lm).all(axis=1))[0])
             raise ParameterError(f"lc1, lc2 [{i}] = {U[i, 1]:g}, {U[i, 2]:g} m outside [-{lm:g}, {lm:g}] "
                                  "(AslipControl, |ℓ_c| <= lc_max)")
         return S, U
 
+    def _seeds(self, seeds: Any, n: int) -> np.ndarray:
+        return np.zeros(n, dtype=np.int64)
+
+    # -- stepping ------------------------------------------------------------------
     def step(self, apex: Any, control: Any) -> AslipStep:  # type: ignore[override]
         """One jump from ``apex`` = (x, y, ẋ) under ``control`` = (θ_TD, ℓ_c1, ℓ_c2).
 
@@ -166,7 +151,11 @@ class AslipMapBase(ReturnMap):
         control : tuple of float
             (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with |ℓ_c| <= lc_max.
         """
-        return super().step(apex, control)
+        s, u = self._validate(apex, control)
+        rec, flat, ints = OUTPUTS.scratch()
+        flat[:] = OUTPUTS._blank_flat
+        self._one(s, u, rec)
+        return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
 
     def step_batch(self, apex: Any, control: Any) -> AslipStepBatch:  # type: ignore[override]
         """Jumps for ``apex`` (N, 3) and ``control`` (N, 3) (a single control row broadcasts).
@@ -178,7 +167,19 @@ class AslipMapBase(ReturnMap):
         control : array_like
             (N, 3) or (3,) controls.
         """
-        return super().step_batch(apex, control)
+        S, U = self._validate_batch(apex, control)
+        out = OUTPUTS.new(S.shape[0])
+        self._run(S, U, self._seeds(None, S.shape[0]), out)
+        return AslipStepBatch(out, self._disabled)
+
+    def _one(self, s: tuple, u: tuple, out: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def _step(self, state: Any, control: Any) -> AslipStep:
+        return self.step(state, control)
+
+    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
+        return self.step_batch(states, controls)
 
     def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Planning box of (θ_TD, ℓ_c1, ℓ_c2): θ_TD ∈ [90°, 135°] (validated range, PAPER-NOTES), |ℓ_c| <= lc_max."""
@@ -193,7 +194,7 @@ class AslipMapBase(ReturnMap):
         batch : AslipStepBatch
             Result of :meth:`step_batch`.
         """
-        return np.asarray(batch.apex.filled(0.0))[:, 1:3]
+        return batch.values("apex")[:, 1:3]
 
     @property
     def tracked_scales(self) -> np.ndarray:
@@ -217,7 +218,6 @@ class AslipMapBase(ReturnMap):
         return S, U
 
 
-@register_map
 class AslipExactMap(AslipMapBase):
     """AslipExactMap — exact apex-to-apex map of the active SLIP [Piovan & Byl, seeds/001].
 
@@ -278,41 +278,122 @@ class AslipExactMap(AslipMapBase):
                  rtol: float = RTOL, atol: float = ATOL, fast: bool = True, sensor_noise: SensorNoise | None = None,
                  track_work: bool = True) -> None:
         super().__init__(params)
+        saturation = check_flag("saturation", saturation, "AslipExactMap")
+        fast = check_flag("fast", fast, "AslipExactMap")
+        track_work = check_flag("track_work", track_work, "AslipExactMap")
+        if sensor_noise is not None and not isinstance(sensor_noise, SensorNoise):
+            raise TypeError(f"sensor_noise = {sensor_noise!r} must be a SensorNoise or None")
         if sensor_noise is not None and saturation:
             raise ParameterError("sensor_noise and saturation cannot be combined (choose one actuator model)")
+        if not isinstance(actuation, str) or actuation not in ACTUATIONS:
+            raise ParameterError(f"actuation = {actuation!r}; allowed {sorted(ACTUATIONS)}")
         if sensor_noise is not None and actuation == "none":
             raise ParameterError("sensor_noise needs a PFL actuation ('pfl' or 'pfl_only')")
         self.sensor_noise = sensor_noise
-        self.track_work = bool(track_work)
-        if actuation not in ACTUATIONS:
-            raise ParameterError(f"actuation = {actuation!r}; allowed {sorted(ACTUATIONS)}")
+        self.track_work = track_work
         self.actuation = actuation
-        self.saturation = bool(saturation)
+        self.saturation = saturation
         self.rtol = check_value("rtol", rtol, 1e-14, 1e-3, "[]", "", "AslipExactMap")
-        self.atol = check_value("atol", atol, 0.0, 1.0, "(]", "", "AslipExactMap")
-        self.fast = bool(fast)
+        self.atol = check_value("atol", atol, 1e-300, 1.0, "[]", "", "AslipExactMap")
+        self.fast = fast
         self._act = ACTUATIONS[actuation]
-        self._sat = K.SAT_NOISY if sensor_noise is not None else (K.SAT_LIMITS if self.saturation else K.SAT_NONE)
-        self._nz = sensor_noise._array() if sensor_noise is not None else np.zeros(5)
+        self._sat = SAT_NOISY if sensor_noise is not None else (SAT_LIMITS if saturation else SAT_NONE)
+        self._nz = sensor_noise._array() if sensor_noise is not None else np.zeros(4)
+        self._seed = sensor_noise.seed if sensor_noise is not None else 0
+        self._disabled = frozenset() if track_work else _NO_WORK
 
-    def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
-        o = K.stride_scalar(state[0], state[1], state[2], control[0], control[1], control[2], self._P,
-                            self._act, self._sat, self.fast, self.track_work, self.rtol, self.atol, self._nz)
-        return unpack_scalar(o, self.track_work)
+    def _seeds(self, seeds: Any, n: int) -> np.ndarray:
+        if seeds is None:
+            return np.full(n, self._seed, dtype=np.int64)
+        if self.sensor_noise is None:
+            raise ParameterError("seeds are only used with sensor_noise")
+        a = np.asarray(seeds)
+        if a.dtype.kind not in "iu" or a.shape != (n,):
+            raise ParameterError(f"seeds must be {n} integers (one per row), got {a.dtype} {a.shape}")
+        if n and (a.min() < 0 or a.max() > 2 ** 32 - 1):
+            raise ParameterError("seeds must lie in [0, 2**32 - 1]")
+        return np.ascontiguousarray(a, dtype=np.int64)
 
-    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
-        o = K.stride_batch(states, controls, self._P, self._act, self._sat, self.fast, self.track_work, self.rtol,
-                           self.atol, self._nz)
-        return unpack_batch(o, self.track_work)
+    def step(self, apex: Any, control: Any, seed: int | None = None) -> AslipStep:  # type: ignore[override]
+        """One jump from ``apex`` = (x, y, ẋ) under ``control`` = (θ_TD, ℓ_c1, ℓ_c2).
+
+        Parameters
+        ----------
+        apex : tuple of float
+            (x [m], y [m], ẋ [m/s]) at the apex.
+        control : tuple of float
+            (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with |ℓ_c| <= lc_max.
+        seed : int, optional
+            Noise seed of this jump (``sensor_noise`` only; default ``sensor_noise.seed``).
+        """
+        s, u = self._validate(apex, control)
+        if seed is None:
+            sd = self._seed
+        else:
+            sd = int(self._seeds(np.array([check_int("seed", seed, 0, 2 ** 32 - 1)]), 1)[0])
+        rec, flat, ints = OUTPUTS.scratch()
+        flat[:] = OUTPUTS._blank_flat
+        K.stride_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._act, self._sat, self.fast, self.track_work,
+                     self.rtol, self.atol, self._nz, sd, rec)
+        return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
+
+    def step_batch(self, apex: Any, control: Any, seeds: Any = None) -> AslipStepBatch:  # type: ignore[override]
+        """Jumps for ``apex`` (N, 3) and ``control`` (N, 3) (a single control row broadcasts).
+
+        Parameters
+        ----------
+        apex : array_like
+            (N, 3) apex states.
+        control : array_like
+            (N, 3) or (3,) controls.
+        seeds : array_like of int, optional
+            Noise seed per row (``sensor_noise`` only); default: every row uses
+            ``sensor_noise.seed``, as a scalar :meth:`step` does.
+        """
+        S, U = self._validate_batch(apex, control)
+        out = OUTPUTS.new(S.shape[0])
+        self._run(S, U, self._seeds(seeds, S.shape[0]), out)
+        return AslipStepBatch(out, self._disabled)
+
+    def _run(self, S: np.ndarray, U: np.ndarray, seeds: np.ndarray, out: np.ndarray) -> None:
+        fn = K.stride_rows if S.shape[0] < SERIAL_BELOW else K.stride_rows_par
+        fn(S, U, seeds, self._P, self._act, self._sat, self.fast, self.track_work, self.rtol, self.atol, self._nz,
+           out)
+
+    def record(self, apex: Any, control: Any, seed: int | None = None, max_steps: int = 20000,
+               max_segments: int = 5000) -> tuple[AslipStep, Any]:
+        """One jump with its run recorded (dense output and closed-form segments), for trajectories.
+
+        Parameters
+        ----------
+        apex, control : tuple of float
+            As :meth:`step`.
+        seed : int, optional
+            Noise seed (``sensor_noise`` only).
+        max_steps, max_segments : int, optional
+            Capacity of the record (doubled and re-run on overflow).
+        """
+        s, u = self._validate(apex, control)
+        sd = self._seed if seed is None else check_int("seed", seed, 0, 2 ** 32 - 1)
+        system = K.H.FAST if (self.fast and self._act != ACT_NONE and self._sat == SAT_NONE) else K.H.FULL
+        while True:
+            rec, segs, cnt = system.record_buffers(max_steps, max_segments)
+            out = self._blank.copy()
+            K.stride_record(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._act, self._sat, self.fast,
+                            self.track_work, self.rtol, self.atol, self._nz, sd, out, rec, segs, cnt)
+            if cnt[2] == 0:
+                break
+            max_steps *= 2
+            max_segments *= 2
+        step = OUTPUTS.make_step(AslipStep, out, self._disabled)
+        sampler = K.H.sample_fast if system is K.H.FAST else K.H.sample_full
+        return step, (sampler, rec, segs, cnt)
 
 
 # ------------------------------------------------------------ approximate maps
-from . import _approx as KA  # noqa: E402
-
 _METHODS = {"paper": KA.METHOD_PAPER, "improved": KA.METHOD_IMPROVED}
 
 
-@register_map
 class AslipApproxMap(AslipMapBase):
     """AslipApproxMap — approximate stance map of the active SLIP under PFL (Sec. III-A).
 
@@ -347,24 +428,23 @@ class AslipApproxMap(AslipMapBase):
 
     def __init__(self, params: AslipParams | None = None, method: str = "paper", actuation: str = "pfl") -> None:
         super().__init__(params)
-        if method not in _METHODS:
+        if not isinstance(method, str) or method not in _METHODS:
             raise ParameterError(f"method = {method!r}; allowed {sorted(_METHODS)}")
-        if actuation not in ("pfl", "pfl_only"):
+        if not isinstance(actuation, str) or actuation not in ("pfl", "pfl_only"):
             raise ParameterError(f"actuation = {actuation!r}; the approximation needs PFL: 'pfl' or 'pfl_only'")
         self.method = method
         self.actuation = actuation
         self._m = _METHODS[method]
         self._only = actuation == "pfl_only"
 
-    def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
-        return unpack_scalar(KA.approx_scalar(state[0], state[1], state[2], control[0], control[1], control[2],
-                                              self._P, self._m, self._only))
+    def _run(self, S: np.ndarray, U: np.ndarray, seeds: np.ndarray, out: np.ndarray) -> None:
+        fn = KA.approx_rows if S.shape[0] < SERIAL_BELOW else KA.approx_rows_par
+        fn(S, U, self._P, self._m, self._only, out)
 
-    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
-        return unpack_batch(KA.approx_batch(states, controls, self._P, self._m, self._only))
+    def _one(self, s: tuple, u: tuple, out: np.ndarray) -> None:
+        KA.approx_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._m, self._only, out)
 
 
-@register_map
 class YuLiCaiMap(AslipMapBase):
     """YuLiCaiMap — Yu, Li & Cai's perturbation stance map of the passive SLIP (ICRA 2012).
 
@@ -384,9 +464,9 @@ class YuLiCaiMap(AslipMapBase):
     map_id = "aslip-yulicai"
     is_exact = False
 
-    def _step(self, state: np.ndarray, control: np.ndarray) -> AslipStep:
-        return unpack_scalar(KA.approx_scalar(state[0], state[1], state[2], control[0], control[1], control[2],
-                                              self._P, KA.METHOD_YLC, True))
+    def _run(self, S: np.ndarray, U: np.ndarray, seeds: np.ndarray, out: np.ndarray) -> None:
+        fn = KA.approx_rows if S.shape[0] < SERIAL_BELOW else KA.approx_rows_par
+        fn(S, U, self._P, KA.METHOD_YLC, True, out)
 
-    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> AslipStepBatch:
-        return unpack_batch(KA.approx_batch(states, controls, self._P, KA.METHOD_YLC, True))
+    def _one(self, s: tuple, u: tuple, out: np.ndarray) -> None:
+        KA.approx_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, KA.METHOD_YLC, True, out)

@@ -99,7 +99,9 @@ class SensorNoise:
 
     The controller samples θ, θ̇, ℓ every ``period`` seconds with zero-mean Gaussian
     noise and holds ℓ_nl until the next sample (zero-order hold); ℓ_c stays
-    continuous.  Row i of a batch uses the seed ``seed + i``; a scalar step uses ``seed``.
+    continuous.  A jump uses the seed ``seed`` unless a per-row seed is passed
+    (``AslipExactMap.step(..., seed=)``, ``step_batch(..., seeds=)``), so a batch row equals
+    the scalar step of the same inputs.
     """
 
     sigma_theta: float = 0.1      #: σ of θ [rad]
@@ -114,4 +116,4 @@ class SensorNoise:
         check_value("period", self.period, 1e-6, 1.0, "[]", "s", "SensorNoise")
 
     def _array(self) -> np.ndarray:
-        return np.array([self.sigma_theta, self.sigma_thetadot, self.sigma_ell, self.period, float(self.seed)])
+        return np.array([self.sigma_theta, self.sigma_thetadot, self.sigma_ell, self.period])

@@ -18,6 +18,15 @@ output of the step (scipy's ``Dop853DenseOutput``: three extra stages per
 located step); the event state then comes from one fresh DOP853 step of size
 tau from the step start, so it carries the method's full order and no stage
 straddles the event.
+
+Dense output on request: ``integrate_ws`` records every accepted step (start
+time, size, start state and the 7 x n interpolant coefficients) into a caller's
+buffer when one is given (a 0-row buffer records nothing and costs nothing), so a
+trajectory is read from the same run as the step (see :mod:`slipkit.integrate.hybrid`).
+
+All kernels compile with ``error_model="numpy"``: a division by zero gives inf
+or NaN (caught by the error norm, a non-finite step is rejected) instead of a
+Python exception that a parallel batch cannot carry.
 """
 from __future__ import annotations
 
@@ -26,6 +35,8 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _c
+
+from .roots import make_illinois
 
 N_STAGES = _c.N_STAGES
 N_EXT = _c.N_STAGES_EXTENDED
@@ -46,6 +57,15 @@ ERR_EXPONENT = -1.0 / 8.0
 # rows of the integrate_ws workspace: K (13), extra stages (3), dense coefficients (7), 4 vectors
 WS_ROWS = N_STAGES + 15
 
+# columns of a recorded step: segment id, t, h, y (n), F (7 n)
+REC_HEAD = 3
+
+
+def rec_width(n: int) -> int:
+    """Columns of a step record for an n-dimensional state."""
+    return REC_HEAD + 8 * n
+
+
 # integrate() return codes
 REACHED_END = 0
 EVENT = 1
@@ -53,7 +73,7 @@ MAX_STEPS = 2
 STEP_UNDERFLOW = 3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def error_norm(K, h, y, y_new, rtol, atol, n):
     e5 = 0.0
     e3 = 0.0
@@ -68,11 +88,14 @@ def error_norm(K, h, y, y_new, rtol, atol, n):
         e3 += (a3 / sc) ** 2
     if e5 == 0.0 and e3 == 0.0:
         return 0.0
-    return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
+    en = abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
+    if not (en < np.inf):       # NaN or inf: reject the step
+        return np.inf
+    return en
 
 
 @njit(cache=True)
-def _crossed(g0, g1, direction):
+def crossed(g0, g1, direction):
     if direction > 0:
         return g0 < 0.0 and g1 >= 0.0
     if direction < 0:
@@ -88,6 +111,7 @@ class Integrator(NamedTuple):
     integrate: Any
     integrate_ws: Any
     rk_step: Any
+    dense_eval: Any
 
 
 def make_integrator(rhs, events):
@@ -98,7 +122,7 @@ def make_integrator(rhs, events):
     with direct calls and caches on disk (a function passed as an argument
     would be a dynamic global and defeat the cache).
     """
-    @njit(cache=True)
+    @njit(cache=True, error_model="numpy")
     def rk_step(t, y, h, args, K, ytmp, y_new):
         """One DOP853 step of size ``h`` from (t, y) with K[0] = f(t, y) already set.
 
@@ -119,7 +143,7 @@ def make_integrator(rhs, events):
             y_new[i] = y[i] + h * acc
         rhs(t + h, y_new, args, K[N_STAGES])
 
-    @njit(cache=True)
+    @njit(cache=True, error_model="numpy")
     def _dense(t, y, h, y1, args, K, KX, F, ytmp):
         """Coefficients F (7 x n) of the step's dense output (scipy's DOP853 interpolant).
 
@@ -149,7 +173,7 @@ def make_integrator(rhs, events):
                     acc += D_DENSE[r, N_STAGES + 1 + j] * KX[j, i]
                 F[3 + r, i] = h * acc
 
-    @njit(cache=True)
+    @njit(cache=True, error_model="numpy")
     def _dense_eval(x, y, F, out):
         """Dense output at the fraction x of the step (scipy's Dop853DenseOutput)."""
         n = y.shape[0]
@@ -163,44 +187,124 @@ def make_integrator(rhs, events):
                     v *= 1.0 - x
             out[i] = v + y[i]
 
-    @njit(cache=True)
-    def _locate(k, direction, t, y, h, g_lo, g_hi, args, F, yt, gbuf):
-        """Root of guard ``k`` on the step [t, t+h] by Illinois on the dense output."""
-        a = 0.0
-        b = h
-        fa = g_lo
-        fb = g_hi
-        side = 0
+    @njit(cache=True, error_model="numpy")
+    def _guard_at(tau, a):
+        k, t, y, h, args, F, yt, gbuf = a
+        _dense_eval(tau / h, y, F, yt)
+        events(t + tau, yt, args, gbuf)
+        return gbuf[k]
+
+    _illinois = make_illinois(_guard_at)
+
+    @njit(cache=True, error_model="numpy")
+    def _locate(k, t, y, h, b_end, g_lo, g_hi, args, F, yt, gbuf):
+        """Root of guard ``k`` on [t, t + b_end] (inside the step of size h) on the dense output.
+
+        Returns the first point known to be past the crossing.
+        """
         tol = 4.0 * 2.220446049250313e-16 * max(abs(t), abs(t + h), 1e-300)
-        for _ in range(200):
-            if b - a <= tol:
-                break
-            tau = (a * fb - b * fa) / (fb - fa)
-            if not (a < tau < b):
-                tau = 0.5 * (a + b)
-            _dense_eval(tau / h, y, F, yt)
-            events(t + tau, yt, args, gbuf)
-            ft = gbuf[k]
-            if _crossed(fa, ft, direction) or ft == 0.0:
-                b = tau
-                fb = ft
-                if side == -1:
-                    fa *= 0.5
-                side = -1
-            else:
-                a = tau
-                fa = ft
-                if side == 1:
-                    fb *= 0.5
-                side = 1
+        a, b, fa, fb = _illinois(0.0, b_end, g_lo, g_hi, (k, t, y, h, args, F, yt, gbuf), tol)
         return b
 
-    @njit(cache=True)
-    def integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step, n_err, W, G):
+    @njit(cache=True, error_model="numpy")
+    def _bump(k, sg, t, y, h, a0, a1, b0, b1, args, F, yt, gbuf):
+        """A crossing hidden inside a step: both ends on the safe side, the guard turning toward zero.
+
+        (a0, a1) are sg * guard at the step ends (< 0), (b0, b1) sg * its rates times h
+        (b0 > 0 > b1: an interior maximum).  The Hermite cubic of the ends locates the
+        maximum; if it comes near zero, the dense output is searched there (golden section,
+        stopping at the first point past zero).  Returns the fraction of the step of a point
+        past the crossing, or -1.
+        """
+        # Hermite cubic p(s) on [0, 1]; p'(s) = A s^2 + B s + b0 with p'(0) = b0 > 0 > p'(1) = b1
+        A = 6.0 * a0 + 3.0 * b0 - 6.0 * a1 + 3.0 * b1
+        B = -6.0 * a0 - 4.0 * b0 + 6.0 * a1 - 2.0 * b1
+        lo = 0.0
+        hi = 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if (A * mid + B) * mid + b0 > 0.0:
+                lo = mid
+            else:
+                hi = mid
+        sm = 0.5 * (lo + hi)
+        s2 = sm * sm
+        s3 = s2 * sm
+        pm = (2 * s3 - 3 * s2 + 1) * a0 + (s3 - 2 * s2 + sm) * b0 + (-2 * s3 + 3 * s2) * a1 + (s3 - s2) * b1
+        if pm < -0.2 * min(-a0, -a1):
+            return -1.0
+        _dense_eval(sm, y, F, yt)
+        events(t + sm * h, yt, args, gbuf)
+        if sg * gbuf[k] >= 0.0:
+            return sm
+        # golden section for the maximum of sg * guard on [0, 1]
+        gr = 0.6180339887498949
+        a = 0.0
+        b = 1.0
+        c = b - gr * (b - a)
+        d = a + gr * (b - a)
+        _dense_eval(c, y, F, yt)
+        events(t + c * h, yt, args, gbuf)
+        fc = sg * gbuf[k]
+        _dense_eval(d, y, F, yt)
+        events(t + d * h, yt, args, gbuf)
+        fd = sg * gbuf[k]
+        for _ in range(24):
+            if fc >= 0.0:
+                return c
+            if fd >= 0.0:
+                return d
+            if fc > fd:
+                b = d
+                d = c
+                fd = fc
+                c = b - gr * (b - a)
+                _dense_eval(c, y, F, yt)
+                events(t + c * h, yt, args, gbuf)
+                fc = sg * gbuf[k]
+            else:
+                a = c
+                c = d
+                fc = fd
+                d = a + gr * (b - a)
+                _dense_eval(d, y, F, yt)
+                events(t + d * h, yt, args, gbuf)
+                fd = sg * gbuf[k]
+        return -1.0
+
+    @njit(cache=True, error_model="numpy")
+    def _record(rec, cnt, seg, t, y, h, F):
+        i = cnt[0]
+        if i >= rec.shape[0]:
+            cnt[2] = 1                 # overflow: the caller sees an incomplete record
+            return
+        n = y.shape[0]
+        rec[i, 0] = seg
+        rec[i, 1] = t
+        rec[i, 2] = h
+        for j in range(n):
+            rec[i, REC_HEAD + j] = y[j]
+        for r in range(7):
+            for j in range(n):
+                rec[i, REC_HEAD + n + r * n + j] = F[r, j]
+        cnt[0] = i + 1
+
+    @njit(cache=True, error_model="numpy")
+    def integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step, n_err, W, G,
+                     rec, cnt, seg, bump, roff):
         """``integrate`` with caller-provided workspace: W (WS_ROWS x n), G (3 x max(n_events, 1)).
 
-        The returned state is a row of W: copy it before W is reused.
+        The returned state is a row of W: copy it before W is reused.  With ``rec`` of
+        ``rec_width(n)`` columns and at least one row, every accepted step (cut at the
+        event) is appended at row ``cnt[0]`` with segment id ``seg``; ``cnt[2]`` is set
+        to 1 if ``rec`` overflows.
+
+        Guards with ``bump[k] != 0`` also write their rate of change at ``out[roff + k]``:
+        a crossing and re-crossing inside one step (a grazing take-off, say) is then found
+        from the Hermite cubic of the step's end values and rates, confirmed on the dense
+        output.
         """
+        recording = rec.shape[0] > 0
         n = y0.shape[0]
         ne = n if n_err < 0 else n_err
         K = W[0:N_STAGES + 1]
@@ -258,11 +362,38 @@ def make_integrator(rhs, events):
                 best_tau = h
                 have_dense = False
                 for k in range(n_events):
-                    if _crossed(g_old[k], g_new[k], directions[k]):
+                    if crossed(g_old[k], g_new[k], directions[k]):
                         if not have_dense:
                             _dense(t, y, h, y_new, args, K, KX, F, ytmp)
                             have_dense = True
-                        tau = _locate(k, directions[k], t, y, h, g_old[k], g_new[k], args, F, yt, gbuf)
+                        tau = _locate(k, t, y, h, h, g_old[k], g_new[k], args, F, yt, gbuf)
+                        if best < 0 or tau < best_tau:
+                            best = k
+                            best_tau = tau
+                for k in range(n_events):
+                    if bump[k] == 0:
+                        continue
+                    d = directions[k]
+                    g0 = g_old[k]
+                    g1 = g_new[k]
+                    if d >= 0 and g0 < 0.0 and g1 < 0.0:
+                        sg = 1.0
+                    elif d <= 0 and g0 > 0.0 and g1 > 0.0:
+                        sg = -1.0
+                    else:
+                        continue
+                    b0 = sg * g_old[roff + k] * h
+                    b1 = sg * g_new[roff + k] * h
+                    if not (b0 > 0.0 and b1 < 0.0):
+                        continue
+                    if not have_dense:
+                        _dense(t, y, h, y_new, args, K, KX, F, ytmp)
+                        have_dense = True
+                    xf = _bump(k, sg, t, y, h, sg * g0, sg * g1, b0, b1, args, F, yt, gbuf)
+                    if xf > 0.0:
+                        _dense_eval(xf, y, F, yt)
+                        events(t + xf * h, yt, args, gbuf)
+                        tau = _locate(k, t, y, h, xf * h, g0, gbuf[k], args, F, yt, gbuf)
                         if best < 0 or tau < best_tau:
                             best = k
                             best_tau = tau
@@ -270,14 +401,30 @@ def make_integrator(rhs, events):
                     if best_tau >= h:
                         for i in range(n):
                             yt[i] = y_new[i]
+                        if recording:
+                            if not have_dense:
+                                _dense(t, y, h, y_new, args, K, KX, F, ytmp)
+                            _record(rec, cnt, seg, t, y, h, F)
                     else:
                         # the event state from a fresh step of size tau: full order, and its stages
                         # never straddle the event (a kink of the vector field there, e.g. take-off
                         # or a sign change inside a quadrature integrand, does not pollute it)
                         rk_step(t, y, best_tau, args, K, ytmp, yt)
+                        if recording:
+                            _dense(t, y, best_tau, yt, args, K, KX, F, ytmp)
+                            _record(rec, cnt, seg, t, y, best_tau, F)
                     return EVENT, t + best_tau, yt, best, steps, h_next
                 for k in range(n_events):
                     g_old[k] = g_new[k]
+                    if bump[k] != 0:
+                        g_old[roff + k] = g_new[roff + k]
+                if recording:
+                    if not have_dense:
+                        _dense(t, y, h, y_new, args, K, KX, F, ytmp)
+                    _record(rec, cnt, seg, t, y, h, F)
+            elif recording:
+                _dense(t, y, h, y_new, args, K, KX, F, ytmp)
+                _record(rec, cnt, seg, t, y, h, F)
             t = t + h
             for i in range(n):
                 y[i] = y_new[i]
@@ -287,7 +434,7 @@ def make_integrator(rhs, events):
                 return REACHED_END, t_end, y, -1, steps, h_abs
         return MAX_STEPS, t, y, -1, steps, h_abs
 
-    @njit(cache=True)
+    @njit(cache=True, error_model="numpy")
     def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf,
                   n_err=-1):
         """Integrate from ``t0`` until ``t_end`` or the first event.
@@ -302,9 +449,12 @@ def make_integrator(rhs, events):
         """
         n = y0.shape[0]
         W = np.empty((WS_ROWS, n))
-        G = np.empty((3, max(n_events, 1)))
+        G = np.empty((3, 2 * max(n_events, 1)))
         code, t, y, ev, steps, hn = integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0,
-                                                 max_steps, max_step, n_err, W, G)
+                                                 max_steps, max_step, n_err, W, G, np.zeros((0, 1)),
+                                                 np.zeros(3, dtype=np.int64), 0,
+                                                 np.zeros(max(n_events, 1), dtype=np.int64), max(n_events, 1))
         return code, t, y.copy(), ev, steps, hn
 
-    return Integrator(integrate, integrate_ws, rk_step)
+    return Integrator(integrate, integrate_ws, rk_step, _dense_eval)
+

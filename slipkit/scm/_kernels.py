@@ -14,6 +14,12 @@ with the compiled DOP853 of :mod:`slipkit.integrate`.
 Lift-off is the first upward crossing of h = k(y - l0 - r) + d ẏ after the
 bottom (eq. 12).  After the bottom h rises monotonically until its next
 maximum, whose time is explicit, so the root is bracketed and unique.
+
+The numerical moving-crank phase is a one-mode hybrid system (:data:`CRANK`) on
+the shared driver of :mod:`slipkit.integrate.hybrid`.  Kernels write the record
+of :data:`slipkit.scm._layout.OUTPUTS` by field name; with record buffers a run
+keeps its closed-form segments and the numeric phase's dense output, from which
+:func:`slipkit.scm.trajectory` samples the stride (the same dispatch as the step).
 """
 from __future__ import annotations
 
@@ -22,35 +28,28 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..integrate import EVENT, MAX_STEPS, REACHED_END, make_integrator
-
-# status codes (mirror slipkit.maps.StepStatus)
-OK = 0
-APEX_BELOW_TOUCHDOWN = 1
-NO_LIFTOFF = 2
-LIFTOFF_VELOCITY_NONPOSITIVE = 3
-NEXT_APEX_BELOW_TOUCHDOWN = 4
-LEG_FORCE_NONPOSITIVE = 5
-S_MAX_STEPS = 100
-S_SOLVER_FAILED = 101
+from ..integrate import WS_ROWS
+from ..integrate.hybrid import (NUMERIC, R_MAX_RESTARTS, R_MAX_STEPS, R_STOPPED, R_TERMINAL, TERMINAL, Guard,
+                                HybridSystem, Mode, append_segment, make_driver, make_sampler)
+from ..integrate.roots import closest, make_illinois
+from ..status import StepStatus as S
+from ._layout import OUTPUTS
 
 # methods
 EXACT_AUTO = 0      # closed form when l1 == l2 and not resonant, else integrate phase 1
 EXACT_NUMERIC = 1   # always integrate phase 1
 APPROX = 2          # Section III: instantaneous crank (r jumps to r2 at touchdown)
 
-N_OUT = 10  # status, apex, y_lo, v_lo, t_td, t_b, t_lo, theta_lock, reached, t_star
-
 _EPS = 2.220446049250313e-16
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def crank_r(theta, l1, l2):
     s = (l1 / l2) * math.sin(theta)
     return l1 * math.cos(theta) + l2 * math.sqrt(1.0 - s * s)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def crank_dr(theta, l1, l2):
     """dr/dθ."""
     s = math.sin(theta)
@@ -58,7 +57,7 @@ def crank_dr(theta, l1, l2):
 
 
 # ---------------------------------------------------------------- phase 2
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _osc_coeffs(y2, v2, r_l, P):
     k, d, m, l0 = P[0], P[1], P[2], P[3]
     g = P[6]
@@ -73,7 +72,7 @@ def _osc_coeffs(y2, v2, r_l, P):
     return s, wd, y_eq, a1, a2, b1, b2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _osc_eval(tau, s, wd, y_eq, a1, a2, b1, b2):
     e = math.exp(-s * tau)
     c = math.cos(wd * tau)
@@ -81,12 +80,12 @@ def _osc_eval(tau, s, wd, y_eq, a1, a2, b1, b2):
     return e * (a1 * c + a2 * sn) + y_eq, e * (b1 * c + b2 * sn)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _h_eval(tau, s, wd, c1, c2, mg):
     return math.exp(-s * tau) * (c1 * math.cos(wd * tau) + c2 * math.sin(wd * tau)) - mg
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def phase2(y2, v2, r_l, P, newton_steps):
     """Locked-crank stance from (y2, v2 <= 0).
 
@@ -110,7 +109,7 @@ def phase2(y2, v2, r_l, P, newton_steps):
         tau_b = 0.0
         hb = c1 - mg
     if hb >= 0.0:
-        return LEG_FORCE_NONPOSITIVE, tau_b, 0.0, 0.0, 0.0
+        return S.LEG_FORCE_NONPOSITIVE, tau_b, 0.0, 0.0, 0.0
     if newton_steps >= 0:
         t = 2.0 * tau_b
         for _ in range(newton_steps):
@@ -120,9 +119,9 @@ def phase2(y2, v2, r_l, P, newton_steps):
             dh = k * v + d * acc
             t = t - h / dh
         if not (t > tau_b) or not math.isfinite(t):
-            return NO_LIFTOFF, tau_b, 0.0, 0.0, 0.0
+            return S.NO_LIFTOFF, tau_b, 0.0, 0.0, 0.0
         y, v = _osc_eval(t, s, wd, y_eq, a1, a2, b1, b2)
-        return OK, tau_b, t, y, v
+        return S.OK, tau_b, t, y, v
     # first maximum of h after the bottom: wd*tau - phi = -atan(s/wd) + 2 pi n
     phi = math.atan2(c2, c1)
     base = (phi - math.atan(s / wd)) / wd
@@ -136,7 +135,7 @@ def phase2(y2, v2, r_l, P, newton_steps):
     # h at its maximum, cos(wd tau_m - phi) = cos(atan(s/wd)) = wd / sqrt(wd² + s²)
     hm = em * R * wd / math.sqrt(wd * wd + s * s) - mg
     if hm < 0.0:
-        return NO_LIFTOFF, tau_b, 0.0, 0.0, 0.0
+        return S.NO_LIFTOFF, tau_b, 0.0, 0.0, 0.0
     # safeguarded Newton on the monotone bracket [tau_b, tau_m]; start from the rising branch of
     # e^{-s tau} R cos(wd tau - phi) = mg with the decay frozen at tau_m: wd tau = wd tau_m + atan(s/wd) - acos(c)
     a = tau_b
@@ -172,7 +171,7 @@ def phase2(y2, v2, r_l, P, newton_steps):
                 y = e * (a1 * c + a2 * sn) + y_eq
                 v = e * (b1 * c + b2 * sn)
                 acc = -g - ft / m
-                return OK, tau_b, t - dt, y - v * dt, v - acc * dt
+                return S.OK, tau_b, t - dt, y - v * dt, v - acc * dt
             tn = t - dt
         else:
             tn = 0.5 * (a + b)
@@ -182,11 +181,11 @@ def phase2(y2, v2, r_l, P, newton_steps):
             break
         t = tn
     y, v = _osc_eval(t, s, wd, y_eq, a1, a2, b1, b2)
-    return OK, tau_b, t, y, v
+    return S.OK, tau_b, t, y, v
 
 
 # ------------------------------------------------ phase 1, closed form (l1 = l2)
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _p1_coeffs(y_td, v_td, om, P):
     k, d, m, l0, l1 = P[0], P[1], P[2], P[3], P[4]
     g, th1 = P[6], P[7]
@@ -205,7 +204,7 @@ def _p1_coeffs(y_td, v_td, om, P):
     return s, wd, c0, pc, qc, ah, bh, den
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _p1_eval(t, om, th1, s, wd, c0, pc, qc, ah, bh):
     e = math.exp(-s * t)
     c = math.cos(wd * t)
@@ -218,7 +217,16 @@ def _p1_eval(t, om, th1, s, wd, c0, pc, qc, ah, bh):
     return y, v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _p1_velocity(t, a):
+    om, th1, s, wd, c0, pc, qc, ah, bh = a
+    return _p1_eval(t, om, th1, s, wd, c0, pc, qc, ah, bh)[1]
+
+
+_p1_root = make_illinois(_p1_velocity)
+
+
+@njit(cache=True, error_model="numpy")
 def phase1_closed(y_td, v_td, om, t_end, P):
     """Moving crank, l1 = l2.  Returns (code, t1, y1, v1, bottom_found)."""
     k, d, l0, l1 = P[0], P[1], P[3], P[4]
@@ -237,116 +245,188 @@ def phase1_closed(y_td, v_td, om, t_end, P):
         t = t_end * (i / n) ** 2 if retract else t_end * i / n
         y, v = _p1_eval(t, om, th1, s, wd, c0, pc, qc, ah, bh)
         if v >= 0.0:
-            a = t_prev
-            b = t
-            fa = v_prev
-            fb = v
-            side = 0
-            for _ in range(200):
-                if b - a <= 4.0 * _EPS * b:
-                    break
-                tm = (a * fb - b * fa) / (fb - fa)
-                if not (a < tm < b):
-                    tm = 0.5 * (a + b)
-                ym, vm = _p1_eval(tm, om, th1, s, wd, c0, pc, qc, ah, bh)
-                if vm >= 0.0:
-                    b = tm
-                    fb = vm
-                    if side == -1:
-                        fa *= 0.5
-                    side = -1
-                else:
-                    a = tm
-                    fa = vm
-                    if side == 1:
-                        fb *= 0.5
-                    side = 1
-            tb = b if abs(fb) <= abs(fa) else a
+            a, b, fa, fb = _p1_root(t_prev, t, v_prev, v, (om, th1, s, wd, c0, pc, qc, ah, bh), 4.0 * _EPS * t)
+            tb = closest(a, b, fa, fb)
             yb, vb = _p1_eval(tb, om, th1, s, wd, c0, pc, qc, ah, bh)
-            return OK, tb, yb, 0.0, True
+            return S.OK, tb, yb, 0.0, True
         h = k * (y - l0 - 2.0 * l1 * math.cos(th1 + om * t)) + d * v
         if h >= 0.0:
-            return LEG_FORCE_NONPOSITIVE, t, y, v, False
+            return S.LEG_FORCE_NONPOSITIVE, t, y, v, False
         t_prev = t
         v_prev = v
     y, v = _p1_eval(t_end, om, th1, s, wd, c0, pc, qc, ah, bh)
-    return OK, t_end, y, v, False
+    return S.OK, t_end, y, v, False
 
 
 # ----------------------------------------------- phase 1, numerical (any l1, l2)
-@njit(cache=True)
-def _rhs(t, z, P, out):
-    k, d, m, l0, l1, l2, g, th1, om = P
-    r = crank_r(th1 + om * t, l1, l2)
+CRANK = HybridSystem(
+    name="scm-moving-crank",
+    state=("y", "ydot"),
+    n_err=2,
+    params=("mode", "t_end", "k", "d", "m", "l0", "l1", "l2", "g", "theta1", "omega",
+            "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9"),
+    modes=(Mode("moving_crank", (
+        Guard("bottom", +1, TERMINAL, "ẏ crosses 0 upward: the bottom, the crank locks", rates=True),
+        # the leg unloads: h crosses a tiny threshold upward (h is exactly 0 at touchdown when d = 0,
+        # and Drake's rule would ignore a guard that starts at zero, dips and comes back within one step)
+        Guard("unload", +1, TERMINAL, "h = k(y - l0 - r) + d ẏ rises through 0: the leg would pull", rates=True),
+    ), "the crank moves from θ1 toward θ2 at |ω| until θ2 (the mode's end time t*)"),),
+)
+N_CRANK_P = CRANK.n_params
+N_CRANK_G = 2 * CRANK.rate_offset
+_C_ROFF = CRANK.rate_offset
+#: first of the ten coefficient slots of a closed-form segment's copy of p
+_CF = CRANK.slot("c0")
+
+# segment kinds of a recorded run (NUMERIC = 0 is the driver's)
+SEG_FLIGHT_DOWN = 1
+SEG_P1_CLOSED = 2
+SEG_P2 = 3
+SEG_FLIGHT_UP = 4
+
+
+@njit(cache=True, error_model="numpy")
+def _crank_terms(t, z, p):
+    k, d, m, l0, l1, l2, g, th1, om = p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10]
+    th = th1 + om * t
+    r = crank_r(th, l1, l2)
+    acc = -g - (k / m) * (z[0] - l0 - r) - (d / m) * z[1]
+    return k, d, l0, r, th, om, acc, l1, l2
+
+
+@njit(cache=True, error_model="numpy")
+def _rhs(t, z, p, out):
+    k, d, l0, r, th, om, acc, l1, l2 = _crank_terms(t, z, p)
     out[0] = z[1]
-    out[1] = -g - (k / m) * (z[0] - l0 - r) - (d / m) * z[1]
+    out[1] = acc
 
 
-@njit(cache=True)
-def _events(t, z, P, out):
-    k, d, m, l0, l1, l2, g, th1, om = P
-    out[0] = z[1]                                               # bottom: ẏ crosses 0 upward
-    # leg unloads: h crosses a tiny threshold upward (h is exactly 0 at touchdown when d = 0, and
-    # Drake's rule would ignore a guard that starts at zero, dips and comes back within one step)
-    out[1] = k * (z[0] - l0 - crank_r(th1 + om * t, l1, l2)) + d * z[1] - 1e-12 * k * l0
+@njit(cache=True, error_model="numpy")
+def _events(t, z, p, out):
+    k, d, l0, r, th, om, acc, l1, l2 = _crank_terms(t, z, p)
+    out[0] = z[1]
+    out[1] = k * (z[0] - l0 - r) + d * z[1] - 1e-12 * k * l0
+    out[_C_ROFF] = acc
+    out[_C_ROFF + 1] = k * (z[1] - om * crank_dr(th, l1, l2)) + d * acc
 
 
-_INTEGRATOR = make_integrator(_rhs, _events)
-_DIRS = np.array([1, 1])
+@njit(cache=True, error_model="numpy")
+def _reset(ev, t, z, p):
+    return -1          # the crank reached θ2 (the mode's end): the numeric phase is over
 
 
-@njit(cache=True)
-def phase1_numeric(y_td, v_td, om, t_end, P, rtol, atol):
-    """Moving crank, any l1 <= l2.  Returns (code, t1, y1, v1, bottom_found)."""
-    k, d, m, l0, l1, l2, g, th1, _om = P
-    Pn = (k, d, m, l0, l1, l2, g, th1, om)
-    z0 = np.array([y_td, v_td])
+@njit(cache=True, error_model="numpy")
+def _observe(kind, t, z, p, row):
+    """(y, ẏ, θ) of a recorded segment at t (touchdown clock)."""
+    c = p[_CF:_CF + 10]
+    g, th1 = p[8], p[9]
+    if kind == NUMERIC:
+        row[0] = z[0]
+        row[1] = z[1]
+        row[2] = th1 + p[10] * t
+    elif kind == SEG_FLIGHT_DOWN:
+        s = t - c[1]
+        row[0] = c[0] - 0.5 * g * s * s
+        row[1] = -g * s
+        row[2] = th1
+    elif kind == SEG_P1_CLOSED:
+        y, v = _p1_eval(t, c[0], th1, c[1], c[2], c[3], c[4], c[5], c[6], c[7])
+        row[0] = y
+        row[1] = v
+        row[2] = th1 + c[0] * t
+    elif kind == SEG_P2:
+        y, v = _osc_eval(t - c[7], c[0], c[1], c[2], c[3], c[4], c[5], c[6])
+        row[0] = y
+        row[1] = v
+        row[2] = c[8]
+    else:
+        s = t - c[2]
+        row[0] = c[0] + c[1] * s - 0.5 * g * s * s
+        row[1] = c[1] - g * s
+        row[2] = c[3]
+
+
+_DRIVER = make_driver(CRANK, _rhs, _events, _reset)
+_run_crank = _DRIVER.run
+sample_run = make_sampler(CRANK, _DRIVER.integrator.dense_eval, _observe, 3)
+
+
+@njit(cache=True, error_model="numpy")
+def _crank_p(P, om):
+    p = np.zeros(N_CRANK_P)
+    for i in range(9):
+        p[2 + i] = P[i]
+    p[10] = om
+    return p
+
+
+@njit(cache=True, error_model="numpy")
+def _record(segs, cnt, p, kind, t0, t1, c0, c1, c2, c3, c4, c5, c6, c7, c8):
+    if segs.shape[0] > 0:
+        c = (c0, c1, c2, c3, c4, c5, c6, c7, c8)
+        for i in range(9):
+            p[_CF + i] = c[i]
+        append_segment(segs, cnt, kind, t0, t1, p)
+
+
+@njit(cache=True, error_model="numpy")
+def phase1_numeric(y_td, v_td, om, t_end, P, rtol, atol, rec, segs, cnt):
+    """Moving crank, any l1 <= l2, on the hybrid driver.  Returns (code, t1, y1, v1, bottom_found)."""
+    k, m = P[0], P[2]
+    p = _crank_p(P, om)
+    p[1] = t_end
+    z = np.array([y_td, v_td])
     h0 = min(t_end, 0.01 / math.sqrt(k / m))
     # guards are checked at least 16 times per half period of the fastest motion (as in phase1_closed)
     hmax = min(math.pi / math.sqrt(k / m), math.pi / abs(om)) / 16.0
-    code, t, z, ev, ns, hn = _INTEGRATOR.integrate(2, _DIRS, 0.0, z0, t_end, Pn, rtol, atol, h0, 100000, hmax)
-    if code == EVENT:
+    W = np.empty((WS_ROWS, 2))
+    G = np.empty((3, N_CRANK_G))
+    code, ev, t, hn, ns = _run_crank(p, 0.0, z, rtol, atol, h0, hmax, 100000, 0, W, G, rec, segs, cnt)
+    if code == R_TERMINAL:
         if ev == 0:
-            return OK, t, z[0], 0.0, True
-        return LEG_FORCE_NONPOSITIVE, t, z[0], z[1], False
-    if code == REACHED_END:
-        return OK, t_end, z[0], z[1], False
-    if code == MAX_STEPS:
-        return S_MAX_STEPS, t, z[0], z[1], False
-    return S_SOLVER_FAILED, t, z[0], z[1], False
+            return S.OK, t, z[0], 0.0, True
+        return S.LEG_FORCE_NONPOSITIVE, t, z[0], z[1], False
+    if code == R_STOPPED:
+        return S.OK, t_end, z[0], z[1], False
+    if code == R_MAX_STEPS or code == R_MAX_RESTARTS:
+        return S.MAX_STEPS, t, z[0], z[1], False
+    return S.SOLVER_FAILED, t, z[0], z[1], False
 
 
 # ------------------------------------------------------------------- stride
-@njit(cache=True)
-def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out):
-    """One apex-to-apex stride; fills ``out`` (N_OUT,) and returns the status."""
+@njit(cache=True, error_model="numpy")
+def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt):
+    """One apex-to-apex stride; fills the record ``out`` and returns the status."""
     k, d, m, l0, l1, l2, g, th1, omega = P
-    for i in range(N_OUT):
-        out[i] = 0.0
     r1 = crank_r(th1, l1, l2)
     y_td = l0 + r1
     if not (y_a > y_td):
-        out[0] = APEX_BELOW_TOUCHDOWN
-        return APEX_BELOW_TOUCHDOWN
+        out.status = S.APEX_BELOW_TOUCHDOWN
+        return S.APEX_BELOW_TOUCHDOWN
     t_td = math.sqrt(2.0 * (y_a - y_td) / g)
     v_td = -g * t_td
-    out[4] = t_td
+    out.t_touchdown = t_td
+    recording = segs.shape[0] > 0
+    prec = _crank_p(P, 0.0)
+    if recording:
+        _record(segs, cnt, prec, SEG_FLIGHT_DOWN, -t_td, 0.0, y_a, -t_td, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     if method == APPROX:
         r_l = crank_r(theta2, l1, l2)
-        out[7] = theta2
-        out[8] = 1.0
+        out.theta_lock = theta2
+        out.crank_reached = 1.0
         h0 = k * (r1 - r_l) + d * v_td      # y_td - l0 - r2 without the round-off of l0 + r1 - l0
         # leg force -h must be > 0 just after touchdown: h(0) < 0, or h(0) = 0 and falling
         if h0 > 0.0 or (h0 == 0.0 and k * v_td - d * g >= 0.0):
-            out[0] = LEG_FORCE_NONPOSITIVE
-            return LEG_FORCE_NONPOSITIVE
+            out.status = S.LEG_FORCE_NONPOSITIVE
+            return S.LEG_FORCE_NONPOSITIVE
         code, tau_b, tau_lo, y_lo, v_lo = phase2(y_td, v_td, r_l, P, newton_steps)
         t0 = 0.0
+        y1, v1, th_l = y_td, v_td, theta2
     else:
         dth = theta2 - th1
         om = omega if dth >= 0.0 else -omega
         t_star = abs(dth) / omega
-        out[9] = t_star
+        out.t_star = t_star
         w02 = k / m
         s = d / (2.0 * m)
         den = (w02 - om * om) ** 2 + (2.0 * s * om) ** 2
@@ -356,91 +436,88 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out):
         om_eff = om if t_star > 0.0 else 0.0
         dh0 = k * (v_td - om_eff * crank_dr(th1, l1, l2)) + d * (-g - h0 / m)
         if h0 > 0.0 or (h0 == 0.0 and dh0 >= 0.0):
-            out[0] = LEG_FORCE_NONPOSITIVE
-            return LEG_FORCE_NONPOSITIVE
+            out.status = S.LEG_FORCE_NONPOSITIVE
+            return S.LEG_FORCE_NONPOSITIVE
         if t_star > 0.0:
             if closed:
                 code, t1, y1, v1, bottom = phase1_closed(y_td, v_td, om, t_star, P)
+                if recording:
+                    s_, wd_, c0_, pc_, qc_, ah_, bh_, den_ = _p1_coeffs(y_td, v_td, om, P)
+                    _record(segs, cnt, prec, SEG_P1_CLOSED, 0.0, t1, om, s_, wd_, c0_, pc_, qc_, ah_, bh_, 0.0)
             else:
-                code, t1, y1, v1, bottom = phase1_numeric(y_td, v_td, om, t_star, P, rtol, atol)
-            if code != OK:
-                out[0] = code
+                code, t1, y1, v1, bottom = phase1_numeric(y_td, v_td, om, t_star, P, rtol, atol, rec, segs, cnt)
+            if code != S.OK:
+                out.status = code
                 return code
         else:
             t1, y1, v1, bottom = 0.0, y_td, v_td, False
         theta_l = theta2 if not bottom else th1 + om * t1
-        out[7] = theta_l
-        out[8] = 0.0 if bottom else 1.0
+        out.theta_lock = theta_l
+        out.crank_reached = 0.0 if bottom else 1.0
         r_l = crank_r(theta_l, l1, l2)
         code, tau_b, tau_lo, y_lo, v_lo = phase2(y1, v1, r_l, P, -1)
         t0 = t1
-    out[5] = t0 + tau_b
-    if code != OK:
-        out[0] = code
+        th_l = theta_l
+    out.t_bottom = t0 + tau_b
+    if code != S.OK:
+        out.status = code
         return code
-    out[6] = t0 + tau_lo
-    out[2] = y_lo
-    out[3] = v_lo
+    if recording:
+        s2, wd2, yeq2, a12, a22, b12, b22 = _osc_coeffs(y1, v1, crank_r(th_l, l1, l2), P)
+        _record(segs, cnt, prec, SEG_P2, t0, t0 + tau_lo, s2, wd2, yeq2, a12, a22, b12, b22, t0, th_l)
+    out.t_liftoff = t0 + tau_lo
+    out.y_liftoff = y_lo
+    out.v_liftoff = v_lo
+    if not (math.isfinite(y_lo) and math.isfinite(v_lo) and math.isfinite(tau_lo)):
+        out.status = S.NONFINITE
+        return S.NONFINITE
     if not (v_lo > 0.0):
-        out[0] = LIFTOFF_VELOCITY_NONPOSITIVE
-        return LIFTOFF_VELOCITY_NONPOSITIVE
+        out.status = S.LIFTOFF_VELOCITY_NONPOSITIVE
+        return S.LIFTOFF_VELOCITY_NONPOSITIVE
     apex = y_lo + v_lo * v_lo / (2.0 * g)
-    out[1] = apex
+    out.apex = apex
+    if recording:
+        _record(segs, cnt, prec, SEG_FLIGHT_UP, t0 + tau_lo, t0 + tau_lo + v_lo / g, y_lo, v_lo, t0 + tau_lo, th_l,
+                0.0, 0.0, 0.0, 0.0, 0.0)
     if apex <= y_td:
-        out[0] = NEXT_APEX_BELOW_TOUCHDOWN
-        return NEXT_APEX_BELOW_TOUCHDOWN
-    out[0] = OK
-    return OK
+        out.status = S.NEXT_APEX_BELOW_TOUCHDOWN
+        return S.NEXT_APEX_BELOW_TOUCHDOWN
+    out.status = S.OK
+    return S.OK
 
 
-@njit(cache=True)
-def stride_scalar(y_a, theta2, P, method, newton_steps, rtol, atol):
-    out = np.empty(N_OUT)
-    stride(y_a, theta2, P, method, newton_steps, rtol, atol, out)
+@njit(cache=True, error_model="numpy")
+def stride_one(y_a, theta2, P, method, newton_steps, rtol, atol, out):
+    """One stride into the one-record array ``out`` (the scalar ``step``)."""
+    rec = np.zeros((0, 1))
+    segs = np.zeros((0, 1))
+    cnt = np.zeros(3, dtype=np.int64)
+    return stride(y_a, theta2, P, method, newton_steps, rtol, atol, out[0], rec, segs, cnt)
+
+
+@njit(cache=True, error_model="numpy")
+def stride_rows(y_a, theta2, P, method, newton_steps, rtol, atol, out):
+    """Rows of strides, serial (small batches)."""
+    rec = np.zeros((0, 1))
+    segs = np.zeros((0, 1))
+    cnt = np.zeros(3, dtype=np.int64)
+    for i in range(y_a.shape[0]):
+        stride(y_a[i], theta2[i], P, method, newton_steps, rtol, atol, out[i], rec, segs, cnt)
     return out
 
 
-@njit(cache=True, parallel=True)
-def stride_batch(y_a, theta2, P, method, newton_steps, rtol, atol):
-    n = y_a.shape[0]
-    out = np.empty((n, N_OUT))
-    for i in prange(n):
-        stride(y_a[i], theta2[i], P, method, newton_steps, rtol, atol, out[i])
+@njit(cache=True, error_model="numpy", parallel=True)
+def stride_rows_par(y_a, theta2, P, method, newton_steps, rtol, atol, out):
+    """Rows of strides on all threads."""
+    rec = np.zeros((0, 1))
+    segs = np.zeros((0, 1))
+    cnt = np.zeros(3, dtype=np.int64)
+    for i in prange(y_a.shape[0]):
+        stride(y_a[i], theta2[i], P, method, newton_steps, rtol, atol, out[i], rec, segs, cnt)
     return out
 
 
-@njit(cache=True)
-def phase1_samples(ts, y_td, v_td, om, P, closed, rtol, atol):
-    """States (y, ẏ) of the moving-crank phase at increasing times ``ts`` (touchdown clock)."""
-    n = ts.shape[0]
-    out = np.empty((n, 2))
-    if closed:
-        s, wd, c0, pc, qc, ah, bh, den = _p1_coeffs(y_td, v_td, om, P)
-        for i in range(n):
-            y, v = _p1_eval(ts[i], om, P[7], s, wd, c0, pc, qc, ah, bh)
-            out[i, 0] = y
-            out[i, 1] = v
-        return out
-    k, d, m, l0, l1, l2, g, th1, _om = P
-    Pn = (k, d, m, l0, l1, l2, g, th1, om)
-    z = np.array([y_td, v_td])
-    t = 0.0
-    h0 = 0.01 / math.sqrt(k / m)
-    for i in range(n):
-        if ts[i] > t:
-            code, t, z, ev, ns, hn = _INTEGRATOR.integrate(0, _DIRS, t, z, ts[i], Pn, rtol, atol, h0, 100000)
-        out[i, 0] = z[0]
-        out[i, 1] = z[1]
-    return out
-
-
-@njit(cache=True)
-def phase2_samples(taus, y2, v2, r_l, P):
-    """States (y, ẏ) of the locked-crank phase at times ``taus`` from its start."""
-    s, wd, y_eq, a1, a2, b1, b2 = _osc_coeffs(y2, v2, r_l, P)
-    out = np.empty((taus.shape[0], 2))
-    for i in range(taus.shape[0]):
-        y, v = _osc_eval(taus[i], s, wd, y_eq, a1, a2, b1, b2)
-        out[i, 0] = y
-        out[i, 1] = v
-    return out
+@njit(cache=True, error_model="numpy")
+def stride_record(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt):
+    """One stride with its run recorded (closed-form segments and dense output), for trajectories."""
+    return stride(y_a, theta2, P, method, newton_steps, rtol, atol, out[0], rec, segs, cnt)

@@ -2,16 +2,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..maps import ReturnMap, Step, StepBatch, StepStatus, masked, register_map
+from ..maps import ReturnMap
 from ..params import check_value
 from . import _kernels as K
-from .params import ScmParams
+from ._layout import OUTPUTS
+from .params import ScmApex, ScmControl, ScmParams
 
 __all__ = ["ScmExactMap", "ScmApproxMap", "ScmStep", "ScmStepBatch"]
 
@@ -20,73 +20,23 @@ RTOL = 1e-12
 ATOL = 1e-14
 
 
-@dataclass(frozen=True)
-class ScmStep(Step):
-    """One SLIP-SCM stride.  Times: ``t_touchdown`` from the apex, the others from touchdown."""
-
-    apex: float | None = None           #: next apex height [m]
-    y_liftoff: float | None = None      #: height at lift-off [m]
-    v_liftoff: float | None = None      #: vertical velocity at lift-off [m/s]
-    t_touchdown: float | None = None    #: fall time apex -> touchdown [s]
-    t_bottom: float | None = None       #: touchdown -> bottom (ẏ = 0) [s]
-    t_liftoff: float | None = None      #: touchdown -> lift-off [s]
-    theta_lock: float | None = None     #: crank angle held from the lock to lift-off [rad]
-    crank_reached: bool | None = None   #: whether the crank reached θ2 before the bottom
+ScmStep = OUTPUTS.step_class(
+    "ScmStep", "One SLIP-SCM stride.  Times: ``t_touchdown`` from the apex, the others from touchdown.")
+ScmStepBatch = OUTPUTS.batch_class("ScmStepBatch", "A batch of SLIP-SCM strides.")
+ScmStep.__module__ = ScmStepBatch.__module__ = __name__
+#: batches smaller than this run the serial kernel
+SERIAL_BELOW = 64
+_INF = math.inf
 
 
-
-@dataclass(frozen=True)
-class ScmStepBatch(StepBatch):
-    """A batch of SLIP-SCM strides (masked float arrays, see :class:`StepBatch`)."""
-
-    apex: np.ma.MaskedArray = None
-    y_liftoff: np.ma.MaskedArray = None
-    v_liftoff: np.ma.MaskedArray = None
-    t_touchdown: np.ma.MaskedArray = None
-    t_bottom: np.ma.MaskedArray = None
-    t_liftoff: np.ma.MaskedArray = None
-    theta_lock: np.ma.MaskedArray = None
-    crank_reached: np.ma.MaskedArray = None
-
-
-
-def _unpack_scalar(o: np.ndarray) -> ScmStep:
-    st = StepStatus(int(o[0]))
-    ok = st is StepStatus.OK
-    has_td = st is not StepStatus.APEX_BELOW_TOUCHDOWN
-    has_b = ok or st in (StepStatus.NO_LIFTOFF, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE,
-                         StepStatus.NEXT_APEX_BELOW_TOUCHDOWN)
-    has_lo = ok or st in (StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE, StepStatus.NEXT_APEX_BELOW_TOUCHDOWN)
-    return ScmStep(
-        status=st,
-        apex=float(o[1]) if ok else None,
-        y_liftoff=float(o[2]) if has_lo else None,
-        v_liftoff=float(o[3]) if has_lo else None,
-        t_touchdown=float(o[4]) if has_td else None,
-        t_bottom=float(o[5]) if has_b else None,
-        t_liftoff=float(o[6]) if has_lo else None,
-        theta_lock=float(o[7]) if has_b else None,
-        crank_reached=bool(o[8]) if has_b else None,
-    )
-
-
-_B_CODES = np.array([StepStatus.OK, StepStatus.NO_LIFTOFF, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE,
-                     StepStatus.NEXT_APEX_BELOW_TOUCHDOWN])
-_LO_CODES = np.array([StepStatus.OK, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE,
-                      StepStatus.NEXT_APEX_BELOW_TOUCHDOWN])
-
-
-def _unpack_batch(o: np.ndarray) -> ScmStepBatch:
-    st = o[:, 0].astype(np.int64)
-    ok = st == StepStatus.OK
-    td = st != StepStatus.APEX_BELOW_TOUCHDOWN
-    b = np.isin(st, _B_CODES)
-    lo = np.isin(st, _LO_CODES)
-    return ScmStepBatch(
-        status=st, apex=masked(o[:, 1], ok), y_liftoff=masked(o[:, 2], lo),
-        v_liftoff=masked(o[:, 3], lo), t_touchdown=masked(o[:, 4], td), t_bottom=masked(o[:, 5], b),
-        t_liftoff=masked(o[:, 6], lo), theta_lock=masked(o[:, 7], b),
-        crank_reached=np.ma.MaskedArray(o[:, 8] > 0.5, mask=~b))
+def _reals(name: str, a: Any) -> np.ndarray:
+    arr = np.asarray(a)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
+                        f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
+    if arr.ndim > 1:
+        raise ParameterError(f"{name} has shape {arr.shape}; expected a scalar or a 1-d array")
+    return np.ascontiguousarray(arr.reshape(-1), dtype=np.float64)
 
 
 class _ScmMap(ReturnMap):
@@ -106,34 +56,38 @@ class _ScmMap(ReturnMap):
     # -- validation -------------------------------------------------------
     @staticmethod
     def _theta2(theta2: Any) -> float:
+        if isinstance(theta2, ScmControl):
+            theta2 = theta2.theta2
+        if isinstance(theta2, float) and 0.0 <= theta2 <= math.pi / 2:
+            return float(theta2)
         return check_value("theta2", theta2, 0.0, math.pi / 2, "[]", "rad", "ScmControl, paper eq. 5",
                            "pass radians, not degrees")
 
     @staticmethod
     def _y(y_apex: Any) -> float:
-        if isinstance(y_apex, tuple):          # ScmApex
-            y_apex = y_apex[0]
+        if isinstance(y_apex, ScmApex):
+            y_apex = y_apex.y
+        if isinstance(y_apex, float) and -_INF < y_apex < _INF:
+            return float(y_apex)
         return check_value("y_apex", y_apex, -math.inf, math.inf, "()", "m", "apex height")
 
     def _validate(self, state: Any, control: Any) -> tuple[float, float]:
-        if isinstance(control, tuple):         # ScmControl
-            control = control[0]
         return self._y(state), self._theta2(control)
 
     def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
-        y = np.ascontiguousarray(np.asarray(states, dtype=float).reshape(-1))
-        th = np.ascontiguousarray(np.asarray(controls, dtype=float).reshape(-1))
+        y = _reals("y_apex", states)
+        th = _reals("theta2", controls)
         if th.size == 1 and y.size > 1:
             th = np.full_like(y, th[0])
         if y.size == 1 and th.size > 1:
             y = np.full_like(th, y[0])
         if y.shape != th.shape:
             raise ParameterError(f"y_apex has {y.size} entries but theta2 has {th.size}; they must match")
-        if not np.all(np.isfinite(y)):
+        if not np.isfinite(y).all():
             i = int(np.flatnonzero(~np.isfinite(y))[0])
             raise ParameterError(f"y_apex[{i}] = {y[i]} is not finite (apex height, m)")
         bad = ~((th >= 0.0) & (th <= math.pi / 2))
-        if np.any(bad):
+        if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise ParameterError(f"theta2[{i}] = {th[i]:g} rad is outside [0, pi/2] "
                                  "(ScmControl, paper eq. 5); pass radians, not degrees")
@@ -141,12 +95,34 @@ class _ScmMap(ReturnMap):
 
     # -- stepping ----------------------------------------------------------
     def _step(self, state: float, control: float) -> ScmStep:
-        o = K.stride_scalar(state, control, self._P, self._method, self._newton, self.rtol, self.atol)
-        return _unpack_scalar(o)
+        rec, flat, ints = OUTPUTS.scratch()
+        flat[:] = OUTPUTS._blank_flat
+        K.stride_one(state, control, self._P, self._method, self._newton, self.rtol, self.atol, rec)
+        return OUTPUTS.step_from_scratch(ScmStep, flat, ints)
 
     def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> ScmStepBatch:
-        o = K.stride_batch(states, controls, self._P, self._method, self._newton, self.rtol, self.atol)
-        return _unpack_batch(o)
+        out = OUTPUTS.new(states.shape[0])
+        fn = K.stride_rows if states.shape[0] < SERIAL_BELOW else K.stride_rows_par
+        fn(states, controls, self._P, self._method, self._newton, self.rtol, self.atol, out)
+        return ScmStepBatch(out)
+
+    def record(self, y_apex: Any, theta2: Any) -> tuple[ScmStep, Any]:
+        """One stride with its run recorded (closed-form segments, dense output of a numeric phase).
+
+        Parameters
+        ----------
+        y_apex : float
+            Apex height [m].
+        theta2 : float
+            Crank target [rad].
+        """
+        y, th = self._validate(y_apex, theta2)
+        rec, segs, cnt = K.CRANK.record_buffers(20000, 64)
+        out = OUTPUTS.new(1)
+        K.stride_record(y, th, self._P, self._method, self._newton, self.rtol, self.atol, out, rec, segs, cnt)
+        if cnt[2]:
+            raise RuntimeError("stride record overflow")        # pragma: no cover - 20000 steps per stance
+        return OUTPUTS.make_step(ScmStep, out), (rec, segs, cnt)
 
     def step(self, y_apex: Any, theta2: Any) -> ScmStep:  # type: ignore[override]
         """One stride from apex height ``y_apex`` [m] with crank target ``theta2`` [rad].
@@ -159,7 +135,7 @@ class _ScmMap(ReturnMap):
         theta2 : float
             Crank angle the motor drives to during compression, in [0, π/2] rad.
         """
-        return super().step(y_apex, theta2)
+        return self._step(self._y(y_apex), self._theta2(theta2))
 
     def step_batch(self, y_apex: Any, theta2: Any) -> ScmStepBatch:  # type: ignore[override]
         """Strides for arrays ``y_apex`` and ``theta2`` (broadcast if one is scalar).
@@ -185,7 +161,7 @@ class _ScmMap(ReturnMap):
         batch : ScmStepBatch
             Result of :meth:`step_batch`.
         """
-        return np.asarray(batch.apex.filled(0.0)).reshape(-1, 1)
+        return batch.values("apex").reshape(-1, 1)
 
     @property
     def tracked_scales(self) -> np.ndarray:
@@ -206,7 +182,6 @@ class _ScmMap(ReturnMap):
         return rng.uniform(lo, max(0.8, lo + 0.1), n), rng.uniform(math.radians(15), math.radians(45), n)
 
 
-@register_map
 class ScmExactMap(_ScmMap):
     """ScmExactMap — exact apex-to-apex map of the SLIP-SCM hopper (paper eq. 2-6).
 
@@ -265,12 +240,13 @@ class ScmExactMap(_ScmMap):
                  numeric: bool = False) -> None:
         super().__init__(params)
         self.rtol = check_value("rtol", rtol, 1e-15, 1e-3, "[]", "", "ScmExactMap")
-        self.atol = check_value("atol", atol, 0.0, 1.0, "(]", "", "ScmExactMap")
+        self.atol = check_value("atol", atol, 1e-300, 1.0, "[]", "", "ScmExactMap")
+        if not isinstance(numeric, (bool, np.bool_)):
+            raise TypeError(f"numeric = {numeric!r} must be True or False (ScmExactMap)")
         self._method = K.EXACT_NUMERIC if numeric else K.EXACT_AUTO
         self._newton = -1
 
 
-@register_map
 class ScmApproxMap(_ScmMap):
     """ScmApproxMap — approximate analytic map f̂ of the SLIP-SCM hopper (paper Sec. III).
 
@@ -307,9 +283,12 @@ class ScmApproxMap(_ScmMap):
     def __init__(self, params: ScmParams | None = None, newton_steps: int | None = None) -> None:
         super().__init__(params)
         if newton_steps is not None:
-            if isinstance(newton_steps, bool) or not isinstance(newton_steps, (int, np.integer)) or newton_steps < 1:
+            if isinstance(newton_steps, bool) or not isinstance(newton_steps, (int, np.integer)):
+                raise TypeError(f"newton_steps = {newton_steps!r}; allowed None (converged) "
+                                "or an integer in [1, 100] (1 = the paper's eq. 13)")
+            if not 1 <= newton_steps <= 100:
                 raise ParameterError(f"newton_steps = {newton_steps!r}; allowed None (converged) "
-                                     "or an integer >= 1 (1 = the paper's eq. 13)")
+                                     "or an integer in [1, 100] (1 = the paper's eq. 13)")
         self.newton_steps = newton_steps
         self._method = K.APPROX
         self._newton = -1 if newton_steps is None else int(newton_steps)

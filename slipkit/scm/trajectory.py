@@ -1,7 +1,6 @@
 """Time series of one SLIP-SCM stride (paper Fig. 2)."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +31,10 @@ def trajectory(map_: ScmExactMap | ScmApproxMap, y_apex: float, theta2: float,
     The crank angle is θ1 in the descent; in stance it follows the map's model
     (exact: moves at |ω| and locks; approximate: jumps to θ2 at touchdown);
     after lift-off it is shown at its locked value (the massless leg is reset
-    to θ1 before the next touchdown).
+    to θ1 before the next touchdown).  The samples come from the run of the step
+    itself (its closed-form segments and, where the moving-crank phase is
+    integrated, its dense output), so the trajectory always follows the same
+    dispatch as :meth:`~ScmExactMap.step`.
 
     Parameters
     ----------
@@ -50,41 +52,19 @@ def trajectory(map_: ScmExactMap | ScmApproxMap, y_apex: float, theta2: float,
     ValueError
         If the stride does not complete (its status is not OK).
     """
-    st = map_.step(y_apex, theta2)
+    if not isinstance(map_, (ScmExactMap, ScmApproxMap)):
+        raise ValueError("trajectory() needs an ScmExactMap or an ScmApproxMap")
+    n = int(n)
+    if n < 2:
+        raise ValueError(f"n = {n} must be >= 2")
+    st, (rec, segs, cnt) = map_.record(y_apex, theta2)
     if st.status is not StepStatus.OK:
         raise ValueError(f"the stride fails: {st.status.name} ({st.status.message})")
-    p = map_.params
-    P = p._kernel_args()
-    y_td = p.y_touchdown
-    v_td = -p.g * st.t_touchdown
-    # descent
-    t_d = np.linspace(0.0, st.t_touchdown, n, endpoint=False)
-    y_d = y_apex - 0.5 * p.g * t_d ** 2
-    v_d = -p.g * t_d
-    th_d = np.full(n, p.theta1)
-    # stance
-    ts = np.linspace(0.0, st.t_liftoff, n)
-    if map_.is_exact:
-        om = math.copysign(p.omega, theta2 - p.theta1)
-        t1 = st.t_bottom if not st.crank_reached else abs(theta2 - p.theta1) / p.omega
-        t1 = min(t1, st.t_liftoff)
-        closed = p.l1 == p.l2 and not getattr(map_, "_method", 0) == K.EXACT_NUMERIC
-        z1 = K.phase1_samples(np.concatenate([ts[ts < t1], [t1]]), y_td, v_td, om, P, closed,
-                              map_.rtol, map_.atol)
-        y1, v1 = z1[-1]
-        z2 = K.phase2_samples(ts[ts >= t1] - t1, y1, v1, p.r(st.theta_lock), P)
-        z = np.vstack([z1[:-1], z2])
-        th_s = np.where(ts < t1, p.theta1 + om * ts, st.theta_lock)
-    else:
-        z = K.phase2_samples(ts, y_td, v_td, p.r(theta2), P)
-        th_s = np.full(n, theta2)
-    # ascent
-    t_flight_up = st.v_liftoff / p.g
-    t_a = np.linspace(0.0, t_flight_up, n + 1)[1:]
-    y_a = st.y_liftoff + st.v_liftoff * t_a - 0.5 * p.g * t_a ** 2
-    v_a = st.v_liftoff - p.g * t_a
-    t_all = np.concatenate([t_d, st.t_touchdown + ts, st.t_touchdown + st.t_liftoff + t_a])
+    g = map_.params.g
+    # touchdown clock: descent [-t_td, 0), stance [0, t_lo], ascent (t_lo, t_lo + v_lo/g]
+    tc = np.concatenate([np.linspace(-st.t_touchdown, 0.0, n, endpoint=False), np.linspace(0.0, st.t_liftoff, n),
+                         st.t_liftoff + np.linspace(0.0, st.v_liftoff / g, n + 1)[1:]])
+    obs = K.sample_run(tc, rec, segs, cnt, np.zeros((tc.size, 3)))
     return ScmTrajectory(
-        t=t_all, y=np.concatenate([y_d, z[:, 0], y_a]), ydot=np.concatenate([v_d, z[:, 1], v_a]),
-        theta=np.concatenate([th_d, th_s, np.full(n, st.theta_lock)]),
+        t=tc + st.t_touchdown, y=obs[:, 0].copy(), ydot=obs[:, 1].copy(), theta=obs[:, 2].copy(),
         phase=np.concatenate([np.zeros(n, int), np.ones(n, int), np.full(n, 2)]), step=st)

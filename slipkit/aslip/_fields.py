@@ -1,0 +1,521 @@
+"""The active-SLIP stance as hybrid systems: vector fields, guards, resets, observers.
+
+Two declarations run on the shared driver (:mod:`slipkit.integrate.hybrid`):
+
+``FAST`` — PFL with an ideal actuator: the leg length of each ℓ_c segment is the
+closed form (5)/(6) (slots r0, u, A, B), so only (θ, θ̇) and the two work
+quadratures are integrated.  A segment ends at its explicit end time (ramp end,
+explicit bottom, or t_max); ``reset(END)`` plans the next one.
+
+``FULL`` — the full state (ℓ, ℓ̇, θ, θ̇, ℓ_act) plus the work quadratures, eq. (3)
+and (2): ℓ̈ = -(k/M)(ℓ - ℓ0 - ℓ_act) - g sin θ + ℓ θ̇², θ̈ = -2 ℓ̇ θ̇/ℓ - g cos θ/ℓ.
+Used for the passive SLIP, ``fast=False``, the saturated actuator and the
+sampled noisy PFL law.  The bottom is a guard (ℓ̇ ↑, compression → decompression,
+the ℓ_c target switches to ℓ_c2); noisy sample instants are mode end times.
+
+Saturated actuator (``sat = SAT_LIMITS``): ℓ_act is a state following
+ℓ̇_act = clip(v, ±v_max), v = ṙ + G (r - ℓ_act), r = clip(ℓ_nl + ℓ_c, ±ℓ_max)
+(ṙ = 0 while clipped), G = 40 ω, held at ±ℓ_max.  The clips are *regimes*
+(slot ``regime``: tracking, rate-limited ±, position-held ±), each a smooth
+vector field; the switches between them are SWITCH guards located as events
+(with a 1e-12 relative hysteresis so a switch that starts on its boundary can
+leave again), and the command clip r = clip(·) is a RESTART guard.  The
+integrator therefore never steps across a kink of the vector field.
+
+Guards of both systems (touchdown clock): take-off δ = ℓ - ℓ0 - ℓ_act ↑,
+reversal ẋ ↓, bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, body on the ground y ↓ (all
+terminal), and the kink of |P_act| = k(-δ)|ℓ̇_act| (ℓ̇_act crossing 0: RESTART, so
+the ∫|P_act| quadrature never steps across it; only with work tracking).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..integrate.hybrid import END, NUMERIC, RESTART, SWITCH, TERMINAL, Guard, HybridSystem, Mode, make_driver, \
+    make_sampler
+from ._closed import l_nl, plan_segment, schedule_next, seg_eval
+from ._layout import ACT_NONE, ACT_PFL, ACT_PFL_ONLY, SAT_LIMITS, SAT_NOISY
+
+P_NAMES = ("M", "ell0", "ellk0", "ellk_min", "k", "v_c", "lc_max", "lact_max", "vact_max", "g")
+#: flight data of closed-form segments (trajectory records): fl0.. in the segment's copy of p
+FLIGHT_SLOTS = ("fl0", "fl1", "fl2", "fl3", "fl4", "fl5")
+
+# segment kinds of a recorded run (NUMERIC = 0 is the driver's)
+SEG_FLIGHT_DOWN = 1
+SEG_FLIGHT_UP = 2
+
+# negative reset codes (stop)
+STOP_TMAX = -1            # no take-off within t_max
+STOP_TAKEOFF_SAMPLE = -2  # the spring unloads at a sample instant of the noisy law
+STOP_BOTTOM_OUT = -3      # the spring bottoms out at a sample instant
+
+_TERMINAL_GUARDS = (
+    Guard("takeoff", +1, TERMINAL, "spring deflection δ = ℓ - ℓ0 - ℓ_act reaches 0: take-off", rates=True),
+    Guard("reversal", -1, TERMINAL, "forward speed ẋ reaches 0", rates=True),
+    Guard("bottom_out", -1, TERMINAL, "δ reaches ℓ_k,min - ℓ_k0: the spring bottoms out", rates=True),
+    Guard("ground", -1, TERMINAL, "the body reaches the ground (y = 0)", rates=True),
+)
+_KINK = Guard("kink", 0, RESTART, "ℓ̇_act changes sign: kink of |P_act| (work tracking only)")
+
+FAST = HybridSystem(
+    name="aslip-stance-pfl",
+    state=("theta", "thetadot", "work_abs", "work_signed"),
+    n_err=2,
+    params=("mode", "t_end") + P_NAMES + ("w", "t_seg", "r0", "u", "A", "B", "lc_start", "dur", "at_bottom",
+                                          "pre_bottom", "target", "lc2", "t_max", "t_bottom", "theta_bottom",
+                                          "foot_x") + FLIGHT_SLOTS,
+    modes=(Mode("stance", _TERMINAL_GUARDS, "PFL stance, closed-form ℓ per ℓ_c segment"),
+           Mode("stance_work", _TERMINAL_GUARDS + (_KINK,), "the same, with the |P_act| kink guard")),
+)
+
+_SAT_GUARDS = (
+    Guard("sat_a", +1, SWITCH, "actuator regime switch (rate limit reached / left, hold left)"),
+    Guard("sat_b", +1, SWITCH, "tracking -> negative rate limit"),
+    Guard("sat_c", +1, SWITCH, "ℓ_act reaches +ℓ_max: hold"),
+    Guard("sat_d", +1, SWITCH, "ℓ_act reaches -ℓ_max: hold"),
+    Guard("cmd_hi", 0, RESTART, "command ℓ_nl + ℓ_c crosses +ℓ_max (reference clip kink)"),
+    Guard("cmd_lo", 0, RESTART, "command ℓ_nl + ℓ_c crosses -ℓ_max (reference clip kink)"),
+)
+_FULL_COMMON = _TERMINAL_GUARDS + (_KINK,) + _SAT_GUARDS
+FULL = HybridSystem(
+    name="aslip-stance-full",
+    state=("ell", "elldot", "theta", "thetadot", "l_act", "work_abs", "work_signed"),
+    n_err=4,
+    params=("mode", "t_end") + P_NAMES + ("w", "lc_seg", "u", "t_seg", "seg_end", "target", "lc2", "act", "sat",
+                                          "gain", "held", "next_sample", "period", "sig_th", "sig_thd", "sig_l",
+                                          "t_max", "t_bottom", "theta_bottom", "regime", "work", "foot_x")
+    + FLIGHT_SLOTS,
+    modes=(Mode("compression", _FULL_COMMON + (Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: bottom, "
+                                                                          "ℓ_c target -> ℓ_c2"),),
+                "before the bottom"),
+           Mode("decompression", _FULL_COMMON, "after the bottom")),
+)
+
+# -------------------------------------------------------------- slot indices
+_F = FAST.slots()
+F_MODE, F_TEND, F_M, F_ELL0, F_ELLK0, F_ELLKMIN, F_K = (_F[n] for n in ("mode", "t_end", "M", "ell0", "ellk0",
+                                                                     "ellk_min", "k"))
+F_VC, F_G, F_W, F_TSEG, F_R0, F_U, F_A, F_B = (_F[n] for n in ("v_c", "g", "w", "t_seg", "r0", "u", "A", "B"))
+F_LC0, F_DUR, F_ATB, F_PRE, F_TARGET, F_LC2, F_TMAX = (_F[n] for n in ("lc_start", "dur", "at_bottom", "pre_bottom",
+                                                                    "target", "lc2", "t_max"))
+F_TB, F_THB, F_FOOT, F_FL = _F["t_bottom"], _F["theta_bottom"], _F["foot_x"], _F["fl0"]
+FAST_STANCE, FAST_STANCE_WORK = FAST.mode("stance"), FAST.mode("stance_work")
+F_ROFF = FAST.rate_offset
+N_FAST_G = 2 * FAST.rate_offset
+
+_U = FULL.slots()
+U_MODE, U_TEND, U_M, U_ELL0, U_ELLK0, U_ELLKMIN, U_K = (_U[n] for n in ("mode", "t_end", "M", "ell0", "ellk0",
+                                                                     "ellk_min", "k"))
+U_VC, U_LAMAX, U_VAMAX, U_G, U_W = (_U[n] for n in ("v_c", "lact_max", "vact_max", "g", "w"))
+U_LCSEG, U_U, U_TSEG, U_SEGEND, U_TARGET, U_LC2, U_ACT, U_SAT = (_U[n] for n in ("lc_seg", "u", "t_seg", "seg_end",
+                                                                              "target", "lc2", "act", "sat"))
+U_GAIN, U_HELD, U_NEXT, U_PERIOD, U_SIGTH, U_SIGTHD, U_SIGL = (_U[n] for n in ("gain", "held", "next_sample",
+                                                                            "period", "sig_th", "sig_thd", "sig_l"))
+U_TMAX, U_TB, U_THB, U_REGIME, U_WORK, U_FOOT, U_FL = (_U[n] for n in ("t_max", "t_bottom", "theta_bottom", "regime",
+                                                                    "work", "foot_x", "fl0"))
+FULL_COMPRESSION, FULL_DECOMPRESSION = FULL.mode("compression"), FULL.mode("decompression")
+U_ROFF = FULL.rate_offset
+N_FULL_G = 2 * FULL.rate_offset
+G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND, G_KINK = (FULL.guard("compression", n) for n in
+                                                         ("takeoff", "reversal", "bottom_out", "ground", "kink"))
+G_SAT_A, G_SAT_B, G_SAT_C, G_SAT_D = (FULL.guard("compression", n) for n in ("sat_a", "sat_b", "sat_c", "sat_d"))
+G_BOTTOM = FULL.guard("compression", "bottom")
+assert FAST.guard("stance_work", "takeoff") == G_TAKEOFF and FAST.guard("stance_work", "kink") == G_KINK
+assert (G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND) == (0, 1, 2, 3)
+
+# actuator regimes of the saturated actuator
+REG_TRACK = 0
+REG_VPOS = 1
+REG_VNEG = 2
+REG_HPOS = 3
+REG_HNEG = 4
+_HYST = 1e-12            # relative hysteresis of the regime switches
+
+# observed quantities of a trajectory sample
+OBS = ("x", "y", "ell", "theta", "l_act", "l_c", "phase")
+N_OBS = len(OBS)
+
+
+# ------------------------------------------------------------------- FAST
+@njit(cache=True, error_model="numpy")
+def _fast_terms(t, z, p):
+    M, k, g = p[F_M], p[F_K], p[F_G]
+    w = p[F_W]
+    u = p[F_U]
+    tau = t - p[F_TSEG]
+    l, ld, ldd = seg_eval(tau, p[F_R0], u, p[F_A], p[F_B], w)
+    lc = p[F_LC0] + u * tau
+    th, thd = z[0], z[1]
+    sth = math.sin(th)
+    cth = math.cos(th)
+    thdd = -2.0 * ld * thd / l - g * cth / l
+    la = (M / k) * (g * sth - l * thd * thd) + lc
+    lad = (M / k) * (g * cth * thd - ld * thd * thd - 2.0 * l * thd * thdd) + u
+    return l, ld, ldd, th, thd, thdd, la, lad
+
+
+@njit(cache=True, error_model="numpy")
+def _terminal_guards(l, ld, ldd, th, thd, thdd, la, lad, ellk, out, roff):
+    """Values and rates of the four terminal guards (take-off, reversal, bottom-out, ground)."""
+    c = math.cos(th)
+    s = math.sin(th)
+    dl = l - ellk[0] - la
+    out[0] = dl
+    out[1] = ld * c - l * thd * s
+    out[2] = dl - (ellk[2] - ellk[1])
+    out[3] = l * s
+    out[roff] = ld - lad
+    out[roff + 1] = (ldd - l * thd * thd) * c - (2.0 * ld * thd + l * thdd) * s
+    out[roff + 2] = ld - lad
+    out[roff + 3] = ld * s + l * thd * c
+
+
+@njit(cache=True, error_model="numpy")
+def rhs_fast(t, z, p, out):
+    l, ld, ldd, th, thd, thdd, la, lad = _fast_terms(t, z, p)
+    out[0] = thd
+    out[1] = thdd
+    dl = l - p[F_ELL0] - la
+    out[2] = -p[F_K] * dl * abs(lad)      # |P_act| = k(-δ)|ℓ̇_act|: smooth through take-off (δ = 0)
+    out[3] = -p[F_K] * dl * lad
+
+
+@njit(cache=True, error_model="numpy")
+def guards_fast(t, z, p, out):
+    l, ld, ldd, th, thd, thdd, la, lad = _fast_terms(t, z, p)
+    _terminal_guards(l, ld, ldd, th, thd, thdd, la, lad, (p[F_ELL0], p[F_ELLK0], p[F_ELLKMIN]), out, F_ROFF)
+    if int(p[F_MODE]) == FAST_STANCE_WORK:
+        out[4] = lad
+
+
+@njit(cache=True, error_model="numpy")
+def fast_plan(p, t, l, ld, lc_now):
+    """Plan the ℓ_c segment starting at t from leg state (ℓ, ℓ̇) and ℓ_c = lc_now into p."""
+    u, dur, r0, A, B, t_end, at_bottom = plan_segment(t, l, ld, lc_now, p[F_TARGET], p[F_PRE] > 0.5, p[F_TMAX],
+                                                      p[F_ELL0], p[F_VC], p[F_W])
+    p[F_TSEG] = t
+    p[F_R0] = r0
+    p[F_U] = u
+    p[F_A] = A
+    p[F_B] = B
+    p[F_LC0] = lc_now
+    p[F_DUR] = dur
+    p[F_ATB] = 1.0 if at_bottom else 0.0
+    p[F_TEND] = t_end
+
+
+@njit(cache=True, error_model="numpy")
+def reset_fast(ev, t, z, p):
+    """End of an ℓ_c segment (the only non-terminal event of FAST): plan the next one."""
+    if t >= p[F_TMAX]:
+        return STOP_TMAX
+    t_seg = p[F_TSEG]
+    u = p[F_U]
+    l, ld, ldd = seg_eval(t - t_seg, p[F_R0], u, p[F_A], p[F_B], p[F_W])
+    if p[F_ATB] > 0.5:
+        p[F_PRE] = 0.0
+        p[F_TB] = t
+        p[F_THB] = z[0]
+        dur = p[F_DUR]
+        lc_now = p[F_TARGET] if (dur > 0.0 and t >= t_seg + dur) else p[F_LC0] + u * (t - t_seg)
+        p[F_TARGET] = p[F_LC2]
+    else:
+        lc_now = p[F_TARGET]          # ramp completed
+    fast_plan(p, t, l, ld, lc_now)
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
+def _flight_obs(kind, t, p, row, g, ell0):
+    a = p.shape[0] - len(FLIGHT_SLOTS)
+    if kind == SEG_FLIGHT_DOWN:
+        # fl: x_apex, y_apex, ẋ, θ_TD, ℓ_act in flight, t_apex (touchdown clock, < 0)
+        s = t - p[a + 5]
+        row[0] = p[a] + p[a + 2] * s
+        row[1] = p[a + 1] - 0.5 * g * s * s
+        row[2] = ell0
+        row[3] = p[a + 3]
+        row[4] = p[a + 4]
+        row[5] = 0.0
+        row[6] = 0.0
+    else:
+        # fl: x_to, y_to, ẋ_to, ẏ_to, θ_to, t_to
+        s = t - p[a + 5]
+        row[0] = p[a] + p[a + 2] * s
+        row[1] = p[a + 1] + p[a + 3] * s - 0.5 * g * s * s
+        row[2] = ell0
+        row[3] = p[a + 4]
+        row[4] = 0.0
+        row[5] = 0.0
+        row[6] = 2.0
+
+
+@njit(cache=True, error_model="numpy")
+def observe_fast(kind, t, z, p, row):
+    if kind != NUMERIC:
+        _flight_obs(kind, t, p, row, p[F_G], p[F_ELL0])
+        return
+    l, ld, ldd, th, thd, thdd, la, lad = _fast_terms(t, z, p)
+    row[0] = p[F_FOOT] + l * math.cos(th)
+    row[1] = l * math.sin(th)
+    row[2] = l
+    row[3] = th
+    row[4] = la
+    row[5] = p[F_LC0] + p[F_U] * (t - p[F_TSEG])
+    row[6] = 1.0
+
+
+FAST_DRIVER = make_driver(FAST, rhs_fast, guards_fast, reset_fast)
+run_fast = FAST_DRIVER.run
+N_FAST_P = FAST.n_params
+sample_fast = make_sampler(FAST, FAST_DRIVER.integrator.dense_eval, observe_fast, N_OBS)
+
+
+# ------------------------------------------------------------------- FULL
+@njit(cache=True, error_model="numpy")
+def _full_terms(t, z, p):
+    """(ℓ, ℓ̇, θ, θ̇, ℓ̈, θ̈, ℓ_act, ℓ̇_act, v, cmd): v and cmd only for the saturated actuator."""
+    M, ell0, k, g = p[U_M], p[U_ELL0], p[U_K], p[U_G]
+    act = int(p[U_ACT])
+    sat = int(p[U_SAT])
+    lc = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
+    lcd = p[U_U]
+    if act == ACT_PFL_ONLY:
+        lc = 0.0
+        lcd = 0.0
+    l, ld, th, thd = z[0], z[1], z[2], z[3]
+    sth = math.sin(th)
+    cth = math.cos(th)
+    thdd = -2.0 * ld * thd / l - g * cth / l
+    v = 0.0
+    cmd = 0.0
+    if act == ACT_NONE:
+        la = 0.0
+        lad = 0.0
+    elif sat == SAT_NOISY:
+        la = p[U_HELD] + lc          # ℓ_nl held from the last (noisy) sample, ℓ_c continuous
+        lad = lcd
+    else:
+        nl = (M / k) * (g * sth - l * thd * thd)
+        dnl = (M / k) * (g * cth * thd - ld * thd * thd - 2.0 * l * thd * thdd)
+        if sat == SAT_LIMITS:
+            la = z[4]
+            lmax = p[U_LAMAX]
+            vmax = p[U_VAMAX]
+            cmd = nl + lc
+            if cmd > lmax:
+                ref = lmax
+                dref = 0.0
+            elif cmd < -lmax:
+                ref = -lmax
+                dref = 0.0
+            else:
+                ref = cmd
+                dref = dnl + lcd
+            v = dref + p[U_GAIN] * (ref - la)
+            reg = int(p[U_REGIME])
+            if reg == REG_TRACK:
+                lad = v
+            elif reg == REG_VPOS:
+                lad = vmax
+            elif reg == REG_VNEG:
+                lad = -vmax
+            else:
+                lad = 0.0
+        else:
+            la = nl + lc
+            lad = dnl + lcd
+    ldd = -(k / M) * (l - ell0 - la) - g * sth + l * thd * thd
+    return l, ld, th, thd, ldd, thdd, la, lad, v, cmd
+
+
+@njit(cache=True, error_model="numpy")
+def rhs_full(t, z, p, out):
+    l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
+    k = p[U_K]
+    out[0] = ld
+    out[1] = ldd
+    out[2] = thd
+    out[3] = thdd
+    out[4] = lad if int(p[U_SAT]) == SAT_LIMITS else 0.0
+    dl = l - p[U_ELL0] - la
+    out[5] = -k * dl * abs(lad)
+    out[6] = -k * dl * lad
+
+
+@njit(cache=True, error_model="numpy")
+def _sat_guards(la, v, cmd, p, out, o):
+    lmax = p[U_LAMAX]
+    vmax = p[U_VAMAX]
+    hv = _HYST * vmax
+    hl = _HYST * lmax
+    reg = int(p[U_REGIME])
+    a = -1.0
+    b = -1.0
+    c = -1.0
+    d = -1.0
+    if reg == REG_TRACK:
+        a = v - vmax
+        b = -(v + vmax)
+        c = la - lmax
+        d = -(la + lmax)
+    elif reg == REG_VPOS:
+        a = (vmax - hv) - v
+        c = la - lmax
+    elif reg == REG_VNEG:
+        a = v - (-vmax + hv)
+        d = -(la + lmax)
+    elif reg == REG_HPOS:
+        a = -v - hv
+    else:
+        a = v - hv
+    out[o] = a
+    out[o + 1] = b
+    out[o + 2] = c
+    out[o + 3] = d
+    out[o + 4] = cmd - lmax
+    out[o + 5] = cmd + lmax
+
+
+@njit(cache=True, error_model="numpy")
+def guards_full(t, z, p, out):
+    l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
+    _terminal_guards(l, ld, ldd, th, thd, thdd, la, lad, (p[U_ELL0], p[U_ELLK0], p[U_ELLKMIN]), out, U_ROFF)
+    out[G_KINK] = lad if p[U_WORK] > 0.5 else 1.0
+    if int(p[U_SAT]) == SAT_LIMITS:
+        _sat_guards(la, v, cmd, p, out, G_SAT_A)
+    else:
+        for i in range(6):
+            out[G_SAT_A + i] = -1.0 if i < 4 else 1.0
+    if int(p[U_MODE]) == FULL_COMPRESSION:
+        out[G_BOTTOM] = ld
+
+
+@njit(cache=True, error_model="numpy")
+def sat_regime(la, v, p):
+    """Regime of the saturated actuator at (ℓ_act, v) (used at touchdown and when leaving a hold)."""
+    lmax = p[U_LAMAX]
+    vmax = p[U_VAMAX]
+    if la >= lmax and v > 0.0:
+        return REG_HPOS
+    if la <= -lmax and v < 0.0:
+        return REG_HNEG
+    if v >= vmax:
+        return REG_VPOS
+    if v <= -vmax:
+        return REG_VNEG
+    return REG_TRACK
+
+
+@njit(cache=True, error_model="numpy")
+def full_schedule(p, t):
+    """Mode end time: the ramp end, t_max or the next sample instant, whichever first."""
+    u, dur = schedule_next(p[U_LCSEG], p[U_TARGET], p[U_VC])
+    p[U_U] = u
+    p[U_SEGEND] = p[U_TSEG] + dur if dur > 0.0 else p[U_TMAX]
+    p[U_TEND] = min(p[U_SEGEND], p[U_TMAX], p[U_NEXT])
+
+
+@njit(cache=True, error_model="numpy")
+def reset_full(ev, t, z, p):
+    """Bottom, end of a ramp, a sample instant of the noisy law, or a switch of the actuator regime."""
+    if ev == END:
+        if t >= p[U_TMAX]:
+            return STOP_TMAX
+        if int(p[U_SAT]) == SAT_NOISY and t >= p[U_NEXT] and t < min(p[U_SEGEND], p[U_TMAX]):
+            # sample instant of the noisy PFL law: new held ℓ_nl; δ may jump across a guard here
+            return _noisy_sample(t, z, p)
+        p[U_LCSEG] = p[U_TARGET]          # ramp completed
+        p[U_TSEG] = t
+        full_schedule(p, t)
+        return 0
+    if ev == G_BOTTOM:
+        p[U_TB] = t
+        p[U_THB] = z[2]
+        p[U_LCSEG] = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
+        p[U_TSEG] = t
+        p[U_TARGET] = p[U_LC2]
+        p[U_MODE] = FULL_DECOMPRESSION
+        full_schedule(p, t)
+        return 0
+    # actuator regime switch
+    l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
+    reg = int(p[U_REGIME])
+    lmax = p[U_LAMAX]
+    if reg == REG_TRACK:
+        if ev == G_SAT_A:
+            reg = REG_VPOS
+        elif ev == G_SAT_B:
+            reg = REG_VNEG
+        elif ev == G_SAT_C:
+            reg = REG_HPOS
+            z[4] = lmax
+        else:
+            reg = REG_HNEG
+            z[4] = -lmax
+    elif reg == REG_VPOS:
+        if ev == G_SAT_C:
+            reg = REG_HPOS
+            z[4] = lmax
+        else:
+            reg = REG_TRACK
+    elif reg == REG_VNEG:
+        if ev == G_SAT_D:
+            reg = REG_HNEG
+            z[4] = -lmax
+        else:
+            reg = REG_TRACK
+    else:
+        # leaving a hold: tracking, or straight into the rate limit
+        reg = REG_TRACK
+        if v >= p[U_VAMAX]:
+            reg = REG_VPOS
+        elif v <= -p[U_VAMAX]:
+            reg = REG_VNEG
+    p[U_REGIME] = reg
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
+def _noisy_sample(t, z, p):
+    """New held ℓ_nl from noisy θ, θ̇, ℓ (drawn in that order); stop if δ jumps across a guard."""
+    th_m = z[2] + p[U_SIGTH] * np.random.randn()
+    thd_m = z[3] + p[U_SIGTHD] * np.random.randn()
+    l_m = z[0] + p[U_SIGL] * np.random.randn()
+    held = (p[U_M] / p[U_K]) * (p[U_G] * math.sin(th_m) - l_m * thd_m * thd_m)
+    p[U_HELD] = held
+    p[U_NEXT] = p[U_NEXT] + p[U_PERIOD]
+    lc = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
+    if int(p[U_ACT]) == ACT_PFL_ONLY:
+        lc = 0.0
+    dl = z[0] - p[U_ELL0] - held - lc
+    if dl >= 0.0:
+        return STOP_TAKEOFF_SAMPLE
+    if dl < p[U_ELLKMIN] - p[U_ELLK0]:
+        return STOP_BOTTOM_OUT
+    p[U_TEND] = min(p[U_SEGEND], p[U_TMAX], p[U_NEXT])
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
+def observe_full(kind, t, z, p, row):
+    if kind != NUMERIC:
+        _flight_obs(kind, t, p, row, p[U_G], p[U_ELL0])
+        return
+    l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
+    row[0] = p[U_FOOT] + l * math.cos(th)
+    row[1] = l * math.sin(th)
+    row[2] = l
+    row[3] = th
+    row[4] = la
+    row[5] = 0.0 if int(p[U_ACT]) != ACT_PFL else p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
+    row[6] = 1.0
+
+
+FULL_DRIVER = make_driver(FULL, rhs_full, guards_full, reset_full)
+run_full = FULL_DRIVER.run
+N_FULL_P = FULL.n_params
+sample_full = make_sampler(FULL, FULL_DRIVER.integrator.dense_eval, observe_full, N_OBS)
