@@ -1,8 +1,14 @@
-"""Command line: ``slipkit study list | study run ID --out DIR [--quick] | reproduce --out DIR [--quick]``."""
+"""Command line: ``slipkit study list | study run ID --out DIR [--quick] | reproduce --out DIR [--quick]``.
+
+Usage errors (an unknown study id, ``--only`` without ids, an ``--out`` that is
+not a writable folder) print one line on stderr and return 2 before any study runs.
+"""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 from typing import Sequence
 
 from ._version import __version__
@@ -28,6 +34,26 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _out_error(out: str) -> str | None:
+    """Why ``out`` cannot take the results (None if it can): created if missing, then a probe file is written."""
+    folder = Path(out)
+    try:
+        if folder.exists() and not folder.is_dir():
+            return f"--out {out!r} is a file, not a folder"
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".slipkit-probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        return f"--out {out!r} is not a writable folder: {e.strerror or e}"
+    return None
+
+
+def _fail(msg: str) -> int:
+    print(f"slipkit: {msg}", file=sys.stderr)
+    return 2
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``slipkit`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
@@ -40,8 +66,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             get_study(args.study_id)
         except KeyError as e:
-            print(f"slipkit: {e.args[0]}", file=sys.stderr)
-            return 2
+            return _fail(e.args[0])
+        err = _out_error(args.out)
+        if err:
+            return _fail(err)
         res, folder = run_study(args.study_id, args.out, args.quick)
         print(f"{args.study_id}: {res.elapsed_s:.2f} s -> {folder}")
         w = max([len(c.quantity) for c in res.comparisons] + [8])
@@ -49,12 +77,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"  {c.quantity:<{w}}  paper: {c.paper:<26} ours: {c.ours}  {c.note}")
         return 0
     if args.cmd == "reproduce":
-        if args.only:
+        if args.only is not None:
             known = studies()
+            if not args.only:
+                return _fail(f"reproduce --only needs at least one study id; known: {', '.join(known)}")
             bad = [s for s in args.only if s not in known]
             if bad:
-                print(f"slipkit: unknown study id(s) {', '.join(bad)}; known: {', '.join(known)}", file=sys.stderr)
-                return 2
+                return _fail(f"unknown study id(s) {', '.join(bad)}; known: {', '.join(known)}")
+        err = _out_error(args.out)
+        if err:
+            return _fail(err)
         report = reproduce(args.out, quick=args.quick, only=args.only)
         print(f"report: {report}")
         return 0

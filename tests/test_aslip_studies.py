@@ -10,6 +10,26 @@ from slipkit.aslip.studies import (aslip_cot, aslip_energy, aslip_errors, aslip_
 from slipkit.aslip.symmetry import symmetric_touchdown_angle
 
 
+def test_studies_register_in_the_documented_order_one_per_module():
+    import importlib
+    import pkgutil
+
+    import slipkit.aslip.studies as pkg
+    import slipkit.scm.studies as scm_pkg
+    from slipkit.studies import studies
+    ids = list(studies())
+    assert ids == ["scm-stride", "scm-accuracy", "scm-deadbeat", "scm-stability",
+                   "aslip-leglength", "aslip-reachable", "aslip-energy", "aslip-feasibility", "aslip-errors",
+                   "aslip-noise", "aslip-cot", "aslip-timing", "aslip-adaptive"]
+    for package, prefix in ((pkg, "aslip"), (scm_pkg, "scm")):
+        for mod in pkgutil.iter_modules(package.__path__):
+            if mod.name == "helpers":
+                continue
+            m = importlib.import_module(f"{package.__name__}.{mod.name}")
+            st = studies()[f"{prefix}-{mod.name}"]
+            assert st.run.__module__ == m.__name__ and st.plot.__module__ == m.__name__
+
+
 def test_leglength_closed_form_is_exact():
     r = aslip_leglength(quick=True)
     assert np.max(r.tables["by_gamma"]["max_error"]) < 1e-10

@@ -3,7 +3,8 @@
 ``run(quick) -> StudyResult`` computes; ``plot(result) -> Figure`` draws;
 :func:`run_study` writes ``<out>/<id>/`` with one CSV per table, ``result.json``
 (parameters, configuration, seed, library version, the paper-vs-ours table and
-the decisions) and ``figure.png``.
+the decisions) and ``figure.png``.  ``result.json`` is strict JSON: a NaN or
+infinity anywhere in it is written as ``null``.
 """
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ import numpy as np
 
 from .._version import __version__
 
-__all__ = ["Comparison", "StudyResult", "Study", "register", "studies", "get_study", "run_study"]
+__all__ = ["Comparison", "StudyResult", "Study", "register", "studies", "get_study", "run_study", "jsonable"]
 
 
 @dataclass
@@ -70,7 +71,7 @@ class StudyResult:
                     elapsed_s=self.elapsed_s, extras=self.extras,
                     comparisons=[c.__dict__ for c in self.comparisons], decisions=self.decisions)
         p = folder / "result.json"
-        p.write_text(json.dumps(meta, indent=2, default=_json_default))
+        p.write_text(json.dumps(jsonable(meta), indent=2, allow_nan=False))
         paths.append(p)
         return paths
 
@@ -83,14 +84,44 @@ def _cell(v: Any) -> Any:
     return v
 
 
-def _json_default(v: Any) -> Any:
+def jsonable(v: Any) -> Any:
+    """``v`` made strict-JSON serialisable, recursively: NaN and ±inf become None (``null``).
+
+    numpy arrays become (nested) lists, numpy scalars Python scalars, tuples lists,
+    dict keys strings or plain numbers; any other object its ``str``.
+
+    Parameters
+    ----------
+    v : object
+        Value to convert (dicts, lists, tuples, numpy arrays and scalars are walked).
+    """
+    if v is None or isinstance(v, (bool, str)):
+        return v
     if isinstance(v, np.ndarray):
-        return v.tolist()
+        return jsonable(v.tolist())          # masked entries of a MaskedArray become None
     if isinstance(v, np.generic):
-        return v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return str(v)
+        return jsonable(v.item())
+    if isinstance(v, float):
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, int):
+        return int(v)
+    if isinstance(v, dict):
+        return {_json_key(k): jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [jsonable(x) for x in v]
     return str(v)
+
+
+def _json_key(k: Any) -> Any:
+    if isinstance(k, np.generic):
+        k = k.item()
+    if k is None or isinstance(k, (bool, str)):
+        return k
+    if isinstance(k, int):
+        return int(k)
+    if isinstance(k, float):
+        return float(k) if math.isfinite(k) else str(k)
+    return str(k)
 
 
 @dataclass(frozen=True)
@@ -130,11 +161,23 @@ def register(study_id: str, title: str, source: str, plot: Callable[[StudyResult
 
 
 def studies() -> dict[str, Study]:
-    """All registered studies by id, in registration order."""
+    """All registered studies by id: model by model (``ModelSpec.order``), each model's in registration order.
+
+    The order does not depend on which study module happened to be imported first;
+    studies registered outside a model package come last.
+    """
     from ..models import model_specs
-    for spec in model_specs():
+    specs = model_specs()
+    for spec in specs:
         spec.import_studies()
-    return dict(_STUDIES)
+
+    def rank(st: Study) -> int:
+        mod = getattr(st.run, "__module__", "") or ""
+        for i, spec in enumerate(specs):
+            if mod == spec.package or mod.startswith(spec.package + "."):
+                return i
+        return len(specs)
+    return {st.study_id: st for st in sorted(_STUDIES.values(), key=rank)}   # sorted() is stable
 
 
 def get_study(study_id: str) -> Study:

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import TextIO
 
 from .._version import __version__
+from ..errors import ParameterError
 from .base import run_study, studies
 
 __all__ = ["reproduce"]
@@ -30,14 +31,21 @@ def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = Non
     quick : bool
         Smaller sample sizes.
     only : list of str, optional
-        Study ids to run.
+        Study ids to run (at least one; an unknown id raises ``ParameterError``).
     stream : file, optional
         Where the progress bar goes (default stderr).
     """
     stream = sys.stderr if stream is None else stream
+    known = studies()
+    if only is not None:
+        if not only:
+            raise ParameterError("only = []: give at least one study id (or None for all)")
+        bad = [s for s in only if s not in known]
+        if bad:
+            raise ParameterError(f"only: unknown study id(s) {', '.join(bad)}; known: {', '.join(known)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    todo = [s for s in studies().values() if only is None or s.study_id in only]
+    todo = [s for s in known.values() if only is None or s.study_id in only]
     lines = [f"# slipkit {__version__} — paper reproduction report", "",
              f"Settings: {'quick (reduced sample sizes)' if quick else 'full (paper sample sizes)'}.", "",
              "Each section: the figure, the paper's numbers next to ours, and the decisions that matter.",

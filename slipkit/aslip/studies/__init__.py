@@ -1,0 +1,36 @@
+"""Active-SLIP paper studies (seeds/001): Sections II-IV and the timing of Section V.
+
+One module per study (``run`` and ``plot``, registered by id with
+:func:`slipkit.studies.register`); the analysis shared between them lives in
+:mod:`.helpers`.  Importing this package registers the studies in this order:
+
+=================  ===================  ==============================================
+module             id                   reproduces (seeds/001)
+=================  ===================  ==============================================
+``leglength``      aslip-leglength      Sec. III-A, eqs. (5)-(6), Figs. 4-5
+``reachable``      aslip-reachable      Figs. 6-7
+``energy``         aslip-energy         eq. (11), Fig. 8
+``feasibility``    aslip-feasibility    Sec. IV-A, Fig. 9
+``errors``         aslip-errors         Sec. IV-B, Figs. 10-11
+``noise``          aslip-noise          Sec. IV-C, Fig. 12
+``cot``            aslip-cot            Sec. IV-D, eq. (15), Fig. 13
+``timing``         aslip-timing         Sec. V (timing)
+``adaptive``       aslip-adaptive       Sec. V-A/B, eqs. (16)-(18), Figs. 14-15
+=================  ===================  ==============================================
+"""
+from .helpers import (DEG, SEED, cost_of_transport, errors_by_gamma, fig6_params, lnl_demand, params_dict,
+                      percentage_errors, sample_jumps)
+from .leglength import aslip_leglength
+from .reachable import aslip_reachable
+from .energy import aslip_energy
+from .feasibility import aslip_feasibility
+from .errors import aslip_errors
+from .noise import aslip_noise
+from .cot import aslip_cot
+from .timing import aslip_timing
+from .adaptive import aslip_adaptive
+
+__all__ = ["aslip_leglength", "aslip_reachable", "aslip_energy", "aslip_feasibility", "aslip_errors", "aslip_noise",
+           "aslip_cot", "aslip_timing", "aslip_adaptive",
+           "DEG", "SEED", "params_dict", "fig6_params", "sample_jumps", "percentage_errors", "lnl_demand",
+           "errors_by_gamma", "cost_of_transport"]

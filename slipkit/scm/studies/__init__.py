@@ -1,0 +1,15 @@
+"""SLIP-SCM paper studies (seeds/000): Fig. 2, Sec. III-C / Fig. 3, Sec. IV-A / Fig. 5, Sec. IV-B / Figs. 6-7.
+
+One module per study (``run`` and ``plot``, registered by id with
+:func:`slipkit.studies.register`).  Importing this package registers them in
+this order: ``stride`` (scm-stride), ``accuracy`` (scm-accuracy),
+``deadbeat`` (scm-deadbeat), ``stability`` (scm-stability).
+"""
+from .helpers import DEG, SLOW_OMEGA, params_dict
+from .stride import scm_stride
+from .accuracy import accuracy, scm_accuracy
+from .deadbeat import deadbeat_reference, scm_deadbeat
+from .stability import scm_stability
+
+__all__ = ["scm_stride", "scm_accuracy", "scm_deadbeat", "scm_stability", "accuracy", "deadbeat_reference",
+           "DEG", "SLOW_OMEGA", "params_dict"]
