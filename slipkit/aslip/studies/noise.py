@@ -41,7 +41,8 @@ def aslip_noise(quick: bool = False) -> StudyResult:
         S, U = sample_jumps(n, rng)
         S_seen = S * (1.0 + rng.uniform(-0.01, 0.01, S.shape))
         clean = AslipExactMap(p).step_batch(S, U)
-        noisy = AslipExactMap(p, sensor_noise=noise).step_batch(S, U)
+        # an independent noise stream per jump: row i uses the seed SEED + i
+        noisy = AslipExactMap(p, sensor_noise=noise).step_batch(S, U, seeds=noise.seed + np.arange(n))
         for meth in ("paper", "improved"):
             am = AslipApproxMap(p, method=meth)
             e_clean = percentage_errors(clean, am.step_batch(S, U), p.ell0)
