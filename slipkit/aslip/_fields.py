@@ -1,6 +1,9 @@
 """The active-SLIP stance as hybrid systems: vector fields, guards, resets, observers.
 
-Two declarations run on the shared driver (:mod:`slipkit.integrate.hybrid`):
+Three declarations run on the shared driver (:mod:`slipkit.integrate.hybrid`):
+
+``PASSIVE`` — the passive SLIP (ℓ_act ≡ 0): (ℓ, ℓ̇, θ, θ̇), the four terminal guards.
+
 
 ``FAST`` — PFL with an ideal actuator: the leg length of each ℓ_c segment is the
 closed form (5)/(6) (slots r0, u, A, B), so only (θ, θ̇) and the two work
@@ -9,18 +12,21 @@ explicit bottom, or t_max); ``reset(END)`` plans the next one.
 
 ``FULL`` — the full state (ℓ, ℓ̇, θ, θ̇, ℓ_act) plus the work quadratures, eq. (3)
 and (2): ℓ̈ = -(k/M)(ℓ - ℓ0 - ℓ_act) - g sin θ + ℓ θ̇², θ̈ = -2 ℓ̇ θ̇/ℓ - g cos θ/ℓ.
-Used for the passive SLIP, ``fast=False``, the saturated actuator and the
-sampled noisy PFL law.  The bottom is a guard (ℓ̇ ↑, compression → decompression,
+Used for PFL with ``fast=False``, the saturated actuator and the sampled noisy
+PFL law.  The bottom is a guard (ℓ̇ ↑, compression → decompression,
 the ℓ_c target switches to ℓ_c2); noisy sample instants are mode end times.
 
-Saturated actuator (``sat = SAT_LIMITS``): ℓ_act is a state following
+Saturated actuator (``sat = SAT_LIMITS``): ℓ_act follows
 ℓ̇_act = clip(v, ±v_max), v = ṙ + G (r - ℓ_act), r = clip(ℓ_nl + ℓ_c, ±ℓ_max)
 (ṙ = 0 while clipped), G = 40 ω, held at ±ℓ_max.  The clips are *regimes*
 (slot ``regime``: tracking, rate-limited ±, position-held ±), each a smooth
 vector field; the switches between them are SWITCH guards located as events
 (with a 1e-12 relative hysteresis so a switch that starts on its boundary can
 leave again), and the command clip r = clip(·) is a RESTART guard.  The
-integrator therefore never steps across a kink of the vector field.
+integrator therefore never steps across a kink of the vector field.  In every
+regime ℓ_act is a closed form, so the stiff tracking lag is never integrated:
+tracking, e = r - ℓ_act obeys ė = -G e exactly, ℓ_act = r - e0 exp(-G (t - t0));
+rate-limited, ℓ_act = ℓ_act,0 ± v_max (t - t0); held, ±ℓ_max.
 
 Guards of both systems (touchdown clock): take-off δ = ℓ - ℓ0 - ℓ_act ↑,
 reversal ẋ ↓, bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, body on the ground y ↓ (all
@@ -86,12 +92,23 @@ FULL = HybridSystem(
     n_err=4,
     params=("mode", "t_end") + P_NAMES + ("w", "lc_seg", "u", "t_seg", "seg_end", "target", "lc2", "act", "sat",
                                           "gain", "held", "next_sample", "period", "sig_th", "sig_thd", "sig_l",
-                                          "t_max", "t_bottom", "theta_bottom", "regime", "work", "foot_x")
+                                          "t_max", "t_bottom", "theta_bottom", "regime", "reg_t0", "reg_la0",
+                                          "reg_e0", "work", "foot_x")
     + FLIGHT_SLOTS,
     modes=(Mode("compression", _FULL_COMMON + (Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: bottom, "
                                                                           "ℓ_c target -> ℓ_c2"),),
                 "before the bottom"),
            Mode("decompression", _FULL_COMMON, "after the bottom")),
+)
+
+PASSIVE = HybridSystem(
+    name="aslip-stance-passive",
+    state=("ell", "elldot", "theta", "thetadot"),
+    n_err=4,
+    params=("mode", "t_end") + P_NAMES + ("t_max", "t_bottom", "theta_bottom", "foot_x") + FLIGHT_SLOTS,
+    modes=(Mode("compression", _TERMINAL_GUARDS + (Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: the bottom"),),
+                "passive SLIP stance (ℓ_act ≡ 0) before the bottom"),
+           Mode("decompression", _TERMINAL_GUARDS, "after the bottom")),
 )
 
 # -------------------------------------------------------------- slot indices
@@ -116,6 +133,7 @@ U_GAIN, U_HELD, U_NEXT, U_PERIOD, U_SIGTH, U_SIGTHD, U_SIGL = (_U[n] for n in ("
                                                                             "period", "sig_th", "sig_thd", "sig_l"))
 U_TMAX, U_TB, U_THB, U_REGIME, U_WORK, U_FOOT, U_FL = (_U[n] for n in ("t_max", "t_bottom", "theta_bottom", "regime",
                                                                     "work", "foot_x", "fl0"))
+U_RT0, U_RLA0, U_RE0 = _U["reg_t0"], _U["reg_la0"], _U["reg_e0"]
 FULL_COMPRESSION, FULL_DECOMPRESSION = FULL.mode("compression"), FULL.mode("decompression")
 U_ROFF = FULL.rate_offset
 N_FULL_G = 2 * FULL.rate_offset
@@ -274,6 +292,68 @@ N_FAST_P = FAST.n_params
 sample_fast = make_sampler(FAST, FAST_DRIVER.integrator.dense_eval, observe_fast, N_OBS)
 
 
+# ---------------------------------------------------------------- PASSIVE
+_PS = PASSIVE.slots()
+S_M, S_ELL0, S_ELLK0, S_ELLKMIN, S_K, S_G = (_PS[n] for n in ("M", "ell0", "ellk0", "ellk_min", "k", "g"))
+S_TMAX, S_FOOT, S_FL, S_TB, S_THB = _PS["t_max"], _PS["foot_x"], _PS["fl0"], _PS["t_bottom"], _PS["theta_bottom"]
+PASSIVE_COMPRESSION, PASSIVE_DECOMPRESSION = PASSIVE.mode("compression"), PASSIVE.mode("decompression")
+S_G_BOTTOM = PASSIVE.guard("compression", "bottom")
+S_ROFF = PASSIVE.rate_offset
+N_PASSIVE_G = 2 * PASSIVE.rate_offset
+N_PASSIVE_P = PASSIVE.n_params
+
+
+@njit(cache=True, error_model="numpy")
+def rhs_passive(t, z, p, out):
+    k, M, g, ell0 = p[S_K], p[S_M], p[S_G], p[S_ELL0]
+    l, ld, th, thd = z[0], z[1], z[2], z[3]
+    out[0] = ld
+    out[1] = -(k / M) * (l - ell0) - g * math.sin(th) + l * thd * thd
+    out[2] = thd
+    out[3] = -2.0 * ld * thd / l - g * math.cos(th) / l
+
+
+@njit(cache=True, error_model="numpy")
+def guards_passive(t, z, p, out):
+    k, M, g, ell0 = p[S_K], p[S_M], p[S_G], p[S_ELL0]
+    l, ld, th, thd = z[0], z[1], z[2], z[3]
+    ldd = -(k / M) * (l - ell0) - g * math.sin(th) + l * thd * thd
+    thdd = -2.0 * ld * thd / l - g * math.cos(th) / l
+    _terminal_guards(l, ld, ldd, th, thd, thdd, 0.0, 0.0, (ell0, p[S_ELLK0], p[S_ELLKMIN]), out, S_ROFF)
+    if int(p[0]) == PASSIVE_COMPRESSION:
+        out[S_G_BOTTOM] = ld
+
+
+@njit(cache=True, error_model="numpy")
+def reset_passive(ev, t, z, p):
+    """The bottom (record it, go on in decompression) or the end at t_max (stop)."""
+    if ev == S_G_BOTTOM:
+        p[S_TB] = t
+        p[S_THB] = z[2]
+        p[0] = PASSIVE_DECOMPRESSION
+        return 0
+    return STOP_TMAX
+
+
+@njit(cache=True, error_model="numpy")
+def observe_passive(kind, t, z, p, row):
+    if kind != NUMERIC:
+        _flight_obs(kind, t, p, row, p[S_G], p[S_ELL0])
+        return
+    row[0] = p[S_FOOT] + z[0] * math.cos(z[2])
+    row[1] = z[0] * math.sin(z[2])
+    row[2] = z[0]
+    row[3] = z[2]
+    row[4] = 0.0
+    row[5] = 0.0
+    row[6] = 1.0
+
+
+PASSIVE_DRIVER = make_driver(PASSIVE, rhs_passive, guards_passive, reset_passive)
+run_passive = PASSIVE_DRIVER.run
+sample_passive = make_sampler(PASSIVE, PASSIVE_DRIVER.integrator.dense_eval, observe_passive, N_OBS)
+
+
 # ------------------------------------------------------------------- FULL
 @njit(cache=True, error_model="numpy")
 def _full_terms(t, z, p):
@@ -302,7 +382,6 @@ def _full_terms(t, z, p):
         nl = (M / k) * (g * sth - l * thd * thd)
         dnl = (M / k) * (g * cth * thd - ld * thd * thd - 2.0 * l * thd * thdd)
         if sat == SAT_LIMITS:
-            la = z[4]
             lmax = p[U_LAMAX]
             vmax = p[U_VAMAX]
             cmd = nl + lc
@@ -315,16 +394,24 @@ def _full_terms(t, z, p):
             else:
                 ref = cmd
                 dref = dnl + lcd
-            v = dref + p[U_GAIN] * (ref - la)
+            # ℓ_act in closed form per regime (never integrated: the tracking lag is stiff)
             reg = int(p[U_REGIME])
+            s_ = t - p[U_RT0]
             if reg == REG_TRACK:
+                # e = r - ℓ_act obeys ė = -G e exactly: ℓ_act = r - e0 exp(-G s), ℓ̇_act = v = ṙ + G e
+                e = p[U_RE0] * math.exp(-p[U_GAIN] * s_) if p[U_RE0] != 0.0 else 0.0
+                la = ref - e
+                v = dref + p[U_GAIN] * e
                 lad = v
-            elif reg == REG_VPOS:
-                lad = vmax
-            elif reg == REG_VNEG:
-                lad = -vmax
             else:
-                lad = 0.0
+                if reg == REG_VPOS:
+                    lad = vmax
+                elif reg == REG_VNEG:
+                    lad = -vmax
+                else:
+                    lad = 0.0
+                la = p[U_RLA0] + lad * s_
+                v = dref + p[U_GAIN] * (ref - la)
         else:
             la = nl + lc
             lad = dnl + lcd
@@ -340,7 +427,7 @@ def rhs_full(t, z, p, out):
     out[1] = ldd
     out[2] = thd
     out[3] = thdd
-    out[4] = lad if int(p[U_SAT]) == SAT_LIMITS else 0.0
+    out[4] = 0.0                          # ℓ_act is closed form in every mode (slot kept for the layout)
     dl = l - p[U_ELL0] - la
     out[5] = -k * dl * abs(lad)
     out[6] = -k * dl * lad
@@ -452,20 +539,20 @@ def reset_full(ev, t, z, p):
             reg = REG_VNEG
         elif ev == G_SAT_C:
             reg = REG_HPOS
-            z[4] = lmax
+            la = lmax
         else:
             reg = REG_HNEG
-            z[4] = -lmax
+            la = -lmax
     elif reg == REG_VPOS:
         if ev == G_SAT_C:
             reg = REG_HPOS
-            z[4] = lmax
+            la = lmax
         else:
             reg = REG_TRACK
     elif reg == REG_VNEG:
         if ev == G_SAT_D:
             reg = REG_HNEG
-            z[4] = -lmax
+            la = -lmax
         else:
             reg = REG_TRACK
     else:
@@ -475,8 +562,19 @@ def reset_full(ev, t, z, p):
             reg = REG_VPOS
         elif v <= -p[U_VAMAX]:
             reg = REG_VNEG
-    p[U_REGIME] = reg
+    set_regime(p, reg, t, la, cmd)
     return 0
+
+
+@njit(cache=True, error_model="numpy")
+def set_regime(p, reg, t, la, cmd):
+    """Enter actuator regime ``reg`` at time t with ℓ_act = la (cmd: the unclipped command ℓ_nl + ℓ_c)."""
+    lmax = p[U_LAMAX]
+    ref = min(max(cmd, -lmax), lmax)
+    p[U_REGIME] = reg
+    p[U_RT0] = t
+    p[U_RLA0] = la
+    p[U_RE0] = ref - la if reg == REG_TRACK else 0.0
 
 
 @njit(cache=True, error_model="numpy")

@@ -126,7 +126,31 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
     h0 = 0.2 / w
     hmax = (math.pi / w) / 8.0
     pre_bottom = ld0 < 0.0
-    if fast and act != ACT_NONE and sat == SAT_NONE:
+    if act == ACT_NONE:
+        p = np.zeros(H.N_PASSIVE_P)
+        for i in range(10):
+            p[H.S_M + i] = P[i]
+        p[0] = H.PASSIVE_COMPRESSION if pre_bottom else H.PASSIVE_DECOMPRESSION
+        p[H.S_TMAX] = t_max
+        p[1] = t_max
+        p[H.S_TB] = -1.0 if pre_bottom else 0.0
+        p[H.S_THB] = th_td
+        p[H.S_FOOT] = x_f
+        _flight_down(p, H.S_FL, x_a, y_a, dx_a, th_td, 0.0, tf, segs, cnt)
+        z = np.array([ell0, ld0, th_td, thd0])
+        W = np.empty((WS_ROWS, 4))
+        G = np.empty((3, H.N_PASSIVE_G))
+        rc, ev, t1, hn, ns = H.run_passive(p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G,
+                                            rec, segs, cnt)
+        t_b = p[H.S_TB]
+        th_b = p[H.S_THB]
+        if _is_takeoff(rc, ev):
+            st = takeoff_to_apex(out, t1, z[0], z[1], z[2], z[3], x_f, g)
+        else:
+            st = _status_of_run(rc, ev)
+        wa, ws = 0.0, 0.0
+        a_fl = H.S_FL
+    elif fast and sat == SAT_NONE:
         p = np.zeros(H.N_FAST_P)
         for i in range(10):
             p[H.F_M + i] = P[i]
@@ -181,9 +205,11 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         H.full_schedule(p, 0.0)
         z = np.array([ell0, ld0, th_td, thd0, la0, e_pre, e_pre])
         if sat == SAT_LIMITS:
+            # touchdown: ℓ_act = ℓ_nl,TD clipped to ±ℓ_max; classify the regime from there
+            H.set_regime(p, H.REG_HPOS if la0 >= lact_max else H.REG_VPOS, 0.0, la0, la0)
             l, ld, th, thd, ldd, thdd, la, lad, v, cmd = H._full_terms(0.0, z, p)
-            p[H.U_REGIME] = H.sat_regime(la0, v, p)
-        n_err = 5 if sat == SAT_LIMITS else 4
+            H.set_regime(p, H.sat_regime(la0, v, p), 0.0, la0, cmd)
+        n_err = 4
         W = np.empty((WS_ROWS, 7))
         G = np.empty((3, H.N_FULL_G))
         rc, ev, t1, hn, ns = H.run_full(p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G,

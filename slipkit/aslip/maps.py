@@ -375,7 +375,12 @@ class AslipExactMap(AslipMapBase):
         """
         s, u = self._validate(apex, control)
         sd = self._seed if seed is None else check_int("seed", seed, 0, 2 ** 32 - 1)
-        system = K.H.FAST if (self.fast and self._act != ACT_NONE and self._sat == SAT_NONE) else K.H.FULL
+        if self._act == ACT_NONE:
+            system, sampler = K.H.PASSIVE, K.H.sample_passive
+        elif self.fast and self._sat == SAT_NONE:
+            system, sampler = K.H.FAST, K.H.sample_fast
+        else:
+            system, sampler = K.H.FULL, K.H.sample_full
         while True:
             rec, segs, cnt = system.record_buffers(max_steps, max_segments)
             out = self._blank.copy()
@@ -386,7 +391,6 @@ class AslipExactMap(AslipMapBase):
             max_steps *= 2
             max_segments *= 2
         step = OUTPUTS.make_step(AslipStep, out, self._disabled)
-        sampler = K.H.sample_fast if system is K.H.FAST else K.H.sample_full
         return step, (sampler, rec, segs, cnt)
 
 
