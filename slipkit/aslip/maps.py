@@ -13,22 +13,8 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..maps import ReturnMap
-from ..params import check_value
+from ..params import check_flag, check_int, check_value
 
-try:  # pragma: no cover - until the validation helpers land
-    from ..params import check_flag, check_int
-except ImportError:  # pragma: no cover
-    def check_flag(name, value, where=""):
-        if not isinstance(value, (bool, np.bool_)):
-            raise TypeError(f"{name} = {value!r} must be True or False")
-        return bool(value)
-
-    def check_int(name, value, lo, hi, where=""):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"{name} = {value!r} must be an integer")
-        if not lo <= value <= hi:
-            raise ParameterError(f"{name} = {value} is outside [{lo}, {hi}]")
-        return int(value)
 from . import _approx as KA
 from . import _kernels as K
 from ._layout import ACT_NONE, ACT_PFL, ACT_PFL_ONLY, OUTPUTS, SAT_LIMITS, SAT_NOISY, SAT_NONE

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..maps import ReturnMap
-from ..params import check_value
+from ..params import check_flag, check_int, check_value
 from . import _kernels as K
 from ._layout import OUTPUTS
 from .params import ScmApex, ScmControl, ScmParams
@@ -241,8 +241,7 @@ class ScmExactMap(_ScmMap):
         super().__init__(params)
         self.rtol = check_value("rtol", rtol, 1e-15, 1e-3, "[]", "", "ScmExactMap")
         self.atol = check_value("atol", atol, 1e-300, 1.0, "[]", "", "ScmExactMap")
-        if not isinstance(numeric, (bool, np.bool_)):
-            raise TypeError(f"numeric = {numeric!r} must be True or False (ScmExactMap)")
+        numeric = check_flag("numeric", numeric, "ScmExactMap")
         self._method = K.EXACT_NUMERIC if numeric else K.EXACT_AUTO
         self._newton = -1
 
@@ -283,12 +282,8 @@ class ScmApproxMap(_ScmMap):
     def __init__(self, params: ScmParams | None = None, newton_steps: int | None = None) -> None:
         super().__init__(params)
         if newton_steps is not None:
-            if isinstance(newton_steps, bool) or not isinstance(newton_steps, (int, np.integer)):
-                raise TypeError(f"newton_steps = {newton_steps!r}; allowed None (converged) "
-                                "or an integer in [1, 100] (1 = the paper's eq. 13)")
-            if not 1 <= newton_steps <= 100:
-                raise ParameterError(f"newton_steps = {newton_steps!r}; allowed None (converged) "
-                                     "or an integer in [1, 100] (1 = the paper's eq. 13)")
+            newton_steps = check_int("newton_steps", newton_steps, 1, 100, "ScmApproxMap",
+                                     "None gives the converged root; 1 is the paper's eq. 13")
         self.newton_steps = newton_steps
         self._method = K.APPROX
         self._newton = -1 if newton_steps is None else int(newton_steps)
