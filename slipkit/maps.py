@@ -139,62 +139,9 @@ def registry() -> dict[str, type[ReturnMap]]:
     return dict(_REGISTRY)
 
 
-def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, Any]:
-    """Check that a map honours the contract; raise ``AssertionError`` if not.
-
-    Checks determinism, batch == scalar, finite outputs for OK strides, typed
-    statuses, a ``ParameterError`` on a NaN state and, for maps with a scalar
-    state, a fixed-point round trip.  Returns a summary.
-
-    Parameters
-    ----------
-    map_ : ReturnMap
-        The map to check.
-    n : int, optional
-        Number of sampled inputs.
-    seed : int, optional
-        Seed of the sampler.
-    """
-    rng = np.random.default_rng(seed)
-    states, controls = map_.sample_inputs(n, rng)
-    batch = map_.step_batch(states, controls)
-    again = map_.step_batch(states, controls)
-    assert np.array_equal(batch.status, again.status), "batch is not deterministic (status)"
-    for name in batch.field_names:
-        a, b = getattr(batch, name), getattr(again, name)
-        assert np.array_equal(a.filled(0), b.filled(0)), f"batch field {name} not deterministic"
-        assert np.all(np.isfinite(a.filled(0.0))), f"batch field {name} has non-finite values"
-    for i in range(n):
-        one = map_.step(states[i], controls[i])
-        assert isinstance(one.status, StepStatus), f"row {i}: status is not a StepStatus"
-        row = batch.row(i)
-        assert one.status == row["status"], f"row {i}: scalar {one.status!r} != batch {row['status']!r}"
-        for name, val in row.items():
-            if name == "status" or not hasattr(one, name):
-                continue
-            sv = getattr(one, name)
-            if val is None or sv is None:
-                assert (val is None) == (sv is None), f"row {i}: {name} scalar {sv} vs batch {val}"
-                continue
-            assert np.allclose(sv, val, rtol=1e-12, atol=1e-13), f"row {i}: {name} scalar {sv} != batch {val}"
-        if one.ok:
-            assert one.state is not None
-    fixed_point = None
-    if np.ndim(states[0]) == 0:
-        # fixed-point round trip (scalar maps): a fixed point found by the analysis maps onto itself
-        from .analysis import scalar_fixed_points
-        lo, hi = float(np.min(states)), float(np.max(states))
-        for fp in scalar_fixed_points(map_, controls[0], lo, hi + (hi - lo), n=200):
-            back = map_.step(fp.state, controls[0])
-            assert back.ok and abs(float(back.state) - fp.state) <= 1e-9 * max(1.0, abs(fp.state)), \
-                f"fixed point {fp.state} does not map onto itself"
-            fixed_point = fp.state
-    bad = np.array(states[0], dtype=float, copy=True)
-    bad.flat[-1] = np.nan
-    try:
-        map_.step(bad if bad.ndim else float(bad), controls[0])
-    except ParameterError:
-        pass
-    else:
-        raise AssertionError("a NaN state did not raise ParameterError")
-    return {"n": n, "status_counts": batch.status_counts(), "fixed_point": fixed_point}
+def __getattr__(name: str) -> Any:
+    # check_return_map lives in slipkit.conformance (it uses slipkit.analysis, which uses this module)
+    if name == "check_return_map":
+        from .conformance import check_return_map
+        return check_return_map
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

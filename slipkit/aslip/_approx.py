@@ -43,6 +43,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..integrate.roots import closest, make_illinois
 from ..status import StepStatus as S
 from ._closed import begin_stride, l_nl, plan_segment, seg_eval, takeoff_to_apex
 
@@ -173,6 +174,17 @@ def _power(l, ld, th, thd, lc, u, P):
 
 
 @njit(cache=True, error_model="numpy")
+def _deflection(tau, a):
+    """Spring deflection δ at local time tau of a segment (the take-off function)."""
+    r0, u, A, B, w, mc, lc_now, P = a
+    sl, sld, sth, sthd = _seg_state(tau, r0, u, A, B, w, mc)
+    return _power(sl, sld, sth, sthd, lc_now + u * tau, u, P)[0]
+
+
+_takeoff_root = make_illinois(_deflection)
+
+
+@njit(cache=True, error_model="numpy")
 def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=-1.0):
     """Approximate jump under PFL (``only_nl``: ℓ_c ≡ 0); same output layout as the exact kernel.
 
@@ -279,28 +291,9 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             dl_prev = dl
             tau_prev = tau
         if found:
-            side = 0
-            for _ in range(60):
-                if tau_hi - tau_lo <= 1e-15 * (t + tau_hi):
-                    break
-                tm = (tau_lo * f_hi - tau_hi * f_lo) / (f_hi - f_lo)
-                if not (tau_lo < tm < tau_hi):
-                    tm = 0.5 * (tau_lo + tau_hi)
-                sl, sld, sth, sthd = _seg_state(tm, r0, u, A, B, w, mc)
-                fm, pw = _power(sl, sld, sth, sthd, lc_now + u * tm, u, P)
-                if fm >= 0.0:
-                    tau_hi = tm
-                    f_hi = fm
-                    if side == -1:
-                        f_lo *= 0.5
-                    side = -1
-                else:
-                    tau_lo = tm
-                    f_lo = fm
-                    if side == 1:
-                        f_hi *= 0.5
-                    side = 1
-            tto = tau_hi if abs(f_hi) <= abs(f_lo) else tau_lo
+            a_, b_, fa_, fb_ = _takeoff_root(tau_lo, tau_hi, f_lo, f_hi, (r0, u, A, B, w, mc, lc_now, P),
+                                             1e-15 * (t + tau_hi))
+            tto = closest(a_, b_, fa_, fb_)
             sl, sld, sth, sthd = _seg_state(tto, r0, u, A, B, w, mc)
             out.work_abs = wabs
             out.work_signed = wsgn

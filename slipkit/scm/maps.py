@@ -106,7 +106,7 @@ class _ScmMap(ReturnMap):
         fn(states, controls, self._P, self._method, self._newton, self.rtol, self.atol, out)
         return ScmStepBatch(out)
 
-    def record(self, y_apex: Any, theta2: Any) -> tuple[ScmStep, Any]:
+    def record(self, y_apex: Any, theta2: Any, max_steps: int = 20000) -> tuple[ScmStep, Any]:
         """One stride with its run recorded (closed-form segments, dense output of a numeric phase).
 
         Parameters
@@ -117,11 +117,11 @@ class _ScmMap(ReturnMap):
             Crank target [rad].
         """
         y, th = self._validate(y_apex, theta2)
-        rec, segs, cnt = K.CRANK.record_buffers(20000, 64)
+        rec, segs, cnt = K.CRANK.record_buffers(max_steps, 64)
         out = OUTPUTS.new(1)
         K.stride_record(y, th, self._P, self._method, self._newton, self.rtol, self.atol, out, rec, segs, cnt)
         if cnt[2]:
-            raise RuntimeError("stride record overflow")        # pragma: no cover - 20000 steps per stance
+            raise RuntimeError(f"stride record overflow (more than {max_steps} steps); pass a larger max_steps")
         return OUTPUTS.make_step(ScmStep, out), (rec, segs, cnt)
 
     def step(self, y_apex: Any, theta2: Any) -> ScmStep:  # type: ignore[override]
