@@ -31,7 +31,7 @@ from .errors import ParameterError
 from .outputs import Step, StepBatch, masked
 from .status import StepStatus
 
-__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "SupportsJacobian", "SupportsTracking",
+__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "SupportsJacobian", "SupportsTracking",
            "register_map", "registry", "check_return_map", "masked"]
 
 
@@ -90,6 +90,74 @@ class ReturnMap(ABC):
         rng : numpy.random.Generator
             Random source.
         """
+
+
+class KernelMap(ReturnMap):
+    """A return map backed by one compiled row kernel over an :class:`~slipkit.outputs.OutputSpec`.
+
+    The shortest way to a new model's map (see ``docs/architecture.md``): set
+    ``outputs`` (the spec, with its step and batch classes generated), ``state_dim``
+    and ``control_dim``, and implement ``_rows(S, U, out)``, which fills the records
+    ``out`` for validated rows of states ``S`` (N, state_dim) and controls ``U``
+    (N, control_dim).  ``step`` and ``step_batch`` validate (types, shapes,
+    finiteness), run the kernel and derive the results; override ``_check`` to add
+    range checks.
+    """
+
+    outputs: ClassVar[Any]
+    state_dim: ClassVar[int]
+    control_dim: ClassVar[int]
+    _disabled: frozenset = frozenset()
+
+    def _rows(self, S: np.ndarray, U: np.ndarray, out: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def _check(self, S: np.ndarray, U: np.ndarray) -> None:
+        """Range checks of validated inputs (raise ParameterError); none by default."""
+
+    @staticmethod
+    def _as_rows(name: str, a: Any, width: int) -> np.ndarray:
+        arr = np.asarray(a)
+        if arr.dtype.kind not in "fiu":
+            raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+        if arr.ndim <= 1 and arr.size == width:
+            arr = arr.reshape(1, width)
+        if arr.ndim != 2 or arr.shape[1] != width:
+            raise ParameterError(f"{name} has shape {arr.shape}; expected (N, {width}) or ({width},)")
+        arr = np.ascontiguousarray(arr, dtype=np.float64)
+        if not np.isfinite(arr).all():
+            raise ParameterError(f"{name} has non-finite entries")
+        return arr
+
+    def _validate(self, state: Any, control: Any) -> tuple[np.ndarray, np.ndarray]:
+        S = self._as_rows("state", state, self.state_dim)
+        U = self._as_rows("control", control, self.control_dim)
+        if S.shape[0] != 1 or U.shape[0] != 1:
+            raise ParameterError("step() takes one state and one control; use step_batch() for many")
+        self._check(S, U)
+        return S, U
+
+    def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
+        S = self._as_rows("states", states, self.state_dim)
+        U = self._as_rows("controls", controls, self.control_dim)
+        if U.shape[0] == 1 and S.shape[0] > 1:
+            U = np.ascontiguousarray(np.broadcast_to(U, (S.shape[0], self.control_dim)))
+        if S.shape[0] != U.shape[0]:
+            raise ParameterError(f"states has {S.shape[0]} rows but controls has {U.shape[0]}; they must match")
+        self._check(S, U)
+        return S, U
+
+    def _step(self, state: np.ndarray, control: np.ndarray) -> Step:
+        spec = self.outputs
+        rec, flat, ints = spec.scratch()
+        spec.reset_scratch(flat)
+        self._rows(state, control, rec)
+        return spec.step_from_scratch(spec.step_cls, flat, ints, self._disabled)
+
+    def _step_batch(self, states: np.ndarray, controls: np.ndarray) -> StepBatch:
+        out = self.outputs.new(states.shape[0])
+        self._rows(states, controls, out)
+        return self.outputs.batch_cls(out, self._disabled)
 
 
 @runtime_checkable

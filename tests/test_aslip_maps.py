@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, event, given
 from hypothesis import strategies as st
 
 from reference.aslip_reference import reference_jump
@@ -55,17 +55,45 @@ def test_leg_length_closed_form_against_trajectory_integration():
 def test_passive_undamped_slip_conserves_energy(case):
     p, apex, ctl = case
     s = AslipExactMap(p, actuation="none").step(apex, ctl)
-    assume(s.ok)
+    event(f"status {s.status.name}")
+    if not s.ok:
+        return                  # counted (event) and checked in bulk by test_invariants_hold_on_every_ok_row
     e0 = p.M * p.g * apex[1] + 0.5 * p.M * apex[2] ** 2
     e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx ** 2
     assert abs(e1 - e0) <= 1e-9 * e0
+
+
+@pytest.mark.parametrize("gamma", [10.0, 20.0, 100.0])
+def test_invariants_hold_on_every_ok_row(gamma):
+    """Energy conservation (passive) and the energy budget (PFL) on every OK row of a batch over the
+    Fig. 11 box; the failures are counted by status, and none is numerical."""
+    p = AslipParams.from_gamma(gamma)
+    rng = np.random.default_rng(int(gamma))
+    for act in ("none", "pfl"):
+        m = AslipExactMap(p, actuation=act)
+        S, U = m.sample_inputs(3000, rng)
+        b = m.step_batch(S, U)
+        counts = b.status_counts()
+        assert not any(StepStatus[k].value >= 100 for k in counts), counts
+        assert b.ok.mean() > 0.2, counts
+        ok = b.ok
+        A = b.values("apex")[ok]
+        e0 = p.M * p.g * S[ok, 1] + 0.5 * p.M * S[ok, 2] ** 2
+        e1 = p.M * p.g * A[:, 1] + 0.5 * p.M * A[:, 2] ** 2
+        if act == "none":
+            assert np.max(np.abs(e1 - e0) / e0) <= 1e-9
+        else:
+            ws = b.values("work_signed")[ok]
+            assert np.max(np.abs(e1 - e0 - ws) / e0) <= 1e-6
 
 
 @given(case=aslip_case(gamma=(20.0, 200.0)))
 def test_energy_budget_sums_exactly(case):
     p, apex, ctl = case
     s = AslipExactMap(p).step(apex, ctl)
-    assume(s.ok)
+    event(f"status {s.status.name}")
+    if not s.ok:
+        return                  # counted (event) and checked in bulk by test_invariants_hold_on_every_ok_row
     e0 = p.M * p.g * apex[1] + 0.5 * p.M * apex[2] ** 2
     e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx ** 2
     # ΔE at the apex = pre-load energy put in during flight + ∫ P_act dt over stance

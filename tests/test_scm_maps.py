@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, event, given
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -28,9 +28,19 @@ def _kw(p):
 def test_exact_matches_independent_reference(p, frac, th):
     y = p.y_touchdown + frac * 0.6
     s = ScmExactMap(p).step(y, th)
-    assume(s.ok)
     ref = reference_stride(y, th, **_kw(p))
-    assert ref is not None
+    # failures must agree too (statuses, not assumed away); the reference does not model the leg unloading
+    # under a retracting crank, and reports the next apex whatever its height
+    if s.status is StepStatus.LEG_FORCE_NONPOSITIVE:
+        event("LEG_FORCE_NONPOSITIVE (not modelled by the reference)")
+        return
+    if ref is None:
+        assert s.status in (StepStatus.NO_LIFTOFF, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE), s.status
+        return
+    if ref["apex"] <= p.y_touchdown:
+        assert s.status is StepStatus.NEXT_APEX_BELOW_TOUCHDOWN, (s.status, ref)
+        return
+    assert s.ok, (s.status, ref)
     assert abs(s.apex - ref["apex"]) <= APEX_TOL
     assert abs(s.v_liftoff - ref["v_liftoff"]) <= 1e-7
     assert abs(s.t_liftoff - ref["t_liftoff"]) <= 1e-8
