@@ -288,12 +288,12 @@ class OutputSpec:
         self.batch_cls = cls
         return cls
 
-    def _plan(self, code: int, disabled: frozenset, flags: tuple) -> list:
+    def _plan(self, code: int, disabled: frozenset, flags: tuple) -> tuple:
         key = (code, disabled, flags)
         plan = self._plans.get(key)
         if plan is None:
-            plan = []
             fl = dict(zip([f.name for f in self.fields if f.kind == "b"], flags))
+            floats, bools, vecs = [], [], []
             for f in self.fields:
                 if f.hidden or not self._lut[f.name][code]:
                     continue
@@ -301,8 +301,16 @@ class OutputSpec:
                     continue
                 if f.requires is not None and not fl[f.requires]:
                     continue
-                plan.append((f.name, self._offset[f.name], f.size, f.kind, f.record))
-            self._plans[key] = plan
+                off = self._offset[f.name]
+                if f.size > 1:
+                    vecs.append((f.name, off, off + f.size, f.record or tuple))
+                elif f.kind == "b":
+                    bools.append((f.name, off))
+                else:
+                    floats.append((f.name, off))
+            base = dict.fromkeys(self.names)
+            base["status"] = _STATUS[code]
+            plan = self._plans[key] = (base, tuple(floats), tuple(bools), tuple(vecs))
         return plan
 
     def scratch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -333,15 +341,14 @@ class OutputSpec:
     def _step(self, cls: type, code: int, vals: list, disabled: frozenset) -> Step:
         fo = self._flag_offsets
         flags = (vals[fo[0]] > 0.5,) if len(fo) == 1 else tuple(vals[o] > 0.5 for o in fo)
-        d = dict.fromkeys(self.names)
-        for name, off, size, kind, record in self._plan(code, disabled, flags):
-            if size == 1:
-                d[name] = (vals[off] > 0.5) if kind == "b" else vals[off]
-            elif record is not None:
-                d[name] = record(*vals[off:off + size])
-            else:
-                d[name] = tuple(vals[off:off + size])
-        d["status"] = _STATUS[code]
+        base, floats, bools, vecs = self._plan(code, disabled, flags)
+        d = base.copy()
+        for name, off in floats:
+            d[name] = vals[off]
+        for name, off in bools:
+            d[name] = vals[off] > 0.5
+        for name, a, b, rec in vecs:
+            d[name] = rec(vals[a:b]) if rec is tuple else rec(*vals[a:b])
         obj = object.__new__(cls)
         obj.__dict__.update(d)
         return obj
