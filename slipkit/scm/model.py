@@ -7,5 +7,5 @@ MODEL = ModelSpec(
     maps=("maps:ScmExactMap", "maps:ScmApproxMap"),
     studies=("studies",),
     order=0,
-    kernels=("_kernels.py",),
+    kernels=("_layout.py", "_kernels.py"),
 )

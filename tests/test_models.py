@@ -1,0 +1,40 @@
+"""Models declare themselves: discovery, the declared kernel files, and the numba cache key."""
+from pathlib import Path
+
+import slipkit
+from slipkit._numba_cache import kernel_files
+from slipkit.maps import registry
+from slipkit.models import discover, model_specs
+from slipkit.studies import studies
+
+ROOT = Path(slipkit.__file__).resolve().parent
+
+
+def test_model_packages_are_discovered_in_their_declared_order():
+    assert discover() == ["aslip", "scm"]
+    assert [s.name for s in model_specs()] == ["scm", "aslip"]
+    ids = list(studies())
+    assert ids.index("scm-stride") < ids.index("aslip-leglength")
+
+
+def test_registry_holds_exactly_the_declared_maps():
+    declared = {cls.map_id for spec in model_specs() for cls in spec.map_classes()}
+    assert declared == set(registry())
+
+
+def test_every_file_with_compiled_code_keys_the_numba_cache():
+    declared = {p.resolve() for p in kernel_files()}
+    compiled = {p.resolve() for p in ROOT.rglob("*.py") if "@njit" in p.read_text()}
+    missing = sorted(str(p.relative_to(ROOT)) for p in compiled - declared)
+    assert not missing, f"files with numba kernels not declared in a model.py (stale-cache risk): {missing}"
+
+
+def test_model_declarations_are_import_light():
+    """model.py is read before numba's cache folder is configured: it imports nothing but ..models."""
+    import ast
+    for path in ROOT.glob("*/model.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                raise AssertionError(f"{path}: imports {[a.name for a in node.names]}")
+            if isinstance(node, ast.ImportFrom):
+                assert node.module == "models" and node.level == 2, f"{path}: imports from {node.module}"
