@@ -35,6 +35,8 @@ __all__ = ["stride", "stride_one", "stride_rows", "stride_rows_par", "stride_rec
 
 MAX_STEPS = 100000
 MAX_RESTARTS = 256
+#: max step (π/ω)/HMAX_DIV: a kink guard (no rates) cannot cross twice in a step unseen
+HMAX_DIV = 8.0
 _TWO_PI = 2.0 * math.pi
 
 
@@ -124,7 +126,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         return S.NONFINITE
     t_max = 4.0 * _TWO_PI / w
     h0 = 0.2 / w
-    hmax = (math.pi / w) / 8.0
+    hmax = (math.pi / w) / HMAX_DIV
     pre_bottom = ld0 < 0.0
     if act == ACT_NONE:
         p = np.zeros(H.N_PASSIVE_P)
