@@ -3,9 +3,11 @@
     python benchmarks/bench_aslip.py [--n 10000] [--n-ivp 100]
 
 Work-precision: every method's max relative apex error is measured on the same
-successful stances against a solve_ivp reference at rtol 1e-13; "x solve_ivp at
-equal accuracy" compares with the loosest compiled tolerance whose error is no
-larger than solve_ivp's at rtol 1e-10.
+successful stances against a solve_ivp reference at rtol 1e-13.  "x solve_ivp at
+equal accuracy" is given two ways: against the loosest compiled tolerance whose
+error is no larger than solve_ivp's at rtol 1e-10 (conservative: it is usually
+more accurate), and against the compiled time interpolated (log-log, on the
+work-precision curve) at exactly solve_ivp's error.
 """
 from __future__ import annotations
 
@@ -41,12 +43,14 @@ def main() -> None:
     rows = [["solve_ivp DOP853 rtol 1e-10 (Python)", len(ok), f"{t_ivp * 1e6:,.0f} µs", f"{1 / t_ivp:,.0f}", "1",
              f"{e_ivp:.1e}"]]
     equal = None
-    for rtol in (1e-8, 1e-9, 3e-10, 1e-10, 1e-11):
+    curve = []
+    for rtol in (1e-8, 1e-9, 3e-10, 2e-10, 1e-10, 1e-11):
         m = AslipExactMap(p, rtol=rtol, atol=1e-12)
         t = best_time(lambda: m.step_batch(S, U)) / a.n
         e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).apex.data - ref) / scale))
         rows.append([f"AslipExactMap rtol {rtol:g} (batch, 2 cores)", a.n, f"{t * 1e6:.2f} µs", f"{1 / t:,.0f}",
                      f"{t_ivp / t:,.0f}", f"{e:.1e}"])
+        curve.append((e, t))
         if e <= e_ivp and equal is None:
             equal = (rtol, t)
     for label, m in (("AslipExactMap rtol 1e-10, track_work=False", AslipExactMap(p, track_work=False)),
@@ -70,6 +74,11 @@ def main() -> None:
     if equal is not None:
         print(f"\nat equal accuracy (compiled rtol {equal[0]:g}, error <= solve_ivp's {e_ivp:.1e}): "
               f"{t_ivp / equal[1]:,.0f}x faster than solve_ivp per stance")
+    es, ts = np.log([c[0] for c in curve]), np.log([c[1] for c in curve])
+    order = np.argsort(es)
+    t_at = float(np.exp(np.interp(np.log(e_ivp), es[order], ts[order])))
+    print(f"at solve_ivp's error {e_ivp:.1e} exactly (interpolated on the work-precision curve): "
+          f"{t_at * 1e6:.2f} µs per stance, {t_ivp / t_at:,.0f}x faster than solve_ivp")
 
 
 if __name__ == "__main__":

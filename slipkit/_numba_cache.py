@@ -23,13 +23,11 @@ SHARED_KERNEL_FILES = ("status.py", "outputs.py")
 
 def kernel_files() -> list[Path]:
     """The shared machinery's kernel files plus every model's declared ones (``model.py``)."""
-    from .models import model_specs
+    from .models import declared_kernel_files       # reads model.py sources: imports no model package
     root = Path(__file__).resolve().parent
     files = sorted(f for d in SHARED_KERNEL_DIRS for f in (root / d).glob("*.py"))
     files += [root / f for f in SHARED_KERNEL_FILES]
-    for spec in model_specs():
-        files += spec.kernel_paths()
-    return files
+    return files + declared_kernel_files()
 
 
 def kernel_hash() -> str:

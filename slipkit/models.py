@@ -15,7 +15,7 @@ import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["ModelSpec", "discover", "model_specs"]
+__all__ = ["ModelSpec", "discover", "model_specs", "declared_kernel_files"]
 
 _ROOT = Path(__file__).resolve().parent
 
@@ -67,6 +67,25 @@ class ModelSpec:
         """Import the modules that register the model's studies."""
         for mod in self.studies:
             importlib.import_module(f"{self.package}.{mod}")
+
+
+def declared_kernel_files() -> list[Path]:
+    """Every model's declared kernel files, read from the ``model.py`` sources without importing them.
+
+    Importing ``slipkit.<name>.model`` would run the package's ``__init__`` (and so create
+    the numba dispatchers) before the cache folder is configured; the ``kernels=`` tuple
+    is a literal, so it is read from the syntax tree instead.
+    """
+    import ast
+    files: list[Path] = []
+    for name in discover():
+        path = _ROOT / name / "model.py"
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "ModelSpec":
+                for kw in node.keywords:
+                    if kw.arg == "kernels":
+                        files += [_ROOT / name / k for k in ast.literal_eval(kw.value)]
+    return files
 
 
 def discover() -> list[str]:

@@ -22,7 +22,6 @@ def _osc(t, y, a, out):
 def _osc_events(t, y, a, out):
     out[0] = y[0]                  # y crosses 0 downward at t = π / (2 W0)
     out[1] = y[1]                  # ẏ crosses 0 upward at t = π / W0
-    out[2] = -W0 * y[1] / W0       # rate of guard 0 (unused here)
 
 
 OSC = make_integrator(_osc, _osc_events)

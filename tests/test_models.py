@@ -38,3 +38,19 @@ def test_model_declarations_are_import_light():
                 raise AssertionError(f"{path}: imports {[a.name for a in node.names]}")
             if isinstance(node, ast.ImportFrom):
                 assert node.module == "models" and node.level == 2, f"{path}: imports from {node.module}"
+
+
+def test_numba_cache_is_keyed_and_outside_the_sources():
+    import numba
+
+    import slipkit.aslip._kernels as K
+    from slipkit._numba_cache import kernel_hash
+    if not __import__("os").environ.get("NUMBA_CACHE_DIR"):
+        assert numba.config.CACHE_DIR.endswith(f"numba-{kernel_hash()}")
+    # the dispatchers were created after the cache folder was configured
+    assert K.stride_one._cache._cache_path.startswith(numba.config.CACHE_DIR)
+
+
+def test_declared_kernel_files_match_the_imported_specs():
+    from slipkit.models import declared_kernel_files
+    assert sorted(declared_kernel_files()) == sorted(p for s in model_specs() for p in s.kernel_paths())

@@ -449,11 +449,12 @@ def make_integrator(rhs, events):
         """
         n = y0.shape[0]
         W = np.empty((WS_ROWS, n))
-        G = np.empty((3, 2 * max(n_events, 1)))
+        # ``events`` may write more guards than the n_events tested: room for 32 (no rates here)
+        G = np.empty((3, 2 * max(n_events, 32)))
         code, t, y, ev, steps, hn = integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0,
                                                  max_steps, max_step, n_err, W, G, np.zeros((0, 1)),
                                                  np.zeros(3, dtype=np.int64), 0,
-                                                 np.zeros(max(n_events, 1), dtype=np.int64), max(n_events, 1))
+                                                 np.zeros(max(n_events, 1), dtype=np.int64), max(n_events, 32))
         return code, t, y.copy(), ev, steps, hn
 
     return Integrator(integrate, integrate_ws, rk_step, _dense_eval)
