@@ -20,6 +20,7 @@ from scipy import optimize
 
 from ..errors import ParameterError
 from ..maps import ReturnMap, StepStatus
+from ._common import check_series, check_vector, tracking_map
 
 __all__ = ["DeadbeatController", "AdaptiveDeadbeatController", "StrideLog", "run_strides"]
 
@@ -36,9 +37,11 @@ class DeadbeatController:
     Parameters
     ----------
     planning_map : ReturnMap
-        The map the controller plans on (exact or approximate).
+        The map the controller plans on (exact or approximate); it implements
+        :class:`~slipkit.maps.SupportsTracking` with one control and one tracked output.
     bounds : tuple of float, optional
-        Control bounds [rad]; default the paper's validated range [15°, 45°].
+        Control bounds [rad]; default the map's ``control_bounds()`` (SLIP-SCM: the
+        paper's validated range [15°, 45°]).
     n_scan : int, optional
         Scan resolution.
     xtol : float, optional
@@ -47,8 +50,15 @@ class DeadbeatController:
 
     def __init__(self, planning_map: ReturnMap, bounds: tuple[float, float] | None = None,
                  n_scan: int = 121, xtol: float = 1e-13) -> None:
-        self.planning_map = planning_map
-        lo, hi = bounds if bounds is not None else (math.radians(15.0), math.radians(45.0))
+        self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
+        if bounds is None:
+            blo, bhi = (np.asarray(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
+            if blo.size != 1 or bhi.size != 1 or np.size(planning_map.tracked_scales) != 1:
+                raise ParameterError(f"planning_map = {type(planning_map).__name__}: the dead-beat controller needs "
+                                     "one control and one tracked output (a one-dimensional return map)")
+            lo, hi = float(blo[0]), float(bhi[0])
+        else:
+            lo, hi = check_vector("bounds", bounds, 2, "control bounds, rad")
         if not (0.0 <= lo < hi <= math.pi / 2):
             raise ParameterError(f"bounds = ({lo:g}, {hi:g}) rad must satisfy 0 <= lo < hi <= pi/2")
         self.bounds = (float(lo), float(hi))
@@ -76,11 +86,12 @@ class DeadbeatController:
         state : float
             Current apex height [m].
         target : float
-            Desired next apex height [m].
+            Desired next apex height [m]; finite, else :class:`~slipkit.errors.ParameterError`.
         """
-        y = float(state)
+        y = check_vector("state", state, 1, "current apex")[0]
+        target = check_vector("target", target, 1, "desired next apex")[0]
         b = self.planning_map.step_batch(np.full(self.n_scan, y), self._grid)
-        pred = np.asarray(b.state.filled(0.0)) + self.correction(y, self._grid)
+        pred = self.planning_map.tracked(b)[:, 0] + self.correction(y, self._grid)
         ok = b.ok
         if not np.any(ok):
             return self._grid[-1] if self._last is None else self._last
@@ -205,7 +216,9 @@ def run_strides(execution_map: ReturnMap, controller: DeadbeatController, start:
     """Run ``controller`` in closed loop on ``execution_map`` for ``len(targets)`` strides.
 
     Sequential by nature (each control depends on the last measured apex); the
-    run stops early at the first failed stride.
+    run stops early at the first failed stride.  ``start`` and every target are
+    checked before the first stride (:class:`~slipkit.errors.ParameterError` naming
+    the entry), so a bad target never cuts a run short.
 
     Parameters
     ----------
@@ -218,8 +231,9 @@ def run_strides(execution_map: ReturnMap, controller: DeadbeatController, start:
     targets : array_like
         Desired apex after each stride.
     """
-    targets = np.asarray(targets, dtype=float)
-    states, controls, predicted, status = [float(start)], [], [], []
+    start = check_vector("start", start, 1, "initial apex")[0]
+    targets = check_series("targets", targets, "desired apex after each stride")
+    states, controls, predicted, status = [start], [], [], []
     for tgt in targets:
         y = states[-1]
         u = controller.control_for(y, float(tgt))

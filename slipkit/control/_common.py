@@ -1,0 +1,71 @@
+"""Input checks and model plumbing shared by the controllers (private)."""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..maps import SupportsTracking
+from ..params import check_value
+
+
+def tracking_map(map_: Any, name: str, who: str) -> Any:
+    """``map_`` itself, or :class:`ParameterError` (naming ``name``) if it does not tell ``who`` its box and outputs."""
+    if not isinstance(map_, SupportsTracking):
+        raise ParameterError(f"{name} = {map_!r} does not implement SupportsTracking "
+                             f"(control_bounds(), tracked(batch), tracked_scales), which {who} needs")
+    return map_
+
+
+def check_vector(name: str, value: Any, size: int | None, what: str) -> tuple[float, ...]:
+    """``value`` as ``size`` finite floats (any number >= 1 if ``size`` is None), or :class:`ParameterError`.
+
+    The message names ``name`` (and the entry).  A scalar is accepted when ``size`` is 1 or None.
+    """
+    if isinstance(value, (str, bytes)):
+        raise ParameterError(f"{name} = {value!r} is not a real number ({what})")
+    if np.ndim(value) == 0:
+        items = [value]
+    else:
+        try:
+            items = list(np.ravel(np.asarray(value, dtype=object)))
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name} = {value!r} is not a sequence of real numbers ({what})") from None
+    if size is None and len(items) == 0:
+        raise ParameterError(f"{name} = {value!r} is empty ({what})")
+    if size is not None and len(items) != size:
+        raise ParameterError(f"{name} = {value!r} has {len(items)} entries; it must have {size} ({what})")
+    if np.ndim(value) == 0:
+        return (check_value(name, items[0], -math.inf, math.inf, "()", "", what),)
+    return tuple(check_value(f"{name}[{i}]", v, -math.inf, math.inf, "()", "", what) for i, v in enumerate(items))
+
+
+def check_series(name: str, value: Any, what: str) -> np.ndarray:
+    """``value`` as a 1-D array of finite floats, or :class:`ParameterError` naming ``name`` and the bad entry."""
+    if isinstance(value, (str, bytes)):
+        raise ParameterError(f"{name} = {value!r} is not an array of real numbers ({what})")
+    try:
+        arr = np.asarray(value)
+        if arr.dtype.kind not in "iuf":
+            raise TypeError
+        arr = arr.astype(float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r} is not an array of real numbers ({what})") from None
+    if arr.ndim != 1:
+        raise ParameterError(f"{name} has shape {arr.shape}; it must be one-dimensional ({what})")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        i = int(bad[0])
+        raise ParameterError(f"{name}[{i}] = {arr[i]} is not finite ({what})")
+    return arr
+
+
+def check_count(name: str, value: Any) -> int:
+    """``value`` as a non-negative int, or :class:`ParameterError` naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(f"{name} = {value!r} must be a non-negative integer")
+    if value < 0:
+        raise ParameterError(f"{name} = {value} must be >= 0")
+    return int(value)
