@@ -12,7 +12,10 @@ their scales (``tracked_scales``, which are ℓ0 and ℓ0/τ for eq. 16).
 Three inputs for two targets: the minimiser is not unique.  Ties are broken by the
 search itself, made deterministic: a batched coarse scan of the control box picks the
 start (the previous jump's solution, when there is one, is always a candidate: warm
-start), then a bounded Nelder–Mead refines it.
+start), then a bounded Nelder–Mead refines it.  When that plan does not reach the
+target (cost above ``reach_tol``), the search is repeated once from a scan twice as
+fine and the better plan kept (the controls that hold a slow state can lie in a band
+narrower than the coarse grid).
 
 Failed plans.  A planned jump that fails costs F + its distance to the box centre, so
 the search leaves failure regions.  F = ``FAIL_COST`` (1e3) while the scan finds a
@@ -124,6 +127,8 @@ class ApexController:
         self.reach_tol = float(reach_tol)
         axes = [np.linspace(a, b, int(n_scan)) for a, b in self.bounds]
         self._grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
+        self._n_scan = int(n_scan)
+        self._fine: np.ndarray | None = None
         self._last: np.ndarray | None = None
         self.last_cost: float | None = None
         self.last_reachable: bool | None = None
@@ -175,9 +180,25 @@ class ApexController:
         r = optimize.minimize(f, x0, method="Nelder-Mead", bounds=self.bounds,
                               options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600))
         u = np.clip(r.x, self._lo, self._hi)
-        self._last = u
         ok1, J1 = self._plan(S1, u[None, :], tgt)
-        self.last_cost = float(J1[0]) if ok1[0] else math.inf
+        cost = float(J1[0]) if ok1[0] else math.inf
+        if not cost <= self.reach_tol:
+            # unreachable from the coarse start: search once more from a scan twice as fine (the controls
+            # that hold a slow state can sit in a band narrower than the coarse grid, e.g. θ_TD in
+            # [90°, 94°] at ẋ = 0.5 m/s); keep whichever plan is better
+            if self._fine is None:
+                axes = [np.linspace(a, b, 2 * self._n_scan - 1) for a, b in self.bounds]
+                self._fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
+            okf, Jf = self._plan(np.repeat(S1, len(self._fine), axis=0), self._fine, tgt)
+            Jf = np.where(okf, Jf, fail + np.linalg.norm(self._fine - centre, axis=1))
+            r2 = optimize.minimize(f, self._fine[int(np.argmin(Jf))], method="Nelder-Mead", bounds=self.bounds,
+                                   options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600))
+            u2 = np.clip(r2.x, self._lo, self._hi)
+            ok2, J2 = self._plan(S1, u2[None, :], tgt)
+            if ok2[0] and float(J2[0]) < cost:
+                u, cost = u2, float(J2[0])
+        self._last = u
+        self.last_cost = cost
         self.last_reachable = bool(self.last_cost <= self.reach_tol)
         return u
 
