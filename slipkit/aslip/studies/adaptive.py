@@ -78,7 +78,9 @@ def aslip_adaptive(quick: bool = False) -> StudyResult:
     res.tables["fig14"] = cols
     res.decisions += [
         "Controller: batched coarse scan (9 x 9 x 9 over θ_TD ∈ [90°, 135°], ℓ_c1, ℓ_c2 ∈ ±0.05 m) plus the previous "
-        "solution as warm start, then bounded Nelder–Mead on eq. (16); a planned failure costs 1e3.",
+        "solution as warm start, then bounded Nelder–Mead on eq. (16); a planned failure always costs more than "
+        "any feasible control; an unreachable plan is searched again from a twice-finer scan; the adapted target "
+        "does not wind up (after an unreachable plan it only moves toward the goal).",
         "Adaptive update (eqs. 17-18, σ1 = σ2 = 0.8) from the first observed jump on; the plant is the exact map.",
         "Fig. 14's grid is not given: initial = desired apex on y ∈ [1.15, 2.5] m, ẋ ∈ [0.5, 3] m/s, γ = 20."]
     return res
