@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..maps import ReturnMap
+from ..status import StepStatus
 from ..params import check_flag, check_int, check_value
 
 from . import _approx as KA
@@ -58,6 +59,50 @@ def _rows(name: str, a: Any, width: int) -> np.ndarray:
     if arr.ndim != 2 or arr.shape[1] != width:
         raise ParameterError(f"{name} has shape {arr.shape}; expected (N, {width}) or ({width},)")
     return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def _ground(g: Any) -> float:
+    """A scalar ground height [m] (finite), or :class:`ParameterError` naming ``ground``."""
+    if isinstance(g, float) and -_INF < g < _INF:
+        return g
+    return check_value("ground", g, -_INF, _INF, "()", "m", "touchdown ground height")
+
+
+def _grounds(g: Any, n: int) -> Any:
+    """``ground`` for a batch: a float (every row) or an (n,) float array; else :class:`ParameterError`."""
+    if np.ndim(g) == 0:
+        return _ground(g.item() if isinstance(g, np.ndarray) else g)
+    arr = np.asarray(g)
+    if arr.dtype.kind not in "fiu":
+        raise ParameterError(f"ground must hold real heights [m], got dtype {arr.dtype}")
+    if arr.shape != (n,):
+        raise ParameterError(f"ground has shape {arr.shape}; expected a scalar or ({n},) (one height per row)")
+    arr = arr.astype(np.float64)
+    if not np.isfinite(arr).all():
+        i = int(np.flatnonzero(~np.isfinite(arr))[0])
+        raise ParameterError(f"ground[{i}] = {arr[i]} is not finite (m)")
+    return arr
+
+
+def _lower(S: np.ndarray, h: Any) -> np.ndarray:
+    """Apex rows relative to the ground (y - h), a copy."""
+    S = S.copy()
+    S[:, 1] -= h
+    return S
+
+
+def _lift(out: np.ndarray, h: Any) -> None:
+    """Back to world coordinates: add the ground ``h`` to every height output where it is defined.
+
+    The heights are the next apex's y (status OK) and the take-off y (OK or
+    LIFTOFF_VELOCITY_NONPOSITIVE); all other outputs are invariant under a vertical shift.
+    """
+    st = out["status"]
+    hh = np.broadcast_to(np.asarray(h, dtype=float), st.shape)
+    ok = st == int(StepStatus.OK)
+    to = ok | (st == int(StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE))
+    out["apex"][ok, 1] += hh[ok]
+    out["takeoff"][to, 1] += hh[to]
 
 
 class AslipMapBase(ReturnMap):
@@ -127,35 +172,51 @@ class AslipMapBase(ReturnMap):
         return np.zeros(n, dtype=np.int64)
 
     # -- stepping ------------------------------------------------------------------
-    def step(self, apex: Any, control: Any) -> AslipStep:  # type: ignore[override]
+    def step(self, apex: Any, control: Any, ground: float = 0.0) -> AslipStep:  # type: ignore[override]
         """One jump from ``apex`` = (x, y, ẋ) under ``control`` = (θ_TD, ℓ_c1, ℓ_c2).
 
         Parameters
         ----------
         apex : tuple of float
-            (x [m], y [m], ẋ [m/s]) at the apex.
+            (x [m], y [m], ẋ [m/s]) at the apex, world coordinates.
         control : tuple of float
             (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with |ℓ_c| <= lc_max.
+        ground : float, optional
+            Height [m] of the ground the jump touches down on and takes off from
+            (default 0).  The jump is the flat-ground jump from y - ground, with
+            ``ground`` added to every height output (apex y, take-off y).
         """
         s, u = self._validate(apex, control)
+        h = 0.0 if isinstance(ground, float) and ground == 0.0 else _ground(ground)
+        if h != 0.0:
+            s = (s[0], s[1] - h, s[2])
         rec, flat, ints = OUTPUTS.scratch()
         flat[:] = OUTPUTS._blank_flat
         self._one(s, u, rec)
+        if h != 0.0:
+            _lift(rec, h)
         return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
 
-    def step_batch(self, apex: Any, control: Any) -> AslipStepBatch:  # type: ignore[override]
+    def step_batch(self, apex: Any, control: Any, ground: Any = 0.0) -> AslipStepBatch:  # type: ignore[override]
         """Jumps for ``apex`` (N, 3) and ``control`` (N, 3) (a single control row broadcasts).
 
         Parameters
         ----------
         apex : array_like
-            (N, 3) apex states.
+            (N, 3) apex states (world coordinates).
         control : array_like
             (N, 3) or (3,) controls.
+        ground : float or array_like, optional
+            Ground height [m] for every row, or one per row (N,); default 0.
         """
         S, U = self._validate_batch(apex, control)
+        h = 0.0 if isinstance(ground, float) and ground == 0.0 else _grounds(ground, S.shape[0])
+        if np.any(h != 0.0):
+            S = _lower(S, h)
         out = OUTPUTS.new(S.shape[0])
         self._run(S, U, self._seeds(None, S.shape[0]), out)
+        if np.any(h != 0.0):
+            _lift(out, h)
         return AslipStepBatch(out, self._disabled)
 
     def _one(self, s: tuple, u: tuple, out: np.ndarray) -> None:
@@ -300,19 +361,26 @@ class AslipExactMap(AslipMapBase):
             raise ParameterError("seeds must lie in [0, 2**32 - 1]")
         return np.ascontiguousarray(a, dtype=np.int64)
 
-    def step(self, apex: Any, control: Any, seed: int | None = None) -> AslipStep:  # type: ignore[override]
+    def step(self, apex: Any, control: Any, seed: int | None = None,  # type: ignore[override]
+             ground: float = 0.0) -> AslipStep:
         """One jump from ``apex`` = (x, y, ẋ) under ``control`` = (θ_TD, ℓ_c1, ℓ_c2).
 
         Parameters
         ----------
         apex : tuple of float
-            (x [m], y [m], ẋ [m/s]) at the apex.
+            (x [m], y [m], ẋ [m/s]) at the apex, world coordinates.
         control : tuple of float
             (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with |ℓ_c| <= lc_max.
         seed : int, optional
             Noise seed of this jump (``sensor_noise`` only; default ``sensor_noise.seed``).
+        ground : float, optional
+            Height [m] of the ground of touchdown and take-off (default 0): the
+            flat-ground jump from y - ground, every height output raised by ``ground``.
         """
         s, u = self._validate(apex, control)
+        h = 0.0 if isinstance(ground, float) and ground == 0.0 else _ground(ground)
+        if h != 0.0:
+            s = (s[0], s[1] - h, s[2])
         if seed is None:
             sd = self._seed
         else:
@@ -321,24 +389,34 @@ class AslipExactMap(AslipMapBase):
         flat[:] = OUTPUTS._blank_flat
         K.stride_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._act, self._sat, self.fast, self.track_work,
                      self.rtol, self.atol, self._nz, sd, rec)
+        if h != 0.0:
+            _lift(rec, h)
         return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
 
-    def step_batch(self, apex: Any, control: Any, seeds: Any = None) -> AslipStepBatch:  # type: ignore[override]
+    def step_batch(self, apex: Any, control: Any, seeds: Any = None,  # type: ignore[override]
+                   ground: Any = 0.0) -> AslipStepBatch:
         """Jumps for ``apex`` (N, 3) and ``control`` (N, 3) (a single control row broadcasts).
 
         Parameters
         ----------
         apex : array_like
-            (N, 3) apex states.
+            (N, 3) apex states (world coordinates).
         control : array_like
             (N, 3) or (3,) controls.
         seeds : array_like of int, optional
             Noise seed per row (``sensor_noise`` only); default: every row uses
             ``sensor_noise.seed``, as a scalar :meth:`step` does.
+        ground : float or array_like, optional
+            Ground height [m] for every row, or one per row (N,); default 0.
         """
         S, U = self._validate_batch(apex, control)
+        h = 0.0 if isinstance(ground, float) and ground == 0.0 else _grounds(ground, S.shape[0])
+        if np.any(h != 0.0):
+            S = _lower(S, h)
         out = OUTPUTS.new(S.shape[0])
         self._run(S, U, self._seeds(seeds, S.shape[0]), out)
+        if np.any(h != 0.0):
+            _lift(out, h)
         return AslipStepBatch(out, self._disabled)
 
     def _run(self, S: np.ndarray, U: np.ndarray, seeds: np.ndarray, out: np.ndarray) -> None:

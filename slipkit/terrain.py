@@ -1,0 +1,253 @@
+"""Terrain profiles and terrain estimates (model-independent; seeds/001 Sec. V-C, VI).
+
+Every profile is piecewise constant: :class:`Piecewise` ``(edges, heights)`` with
+``len(heights) == len(edges) + 1`` — ``heights[0]`` left of ``edges[0]``,
+``heights[i]`` on ``[edges[i-1], edges[i])``, ``heights[-1]`` from ``edges[-1]`` on.
+:func:`flat`, :func:`step` and :func:`rough` build the common cases.  Heights in m,
+positions x in m, ground below the hip.
+
+Landing.  A hopper falling from an apex (x_a, y_a, ẋ_a) with the leg held at θ_TD
+has its foot at x_f(t) = x_a + ẋ_a t - ℓ0 cos θ_TD, y_f(t) = y_a - g t²/2 - ℓ0 sin θ_TD.
+It touches down at the *first* t where y_f(t) = h(x_f(t)) — not at the height under
+the apex (PAPER-NOTES, "Terrain and footholds").  :meth:`Piecewise.landing` solves
+that exactly for a piecewise-constant profile: it walks the segments the foot passes
+in x and returns the first whose height the foot reaches while over it.  If the foot
+is already below a segment's height when it reaches that segment's left edge, it hits
+the riser of a step up: that is reported (``tripped``), not silently landed.
+
+Estimates.  A controller plans on an estimate of the terrain, the plant lands on the
+true one.  :meth:`Piecewise.perturbed` returns a seeded faulty estimate (each
+segment's height off by U(-e, e)); ``None`` as an estimate means "no terrain
+knowledge": the ground stays at the last touchdown height (see
+:func:`slipkit.control.run_jumps`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["Piecewise", "Landing", "flat", "step", "rough", "GroundedMap", "check_terrain"]
+
+
+@dataclass(frozen=True)
+class Landing:
+    """Where a fall meets the terrain: ground height ``h`` [m], foot position ``x_foot`` [m],
+    fall time ``t_fall`` [s]; ``tripped``: the foot hit a step's riser (then ``h`` is that step's
+    height, ``x_foot`` the riser's x), ``clear``: the apex was not above the touchdown height
+    anywhere (the leg cannot be placed; ``h`` is the height under the foot at the apex)."""
+
+    h: float
+    x_foot: float
+    t_fall: float
+    tripped: bool = False
+    clear: bool = True
+
+
+def _floats(name: str, value: Any) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r} is not a sequence of real numbers (m)") from None
+    if np.asarray(value).dtype.kind == "b":
+        raise ParameterError(f"{name} = {value!r} holds bools, not heights/positions in m")
+    if not np.all(np.isfinite(arr)):
+        i = int(np.flatnonzero(~np.isfinite(arr))[0])
+        raise ParameterError(f"{name}[{i}] = {arr[i]} is not finite (m)")
+    return arr
+
+
+class Piecewise:
+    """Piecewise-constant terrain ``h(x)``: ``heights[i]`` between ``edges[i-1]`` and ``edges[i]``.
+
+    Parameters
+    ----------
+    edges : array_like
+        Strictly increasing step positions [m] (may be empty: flat ground).
+    heights : array_like
+        ``len(edges) + 1`` heights [m].
+
+    Examples
+    --------
+    >>> t = Piecewise([1.0, 2.0], [0.0, 0.2, -0.1])
+    >>> float(t.height(0.5)), float(t.height(1.0)), float(t.height(5.0))
+    (0.0, 0.2, -0.1)
+    """
+
+    def __init__(self, edges: Any, heights: Any) -> None:
+        e = _floats("edges", edges)
+        h = _floats("heights", heights)
+        if h.size != e.size + 1:
+            raise ParameterError(f"heights has {h.size} entries; it needs len(edges) + 1 = {e.size + 1}")
+        if e.size > 1 and not np.all(np.diff(e) > 0.0):
+            i = int(np.flatnonzero(~(np.diff(e) > 0.0))[0])
+            raise ParameterError(f"edges must increase strictly: edges[{i}] = {e[i]:g} >= edges[{i + 1}] = {e[i + 1]:g}")
+        self.edges = e
+        self.heights = h
+        self.edges.flags.writeable = False
+        self.heights.flags.writeable = False
+
+    def __repr__(self) -> str:
+        return f"Piecewise(edges={self.edges.tolist()!r}, heights={self.heights.tolist()!r})"
+
+    def height(self, x: Any) -> Any:
+        """h(x) [m]; a float for a scalar x, an array otherwise (a step's height holds from its edge on)."""
+        i = np.searchsorted(self.edges, x, side="right")
+        out = self.heights[i]
+        return float(out) if np.ndim(out) == 0 else out
+
+    def shifted(self, dh: float) -> "Piecewise":
+        """The same profile raised by ``dh`` [m]."""
+        return Piecewise(self.edges, self.heights + float(dh))
+
+    def perturbed(self, error: float, seed: int = 0) -> "Piecewise":
+        """A faulty estimate: every segment's height off by U(-error, error) [m] (seeded)."""
+        if not (isinstance(error, (int, float)) and math.isfinite(error) and error >= 0.0):
+            raise ParameterError(f"error = {error!r} must be a finite height error >= 0 (m)")
+        rng = np.random.default_rng(seed)
+        return Piecewise(self.edges, self.heights + rng.uniform(-error, error, self.heights.size))
+
+    def landing(self, x_a: float, y_a: float, dx_a: float, theta_td: float, ell0: float, g: float) -> Landing:
+        """The first touchdown of a fall from the apex (x_a, y_a, ẋ_a) with the leg at θ_TD (see the module).
+
+        Parameters
+        ----------
+        x_a, y_a, dx_a : float
+            Apex (world coordinates) [m, m, m/s]; ẋ_a >= 0.
+        theta_td : float
+            Touchdown angle [rad] from +x.
+        ell0, g : float
+            Leg rest length [m] and gravity [m/s²].
+        """
+        if not (math.isfinite(x_a) and math.isfinite(y_a) and math.isfinite(dx_a) and dx_a >= 0.0):
+            raise ParameterError(f"apex = ({x_a}, {y_a}, {dx_a}) must be finite with xdot >= 0 (landing)")
+        c, s = ell0 * math.cos(theta_td), ell0 * math.sin(theta_td)
+        y0 = y_a - s                     # foot height at the apex
+        xf0 = x_a - c                    # foot x at the apex
+        i = i0 = int(np.searchsorted(self.edges, xf0, side="right"))
+        n = self.edges.size
+        t_in = 0.0
+        while True:
+            h = float(self.heights[i])
+            if y0 - 0.5 * g * t_in * t_in <= h:
+                # below this segment's height when the foot enters it
+                if i == i0:
+                    return Landing(h, xf0, 0.0, False, False)
+                return Landing(h, float(xf0 + dx_a * t_in), float(t_in), True, True)
+            t = math.sqrt(2.0 * (y0 - h) / g)
+            t_out = math.inf if (i >= n or dx_a == 0.0) else (self.edges[i] - xf0) / dx_a
+            if t <= t_out:
+                return Landing(h, xf0 + dx_a * t, t, False, True)
+            t_in = t_out
+            i += 1
+
+    def ground_for(self, x_a: float, y_a: float, dx_a: float, theta_td: float, ell0: float, g: float) -> float:
+        """Height [m] of the ground the fall lands on (:meth:`landing`'s ``h``)."""
+        return self.landing(x_a, y_a, dx_a, theta_td, ell0, g).h
+
+
+def check_terrain(name: str, terrain: Any, allow_none: bool = True) -> Piecewise | None:
+    """``terrain`` if it is a :class:`Piecewise` (or None when allowed), else :class:`ParameterError` naming ``name``."""
+    if terrain is None and allow_none:
+        return None
+    if not isinstance(terrain, Piecewise):
+        raise ParameterError(f"{name} = {terrain!r} is not a terrain (slipkit.terrain.Piecewise, flat, step or rough)"
+                             + (" or None" if allow_none else ""))
+    return terrain
+
+
+def flat(h: float = 0.0) -> Piecewise:
+    """Flat ground at height ``h`` [m]."""
+    return Piecewise([], [h])
+
+
+def step(x: float, dh: float, h0: float = 0.0) -> Piecewise:
+    """Ground ``h0`` left of ``x`` [m] and ``h0 + dh`` from ``x`` on (a step up for dh > 0, a drop for dh < 0)."""
+    return Piecewise([x], [h0, h0 + dh])
+
+
+def rough(length: float, seed: int = 0, width: tuple[float, float] = (0.3, 1.0),
+          heights: tuple[float, float] = (0.0, 0.26), start: float = 0.5, max_jump: float | None = None) -> Piecewise:
+    """Seeded random rough terrain: blocks of width U(width) [m], heights U(heights) [m], flat (0) before ``start``.
+
+    ``max_jump`` [m], when given, limits the height change between neighbouring blocks
+    (a block is redrawn until it fits).  The paper's Fig. 20 terrain has landing heights up
+    to about 0.26 m and height changes up to about 0.46 m; its generator is not given.
+
+    Parameters
+    ----------
+    length : float
+        Terrain length [m] past ``start`` (the last block extends to infinity).
+    seed : int
+        Random seed.
+    width, heights : tuple of float
+        Ranges of the block widths [m] and heights [m].
+    start : float
+        Where the first block begins [m].
+    max_jump : float, optional
+        Largest height change between neighbours [m].
+    """
+    if not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
+        raise ParameterError(f"length = {length!r} must be a positive length (m)")
+    w0, w1 = (float(v) for v in width)
+    if not (0.0 < w0 <= w1):
+        raise ParameterError(f"width = {width!r} must satisfy 0 < lo <= hi (m)")
+    h0, h1 = (float(v) for v in heights)
+    if not (math.isfinite(h0) and math.isfinite(h1) and h0 <= h1):
+        raise ParameterError(f"heights = {heights!r} must satisfy lo <= hi (m)")
+    if max_jump is not None and not (max_jump > 0):
+        raise ParameterError(f"max_jump = {max_jump!r} must be > 0 (m) or None")
+    rng = np.random.default_rng(seed)
+    edges, hs = [float(start)], [0.0]
+    prev = 0.0
+    while edges[-1] < start + length:
+        h = rng.uniform(h0, h1)
+        if max_jump is not None:
+            for _ in range(100):
+                if abs(h - prev) <= max_jump:
+                    break
+                h = rng.uniform(h0, h1)
+            else:
+                h = prev + math.copysign(max_jump, h - prev)
+        hs.append(h)
+        prev = h
+        edges.append(edges[-1] + rng.uniform(w0, w1))
+    return Piecewise(edges[:-1], hs)       # the last block extends to infinity
+
+
+class GroundedMap:
+    """A map that always steps on the fixed ground ``h`` (world-coordinate apexes), for conformance checks.
+
+    ``step(apex, control)`` is ``map_.step(apex, control, ground=h)``; ``sample_inputs`` are the
+    map's, raised by ``h``.  Everything else is forwarded.
+
+    Parameters
+    ----------
+    map_ : ReturnMap
+        A map whose ``step``/``step_batch`` take ``ground=``.
+    h : float
+        Ground height [m].
+    """
+
+    def __init__(self, map_: Any, h: float) -> None:
+        self._map = map_
+        self.h = float(h)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._map, name)
+
+    def step(self, apex: Any, control: Any, **kw: Any) -> Any:
+        return self._map.step(apex, control, ground=self.h, **kw)
+
+    def step_batch(self, apex: Any, control: Any, **kw: Any) -> Any:
+        return self._map.step_batch(apex, control, ground=self.h, **kw)
+
+    def sample_inputs(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        S, U = self._map.sample_inputs(n, rng)
+        S = np.array(S, dtype=float)
+        S[:, 1] += self.h
+        return S, U
