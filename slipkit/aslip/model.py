@@ -7,5 +7,5 @@ MODEL = ModelSpec(
     maps=("maps:AslipExactMap", "maps:AslipApproxMap", "maps:YuLiCaiMap"),
     studies=("studies",),
     order=1,
-    kernels=("_layout.py", "_closed.py", "_fields.py", "_kernels.py", "_approx.py"),
+    kernels=("_layout.py", "_closed.py", "_fields.py", "_kernels.py", "_approx.py", "_planning.py"),
 )

@@ -43,6 +43,7 @@ commanded target therefore stays within one update of what the planner can reach
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,7 +54,7 @@ from ..errors import ParameterError
 from ..maps import ReturnMap, StepStatus
 from ._common import check_count, check_vector, tracking_map
 
-__all__ = ["ApexController", "AdaptiveApexController", "JumpLog", "run_jumps", "apex_cost"]
+__all__ = ["ApexController", "AdaptiveApexController", "JumpLog", "run_jumps", "apex_cost", "stance_lc2"]
 
 #: cost of a planned failure (plus its distance to the box centre), raised above the best feasible cost when needed
 FAIL_COST = 1e3
@@ -291,6 +292,15 @@ class JumpLog:
 
     ``planned_cost[n]`` and ``reachable[n]`` are the controller's ``last_cost`` and
     ``last_reachable`` for jump n (the plan toward the target it was commanded).
+
+    On terrain (``run_jumps(..., terrain=, estimate=, stance_update=)``), per jump:
+    ``foot_x`` [m] and ``ground`` [m] (the true touchdown), ``ground_plan`` [m] (the
+    ground the flight plan assumed), ``touchdown_cost`` (eq. 16 [%] of the flight plan's
+    control re-planned on the planning map from the actual touchdown, i.e. on the true
+    ground) and ``updated_cost`` (the same after the in-stance ℓ_c2 update; equal to
+    ``touchdown_cost`` without the update), ``lc2_update`` [m] (the executed ℓ_c2);
+    ``cost`` and the targets are relative to each jump's true ground; ``apex`` stays in
+    world coordinates.  ``tripped``: the last jump's foot hit a step riser (no stance).
     """
 
     apex: np.ndarray
@@ -299,13 +309,99 @@ class JumpLog:
     status: list[StepStatus] = field(default_factory=list)
     planned_cost: np.ndarray = field(default_factory=lambda: np.zeros(0))
     reachable: list[bool] = field(default_factory=list)
+    foot_x: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    ground: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    ground_plan: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    touchdown_cost: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    updated_cost: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lc2_update: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    update_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tripped: bool = False
 
 
-def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, target: Any, n: int) -> JumpLog:
+def stance_lc2(planning_map: ReturnMap, apex: Any, control: Any, ground: float, target: Any,
+               n_scan: int = 11, iters: int = 24) -> tuple[float, float, float]:
+    """The in-stance update of Sec. VI-A: ℓ_c2 re-chosen from the actual touchdown.
+
+    Minimises eq. (16) toward ``target`` = (y_des above ``ground``, ẋ_des) over ℓ_c2 alone,
+    θ_TD and ℓ_c1 fixed, on ``planning_map`` landing on the true ``ground``.  The touchdown
+    state is a function of (apex, θ_TD, ground), so planning from the apex on the true
+    ground is planning from the actual touchdown state.  ℓ_c2 acts only after the bottom,
+    so executing the jump with the new ℓ_c2 from touchdown on is the same as switching it
+    inside stance before the bottom.  Scan of ``n_scan`` values plus the planned one, then
+    golden section on the bracket around the best; the planned ℓ_c2 is kept unless a
+    strictly cheaper one is found, so the planned cost never gets worse.
+
+    Returns (ℓ_c2, J with the planned ℓ_c2, J with the returned ℓ_c2) [m, %, %].
+    """
+    th, l1, l2 = (float(v) for v in control)
+    x, y, dx = (float(v) for v in apex)
+    yt, dxt = (float(v) for v in target)
+    sy, sdx = (float(v) for v in planning_map.tracked_scales)
+    lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
+    from .footholds import _compiled_backend
+    be = _compiled_backend(planning_map)
+    if be is not None:
+        from ..aslip import _planning as KP
+        method, only, P = be
+        rec = _scratch_rec()
+        j0 = KP.apex_cost_on(x, y, dx, th, l1, l2, ground, P, method, only, yt, dxt, sy, sdx, rec)
+        best, jb = KP.lc2_update(x, y, dx, th, l1, l2, ground, P, method, only, yt, dxt, sy, sdx, lo[2], hi[2],
+                                 int(n_scan), int(iters), rec)
+        return float(best), float(j0), float(jb)
+
+    def cost(v: float) -> float:
+        st = planning_map.step((x, y, dx), (th, l1, float(v)), ground=ground)
+        if not st.ok:
+            return math.inf
+        return 100.0 * math.hypot((st.apex[1] - ground - yt) / sy, (st.apex[2] - dxt) / sdx)
+    j0 = cost(l2)
+    grid = np.linspace(lo[2], hi[2], int(n_scan))
+    b = planning_map.step_batch(np.tile([x, y, dx], (len(grid), 1)), np.column_stack(
+        [np.full(len(grid), th), np.full(len(grid), l1), grid]), ground=ground)
+    a = b.values("apex")
+    J = np.where(b.ok, 100.0 * np.hypot((a[:, 1] - ground - yt) / sy, (a[:, 2] - dxt) / sdx), math.inf)
+    best, jb = l2, j0
+    i = int(np.argmin(J))
+    if J[i] < jb:
+        best, jb = float(grid[i]), float(J[i])
+    if math.isfinite(jb):
+        step = grid[1] - grid[0]
+        r = optimize.minimize_scalar(cost, bounds=(max(lo[2], best - step), min(hi[2], best + step)),
+                                     method="bounded", options=dict(xatol=1e-7, maxiter=iters))
+        if r.fun < jb:
+            best, jb = float(r.x), float(r.fun)
+    return float(best), float(j0), float(jb)
+
+
+_REC: list = []
+
+
+def _scratch_rec() -> Any:
+    if not _REC:
+        from ..aslip._layout import OUTPUTS
+        _REC.append(OUTPUTS.new(1))
+    return _REC[0][0]
+
+
+def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, target: Any, n: int,
+              terrain: Any = None, estimate: Any = None, stance_update: bool = False) -> JumpLog:
     """Run ``controller`` for ``n`` jumps toward the constant ``target`` = (y_des, ẋ_des).
 
     Sequential by nature; stops at the first failed jump.  The inputs are checked
     before the first jump (:class:`~slipkit.errors.ParameterError` naming the argument).
+
+    Terrain (Sec. VI).  With ``terrain`` (a :class:`slipkit.terrain.Piecewise`, the true
+    ground), ``estimate`` or ``stance_update`` given, the run is on terrain: the plant lands
+    on ``terrain`` (default flat at 0) at the first touchdown of the fall; y_des is the apex
+    height above the ground of the jump.  The controller plans in the frame of the ground it
+    expects: with ``estimate`` None, the last touchdown ground (the ground under the start
+    foot before the first jump) — every change is unexpected; with an ``estimate``, the
+    estimate's landing height for the control (the landing depends on θ_TD: planned once
+    with the landing of the previous θ_TD, re-planned once if the planned θ_TD lands on
+    another estimated height).  ``stance_update=True`` re-chooses ℓ_c2 from the actual
+    touchdown (:func:`stance_lc2`, Sec. VI-A).  Without any of the three the run is the
+    flat-ground run (unchanged).
 
     Parameters
     ----------
@@ -319,11 +415,24 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
         (y_des, ẋ_des).
     n : int
         Number of jumps.
+    terrain : Piecewise, optional
+        The true terrain.
+    estimate : Piecewise, optional
+        The terrain the controller plans on (None: the last touchdown ground).
+    stance_update : bool, optional
+        Re-choose ℓ_c2 from the actual touchdown state (Sec. VI-A).
     """
+    from ..terrain import check_terrain
     tracking_map(execution_map, "execution_map", "run_jumps")
     x0 = np.array(check_vector("start", start, 3, "initial apex (x, y, xdot)"))
     target = check_vector("target", target, 2, "(y_des, xdot_des)")
     n = check_count("n", n)
+    terrain = check_terrain("terrain", terrain)
+    estimate = check_terrain("estimate", estimate)
+    if not isinstance(stance_update, (bool, np.bool_)):
+        raise ParameterError(f"stance_update = {stance_update!r} must be True or False")
+    if terrain is not None or estimate is not None or stance_update:
+        return _run_on_terrain(execution_map, controller, x0, target, n, terrain, estimate, bool(stance_update))
     s0, s1 = (float(v) for v in execution_map.tracked_scales)
     apex = [x0]
     ctl, cost, status, planned, reach = [], [], [], [], []
@@ -342,3 +451,81 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
         apex.append(nxt)
     return JumpLog(apex=np.array(apex), controls=np.array(ctl).reshape(-1, 3), cost=np.array(cost), status=status,
                    planned_cost=np.array(planned, dtype=float), reachable=reach)
+
+
+def _run_on_terrain(plant: ReturnMap, controller: ApexController, x0: np.ndarray, target: tuple, n: int,
+                    terrain: Any, estimate: Any, stance_update: bool) -> JumpLog:
+    from ..terrain import flat
+    true = terrain if terrain is not None else flat(0.0)
+    p = plant.params
+    ell0, g = float(p.ell0), float(p.g)
+    s0, s1 = (float(v) for v in plant.tracked_scales)
+    th_guess = 0.5 * (controller.bounds[0][0] + controller.bounds[0][1])
+    # the ground "last touched": under the start foot (leg at the middle of the θ_TD box)
+    h_last = true.height(x0[0] - ell0 * math.cos(th_guess))
+    apex = [x0]
+    L: dict[str, list] = {k: [] for k in ("ctl", "cost", "status", "planned", "reach", "foot", "ground", "gplan",
+                                          "jtd", "jup", "lc2", "tup")}
+    tripped = False
+    for _ in range(n):
+        a = apex[-1]
+        if estimate is None:
+            hp = h_last
+        else:
+            hp = estimate.height(a[0] - ell0 * math.cos(th_guess)) if not L["ctl"] else \
+                estimate.ground_for(a[0], a[1], a[2], L["ctl"][-1][0], ell0, g)
+        u = controller.control_for((a[0], a[1] - hp, a[2]), target)
+        if estimate is not None:
+            h2 = estimate.ground_for(a[0], a[1], a[2], u[0], ell0, g)
+            if h2 != hp:
+                hp = h2
+                u = controller.control_for((a[0], a[1] - hp, a[2]), target)
+        L["planned"].append(controller.last_cost)
+        L["reach"].append(controller.last_reachable)
+        L["gplan"].append(hp)
+        land = true.landing(a[0], a[1], a[2], u[0], ell0, g)
+        if land.tripped or not land.clear:
+            tripped = land.tripped
+            L["ctl"].append(u)
+            L["status"].append(StepStatus.NOT_COMPUTED if land.tripped else StepStatus.APEX_BELOW_TOUCHDOWN)
+            break
+        h = land.h
+        u_exec = np.array(u, dtype=float)
+        t0 = time.perf_counter()
+        if stance_update:
+            lc2, jtd, jup = stance_lc2(controller.planning_map, a, u, h, target)
+            u_exec[2] = lc2
+        else:
+            _, jtd, _ = _touchdown_cost(controller.planning_map, a, u, h, target)
+            jup = jtd
+        L["tup"].append(time.perf_counter() - t0)
+        L["jtd"].append(jtd)
+        L["jup"].append(jup)
+        L["lc2"].append(u_exec[2])
+        L["ctl"].append(u_exec)
+        s = plant.step(a, u_exec, ground=h)
+        L["status"].append(s.status)
+        L["foot"].append(s.foot_x)
+        L["ground"].append(h)
+        if not s.ok:
+            break
+        nxt = np.array(s.apex)
+        rel = np.array([nxt[0], nxt[1] - h, nxt[2]])
+        controller.observe((a[0], a[1] - h, a[2]), u_exec, rel)
+        L["cost"].append(apex_cost(rel, target, s0, s0 / s1))
+        apex.append(nxt)
+        h_last = h
+        th_guess = float(u[0])
+    f = lambda k: np.array(L[k], dtype=float)  # noqa: E731
+    return JumpLog(apex=np.array(apex), controls=np.array(L["ctl"]).reshape(-1, 3), cost=f("cost"),
+                   status=L["status"], planned_cost=f("planned"), reachable=L["reach"], foot_x=f("foot"),
+                   ground=f("ground"), ground_plan=f("gplan"), touchdown_cost=f("jtd"), updated_cost=f("jup"),
+                   lc2_update=f("lc2"), update_time=f("tup"), tripped=tripped)
+
+
+def _touchdown_cost(planning_map: ReturnMap, apex: Any, u: Any, h: float, target: Any) -> tuple[float, float, float]:
+    """(ℓ_c2, J, J): eq. (16) of the planned control on the planning map from the actual touchdown (no update)."""
+    sy, sdx = (float(v) for v in planning_map.tracked_scales)
+    st = planning_map.step(tuple(float(v) for v in apex), tuple(float(v) for v in u), ground=h)
+    j = 100.0 * math.hypot((st.apex[1] - h - target[0]) / sy, (st.apex[2] - target[1]) / sdx) if st.ok else math.inf
+    return float(u[2]), j, j

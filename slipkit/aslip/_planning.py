@@ -1,0 +1,207 @@
+"""Compiled planning path of the active SLIP on terrain (seeds/001 Sec. V-C, VI-A).
+
+A cost evaluation of a planner must not pay Python overhead per map call, so the
+rollouts that planners need run here, on the approximate maps' kernel
+(:func:`slipkit.aslip._approx.stride_any`), many candidates per call:
+
+* :func:`landing` — the first touchdown of a fall on a piecewise-constant terrain
+  (the same algorithm as :meth:`slipkit.terrain.Piecewise.landing`).
+* :func:`jump` — one jump on ground ``h`` (the flat jump from y - h, heights + h).
+* :func:`foothold_rows` — for a batch of control sequences (B, 3N), the residual
+  vectors of eq. (19) over N jumps (one row per candidate): ``d_i`` (distance of the
+  foot to the aimed foothold), ``√w_y (y_i - h_i - y_des)`` and
+  ``√w_ẋ (ẋ_N - ẋ_{N-1})``; the first failing jump's index per row.  Calling it with
+  a base sequence and its 3N perturbations gives the costs and a forward-difference
+  Jacobian in one call.
+* :func:`lc2_update` — the in-stance update of VI-A: ℓ_c2 minimising eq. (16) from
+  the actual touchdown (scan plus golden section), never worse than the given ℓ_c2.
+
+Failed jumps.  From the first failing jump of a candidate on, its d and height
+residuals are ``FAIL_RES`` (10 m) and its speed residual too, so a failing sequence
+costs more than any feasible one the planner sees.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ._approx import stride_any
+
+FAIL_RES = 10.0
+LAND_OK = 0
+LAND_TRIPPED = 1
+LAND_NOT_CLEAR = 2
+_GR = 0.5 * (math.sqrt(5.0) - 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def landing(x_a, y_a, dx_a, th, ell0, g, edges, heights):
+    """(code, h, x_foot) of the first touchdown of the fall on terrain (edges, heights)."""
+    c = ell0 * math.cos(th)
+    s = ell0 * math.sin(th)
+    y0 = y_a - s
+    xf0 = x_a - c
+    i0 = np.searchsorted(edges, xf0, side="right")
+    i = i0
+    n = edges.shape[0]
+    t_in = 0.0
+    while True:
+        h = heights[i]
+        if y0 - 0.5 * g * t_in * t_in <= h:
+            if i == i0:
+                return LAND_NOT_CLEAR, h, xf0
+            return LAND_TRIPPED, h, xf0 + dx_a * t_in
+        t = math.sqrt(2.0 * (y0 - h) / g)
+        if i >= n or dx_a <= 0.0:
+            return LAND_OK, h, xf0 + dx_a * t
+        t_out = (edges[i] - xf0) / dx_a
+        if t <= t_out:
+            return LAND_OK, h, xf0 + dx_a * t
+        t_in = t_out
+        i += 1
+
+
+@njit(cache=True, error_model="numpy")
+def jump(x, y, dx, th, l1, l2, h, P, method, only_nl, rec):
+    """(status, x', y', ẋ', foot_x) of one approximate jump on ground h (world coordinates)."""
+    rec.reached_bottom = 0.0
+    st = stride_any(x, y - h, dx, th, l1, l2, P, method, only_nl, rec)
+    if st != 0:
+        return st, 0.0, 0.0, 0.0, rec.foot_x
+    return 0, rec.apex[0], rec.apex[1] + h, rec.apex[2], rec.foot_x
+
+
+@njit(cache=True, error_model="numpy")
+def _aim(F, j_prev, xf, skip):
+    """Index of the foothold a foot at xf is scored against: the next one, or (skip) the nearest not yet used."""
+    n = F.shape[0]
+    j = j_prev + 1
+    if j >= n:
+        return n - 1
+    if not skip:
+        return j
+    k = np.searchsorted(F, xf)
+    if k <= j:
+        return j
+    if k >= n:
+        return n - 1
+    return k if abs(F[k] - xf) < abs(F[k - 1] - xf) else k - 1
+
+
+@njit(cache=True, error_model="numpy")
+def foothold_row(x0, y0, dx0, u, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
+                 rec, r, xe):
+    """Residuals of eq. (19) for one control sequence u (3N) into r (2N + 1); returns the first failing jump (N: none).
+
+    ``xe`` (4) receives the last apex reached (x, y, ẋ) and the index of the last aimed foothold.
+    """
+    ell0, g = P[1], P[9]
+    x, y, dx = x0, y0, dx0
+    dx_last = dx0
+    dx_before = dx0
+    jp = j_prev
+    first_fail = N
+    for i in range(N):
+        if first_fail == N:
+            th, l1, l2 = u[3 * i], u[3 * i + 1], u[3 * i + 2]
+            code, h, xfl = landing(x, y, dx, th, ell0, g, edges, heights)
+            if code != LAND_OK:
+                first_fail = i
+            else:
+                st, xn, yn, dxn, foot = jump(x, y, dx, th, l1, l2, h, P, method, only_nl, rec)
+                if st != 0:
+                    first_fail = i
+                else:
+                    j = _aim(F, jp, foot, skip)
+                    jp = j
+                    r[i] = foot - F[j]
+                    r[N + i] = sw_y * (yn - h - y_des)
+                    dx_before = dx_last
+                    dx_last = dxn
+                    x, y, dx = xn, yn, dxn
+        if first_fail <= i:
+            r[i] = FAIL_RES
+            r[N + i] = FAIL_RES
+    if first_fail < N:
+        r[2 * N] = FAIL_RES
+    else:
+        r[2 * N] = sw_xd * (dx_last - dx_before)
+    xe[0] = x
+    xe[1] = y
+    xe[2] = dx
+    xe[3] = jp
+    return first_fail
+
+
+@njit(cache=True, error_model="numpy")
+def foothold_rows(x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
+                  recs, R, nfail, XE):
+    """:func:`foothold_row` for every row of U (B, 3N) into R (B, 2N + 1), nfail (B,) and XE (B, 4), serial."""
+    for b in range(U.shape[0]):
+        nfail[b] = foothold_row(x0, y0, dx0, U[b], N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des,
+                                sw_y, sw_xd, recs[b], R[b], XE[b])
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def foothold_rows_par(x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
+                      recs, R, nfail, XE):
+    """:func:`foothold_rows` on all threads."""
+    for b in prange(U.shape[0]):
+        nfail[b] = foothold_row(x0, y0, dx0, U[b], N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des,
+                                sw_y, sw_xd, recs[b], R[b], XE[b])
+
+
+@njit(cache=True, error_model="numpy")
+def apex_cost_on(x, y, dx, th, l1, l2, h, P, method, only_nl, y_t, dx_t, sy, sdx, rec):
+    """Eq. (16) [%] of one approximate jump on ground h toward (y_t above h, ẋ_t); inf if it fails."""
+    st, xn, yn, dxn, foot = jump(x, y, dx, th, l1, l2, h, P, method, only_nl, rec)
+    if st != 0:
+        return math.inf
+    return 100.0 * math.hypot((yn - h - y_t) / sy, (dxn - dx_t) / sdx)
+
+
+@njit(cache=True, error_model="numpy")
+def lc2_update(x, y, dx, th, l1, l2, h, P, method, only_nl, y_t, dx_t, sy, sdx, lo, hi, n_scan, iters, rec):
+    """(ℓ_c2, J) minimising eq. (16) over ℓ_c2 ∈ [lo, hi] with θ_TD, ℓ_c1 fixed, on ground h.
+
+    A scan of ``n_scan`` points (plus the given ℓ_c2), then ``iters`` golden-section steps
+    in the bracket around the best scanned point; the given ℓ_c2 is kept unless a
+    strictly cheaper value is found, so the update never raises the planned cost.
+    """
+    best = l2
+    jbest = apex_cost_on(x, y, dx, th, l1, l2, h, P, method, only_nl, y_t, dx_t, sy, sdx, rec)
+    ib = -1
+    step = (hi - lo) / (n_scan - 1)
+    for i in range(n_scan):
+        v = lo + step * i
+        jv = apex_cost_on(x, y, dx, th, l1, v, h, P, method, only_nl, y_t, dx_t, sy, sdx, rec)
+        if jv < jbest:
+            jbest, best, ib = jv, v, i
+    if ib < 0:
+        if not math.isfinite(jbest):
+            return l2, jbest
+        a = max(lo, l2 - step)
+        b = min(hi, l2 + step)
+    else:
+        a = max(lo, best - step)
+        b = min(hi, best + step)
+    c = b - _GR * (b - a)
+    d = a + _GR * (b - a)
+    fc = apex_cost_on(x, y, dx, th, l1, c, h, P, method, only_nl, y_t, dx_t, sy, sdx, rec)
+    fd = apex_cost_on(x, y, dx, th, l1, d, h, P, method, only_nl, y_t, dx_t, sy, sdx, rec)
+    for _ in range(iters):
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - _GR * (b - a)
+            fc = apex_cost_on(x, y, dx, th, l1, c, h, P, method, only_nl, y_t, dx_t, sy, sdx, rec)
+        else:
+            a, c, fc = c, d, fd
+            d = a + _GR * (b - a)
+            fd = apex_cost_on(x, y, dx, th, l1, d, h, P, method, only_nl, y_t, dx_t, sy, sdx, rec)
+    if fc < jbest:
+        jbest, best = fc, c
+    if fd < jbest:
+        jbest, best = fd, d
+    return best, jbest

@@ -1,0 +1,424 @@
+"""Foothold planning for the active SLIP (seeds/001 Sec. V-C, eq. 19; Sec. VI-C, Fig. 21).
+
+:class:`FootholdPlanner` minimises eq. (19) over N jumps of (θ_TD, ℓ_c1, ℓ_c2),
+
+    J_N^f = Σ d_i² + w_y Σ (y_i - h_i - y_des)² + w_ẋ (ẋ_N - ẋ_{N-1})²,
+
+by box-constrained least squares, receding horizon: only the first jump is executed,
+and the next plan starts from the previous one shifted by a jump (the last jump's
+control repeated).  d_i is the distance of jump i's foothold to the desired foothold
+it aims at; the foothold is the first touchdown on the terrain (PAPER-NOTES'
+corrected formula x_f = x_a + ẋ_a √(2(y_a - h - ℓ0 sin θ_TD)/g) - ℓ0 cos θ_TD on the
+ground h reached, :mod:`slipkit.terrain`), y_i - h_i the apex height above the
+ground of jump i.  With N = 1, ẋ_{N-1} is the current apex speed.
+
+Which foothold a jump aims at: ``skip=False`` (Fig. 17) — jump i aims at the next
+desired foothold after the one the previous jump aimed at; ``skip=True`` (Fig. 21) —
+at the nearest desired foothold after that one (so footholds may be skipped, never
+revisited).  The aimed index is fixed by the rollout, so with ``skip=True`` the cost is
+piecewise smooth.
+
+Optimiser (not given by the paper beyond "a least-square algorithm"): projected
+Levenberg–Marquardt in the control box scaled to the unit cube, forward-difference
+Jacobian (step 1e-6 of the box), the damping multiplied by 4 on a rejected step and
+divided by 3 on an accepted one, stopping when the relative cost decrease falls below
+``ftol`` or after ``max_iter`` iterations.  Start: the shifted previous plan; for the first
+plan, or when the shifted plan fails, the cheapest of that, a greedy sequence (each
+jump the scanned control best for that jump alone) and a scan of constant sequences,
+refined with three times the iterations.  On the approximate maps every cost and Jacobian is one compiled call
+(:mod:`slipkit.aslip._planning`); any other map (the exact one) is rolled out with
+``step_batch(..., ground=)`` per jump for all candidates at once.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..maps import ReturnMap, StepStatus
+from ..terrain import Piecewise, check_terrain, flat
+from ._common import check_count, check_series, check_vector, tracking_map
+
+__all__ = ["FootholdPlanner", "FootholdLog", "run_footholds"]
+
+#: the compiled path runs its batch on all threads from this many candidates on
+PARALLEL_FROM = 64
+_FD = 1e-6
+
+
+def _compiled_backend(m: Any) -> tuple | None:
+    """(method, only_nl, P) when ``m`` is an approximate map the compiled rollout can run, else None."""
+    from ..aslip import _approx as KA
+    from ..aslip.maps import AslipApproxMap, YuLiCaiMap
+    if isinstance(m, AslipApproxMap):
+        return m._m, m._only, m._P
+    if isinstance(m, YuLiCaiMap):
+        return KA.METHOD_YLC, True, m._P
+    return None
+
+
+def _check_weight(name: str, w: Any) -> float:
+    v = check_vector(name, w, 1, "eq. (19) weight")[0]
+    if v < 0.0:
+        raise ParameterError(f"{name} = {v:g} must be >= 0 (eq. 19 weight; the paper uses values in [0, 1])")
+    return v
+
+
+class FootholdPlanner:
+    """Receding-horizon foothold planner minimising eq. (19) on ``planning_map`` (see the module).
+
+    Parameters
+    ----------
+    planning_map : ReturnMap
+        An active-SLIP map with ``ground=`` (``AslipApproxMap`` "paper"/"improved" use the
+        compiled path; ``AslipExactMap`` works, slowly).
+    horizon : int
+        N >= 1 jumps planned.
+    w_y, w_xd : float
+        Weights of the apex-height and final-speed terms (>= 0).
+    skip : bool
+        Let a jump aim at any desired foothold not yet used (Fig. 21).
+    max_iter : int
+        Levenberg–Marquardt iterations per plan.
+    ftol : float
+        Relative cost decrease below which the iteration stops.
+    theta_bounds : tuple of float, optional
+        θ_TD bounds [rad]; default the map's box ([90°, 135°]).
+    """
+
+    def __init__(self, planning_map: ReturnMap, horizon: int = 1, w_y: float = 0.8, w_xd: float = 1.0,
+                 skip: bool = False, max_iter: int = 40, ftol: float = 1e-10,
+                 theta_bounds: tuple[float, float] | None = None) -> None:
+        self.planning_map = tracking_map(planning_map, "planning_map", "FootholdPlanner")
+        if isinstance(horizon, (bool, np.bool_)) or not isinstance(horizon, (int, np.integer)) or horizon < 1:
+            raise ParameterError(f"horizon = {horizon!r} must be an integer >= 1 (jumps planned)")
+        if not isinstance(skip, (bool, np.bool_)):
+            raise ParameterError(f"skip = {skip!r} must be True or False")
+        if isinstance(max_iter, (bool, np.bool_)) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+            raise ParameterError(f"max_iter = {max_iter!r} must be an integer >= 1")
+        self.horizon = int(horizon)
+        self.w_y = _check_weight("w_y", w_y)
+        self.w_xd = _check_weight("w_xd", w_xd)
+        self.skip = bool(skip)
+        self.max_iter = int(max_iter)
+        self.ftol = float(check_vector("ftol", ftol, 1, "relative tolerance")[0])
+        lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
+        if theta_bounds is not None:
+            tlo, thi = check_vector("theta_bounds", theta_bounds, 2, "touchdown-angle bounds, rad")
+            if not (0.0 < tlo < thi < math.pi):
+                raise ParameterError(f"theta_bounds = ({tlo:g}, {thi:g}) rad must satisfy 0 < lo < hi < pi")
+            lo[0], hi[0] = tlo, thi
+        self._lo, self._hi = lo, hi
+        N = self.horizon
+        self._LO, self._HI = np.tile(lo, N), np.tile(hi, N)
+        self._W = self._HI - self._LO
+        p = planning_map.params
+        self._ell0, self._g = float(p.ell0), float(p.g)
+        self._backend = _compiled_backend(planning_map)
+        if self._backend is not None:
+            from ..aslip._layout import OUTPUTS
+            self._recs = OUTPUTS.new(1 + 3 * N)
+            self._recs_scan = None
+        self._warm: np.ndarray | None = None
+        self.last_cost: float | None = None
+        self.last_iterations = 0
+        # constant sequences for the cold start
+        ax = [np.linspace(a, b, n) for a, b, n in zip(lo, hi, (5, 3, 3))]
+        self._scan = np.stack(np.meshgrid(*ax, indexing="ij"), axis=-1).reshape(-1, 3)
+
+    def reset(self) -> None:
+        """Forget the warm start."""
+        self._warm = None
+
+    # -- residuals ---------------------------------------------------------------------
+    def residuals(self, state: Any, U: np.ndarray, footholds: np.ndarray, j_prev: int, y_des: float,
+                  terrain: Piecewise, horizon: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(R, nfail): eq. (19) residual rows (B, 2N + 1) of control sequences U (B, N, 3) or (B, 3N).
+
+        ``nfail[b]`` is the first failing jump of row b (N: none).  Σ R[b]² is J_N^f.  After the
+        call ``last_ends`` (B, 4) holds each row's last apex reached and last aimed foothold index.
+        """
+        N = self.horizon if horizon is None else int(horizon)
+        U = np.ascontiguousarray(np.asarray(U, dtype=float).reshape(-1, 3 * N))
+        B = U.shape[0]
+        R = np.empty((B, 2 * N + 1))
+        nfail = np.empty(B, dtype=np.int64)
+        XE = np.empty((B, 4))
+        self.last_ends = XE
+        x0, y0, dx0 = (float(v) for v in state)
+        sw_y, sw_xd = math.sqrt(self.w_y), math.sqrt(self.w_xd)
+        if self._backend is not None:
+            from ..aslip import _planning as KP
+            method, only, P = self._backend
+            recs = self._recs if B <= len(self._recs) else self._grow(B)
+            fn = KP.foothold_rows_par if B >= PARALLEL_FROM else KP.foothold_rows
+            fn(x0, y0, dx0, U, N, P, method, only, terrain.edges, terrain.heights, footholds, int(j_prev),
+               self.skip, float(y_des), sw_y, sw_xd, recs, R, nfail, XE)
+            return R, nfail
+        return self._residuals_py(x0, y0, dx0, U, N, footholds, j_prev, y_des, terrain, R, nfail, XE, sw_y, sw_xd)
+
+    def _grow(self, B: int) -> np.ndarray:
+        from ..aslip._layout import OUTPUTS
+        if self._recs_scan is None or len(self._recs_scan) < B:
+            self._recs_scan = OUTPUTS.new(B)
+        return self._recs_scan
+
+    def _residuals_py(self, x0, y0, dx0, U, N, F, j_prev, y_des, terrain, R, nfail, XE, sw_y, sw_xd):
+        from ..aslip._planning import FAIL_RES
+        B = U.shape[0]
+        S = np.tile([x0, y0, dx0], (B, 1))
+        alive = np.ones(B, dtype=bool)
+        nfail[:] = N
+        jp = np.full(B, int(j_prev))
+        dx_last = np.full(B, dx0)
+        dx_before = np.full(B, dx0)
+        R[:] = FAIL_RES
+        for i in range(N):
+            Ui = U[:, 3 * i:3 * i + 3]
+            hs = np.zeros(B)
+            for b in np.flatnonzero(alive):
+                land = terrain.landing(S[b, 0], S[b, 1], S[b, 2], Ui[b, 0], self._ell0, self._g)
+                if land.tripped or not land.clear:
+                    alive[b] = False
+                    nfail[b] = i
+                hs[b] = land.h
+            idx = np.flatnonzero(alive)
+            if idx.size:
+                res = self.planning_map.step_batch(S[idx], Ui[idx], ground=hs[idx])
+                ap, ft, ok = res.values("apex"), res.values("foot_x"), res.ok
+                for k, b in enumerate(idx):
+                    if not ok[k]:
+                        alive[b] = False
+                        nfail[b] = i
+                        continue
+                    j = _aim_py(F, jp[b], ft[k], self.skip)
+                    jp[b] = j
+                    R[b, i] = ft[k] - F[j]
+                    R[b, N + i] = sw_y * (ap[k, 1] - hs[b] - y_des)
+                    dx_before[b], dx_last[b] = dx_last[b], ap[k, 2]
+                    S[b] = ap[k]
+        R[alive, 2 * N] = sw_xd * (dx_last[alive] - dx_before[alive])
+        XE[:, :3] = S
+        XE[:, 3] = jp
+        return R, nfail
+
+    # -- planning ------------------------------------------------------------------------
+    def plan(self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4,
+             terrain: Piecewise | None = None) -> np.ndarray:
+        """The planned (N, 3) control sequence from apex ``state`` (sets ``last_cost`` = J_N^f [m²]).
+
+        Parameters
+        ----------
+        state : tuple of float
+            Current apex (x, y, ẋ), world coordinates.
+        footholds : array_like
+            Desired footholds [m], increasing.
+        j_prev : int
+            Index of the foothold the last executed jump aimed at (-1: none yet).
+        y_des : float
+            Desired apex height above the terrain [m].
+        terrain : Piecewise, optional
+            The terrain the plan assumes (default flat at 0).
+        """
+        st = np.array(check_vector("state", state, 3, "current apex (x, y, xdot)"))
+        F = np.ascontiguousarray(check_series("footholds", footholds, "desired footholds, m"))
+        if F.size == 0:
+            raise ParameterError("footholds is empty (desired footholds, m)")
+        if F.size > 1 and not np.all(np.diff(F) > 0):
+            raise ParameterError("footholds must increase strictly (desired footholds, m)")
+        y_des = check_vector("y_des", y_des, 1, "desired apex height above the terrain, m")[0]
+        terrain = check_terrain("terrain", terrain) or flat(0.0)
+        jp = int(j_prev)
+        N = self.horizon
+        starts = []
+        if self._warm is not None:
+            starts.append(np.concatenate([self._warm[3:], self._warm[-3:]]))
+        if starts:
+            cands = np.vstack(starts)
+            R, nf = self.residuals(st, cands, F, jp, y_des, terrain)
+        if not starts or nf[0] < N:
+            # no warm start, or the shifted plan fails: add the greedy start and the constant scan
+            cands = np.vstack(starts + [self._greedy(st, F, jp, y_des, terrain), np.tile(self._scan, (1, N))])
+            R, nf = self.residuals(st, cands, F, jp, y_des, terrain)
+        J = np.einsum("ij,ij->i", R, R)
+        b = int(np.argmin(J))
+        cold = self._warm is None or nf[0] < N
+        u, cost = self._lm(st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain,
+                           3 * self.max_iter if cold else self.max_iter)
+        self._warm = u
+        self.last_cost = float(cost)
+        return u.reshape(N, 3)
+
+    def _greedy(self, st, F, jp, y_des, terrain):
+        """A start built jump by jump: each jump the scanned control best for that jump alone (eq. 19, N = 1)."""
+        seq = []
+        s, j = np.array(st, dtype=float), int(jp)
+        for _ in range(self.horizon):
+            R, nf = self.residuals(s, self._scan, F, j, y_des, terrain, horizon=1)
+            J = np.einsum("ij,ij->i", R, R)
+            b = int(np.argmin(J))
+            seq.append(self._scan[b])
+            if nf[b] < 1:
+                seq.extend([self._scan[b]] * (self.horizon - len(seq)))
+                break
+            s, j = self.last_ends[b, :3].copy(), int(self.last_ends[b, 3])
+        return np.concatenate(seq)
+
+    def _lm(self, st, u0, r0, c0, nf0, F, jp, y_des, terrain, max_iter):
+        N = self.horizon
+        n = 3 * N
+        LO, W = self._LO, self._W
+        z = np.clip((u0 - LO) / W, 0.0, 1.0)
+        r, cost, nf = r0, float(c0), nf0
+        lam = 1e-3
+        it = 0
+        eye = np.eye(n)
+        need_jac = True
+        Jm = None
+        while it < max_iter:
+            it += 1
+            if need_jac:
+                Z = np.repeat(z[None, :], n + 1, axis=0)
+                h = np.where(z + _FD <= 1.0, _FD, -_FD)
+                Z[1 + np.arange(n), np.arange(n)] += h
+                R, nfs = self.residuals(st, LO + Z * W, F, jp, y_des, terrain)
+                r, nf = R[0], nfs[0]
+                cost = float(r @ r)
+                Jm = (R[1:] - r).T / h
+                Jm[:, nfs[1:] != nf] = 0.0          # a perturbation that changes the failure pattern: no slope
+                g = Jm.T @ r
+                A = Jm.T @ Jm
+                need_jac = False
+            accepted = False
+            while lam < 1e10:
+                try:
+                    dz = np.linalg.solve(A + lam * (np.diag(np.diag(A)) + 1e-9 * eye), -g)
+                except np.linalg.LinAlgError:
+                    lam *= 4.0
+                    continue
+                zn = np.clip(z + dz, 0.0, 1.0)
+                Rn, nfn = self.residuals(st, (LO + zn * W)[None, :], F, jp, y_des, terrain)
+                cn = float(Rn[0] @ Rn[0])
+                if cn < cost:
+                    accepted = True
+                    rel = (cost - cn) / max(cost, 1e-300)
+                    z, cost = zn, cn
+                    lam = max(lam / 3.0, 1e-12)
+                    need_jac = True
+                    break
+                lam *= 4.0
+            if not accepted or rel < self.ftol:
+                break
+        self.last_iterations = it
+        return LO + z * W, cost
+
+    def control_for(self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4,
+                    terrain: Piecewise | None = None) -> np.ndarray:
+        """The first control of :meth:`plan`."""
+        return self.plan(state, footholds, j_prev, y_des, terrain)[0].copy()
+
+
+def _aim_py(F: np.ndarray, j_prev: int, xf: float, skip: bool) -> int:
+    n = F.shape[0]
+    j = j_prev + 1
+    if j >= n:
+        return n - 1
+    if not skip:
+        return j
+    k = int(np.searchsorted(F, xf))
+    if k <= j:
+        return j
+    if k >= n:
+        return n - 1
+    return k if abs(F[k] - xf) < abs(F[k - 1] - xf) else k - 1
+
+
+@dataclass
+class FootholdLog:
+    """A foothold run: ``apex[n]`` before jump n; per jump ``foot_x``, ``aimed`` (index), ``error``
+    (|foot_x - footholds[aimed]| [m]), ``ground`` [m], ``plan_time`` [s], ``planned_cost`` (J_N^f [m²])."""
+
+    apex: np.ndarray
+    controls: np.ndarray
+    foot_x: np.ndarray
+    aimed: np.ndarray
+    error: np.ndarray
+    ground: np.ndarray
+    plan_time: np.ndarray
+    planned_cost: np.ndarray
+    status: list[StepStatus] = field(default_factory=list)
+    tripped: bool = False
+
+
+def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, footholds: Any, y_des: float,
+                  n_jumps: int, terrain: Piecewise | None = None) -> FootholdLog:
+    """Hop ``n_jumps`` jumps on the desired ``footholds`` with ``planner`` (receding horizon).
+
+    The planner knows the terrain (``terrain``, default flat at 0); the plant lands on it
+    (first touchdown, :mod:`slipkit.terrain`).  Stops at the first failed jump (status in
+    the log; a foot that hits a step riser sets ``tripped``).  A jump's error is the
+    distance to the foothold it aimed at (see :class:`FootholdPlanner`'s module).
+
+    Parameters
+    ----------
+    plant_map : ReturnMap
+        The plant (Sec. VI: the exact map with saturation).
+    planner : FootholdPlanner
+        The planner.
+    start : tuple of float
+        Initial apex (x, y, ẋ).
+    footholds : array_like
+        Desired footholds [m], increasing; at least ``n_jumps`` + horizon of them are useful.
+    y_des : float
+        Desired apex height above the terrain [m].
+    n_jumps : int
+        Jumps to run.
+    terrain : Piecewise, optional
+        The terrain.
+    """
+    if not isinstance(planner, FootholdPlanner):
+        raise ParameterError(f"planner = {planner!r} is not a FootholdPlanner")
+    tracking_map(plant_map, "plant_map", "run_footholds")
+    x = np.array(check_vector("start", start, 3, "initial apex (x, y, xdot)"))
+    F = np.ascontiguousarray(check_series("footholds", footholds, "desired footholds, m"))
+    if F.size == 0 or (F.size > 1 and not np.all(np.diff(F) > 0)):
+        raise ParameterError("footholds must be a non-empty, strictly increasing array (m)")
+    y_des = check_vector("y_des", y_des, 1, "desired apex height above the terrain, m")[0]
+    n = check_count("n_jumps", n_jumps)
+    terrain = check_terrain("terrain", terrain) or flat(0.0)
+    p = plant_map.params
+    planner.reset()
+    apex = [x]
+    ctl, foot, aimed, err, gr, pt, pc, status = [], [], [], [], [], [], [], []
+    jp = -1
+    tripped = False
+    for _ in range(n):
+        t0 = time.perf_counter()
+        u = planner.control_for(apex[-1], F, jp, y_des, terrain)
+        pt.append(time.perf_counter() - t0)
+        pc.append(planner.last_cost)
+        ctl.append(u)
+        land = terrain.landing(apex[-1][0], apex[-1][1], apex[-1][2], u[0], p.ell0, p.g)
+        if land.tripped or not land.clear:
+            tripped = land.tripped
+            status.append(StepStatus.APEX_BELOW_TOUCHDOWN if not land.clear else StepStatus.NOT_COMPUTED)
+            break
+        s = plant_map.step(apex[-1], u, ground=land.h)
+        status.append(s.status)
+        if not s.ok:
+            break
+        j = _aim_py(F, jp, s.foot_x, planner.skip)
+        jp = j
+        foot.append(s.foot_x)
+        aimed.append(j)
+        err.append(abs(s.foot_x - F[j]))
+        gr.append(land.h)
+        apex.append(np.array(s.apex))
+    return FootholdLog(apex=np.array(apex), controls=np.array(ctl).reshape(-1, 3), foot_x=np.array(foot),
+                       aimed=np.array(aimed, dtype=int), error=np.array(err), ground=np.array(gr),
+                       plan_time=np.array(pt), planned_cost=np.array(pc, dtype=float), status=status,
+                       tripped=tripped)
