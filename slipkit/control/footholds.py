@@ -20,12 +20,14 @@ piecewise smooth.
 
 Optimiser (not given by the paper beyond "a least-square algorithm"): projected
 Levenberg–Marquardt in the control box scaled to the unit cube, forward-difference
-Jacobian (step 1e-6 of the box), the damping multiplied by 4 on a rejected step and
+Jacobian (step 1e-6 of the box), Marquardt's diagonal damping floored at 1e-3 of its
+largest entry (a direction the map is flat in must still be damped), the damping multiplied by 4 on a rejected step and
 divided by 3 on an accepted one, stopping when the relative cost decrease falls below
 ``ftol`` or after ``max_iter`` iterations.  Start: the shifted previous plan; for the first
-plan, or when the shifted plan fails, the cheapest of that, a greedy sequence (each
-jump the scanned control best for that jump alone) and a scan of constant sequences,
-refined with three times the iterations.  On the approximate maps every cost and Jacobian is one compiled call
+plan, or when the shifted plan fails, the two cheapest of that, a greedy sequence
+(each jump the scanned control best for that jump alone) and a scan of constant
+sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times the
+iterations, the better plan kept.  On the approximate maps every cost and Jacobian is one compiled call
 (:mod:`slipkit.aslip._planning`); any other map (the exact one) is rolled out with
 ``step_batch(..., ground=)`` per jump for all candidates at once.
 """
@@ -127,7 +129,9 @@ class FootholdPlanner:
         self.last_cost: float | None = None
         self.last_iterations = 0
         # constant sequences for the cold start
-        ax = [np.linspace(a, b, n) for a, b, n in zip(lo, hi, (5, 3, 3))]
+        # interior values of ℓ_c (the box corners sit against failure boundaries)
+        ax = [np.linspace(lo[0], hi[0], 7), np.linspace(0.6 * lo[1], 0.6 * hi[1], 3),
+              np.linspace(0.6 * lo[2], 0.6 * hi[2], 3)]
         self._scan = np.stack(np.meshgrid(*ax, indexing="ij"), axis=-1).reshape(-1, 3)
 
     def reset(self) -> None:
@@ -245,10 +249,15 @@ class FootholdPlanner:
             cands = np.vstack(starts + [self._greedy(st, F, jp, y_des, terrain), np.tile(self._scan, (1, N))])
             R, nf = self.residuals(st, cands, F, jp, y_des, terrain)
         J = np.einsum("ij,ij->i", R, R)
-        b = int(np.argmin(J))
         cold = self._warm is None or nf[0] < N
-        u, cost = self._lm(st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain,
-                           3 * self.max_iter if cold else self.max_iter)
+        order = np.argsort(J, kind="stable")
+        u, cost = None, math.inf
+        for b in order[:2] if cold else order[:1]:
+            # cold: refine the two best starts with three times the iterations, keep the better plan
+            ub, cb = self._lm(st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain,
+                              3 * self.max_iter if cold else self.max_iter)
+            if cb < cost:
+                u, cost = ub, cb
         self._warm = u
         self.last_cost = float(cost)
         return u.reshape(N, 3)
@@ -274,9 +283,8 @@ class FootholdPlanner:
         LO, W = self._LO, self._W
         z = np.clip((u0 - LO) / W, 0.0, 1.0)
         r, cost, nf = r0, float(c0), nf0
-        lam = 1e-3
+        lam = 1e-4
         it = 0
-        eye = np.eye(n)
         need_jac = True
         Jm = None
         while it < max_iter:
@@ -292,11 +300,15 @@ class FootholdPlanner:
                 Jm[:, nfs[1:] != nf] = 0.0          # a perturbation that changes the failure pattern: no slope
                 g = Jm.T @ r
                 A = Jm.T @ Jm
+                dA = np.diag(A)
+                # Marquardt scaling with a floor: a nearly flat direction (ℓ_c2 held by the rate limit)
+                # must still be damped, or its tiny gradient sends the step to the box edge
+                D = np.diag(np.maximum(dA, 1e-3 * max(float(dA.max()), 1e-300)))
                 need_jac = False
             accepted = False
             while lam < 1e10:
                 try:
-                    dz = np.linalg.solve(A + lam * (np.diag(np.diag(A)) + 1e-9 * eye), -g)
+                    dz = np.linalg.solve(A + lam * D, -g)
                 except np.linalg.LinAlgError:
                     lam *= 4.0
                     continue

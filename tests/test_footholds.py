@@ -1,0 +1,206 @@
+"""Foothold planning (eq. 19), the compiled planning path, and the closed loop on terrain (seeds/001 V-C, VI-A-C)."""
+import math
+
+import numpy as np
+import pytest
+
+from slipkit import ParameterError, StepStatus
+from slipkit.aslip import AslipApproxMap, AslipExactMap
+from slipkit.aslip import _planning as KP
+from slipkit.aslip._layout import OUTPUTS
+from slipkit.control import ApexController, FootholdPlanner, run_footholds, run_jumps
+from slipkit.control.apex import stance_lc2
+from slipkit.terrain import flat, rough, step
+
+DEG = math.pi / 180
+
+
+def paper_foothold(x, y, dx, th, h, ell0=1.0, g=9.81):
+    """PAPER-NOTES' corrected V-C formula on ground h."""
+    return x + dx * math.sqrt(2.0 * (y - h - ell0 * math.sin(th)) / g) - ell0 * math.cos(th)
+
+
+@pytest.mark.parametrize("h", [0.0, 0.31, -0.42])
+def test_foothold_formula_matches_the_exact_map_and_the_compiled_landing(h):
+    m = AslipExactMap(saturation=True)
+    rng = np.random.default_rng(1)
+    terr = flat(h)
+    for _ in range(20):
+        x, y, dx, th = rng.uniform(-1, 1), rng.uniform(1.1, 2.4) + h, rng.uniform(0.5, 3.0), rng.uniform(92, 130) * DEG
+        s = m.step((x, y, dx), (th, 0.01, -0.01), ground=h)
+        xf = paper_foothold(x, y, dx, th, h)
+        assert s.foot_x == pytest.approx(xf, abs=1e-12)
+        code, hh, xl = KP.landing(x, y, dx, th, 1.0, 9.81, terr.edges, terr.heights)
+        assert code == KP.LAND_OK and hh == h and xl == pytest.approx(xf, abs=1e-12)
+        assert terr.landing(x, y, dx, th, 1.0, 9.81).x_foot == pytest.approx(xf, abs=1e-12)
+
+
+def test_compiled_landing_equals_python_landing_on_rough_terrain():
+    t = rough(15.0, seed=3, heights=(-0.3, 0.3))
+    rng = np.random.default_rng(2)
+    for _ in range(300):
+        x, y, dx, th = rng.uniform(0, 12), rng.uniform(1.0, 2.5), rng.uniform(0.5, 3.0), rng.uniform(90, 135) * DEG
+        py = t.landing(x, y, dx, th, 1.0, 9.81)
+        code, h, xf = KP.landing(x, y, dx, th, 1.0, 9.81, t.edges, t.heights)
+        want = KP.LAND_NOT_CLEAR if not py.clear else (KP.LAND_TRIPPED if py.tripped else KP.LAND_OK)
+        assert code == want and h == py.h
+        if code != KP.LAND_NOT_CLEAR:
+            assert xf == pytest.approx(py.x_foot, abs=1e-12)
+
+
+def _rollout(m, start, U, terrain):
+    """Feet, grounds and apexes of a control sequence on map m, by scalar steps."""
+    a, feet, hs, apexes = start, [], [], []
+    for u in U:
+        land = terrain.landing(a[0], a[1], a[2], u[0], 1.0, 9.81)
+        s = m.step(a, u, ground=land.h)
+        assert s.ok
+        feet.append(s.foot_x)
+        hs.append(land.h)
+        a = tuple(s.apex)
+        apexes.append(a)
+    return np.array(feet), np.array(hs), np.array(apexes)
+
+
+def test_compiled_residuals_equal_the_generic_rollout():
+    pm = AslipApproxMap(method="improved")
+    terr = rough(10.0, seed=1, heights=(0.0, 0.15))
+    F = np.cumsum(np.full(20, 0.7))
+    N = 3
+    comp = FootholdPlanner(pm, horizon=N, skip=True)
+    gen = FootholdPlanner(pm, horizon=N, skip=True)
+    gen._backend = None                        # force the step_batch rollout
+    rng = np.random.default_rng(0)
+    U = np.stack([rng.uniform(97, 104, (200, N)) * DEG, rng.uniform(-0.03, 0.03, (200, N)),
+                  rng.uniform(-0.03, 0.03, (200, N))], axis=-1).reshape(200, 3 * N)
+    Rc, nc = comp.residuals((0.0, 1.5, 1.4), U, F, -1, 1.4, terr)
+    Rg, ng = gen.residuals((0.0, 1.5, 1.4), U, F, -1, 1.4, terr)
+    assert np.array_equal(nc, ng)
+    assert (nc == N).sum() >= 5
+    np.testing.assert_allclose(Rc, Rg, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(comp.last_ends, gen.last_ends, rtol=1e-12, atol=1e-12)
+    # the residuals are eq. (19) of the scalar rollout
+    ok = np.flatnonzero(nc == N)[0]
+    feet, hs, ap = _rollout(pm, (0.0, 1.5, 1.4), U[ok].reshape(N, 3), terr)
+    jj, jp = [], -1
+    for f in feet:                                   # skip: nearest foothold after the last aimed
+        cands = np.arange(jp + 1, len(F))
+        jp = int(cands[np.argmin(np.abs(F[cands] - f))])
+        jj.append(jp)
+    np.testing.assert_allclose(Rc[ok, :N], feet - F[jj], atol=1e-12)
+    np.testing.assert_allclose(Rc[ok, N:2 * N], math.sqrt(0.8) * (ap[:, 1] - hs - 1.4), atol=1e-12)
+    assert Rc[ok, 2 * N] == pytest.approx(ap[-1, 2] - ap[-2, 2], abs=1e-12)
+
+
+@pytest.mark.parametrize("N", [1, 3])
+def test_planner_finds_a_known_optimum_of_eq19(N):
+    """Footholds and heights made by a known sequence: J_N^f = 0 is the optimum, the planner must get near it."""
+    pm = AslipApproxMap(method="improved")
+    start = (0.0, 1.45, 1.3)
+    U = np.array([[98 * DEG, 0.01, 0.0], [97 * DEG, 0.0, 0.01], [98 * DEG, -0.01, 0.0]])[:N]
+    feet, hs, ap = _rollout(pm, start, U, flat())
+    pl = FootholdPlanner(pm, horizon=N, w_y=0.0, w_xd=0.0)
+    J0 = float(np.sum(pl.residuals(start, np.tile([95 * DEG, 0.0, 0.0], N)[None], feet, -1, 1.4, flat())[0] ** 2))
+    got = pl.plan(start, feet, -1, 1.4)
+    assert J0 > 1e-3
+    assert pl.last_cost < 1e-8 * J0 + 1e-10
+    R, nf = pl.residuals(start, got[None], feet, -1, 1.4, flat())
+    assert nf[0] == N and float(R[0] @ R[0]) == pytest.approx(pl.last_cost, abs=1e-15)
+    # with the height term, the height of the known sequence is the target: still a zero-cost optimum for N = 1
+    if N == 1:
+        pl2 = FootholdPlanner(pm, horizon=1, w_y=0.8, w_xd=0.0)
+        pl2.plan(start, feet, -1, float(ap[0, 1]))
+        assert pl2.last_cost < 1e-10
+
+
+def test_run_footholds_hits_footholds_on_the_exact_plant():
+    pm = AslipApproxMap(method="improved")
+    F = 0.6 + np.cumsum(np.random.default_rng(5).uniform(0.6, 0.9, 40))
+    log = run_footholds(AslipExactMap(saturation=True), FootholdPlanner(pm, horizon=3), (0.0, 1.4, 1.2), F, 1.4, 15)
+    assert len(log.error) == 15 and all(s == StepStatus.OK for s in log.status)
+    assert np.mean(log.error[5:]) < 0.05
+    assert np.array_equal(log.aimed, np.arange(15))           # no skipping: each jump aims at the next foothold
+    assert np.all(log.plan_time > 0)
+
+
+def test_stance_update_never_makes_the_planned_cost_worse():
+    plant = AslipExactMap(saturation=True)
+    pm = AslipApproxMap(method="improved")
+    for dh in (-0.5, -0.2, 0.2, 0.5):
+        log = run_jumps(plant, ApexController(pm), (0.0, 1.7, 1.5), (1.7, 1.5), 4, terrain=step(1.0, dh),
+                        stance_update=True)
+        assert np.all(log.updated_cost <= log.touchdown_cost)
+    # direct, compiled and generic paths, random touchdowns
+    rng = np.random.default_rng(4)
+
+    class Proxy:                                   # not an AslipApproxMap: the generic path
+        def __init__(self, m):
+            self._m = m
+
+        def __getattr__(self, k):
+            return getattr(self._m, k)
+    improved = 0
+    for _ in range(25):
+        a = (0.0, rng.uniform(1.2, 2.3), rng.uniform(0.8, 2.5))
+        u = (rng.uniform(95, 115) * DEG, rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05))
+        h = rng.uniform(-0.5, 0.3)
+        tgt = (a[1], a[2])
+        for mm in (pm, Proxy(pm)):
+            l2, j0, j1 = stance_lc2(mm, a, u, h, tgt)
+            assert j1 <= j0
+            if math.isfinite(j1):
+                s = pm.step(a, (u[0], u[1], l2), ground=h)
+                assert 100 * math.hypot(s.apex[1] - h - tgt[0], s.apex[2] - tgt[1]) == pytest.approx(j1, abs=1e-9)
+            improved += j1 < j0 - 1e-6
+    assert improved >= 5
+
+
+def test_flat_terrain_run_equals_the_flat_run():
+    plant = AslipExactMap()
+    pm = AslipApproxMap(method="improved")
+    a = run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.6), (1.5, 1.6), 3)
+    b = run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.6), (1.5, 1.6), 3, terrain=flat(0.0))
+    np.testing.assert_array_equal(a.apex, b.apex)
+    np.testing.assert_array_equal(a.cost, b.cost)
+    # the same run on ground 0.4 is the flat run shifted
+    c = run_jumps(plant, ApexController(pm), (0.0, 1.9, 1.6), (1.5, 1.6), 3, terrain=flat(0.4))
+    np.testing.assert_allclose(c.apex[:, 1] - 0.4, a.apex[:, 1], atol=1e-8)
+    np.testing.assert_allclose(c.cost, a.cost, atol=1e-6)
+    assert np.all(c.ground == 0.4) and len(c.foot_x) == 3
+
+
+def test_estimate_is_used_for_planning():
+    plant = AslipExactMap(saturation=True)
+    pm = AslipApproxMap(method="improved")
+    terr = step(1.0, -0.3)
+    known = run_jumps(plant, ApexController(pm), (0.0, 1.6, 1.4), (1.6, 1.4), 3, terrain=terr, estimate=terr)
+    blind = run_jumps(plant, ApexController(pm), (0.0, 1.6, 1.4), (1.6, 1.4), 3, terrain=terr)
+    assert known.ground_plan[1] == -0.3 and blind.ground_plan[1] == 0.0
+    assert known.cost[1] < blind.cost[1]
+
+
+def test_bad_terrain_and_planner_arguments_raise_naming_them():
+    pm = AslipApproxMap()
+    plant = AslipExactMap()
+    for kw, name in ((dict(terrain=0.5), "terrain"), (dict(estimate="flat"), "estimate"),
+                     (dict(stance_update=1), "stance_update")):
+        with pytest.raises(ParameterError, match=name):
+            run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.5), (1.5, 1.5), 1, **kw)
+    for kw, name in ((dict(horizon=0), "horizon"), (dict(horizon=2.0), "horizon"), (dict(w_y=-1.0), "w_y"),
+                     (dict(w_xd=math.nan), "w_xd"), (dict(skip="yes"), "skip"),
+                     (dict(theta_bounds=(2.0, 1.0)), "theta_bounds")):
+        with pytest.raises(ParameterError, match=name):
+            FootholdPlanner(pm, **kw)
+    with pytest.raises(ParameterError, match="planning_map"):
+        FootholdPlanner(object())
+    pl = FootholdPlanner(pm, horizon=1)
+    with pytest.raises(ParameterError, match="footholds"):
+        pl.plan((0.0, 1.5, 1.5), [1.0, 0.5])
+    with pytest.raises(ParameterError, match="terrain"):
+        pl.plan((0.0, 1.5, 1.5), [1.0, 1.5], terrain=0.2)
+    with pytest.raises(ParameterError, match="planner"):
+        run_footholds(plant, "planner", (0.0, 1.5, 1.5), [1.0], 1.4, 1)
+    with pytest.raises(ParameterError, match="n_jumps"):
+        run_footholds(plant, pl, (0.0, 1.5, 1.5), [1.0], 1.4, -1)
+    with pytest.raises(ParameterError, match="y_des"):
+        run_footholds(plant, pl, (0.0, 1.5, 1.5), [1.0], math.nan, 1)
