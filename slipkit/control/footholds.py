@@ -23,7 +23,7 @@ Levenberg–Marquardt in the control box scaled to the unit cube, forward-differ
 Jacobian (step 1e-6 of the box), Marquardt's diagonal damping floored at 1e-3 of its
 largest entry (a direction the map is flat in must still be damped), the damping multiplied by 4 on a rejected step and
 divided by 3 on an accepted one, stopping when the relative cost decrease falls below
-``ftol`` or after ``max_iter`` iterations.  Start: the shifted previous plan; for the first
+``ftol``, the cost below ``atol`` or after ``max_iter`` iterations.  Start: the shifted previous plan; for the first
 plan, or when the shifted plan fails, the two cheapest of that, a greedy sequence
 (each jump the scanned control best for that jump alone) and a scan of constant
 sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times the
@@ -88,12 +88,14 @@ class FootholdPlanner:
         Levenberg–Marquardt iterations per plan.
     ftol : float
         Relative cost decrease below which the iteration stops.
+    atol : float
+        Cost J_N^f [m²] below which the iteration stops (default 1e-10: 10 µm).
     theta_bounds : tuple of float, optional
         θ_TD bounds [rad]; default the map's box ([90°, 135°]).
     """
 
     def __init__(self, planning_map: ReturnMap, horizon: int = 1, w_y: float = 0.8, w_xd: float = 1.0,
-                 skip: bool = False, max_iter: int = 40, ftol: float = 1e-10,
+                 skip: bool = False, max_iter: int = 30, ftol: float = 1e-8, atol: float = 1e-10,
                  theta_bounds: tuple[float, float] | None = None) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", "FootholdPlanner")
         if isinstance(horizon, (bool, np.bool_)) or not isinstance(horizon, (int, np.integer)) or horizon < 1:
@@ -108,6 +110,7 @@ class FootholdPlanner:
         self.skip = bool(skip)
         self.max_iter = int(max_iter)
         self.ftol = float(check_vector("ftol", ftol, 1, "relative tolerance")[0])
+        self.atol = float(check_vector("atol", atol, 1, "cost tolerance, m²")[0])
         lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
         if theta_bounds is not None:
             tlo, thi = check_vector("theta_bounds", theta_bounds, 2, "touchdown-angle bounds, rad")
@@ -287,7 +290,7 @@ class FootholdPlanner:
         it = 0
         need_jac = True
         Jm = None
-        while it < max_iter:
+        while it < max_iter and cost >= self.atol:
             it += 1
             if need_jac:
                 Z = np.repeat(z[None, :], n + 1, axis=0)
@@ -323,7 +326,7 @@ class FootholdPlanner:
                     need_jac = True
                     break
                 lam *= 4.0
-            if not accepted or rel < self.ftol:
+            if not accepted or rel < self.ftol or cost < self.atol:
                 break
         self.last_iterations = it
         return LO + z * W, cost
