@@ -43,18 +43,29 @@ def main() -> None:
     plant = AslipExactMap(saturation=True)
     print(machine())
     rows = []
-    # 1. today's one-step controller (Nelder-Mead on one-row step_batch calls)
-    ctl = ApexController(pm)
-    ts, Js = [], []
-    log = None
-    for y, dx in ((1.4, 1.5), (1.8, 2.2), (1.2, 0.9), (2.2, 2.8)):
-        ctl.reset()
-        t0 = time.perf_counter()
-        log = run_jumps(plant, ctl, (0.0, y, dx), (y, dx), 5)
-        ts.append((time.perf_counter() - t0) / len(log.controls))
-        Js.append(np.median(log.planned_cost))
-    rows.append(["ApexController.control_for (today, Nelder-Mead)", f"{1e3 * np.median(ts):.2f} ms",
-                 f"planned J median {np.median(Js):.2g} %", "<= 1 ms (not met: unchanged controller)"])
+    # 1. the one-step controller: today's Nelder-Mead and the batched Levenberg-Marquardt path
+    cases = ((1.4, 1.5), (1.8, 2.2), (1.2, 0.9), (2.2, 2.8), (1.1, 0.6), (2.4, 0.7), (1.6, 1.2), (2.0, 2.0))
+    res = {}
+    for solver in ("nelder-mead", "lm"):
+        ts, Js, Cs = [], [], []
+        for y, dx in cases:
+            ctl = ApexController(pm, solver=solver)
+            inner = ctl.control_for
+
+            def timed(*args, _inner=inner):
+                t0 = time.perf_counter()
+                out = _inner(*args)
+                ts.append(time.perf_counter() - t0)
+                return out
+            ctl.control_for = timed
+            log = run_jumps(plant, ctl, (0.0, y, dx), (y, dx), 8)
+            Js += list(log.planned_cost)
+            Cs += list(log.cost)
+        res[solver] = np.median(ts)
+        rows.append([f"ApexController(solver={solver!r}).control_for", f"{1e3 * np.median(ts):.2f} ms",
+                     f"planned J median {np.median(Js):.2g} % (max {np.max(Js):.2g}); executed J mean "
+                     f"{np.mean(Cs):.2f} % (max {np.max(Cs):.2f})", "<= 1 ms at equal or better planned J"])
+    rows.append(["  ratio Nelder-Mead / LM", f"{res['nelder-mead'] / res['lm']:.0f}x", "", ""])
     # 2. in-stance update, compiled
     rng = np.random.default_rng(0)
     tt = []

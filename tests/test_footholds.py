@@ -204,3 +204,18 @@ def test_bad_terrain_and_planner_arguments_raise_naming_them():
         run_footholds(plant, pl, (0.0, 1.5, 1.5), [1.0], 1.4, -1)
     with pytest.raises(ParameterError, match="y_des"):
         run_footholds(plant, pl, (0.0, 1.5, 1.5), [1.0], math.nan, 1)
+
+
+def test_lm_apex_controller_plans_at_least_as_well_as_nelder_mead():
+    pm = AslipApproxMap(method="improved")
+    for y, dx, ty, tdx in ((1.4, 1.5, 1.45, 1.6), (1.8, 2.2, 1.7, 2.0), (1.2, 0.9, 1.25, 1.0)):
+        nm = ApexController(pm)
+        lm = ApexController(pm, solver="lm")
+        u_nm = nm.control_for((0.0, y, dx), (ty, tdx))
+        u_lm = lm.control_for((0.0, y, dx), (ty, tdx))
+        assert lm.last_reachable and lm.last_cost <= max(nm.last_cost, 1e-8)
+        s = pm.step((0.0, y, dx), u_lm)
+        assert 100 * math.hypot(s.apex[1] - ty, s.apex[2] - tdx) == pytest.approx(lm.last_cost, abs=1e-9)
+        assert np.all(u_lm >= lm._lo) and np.all(u_lm <= lm._hi) and u_nm.shape == u_lm.shape
+    with pytest.raises(ParameterError, match="solver"):
+        ApexController(pm, solver="bfgs")

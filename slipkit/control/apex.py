@@ -102,11 +102,24 @@ class ApexController:
         Nelder–Mead tolerance on the controls.
     reach_tol : float, optional
         Planned cost [%, eq. 16] up to which the target counts as reachable.
+    solver : str, optional
+        "nelder-mead" (default; the controller of issue 7, one map call per evaluation) or
+        "lm": starts in tiers — the warm start alone, then a 5-point scan, the ``n_scan`` scan
+        and the twice-finer scan (each with the warm start), stopping at the first reachable
+        plan — each refined by box-constrained Levenberg–Marquardt on
+        the two eq. (16) residuals with a forward-difference Jacobian, every cost and Jacobian
+        one batched call — compiled (:mod:`slipkit.aslip._planning`) on the approximate maps,
+        ``step_batch`` on any other map.  Ties (3 inputs, 2 targets) are broken by the damped
+        step from the scanned start, which is deterministic.
     """
 
     def __init__(self, planning_map: ReturnMap, theta_bounds: tuple[float, float] | None = None,
-                 n_scan: int = 9, xatol: float = 1e-6, reach_tol: float = REACH_TOL) -> None:
+                 n_scan: int = 9, xatol: float = 1e-6, reach_tol: float = REACH_TOL,
+                 solver: str = "nelder-mead") -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
+        if not isinstance(solver, str) or solver not in ("nelder-mead", "lm"):
+            raise ParameterError(f"solver = {solver!r}; allowed 'nelder-mead', 'lm'")
+        self.solver = solver
         lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
         if theta_bounds is not None:
             tlo, thi = check_vector("theta_bounds", theta_bounds, 2, "touchdown-angle bounds, rad")
@@ -158,6 +171,8 @@ class ApexController:
         """
         apex = np.array(check_vector("state", state, None, "current apex state"))
         tgt = np.array(check_vector("target", target, len(self.scales), "desired next apex outputs"))
+        if self.solver == "lm":
+            return self._control_lm(apex, tgt)
         cands = self._grid if self._last is None else np.vstack([self._grid, self._last[None, :]])
         ok, J = self._plan(np.repeat(apex[None, :], len(cands), axis=0), cands, tgt)
         best_ok = float(np.min(J[ok])) if np.any(ok) else math.inf
@@ -203,6 +218,73 @@ class ApexController:
         self.last_reachable = bool(self.last_cost <= self.reach_tol)
         return u
 
+    # -- the batched Levenberg–Marquardt path (solver="lm") ------------------------------
+    def _resid(self, apex: np.ndarray, tgt: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (16) residual rows (B, 2) [fractions; J = 100 |r|] and ok (B,) of controls U (B, 3)."""
+        U = np.ascontiguousarray(U, dtype=float)
+        B = U.shape[0]
+        be = getattr(self, "_be", None)
+        if be is None:
+            from .footholds import _compiled_backend
+            be = self._be = (_compiled_backend(self.planning_map),)
+        if be[0] is not None:
+            from ..aslip import _planning as KP
+            from ..aslip._layout import OUTPUTS
+            method, only, P = be[0]
+            recs = getattr(self, "_recs", None)
+            if recs is None or len(recs) < B:
+                recs = self._recs = OUTPUTS.new(max(B, 8))
+            R = np.empty((B, 2))
+            ok = np.empty(B, dtype=np.int64)
+            fn = KP.apex_rows_par if B >= 64 else KP.apex_rows
+            fn(float(apex[0]), float(apex[1]), float(apex[2]), 0.0, U, P, method, only, float(tgt[0]), float(tgt[1]),
+               float(self.scales[0]), float(self.scales[1]), recs, R, ok)
+            return R, ok
+        from ..aslip._planning import FAIL_RES
+        b = self.planning_map.step_batch(np.repeat(apex[None, :], B, axis=0), U)
+        R = (self.planning_map.tracked(b) - tgt) / self.scales
+        ok = np.asarray(b.ok, dtype=np.int64)
+        R[ok == 0] = FAIL_RES
+        return R, ok
+
+    def _lm_from(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray) -> tuple[np.ndarray, float]:
+        from .footholds import lm_box
+        R, ok = self._resid(apex, tgt, cands)
+        J = np.einsum("ij,ij->i", R, R)
+        if not np.any(ok):
+            # nothing feasible: the control nearest the box centre, as the Nelder–Mead path
+            return cands[int(np.argmin(np.linalg.norm(cands - self._centre, axis=1)))].copy(), math.inf
+        J = np.where(ok == 1, J, math.inf)
+        b = int(np.argmin(J))
+        tol = (self.reach_tol / 100.0) ** 2 * 1e-12
+        u, c, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], self._lo, self._hi - self._lo, float(J[b]),
+                         60, 1e-14, tol)
+        R1, ok1 = self._resid(apex, tgt, u[None, :])
+        return u, (100.0 * math.sqrt(float(R1[0] @ R1[0])) if ok1[0] else math.inf)
+
+    def _control_lm(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
+        # starts in tiers, stopping at the first reachable plan: the warm start alone, a 5-point scan
+        # (plus the warm start), the n_scan scan, the twice-finer scan; the best plan is kept
+        if getattr(self, "_coarse", None) is None:
+            axes = [np.linspace(a, b, 5) for a, b in self.bounds]
+            self._coarse = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
+            axes = [np.linspace(a, b, 2 * self._n_scan - 1) for a, b in self.bounds]
+            self._fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
+        tiers = [self._coarse, self._grid, self._fine]
+        if self._last is not None:
+            tiers = [self._last[None, :]] + [np.vstack([self._last[None, :], t]) for t in tiers]
+        u, cost = None, math.inf
+        for cands in tiers:
+            ut, ct = self._lm_from(apex, tgt, cands)
+            if u is None or ct < cost:
+                u, cost = ut, ct
+            if cost <= self.reach_tol:
+                break
+        self._last = u
+        self.last_cost = cost
+        self.last_reachable = bool(cost <= self.reach_tol)
+        return u
+
     def observe(self, state: Any, control: Any, next_state: Any) -> None:
         """Feedback after a jump (unused by the plain controller).
 
@@ -236,12 +318,14 @@ class AdaptiveApexController(ApexController):
         Nelder–Mead tolerance.
     reach_tol : float, optional
         Planned cost [%] up to which the commanded target counts as reachable.
+    solver : str, optional
+        "nelder-mead" (default) or "lm" (see :class:`ApexController`).
     """
 
     def __init__(self, planning_map: ReturnMap, sigma: tuple[float, float] = (0.8, 0.8),
                  theta_bounds: tuple[float, float] | None = None, n_scan: int = 9, xatol: float = 1e-6,
-                 reach_tol: float = REACH_TOL) -> None:
-        super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol)
+                 reach_tol: float = REACH_TOL, solver: str = "nelder-mead") -> None:
+        super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol, solver)
         sigma = check_vector("sigma", sigma, 2, "adaptation gains (sigma1, sigma2), paper eqs. 17-18")
         for name, s in zip(("sigma1", "sigma2"), sigma):
             if not (0.0 < s < 1.0):

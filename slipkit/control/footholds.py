@@ -281,60 +281,69 @@ class FootholdPlanner:
         return np.concatenate(seq)
 
     def _lm(self, st, u0, r0, c0, nf0, F, jp, y_des, terrain, max_iter):
-        N = self.horizon
-        n = 3 * N
-        LO, W = self._LO, self._W
-        z = np.clip((u0 - LO) / W, 0.0, 1.0)
-        r, cost, nf = r0, float(c0), nf0
-        lam = 1e-4
-        it = 0
-        need_jac = True
-        Jm = None
-        while it < max_iter and cost >= self.atol:
-            it += 1
-            if need_jac:
-                Z = np.repeat(z[None, :], n + 1, axis=0)
-                h = np.where(z + _FD <= 1.0, _FD, -_FD)
-                Z[1 + np.arange(n), np.arange(n)] += h
-                R, nfs = self.residuals(st, LO + Z * W, F, jp, y_des, terrain)
-                r, nf = R[0], nfs[0]
-                cost = float(r @ r)
-                Jm = (R[1:] - r).T / h
-                Jm[:, nfs[1:] != nf] = 0.0          # a perturbation that changes the failure pattern: no slope
-                g = Jm.T @ r
-                A = Jm.T @ Jm
-                dA = np.diag(A)
-                # Marquardt scaling with a floor: a nearly flat direction (ℓ_c2 held by the rate limit)
-                # must still be damped, or its tiny gradient sends the step to the box edge
-                D = np.diag(np.maximum(dA, 1e-3 * max(float(dA.max()), 1e-300)))
-                need_jac = False
-            accepted = False
-            while lam < 1e10:
-                try:
-                    dz = np.linalg.solve(A + lam * D, -g)
-                except np.linalg.LinAlgError:
-                    lam *= 4.0
-                    continue
-                zn = np.clip(z + dz, 0.0, 1.0)
-                Rn, nfn = self.residuals(st, (LO + zn * W)[None, :], F, jp, y_des, terrain)
-                cn = float(Rn[0] @ Rn[0])
-                if cn < cost:
-                    accepted = True
-                    rel = (cost - cn) / max(cost, 1e-300)
-                    z, cost = zn, cn
-                    lam = max(lam / 3.0, 1e-12)
-                    need_jac = True
-                    break
-                lam *= 4.0
-            if not accepted or rel < self.ftol or cost < self.atol:
-                break
+        u, cost, it = lm_box(lambda U: self.residuals(st, U, F, jp, y_des, terrain), u0, self._LO, self._W,
+                             float(c0), max_iter, self.ftol, self.atol)
         self.last_iterations = it
-        return LO + z * W, cost
+        return u, cost
 
     def control_for(self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4,
                     terrain: Piecewise | None = None) -> np.ndarray:
         """The first control of :meth:`plan`."""
         return self.plan(state, footholds, j_prev, y_des, terrain)[0].copy()
+
+
+def lm_box(resid: Any, u0: np.ndarray, LO: np.ndarray, W: np.ndarray, c0: float, max_iter: int, ftol: float,
+           atol: float) -> tuple[np.ndarray, float, int]:
+    """Projected Levenberg–Marquardt on the box [LO, LO + W], scaled to the unit cube.
+
+    ``resid(U)`` returns (R, nfail) for rows of controls U (B, n): residual rows and a
+    failure pattern per row (rows whose pattern differs from the base row get no slope).
+    One call evaluates the point and its n forward-difference perturbations.  Returns
+    (u, cost, iterations); cost = Σ r².
+    """
+    n = LO.size
+    z = np.clip((np.asarray(u0, dtype=float) - LO) / W, 0.0, 1.0)
+    cost = float(c0)
+    lam = 1e-4
+    it = 0
+    idx = np.arange(n)
+    while it < max_iter and cost >= atol:
+        it += 1
+        Z = np.repeat(z[None, :], n + 1, axis=0)
+        h = np.where(z + _FD <= 1.0, _FD, -_FD)
+        Z[1 + idx, idx] += h
+        R, nfs = resid(LO + Z * W)
+        r, nf = R[0], nfs[0]
+        cost = float(r @ r)
+        Jm = (R[1:] - r).T / h
+        Jm[:, nfs[1:] != nf] = 0.0          # a perturbation that changes the failure pattern: no slope
+        g = Jm.T @ r
+        A = Jm.T @ Jm
+        dA = np.diag(A)
+        # Marquardt scaling with a floor: a nearly flat direction (ℓ_c2 held by the rate limit)
+        # must still be damped, or its tiny gradient sends the step to the box edge
+        D = np.diag(np.maximum(dA, 1e-3 * max(float(dA.max()), 1e-300)))
+        accepted = False
+        rel = 0.0
+        while lam < 1e10:
+            try:
+                dz = np.linalg.solve(A + lam * D, -g)
+            except np.linalg.LinAlgError:
+                lam *= 4.0
+                continue
+            zn = np.clip(z + dz, 0.0, 1.0)
+            Rn, _ = resid((LO + zn * W)[None, :])
+            cn = float(Rn[0] @ Rn[0])
+            if cn < cost:
+                accepted = True
+                rel = (cost - cn) / max(cost, 1e-300)
+                z, cost = zn, cn
+                lam = max(lam / 3.0, 1e-12)
+                break
+            lam *= 4.0
+        if not accepted or rel < ftol or cost < atol:
+            break
+    return LO + z * W, cost, it
 
 
 def _aim_py(F: np.ndarray, j_prev: int, xf: float, skip: bool) -> int:
