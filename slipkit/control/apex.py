@@ -106,7 +106,9 @@ class ApexController:
         "nelder-mead" (default; the controller of issue 7, one map call per evaluation) or
         "lm": starts in tiers — the warm start alone, then a 5-point scan, the ``n_scan`` scan
         and the twice-finer scan (each with the warm start), stopping at the first reachable
-        plan — each refined by box-constrained Levenberg–Marquardt on
+        plan — in each tier the cheapest start of each of the three best ℓ_c1 levels in turn
+        (eq. 16 has local minima: the next apex height is U-shaped in ℓ_c1), each refined by box-constrained
+        Levenberg–Marquardt on
         the two eq. (16) residuals with a forward-difference Jacobian, every cost and Jacobian
         one batched call — compiled (:mod:`slipkit.aslip._planning`) on the approximate maps,
         ``step_batch`` on any other map.  Ties (3 inputs, 2 targets) are broken by the damped
@@ -255,12 +257,26 @@ class ApexController:
             # nothing feasible: the control nearest the box centre, as the Nelder–Mead path
             return cands[int(np.argmin(np.linalg.norm(cands - self._centre, axis=1)))].copy(), math.inf
         J = np.where(ok == 1, J, math.inf)
-        b = int(np.argmin(J))
         tol = (self.reach_tol / 100.0) ** 2 * 1e-12
-        u, c, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], self._lo, self._hi - self._lo, float(J[b]),
-                         60, 1e-14, tol)
-        R1, ok1 = self._resid(apex, tgt, u[None, :])
-        return u, (100.0 * math.sqrt(float(R1[0] @ R1[0])) if ok1[0] else math.inf)
+        best, cbest = None, math.inf
+        # three starts in turn (eq. 16 has local minima, e.g. y is U-shaped in ℓ_c1), stopping at the
+        # first reachable plan
+        # diverse starts: the cheapest start of each scanned ℓ_c1 level, cheapest levels first
+        lv = np.round(cands[:, 1], 12)
+        firsts = [int(np.flatnonzero(lv == v)[np.argmin(J[lv == v])]) for v in np.unique(lv)]
+        firsts.sort(key=lambda i: (J[i], i))
+        for b in firsts[:3]:
+            if not math.isfinite(J[b]):
+                break
+            u, c, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], self._lo, self._hi - self._lo,
+                             float(J[b]), 60, 1e-14, tol)
+            R1, ok1 = self._resid(apex, tgt, u[None, :])
+            c = 100.0 * math.sqrt(float(R1[0] @ R1[0])) if ok1[0] else math.inf
+            if best is None or c < cbest:
+                best, cbest = u, c
+            if cbest <= self.reach_tol:
+                break
+        return best, cbest
 
     def _control_lm(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
         # starts in tiers, stopping at the first reachable plan: the warm start alone, a 5-point scan
