@@ -13,7 +13,10 @@ the apex (PAPER-NOTES, "Terrain and footholds").  :meth:`Piecewise.landing` solv
 that exactly for a piecewise-constant profile: it walks the segments the foot passes
 in x and returns the first whose height the foot reaches while over it.  If the foot
 is already below a segment's height when it reaches that segment's left edge, it hits
-the riser of a step up: that is reported (``tripped``), not silently landed.
+the riser of a step up: the point foot touches down on the riser's face, at its height
+there (``tripped``); the stance is then the flat-ground stance at that contact height (a
+point foot pinned anywhere on the surface gives the same stance), with that height as
+the jump's ground.  That is a modelling choice (the paper does not say).
 
 Estimates.  A controller plans on an estimate of the terrain, the plant lands on the
 true one.  :meth:`Piecewise.perturbed` returns a seeded faulty estimate (each
@@ -37,9 +40,10 @@ __all__ = ["Piecewise", "Landing", "flat", "step", "rough", "GroundedMap", "chec
 @dataclass(frozen=True)
 class Landing:
     """Where a fall meets the terrain: ground height ``h`` [m], foot position ``x_foot`` [m],
-    fall time ``t_fall`` [s]; ``tripped``: the foot hit a step's riser (then ``h`` is that step's
-    height, ``x_foot`` the riser's x), ``clear``: the apex was not above the touchdown height
-    anywhere (the leg cannot be placed; ``h`` is the height under the foot at the apex)."""
+    fall time ``t_fall`` [s]; ``tripped``: the foot met a step's riser (``x_foot`` is the riser's x),
+    ``clear``: the apex was not above the touchdown height
+    anywhere (the leg cannot be placed; ``h`` is the height under the foot at the apex).
+    With ``tripped``, ``h`` is the contact height on the riser (between the two step heights)."""
 
     h: float
     x_foot: float
@@ -137,7 +141,8 @@ class Piecewise:
                 # below this segment's height when the foot enters it
                 if i == i0:
                     return Landing(h, xf0, 0.0, False, False)
-                return Landing(h, float(xf0 + dx_a * t_in), float(t_in), True, True)
+                # the foot meets the riser: contact on the vertical face, at the foot's height there
+                return Landing(float(y0 - 0.5 * g * t_in * t_in), float(xf0 + dx_a * t_in), float(t_in), True, True)
             t = math.sqrt(2.0 * (y0 - h) / g)
             t_out = math.inf if (i >= n or dx_a == 0.0) else (self.edges[i] - xf0) / dx_a
             if t <= t_out:

@@ -136,9 +136,11 @@ def test_landing_first_crossing_matches_the_map_foot():
     # the same drop far ahead: lands on the upper ground
     far = step(3.0, -0.4).landing(0.0, 1.5, 2.0, th, ell0, g)
     assert far.h == 0.0
-    # a step up in the path of a falling foot: the riser is hit
+    # a step up in the path of a falling foot: the foot meets the riser, below the step's top
     trip = step(0.9, 0.3).landing(0.0, 1.5, 2.0, th, ell0, g)
-    assert trip.tripped and trip.x_foot == pytest.approx(0.9)
+    assert trip.tripped and trip.x_foot == pytest.approx(0.9) and 0.0 < trip.h < 0.3
+    s = m.step((0.0, 1.5, 2.0), (th, 0.0, 0.0), ground=trip.h)
+    assert s.foot_x == pytest.approx(0.9, abs=1e-12) and s.t_touchdown == pytest.approx(trip.t_fall, abs=1e-12)
     # a step up reached early enough: landed on top
     top = step(-0.1, 0.3).landing(0.0, 1.5, 2.0, th, ell0, g)
     assert top.h == 0.3 and not top.tripped

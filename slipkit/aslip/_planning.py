@@ -38,7 +38,10 @@ _GR = 0.5 * (math.sqrt(5.0) - 1.0)
 
 @njit(cache=True, error_model="numpy")
 def landing(x_a, y_a, dx_a, th, ell0, g, edges, heights):
-    """(code, h, x_foot) of the first touchdown of the fall on terrain (edges, heights)."""
+    """(code, h, x_foot) of the first touchdown of the fall on terrain (edges, heights).
+
+    LAND_TRIPPED: the foot met a riser; h is the contact height on its face (a valid landing).
+    """
     c = ell0 * math.cos(th)
     s = ell0 * math.sin(th)
     y0 = y_a - s
@@ -52,7 +55,7 @@ def landing(x_a, y_a, dx_a, th, ell0, g, edges, heights):
         if y0 - 0.5 * g * t_in * t_in <= h:
             if i == i0:
                 return LAND_NOT_CLEAR, h, xf0
-            return LAND_TRIPPED, h, xf0 + dx_a * t_in
+            return LAND_TRIPPED, y0 - 0.5 * g * t_in * t_in, xf0 + dx_a * t_in
         t = math.sqrt(2.0 * (y0 - h) / g)
         if i >= n or dx_a <= 0.0:
             return LAND_OK, h, xf0 + dx_a * t
@@ -107,7 +110,7 @@ def foothold_row(x0, y0, dx0, u, N, P, method, only_nl, edges, heights, F, j_pre
         if first_fail == N:
             th, l1, l2 = u[3 * i], u[3 * i + 1], u[3 * i + 2]
             code, h, xfl = landing(x, y, dx, th, ell0, g, edges, heights)
-            if code != LAND_OK:
+            if code == LAND_NOT_CLEAR:
                 first_fail = i
             else:
                 st, xn, yn, dxn, foot = jump(x, y, dx, th, l1, l2, h, P, method, only_nl, rec)

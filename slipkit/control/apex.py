@@ -400,7 +400,8 @@ class JumpLog:
     ground) and ``updated_cost`` (the same after the in-stance ℓ_c2 update; equal to
     ``touchdown_cost`` without the update), ``lc2_update`` [m] (the executed ℓ_c2);
     ``cost`` and the targets are relative to each jump's true ground; ``apex`` stays in
-    world coordinates.  ``tripped``: the last jump's foot hit a step riser (no stance).
+    world coordinates.  ``update_time`` [s] per jump; ``risers``: landings on a step's riser
+    (the ground of such a jump is the contact height on the riser, :mod:`slipkit.terrain`).
     """
 
     apex: np.ndarray
@@ -416,7 +417,7 @@ class JumpLog:
     updated_cost: np.ndarray = field(default_factory=lambda: np.zeros(0))
     lc2_update: np.ndarray = field(default_factory=lambda: np.zeros(0))
     update_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    tripped: bool = False
+    risers: int = 0
 
 
 def stance_lc2(planning_map: ReturnMap, apex: Any, control: Any, ground: float, target: Any,
@@ -495,8 +496,8 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
     ground), ``estimate`` or ``stance_update`` given, the run is on terrain: the plant lands
     on ``terrain`` (default flat at 0) at the first touchdown of the fall; y_des is the apex
     height above the ground of the jump.  The controller plans in the frame of the ground it
-    expects: with ``estimate`` None, the last touchdown ground (the ground under the start
-    foot before the first jump) — every change is unexpected; with an ``estimate``, the
+    expects: with ``estimate`` None, the last touchdown ground (before the first jump the
+    ground under the start apex x) — every change is unexpected; with an ``estimate``, the
     estimate's landing height for the control (the landing depends on θ_TD: planned once
     with the landing of the previous θ_TD, re-planned once if the planned θ_TD lands on
     another estimated height).  ``stance_update=True`` re-chooses ℓ_c2 from the actual
@@ -561,12 +562,12 @@ def _run_on_terrain(plant: ReturnMap, controller: ApexController, x0: np.ndarray
     ell0, g = float(p.ell0), float(p.g)
     s0, s1 = (float(v) for v in plant.tracked_scales)
     th_guess = 0.5 * (controller.bounds[0][0] + controller.bounds[0][1])
-    # the ground "last touched": under the start foot (leg at the middle of the θ_TD box)
-    h_last = true.height(x0[0] - ell0 * math.cos(th_guess))
+    # the ground "last touched" before the first jump: the ground under the start apex (the hip)
+    h_last = true.height(x0[0])
     apex = [x0]
     L: dict[str, list] = {k: [] for k in ("ctl", "cost", "status", "planned", "reach", "foot", "ground", "gplan",
                                           "jtd", "jup", "lc2", "tup")}
-    tripped = False
+    risers = 0
     for _ in range(n):
         a = apex[-1]
         if estimate is None:
@@ -584,11 +585,11 @@ def _run_on_terrain(plant: ReturnMap, controller: ApexController, x0: np.ndarray
         L["reach"].append(controller.last_reachable)
         L["gplan"].append(hp)
         land = true.landing(a[0], a[1], a[2], u[0], ell0, g)
-        if land.tripped or not land.clear:
-            tripped = land.tripped
+        if not land.clear:
             L["ctl"].append(u)
-            L["status"].append(StepStatus.NOT_COMPUTED if land.tripped else StepStatus.APEX_BELOW_TOUCHDOWN)
+            L["status"].append(StepStatus.APEX_BELOW_TOUCHDOWN)
             break
+        risers += int(land.tripped)
         h = land.h
         u_exec = np.array(u, dtype=float)
         t0 = time.perf_counter()
@@ -620,7 +621,7 @@ def _run_on_terrain(plant: ReturnMap, controller: ApexController, x0: np.ndarray
     return JumpLog(apex=np.array(apex), controls=np.array(L["ctl"]).reshape(-1, 3), cost=f("cost"),
                    status=L["status"], planned_cost=f("planned"), reachable=L["reach"], foot_x=f("foot"),
                    ground=f("ground"), ground_plan=f("gplan"), touchdown_cost=f("jtd"), updated_cost=f("jup"),
-                   lc2_update=f("lc2"), update_time=f("tup"), tripped=tripped)
+                   lc2_update=f("lc2"), update_time=f("tup"), risers=risers)
 
 
 def _touchdown_cost(planning_map: ReturnMap, apex: Any, u: Any, h: float, target: Any) -> tuple[float, float, float]:

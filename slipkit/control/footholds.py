@@ -189,7 +189,7 @@ class FootholdPlanner:
             hs = np.zeros(B)
             for b in np.flatnonzero(alive):
                 land = terrain.landing(S[b, 0], S[b, 1], S[b, 2], Ui[b, 0], self._ell0, self._g)
-                if land.tripped or not land.clear:
+                if not land.clear:
                     alive[b] = False
                     nfail[b] = i
                 hs[b] = land.h
@@ -364,7 +364,8 @@ def _aim_py(F: np.ndarray, j_prev: int, xf: float, skip: bool) -> int:
 @dataclass
 class FootholdLog:
     """A foothold run: ``apex[n]`` before jump n; per jump ``foot_x``, ``aimed`` (index), ``error``
-    (|foot_x - footholds[aimed]| [m]), ``ground`` [m], ``plan_time`` [s], ``planned_cost`` (J_N^f [m²])."""
+    (|foot_x - footholds[aimed]| [m]), ``ground`` [m], ``plan_time`` [s], ``planned_cost`` (J_N^f [m²]);
+    ``risers``: landings on a step's riser (:mod:`slipkit.terrain`)."""
 
     apex: np.ndarray
     controls: np.ndarray
@@ -375,7 +376,7 @@ class FootholdLog:
     plan_time: np.ndarray
     planned_cost: np.ndarray
     status: list[StepStatus] = field(default_factory=list)
-    tripped: bool = False
+    risers: int = 0
 
 
 def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, footholds: Any, y_des: float,
@@ -384,7 +385,7 @@ def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, fo
 
     The planner knows the terrain (``terrain``, default flat at 0); the plant lands on it
     (first touchdown, :mod:`slipkit.terrain`).  Stops at the first failed jump (status in
-    the log; a foot that hits a step riser sets ``tripped``).  A jump's error is the
+    the log; an apex too low to place the leg is APEX_BELOW_TOUCHDOWN).  A jump's error is the
     distance to the foothold it aimed at (see :class:`FootholdPlanner`'s module).
 
     Parameters
@@ -419,7 +420,7 @@ def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, fo
     apex = [x]
     ctl, foot, aimed, err, gr, pt, pc, status = [], [], [], [], [], [], [], []
     jp = -1
-    tripped = False
+    risers = 0
     for _ in range(n):
         t0 = time.perf_counter()
         u = planner.control_for(apex[-1], F, jp, y_des, terrain)
@@ -427,10 +428,10 @@ def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, fo
         pc.append(planner.last_cost)
         ctl.append(u)
         land = terrain.landing(apex[-1][0], apex[-1][1], apex[-1][2], u[0], p.ell0, p.g)
-        if land.tripped or not land.clear:
-            tripped = land.tripped
-            status.append(StepStatus.APEX_BELOW_TOUCHDOWN if not land.clear else StepStatus.NOT_COMPUTED)
+        if not land.clear:
+            status.append(StepStatus.APEX_BELOW_TOUCHDOWN)
             break
+        risers += int(land.tripped)
         s = plant_map.step(apex[-1], u, ground=land.h)
         status.append(s.status)
         if not s.ok:
@@ -445,4 +446,4 @@ def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, fo
     return FootholdLog(apex=np.array(apex), controls=np.array(ctl).reshape(-1, 3), foot_x=np.array(foot),
                        aimed=np.array(aimed, dtype=int), error=np.array(err), ground=np.array(gr),
                        plan_time=np.array(pt), planned_cost=np.array(pc, dtype=float), status=status,
-                       tripped=tripped)
+                       risers=risers)

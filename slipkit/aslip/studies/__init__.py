@@ -16,6 +16,12 @@ module             id                   reproduces (seeds/001)
 ``cot``            aslip-cot            Sec. IV-D, eq. (15), Fig. 13
 ``timing``         aslip-timing         Sec. V (timing)
 ``adaptive``       aslip-adaptive       Sec. V-A/B, eqs. (16)-(18), Figs. 14-15
+``horizon``        aslip-foothold-      Sec. V-C, eq. (19), Figs. 16-17
+                   horizon
+``recovery``       aslip-terrain-       Sec. VI-A, Figs. 18-19
+                   recovery
+``rough``          aslip-rough-terrain  Sec. VI-B, Fig. 20
+``footholds``      aslip-footholds      Sec. VI-C, Fig. 21
 =================  ===================  ==============================================
 """
 from .helpers import (DEG, SEED, cost_of_transport, errors_by_gamma, fig6_params, lnl_demand, params_dict,
@@ -29,8 +35,13 @@ from .noise import aslip_noise
 from .cot import aslip_cot
 from .timing import aslip_timing
 from .adaptive import aslip_adaptive
+from .horizon import aslip_foothold_horizon
+from .recovery import aslip_terrain_recovery
+from .rough import aslip_rough_terrain
+from .footholds import aslip_footholds
 
 __all__ = ["aslip_leglength", "aslip_reachable", "aslip_energy", "aslip_feasibility", "aslip_errors", "aslip_noise",
-           "aslip_cot", "aslip_timing", "aslip_adaptive",
+           "aslip_cot", "aslip_timing", "aslip_adaptive", "aslip_foothold_horizon", "aslip_terrain_recovery",
+           "aslip_rough_terrain", "aslip_footholds",
            "DEG", "SEED", "params_dict", "fig6_params", "sample_jumps", "percentage_errors", "lnl_demand",
            "errors_by_gamma", "cost_of_transport"]

@@ -1,0 +1,155 @@
+"""aslip-foothold-horizon: foothold error and planning time vs horizon N (Sec. V-C, eq. 19, Figs. 16-17)."""
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+
+from ...plotting import figure
+from ...studies.base import StudyResult, register
+from ..maps import AslipApproxMap, AslipExactMap
+from ..params import AslipParams
+from .helpers import DEG, SEED, params_dict
+
+#: the start apex of every foothold run (Fig. 17 does not give it) and the desired apex height (Fig. 21's)
+START = (0.0, 1.4, 1.0)
+Y_DES = 1.4
+
+
+def desired_footholds(start, n, rng, lo, hi, ell0=1.0, g=9.81):
+    """n desired footholds: the first where ``start`` lands with θ_TD = 100° (reachable), then spacings U(lo, hi)."""
+    x, y, dx = start
+    f0 = x + dx * math.sqrt(2.0 * (y - ell0 * math.sin(100 * DEG)) / g) - ell0 * math.cos(100 * DEG)
+    return f0 + np.concatenate([[0.0], np.cumsum(rng.uniform(lo, hi, n - 1))])
+
+
+def foothold_segments(plant, planner, n_jumps, seg, rng, lo, hi, terrain=None, y_des=Y_DES):
+    """``n_jumps`` jumps in segments of ``seg`` (fresh footholds and start each segment; a failed jump ends its
+    segment).  Returns (errors [m], plan times [s], Counter of failure statuses, the first segment's log)."""
+    from ...control import run_footholds
+    errs, times, fails, first = [], [], Counter(), None
+    done = 0
+    while done < n_jumps:
+        k = min(seg, n_jumps - done)
+        F = desired_footholds(START, k + planner.horizon + 3, rng, lo, hi)
+        log = run_footholds(plant, planner, START, F, y_des, k, terrain)
+        first = first or log
+        errs += list(log.error)
+        times += list(log.plan_time)
+        if len(log.error) < k:
+            fails[log.status[-1].name] += 1
+            done += len(log.error) + 1
+        else:
+            done += k
+    return np.array(errs), np.array(times), fails, first
+
+
+def _plot(res: StudyResult):
+    fig, axs = figure(1, 3, width=15, height=4.2)
+    t = res.tables["fig17"]
+    Ns = np.unique(t["N"])
+    for k, (meth, c) in enumerate((("exact", "tab:blue"), ("paper", "tab:orange"), ("improved", "tab:green"))):
+        sel = np.asarray(t["map"]) == meth
+        if not sel.any():
+            continue
+        N = np.asarray(t["N"])[sel]
+        axs[0].bar(N + (k - 1) * 0.27, np.asarray(t["mean_error_cm"])[sel], width=0.27, color=c, label=meth)
+        axs[1].bar(N + (k - 1) * 0.27, 1e3 * np.asarray(t["mean_plan_time_s"])[sel], width=0.27, color=c, label=meth)
+    axs[0].set_yscale("log")
+    axs[0].set_xlabel("horizon N")
+    axs[0].set_ylabel("mean foothold error [cm]")
+    axs[0].set_xticks(Ns)
+    axs[0].legend(fontsize=8)
+    axs[0].set_title("Fig. 17(a)", fontsize=9)
+    axs[1].set_yscale("log")
+    axs[1].axhline(50, color="k", ls=":", lw=0.8)
+    axs[1].set_xlabel("horizon N")
+    axs[1].set_ylabel("mean planning time [ms] (paper 50 ms dotted)")
+    axs[1].set_title("Fig. 17(b)", fontsize=9)
+    f = res.tables["fig16"]
+    j = np.asarray(f["jump"])
+    axs[2].bar(j - 0.2, np.asarray(f["N3_error_cm"]), width=0.4, color="tab:green", label="N = 3")
+    axs[2].bar(j + 0.2, np.asarray(f["N5_error_cm"]), width=0.4, color="k", label="N = 5")
+    axs[2].set_xlabel("jump")
+    axs[2].set_ylabel("foothold error [cm]")
+    axs[2].set_title("Fig. 16 (improved planning map)", fontsize=9)
+    axs[2].legend(fontsize=8)
+    return fig
+
+
+@register("aslip-foothold-horizon", "Foothold planning: error and planning time vs horizon",
+          "seeds/001 Sec. V-C, eq. (19), Figs. 16-17", _plot)
+def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
+    from ...control import FootholdPlanner
+    p = AslipParams()
+    plant = AslipExactMap(p, saturation=True)
+    horizons = (1, 2, 3, 4, 5, 6)
+    n_approx = 30 if quick else 1000
+    exact_cfg = {2: 6} if quick else {1: 30, 2: 30}
+    seg = 100
+    res = StudyResult("aslip-foothold-horizon", params=params_dict(p), seed=SEED,
+                      config=dict(terrain="flat", spacing_ell0=[0.3, 1.0], start=list(START), y_des=Y_DES,
+                                  w_y=0.8, w_xd=1.0, skip=False, horizons=list(horizons),
+                                  jumps_per_approx_map_and_N=n_approx, jumps_exact_planner=exact_cfg,
+                                  segment=seg, plant="exact map with actuator saturation",
+                                  first_foothold="where the start apex lands with θ_TD = 100°"))
+    rows = dict(map=[], N=[], jumps=[], mean_error_cm=[], median_error_cm=[], mean_plan_time_s=[],
+                median_plan_time_s=[], failed_segments=[])
+    summary = {}
+    for meth in ("paper", "improved"):
+        for N in horizons:
+            pl = FootholdPlanner(AslipApproxMap(p, method=meth), horizon=N)
+            e, t, fails, _ = foothold_segments(plant, pl, n_approx, seg, np.random.default_rng(SEED + N), 0.3, 1.0)
+            summary[(meth, N)] = (e, t, fails)
+    for N, n in exact_cfg.items():
+        pl = FootholdPlanner(AslipExactMap(p, saturation=True, track_work=False), horizon=N)
+        e, t, fails, _ = foothold_segments(plant, pl, n, seg, np.random.default_rng(SEED + N), 0.3, 1.0)
+        summary[("exact", N)] = (e, t, fails)
+    for (meth, N), (e, t, fails) in sorted(summary.items(), key=lambda kv: (kv[0][0] != "exact", kv[0])):
+        rows["map"].append(meth)
+        rows["N"].append(N)
+        rows["jumps"].append(len(e))
+        rows["mean_error_cm"].append(100 * float(np.mean(e)) if len(e) else float("nan"))
+        rows["median_error_cm"].append(100 * float(np.median(e)) if len(e) else float("nan"))
+        rows["mean_plan_time_s"].append(float(np.mean(t)) if len(t) else float("nan"))
+        rows["median_plan_time_s"].append(float(np.median(t)) if len(t) else float("nan"))
+        rows["failed_segments"].append(sum(fails.values()))
+        res.extras[f"failures_{meth}_N{N}"] = dict(fails)
+    res.tables["fig17"] = {k: np.array(v) for k, v in rows.items()}
+    # Fig. 16: per-jump errors over one 100-jump segment (30 in quick mode), improved map, N = 3 and 5
+    n16 = 30 if quick else 100
+    f16 = {}
+    for N in (3, 5):
+        pl = FootholdPlanner(AslipApproxMap(p, method="improved"), horizon=N)
+        e, _, fails, _ = foothold_segments(plant, pl, n16, n16, np.random.default_rng(SEED), 0.3, 1.0)
+        f16[N] = np.pad(100 * e, (0, n16 - len(e)), constant_values=np.nan)
+    res.tables["fig16"] = dict(jump=np.arange(1, n16 + 1), N3_error_cm=f16[3], N5_error_cm=f16[5])
+    ex2 = summary.get(("exact", 2))
+    im6, pa6 = summary[("improved", 6)], summary[("paper", 6)]
+    res.compare("mean foothold error, numeric (exact-map) planner, N = 2 [cm]", "3.64 (10,000 jumps)",
+                f"{100 * np.mean(ex2[0]):.2f} over {len(ex2[0])} jumps" if ex2 is not None and len(ex2[0]) else "n/a",
+                "the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
+                "time budget; it plans on the plant's own model, so its error is the horizon's alone")
+    res.compare("mean foothold error, approximate planner, N = 6 [cm]", "0.45 (10,000 jumps)",
+                f"improved {100 * np.mean(im6[0]):.2f}, paper {100 * np.mean(pa6[0]):.2f} "
+                f"over {len(im6[0])} / {len(pa6[0])} jumps",
+                f"{n_approx} jumps per (map, N), not 10,000: the whole `slipkit reproduce` must stay under 15 min")
+    res.compare("median planning time per jump [ms]: approximate N = 6 vs numeric N = 2", "≈ 50 (N = 6); numeric "
+                "only N = 2 fits t << 0.5 s",
+                f"improved N = 6: {1e3 * np.median(im6[1]):.1f}; exact N = 2: "
+                + (f"{1e3 * np.median(ex2[1]):.0f}" if ex2 is not None and len(ex2[1]) else "n/a"),
+                "2-core machine shared with other jobs; compiled batch rollouts (one call = costs and Jacobian)")
+    fails_tot = {k: sum(v[2].values()) for k, v in summary.items()}
+    res.compare("failed segments (a jump failed on the plant), by map and N", "not reported",
+                ", ".join(f"{m} N={n}: {c}" for (m, n), c in sorted(fails_tot.items()) if c) or "none",
+                "statuses in extras; a failure ends a 100-jump segment, the next starts afresh")
+    res.decisions += [
+        "Fig. 17's set-up is not given: start apex (0, 1.4 m, 1.0 m/s), y_des = 1.4 m (Fig. 21's value), "
+        "w_y = 0.8, w_ẋ = 1 (Fig. 21's), no skipping (each jump aims at the next foothold); the first desired "
+        "foothold is where the start apex lands with θ_TD = 100°, then spacings U(0.3, 1.0) ℓ0.",
+        "Runs are 100-jump segments with fresh footholds; a failed jump ends its segment and is counted by status.",
+        "Optimiser: projected Levenberg–Marquardt on eq. (19) with a forward-difference Jacobian, receding "
+        "horizon, shifted warm start; cold starts from a greedy sequence and a constant-control scan.",
+    ]
+    return res

@@ -1,0 +1,141 @@
+"""aslip-terrain-recovery: recovery from unexpected terrain steps, with and without the in-stance update
+(Sec. VI-A, Figs. 18-19)."""
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from ...plotting import figure
+from ...studies.base import StudyResult, register
+from ...terrain import step
+from ..maps import AslipApproxMap, AslipExactMap
+from ..params import AslipParams
+from .helpers import params_dict
+
+STEPS = (-0.5, -0.2, 0.2, 0.5)
+MAX_JUMPS = 15
+#: the step's edge, just ahead of the start apex: every first landing is on the new ground (the foot is ahead of
+#: the hip for θ_TD >= 90°), and the controller, which plans on the last touchdown ground, does not expect it
+EDGE = 1e-6
+
+
+def recovery_jumps(cost: np.ndarray, n_planned: int) -> int | None:
+    """Jumps until eq. (16) is within 1 % (the first jump with J <= 1 %), None if never (or the run failed first)."""
+    hit = np.flatnonzero(cost <= 1.0)
+    return int(hit[0]) + 1 if hit.size else None
+
+
+def _plot(res: StudyResult):
+    fig, axs = figure(3, 4, width=15, height=10)
+    ny, nx = res.extras["shape"]
+    g = res.tables["fig18"]
+    Y = np.asarray(g["y"]).reshape(ny, nx)
+    X = np.asarray(g["dx"]).reshape(ny, nx)
+    for r, upd in enumerate(("plain", "update")):
+        for c, dh in enumerate(STEPS):
+            n = np.asarray(g[f"{upd}_{dh:+.1f}"], dtype=float).reshape(ny, nx)
+            cs = axs[r, c].pcolormesh(X, Y, n, shading="nearest", cmap="viridis", vmin=1, vmax=MAX_JUMPS)
+            axs[r, c].set_title(f"Δh = {dh:+.1f} m, {'with' if upd == 'update' else 'without'} ℓ_c2 update",
+                                fontsize=9)
+            axs[r, c].set_xlabel("ẋ [m/s]")
+        axs[r, 0].set_ylabel("y [m]")
+    fig.colorbar(cs, ax=axs[:2, :], label="jumps to J <= 1 % (white: failed / not recovered / blank cell)")
+    for c, upd in enumerate(("plain", "update")):
+        f = res.tables[f"fig19_{upd}"]
+        ax = axs[2, c]
+        ax.semilogy(f["jump"], np.maximum(f["PE_y"], 1e-4), "ro-", ms=3, label="PE_y [%]")
+        ax.semilogy(f["jump"], np.maximum(f["PE_xd"], 1e-4), "bD-", ms=3, label="PE_ẋ [%]")
+        ax.axhline(1.0, color="k", ls=":", lw=0.8)
+        ax.set_title(f"Fig. 19: y = 2, ẋ = 1.3, drop 0.6 m ({upd})", fontsize=9)
+        ax.set_xlabel("jump")
+        ax.legend(fontsize=7)
+    f = res.tables["fig19_update"]
+    ax = axs[2, 2]
+    ax.plot(f["foot_x"], f["ground"], "rx", label="foot")
+    ax.plot(f["apex_x"], f["apex_y"], "b.:", label="apex")
+    ax.set_title("Fig. 19(a): apexes and footholds", fontsize=9)
+    ax.legend(fontsize=7)
+    axs[2, 3].axis("off")
+    return fig
+
+
+@register("aslip-terrain-recovery", "Recovery from unexpected terrain steps (in-stance ℓ_c2 update)",
+          "seeds/001 Sec. VI-A, Figs. 18-19", _plot)
+def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
+    from ...control import ApexController, run_jumps
+    p = AslipParams()
+    plant = AslipExactMap(p, saturation=True)
+    pm = AslipApproxMap(p, method="improved")
+    ny, nx = (3, 3) if quick else (7, 7)
+    Y, X = np.meshgrid(np.linspace(1.0, 2.5, ny), np.linspace(0.5, 3.0, nx), indexing="ij")
+    res = StudyResult("aslip-terrain-recovery", params=params_dict(p),
+                      config=dict(grid=[ny, nx], y=[1.0, 2.5], dx=[0.5, 3.0], steps=list(STEPS), max_jumps=MAX_JUMPS,
+                                  planner="ApexController(improved approximate map, solver='lm')",
+                                  plant="exact map with actuator saturation",
+                                  target="initial apex (y, ẋ) relative to the new ground",
+                                  blank="cells whose start apex is below ℓ0 above the raised ground"))
+    res.extras["shape"] = [ny, nx]
+    cols: dict[str, np.ndarray] = dict(y=Y.ravel(), dx=X.ravel())
+    worst, counts = {}, {}
+    for upd_name, upd in (("plain", False), ("update", True)):
+        for dh in STEPS:
+            n_rec = np.full(ny * nx, np.nan)
+            fails, blank, never = Counter(), 0, 0
+            for i, (y, dx) in enumerate(zip(Y.ravel(), X.ravel())):
+                if y - dh < p.ell0:
+                    blank += 1          # the leg has no room to swing over the raised ground (Fig. 18(c, d))
+                    continue
+                log = run_jumps(plant, ApexController(pm, solver="lm"), (0.0, y, dx), (y, dx), MAX_JUMPS,
+                                terrain=step(EDGE, dh), stance_update=upd)
+                k = recovery_jumps(log.cost, MAX_JUMPS)
+                if len(log.cost) < MAX_JUMPS:
+                    fails[log.status[-1].name] += 1
+                if k is not None:
+                    n_rec[i] = k
+                elif len(log.cost) == MAX_JUMPS:
+                    never += 1
+            cols[f"{upd_name}_{dh:+.1f}"] = n_rec
+            worst[(upd_name, dh)] = np.nanmax(n_rec) if np.isfinite(n_rec).any() else None
+            counts[(upd_name, dh)] = (int(np.isfinite(n_rec).sum()), blank, never, dict(fails))
+            res.extras[f"{upd_name}_{dh:+.1f}"] = dict(recovered=int(np.isfinite(n_rec).sum()), blank=blank,
+                                                        not_recovered=never, failures=dict(fails),
+                                                        worst=worst[(upd_name, dh)],
+                                                        median=float(np.nanmedian(n_rec)) if np.isfinite(n_rec).any()
+                                                        else None)
+    res.tables["fig18"] = cols
+    for dh in STEPS:
+        a, b = counts[("plain", dh)], counts[("update", dh)]
+        res.compare(f"Δh = {dh:+.1f} m: worst jumps to 1 % (without → with ℓ_c2 update)", "<= 8 (Fig. 18)",
+                    f"{worst[('plain', dh)]} → {worst[('update', dh)]}; recovered {a[0]} → {b[0]} of "
+                    f"{ny * nx - a[1]} cells",
+                    f"failures {a[3] or 'none'} → {b[3] or 'none'}; not within 1 % after {MAX_JUMPS} jumps: "
+                    f"{a[2]} → {b[2]}; {a[1]} blank cells")
+    # Fig. 19: y = 2 m, ẋ = 1.3 m/s, unforeseen drop of 0.6 m
+    for upd_name, upd in (("plain", False), ("update", True)):
+        log = run_jumps(plant, ApexController(pm, solver="lm"), (0.0, 2.0, 1.3), (2.0, 1.3), MAX_JUMPS,
+                        terrain=step(EDGE, -0.6), stance_update=upd)
+        n = len(log.cost)
+        rel_y = log.apex[1:n + 1, 1] - log.ground[:n]
+        res.tables[f"fig19_{upd_name}"] = dict(
+            jump=np.arange(1, n + 1), PE_y=100 * np.abs(rel_y - 2.0) / 2.0,
+            PE_xd=100 * np.abs(log.apex[1:n + 1, 2] - 1.3) / 1.3, J=log.cost, foot_x=log.foot_x[:n],
+            ground=log.ground[:n], apex_x=log.apex[1:n + 1, 0], apex_y=log.apex[1:n + 1, 1])
+        k = recovery_jumps(log.cost, MAX_JUMPS)
+        res.compare(f"Fig. 19 (y = 2, ẋ = 1.3, drop 0.6 m), {'with' if upd else 'without'} ℓ_c2 update",
+                    "within 1 % in 5 jumps",
+                    (f"within 1 % after {k} jumps" if k else "not within 1 %")
+                    + (f"; stopped at jump {n + 1}: {log.status[-1].name}" if n < MAX_JUMPS else ""),
+                    "PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it lands 0.6 m "
+                    "lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)")
+    res.decisions += [
+        "Fig. 18's grid: y ∈ [1, 2.5] m × ẋ ∈ [0.5, 3] m/s (Table I), start apex = the target relative to the "
+        "new ground; the step's edge is just ahead of the start apex, so the first landing is on the new ground "
+        "and the controller (planning on the last touchdown ground) does not expect it.",
+        "Recovery = the first jump whose eq. (16) cost is <= 1 %; the plain controller (Sec. V-A) plans on the "
+        "improved approximate map with the compiled Levenberg–Marquardt solver; the plant has actuator saturation.",
+        "Blank cells (Δh > 0): the start apex is less than ℓ0 above the raised ground (no room for the leg).",
+        "In-stance update: ℓ_c2 re-chosen from the actual touchdown on the planning map (scan + golden section, "
+        "never worse than the flight plan's ℓ_c2).",
+    ]
+    return res

@@ -1,0 +1,116 @@
+"""aslip-rough-terrain: hopping on rough terrain with faulty height estimates (Sec. VI-B, Fig. 20)."""
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from ...plotting import figure
+from ...studies.base import StudyResult, register
+from ...terrain import rough
+from ..maps import AslipApproxMap, AslipExactMap
+from ..params import AslipParams
+from .helpers import SEED, params_dict
+
+TARGET = (1.5, 2.0)
+#: landing heights U(-0.20, 0.26) m: |h| <= 0.26 m and neighbouring changes up to 0.46 m, Fig. 20's extremes
+HEIGHTS = (-0.20, 0.26)
+WIDTHS = (0.8, 2.0)
+EST_ERROR = 0.05
+
+
+def _plot(res: StudyResult):
+    fig, axs = figure(2, 2, width=13, height=8)
+    t = res.tables["terrain"]
+    f = res.tables["fig20_update"]
+    ax = axs[0, 0]
+    ax.step(t["x"], t["h"], where="post", color="g", label="terrain")
+    ax.step(t["x"], t["h_est"], where="post", color="g", ls=":", label="estimate")
+    ax.plot(f["apex_x"], f["apex_y"], "b.:", label="apex")
+    ax.plot(f["foot_x"], f["ground"], "rx", label="foot")
+    ax.set_xlim(0, max(f["apex_x"]) + 1 if len(f["apex_x"]) else 10)
+    ax.set_title("Fig. 20(a): trajectory (with the ℓ_c2 update)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax = axs[0, 1]
+    ax.bar(f["jump"] - 0.2, f["PE_y"], width=0.4, color="tab:red", label="PE_y")
+    ax.bar(f["jump"] + 0.2, f["PE_xd"], width=0.4, color="tab:blue", label="PE_ẋ")
+    ax.set_title("Fig. 20(b): percentage errors per jump [%] (with update)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax = axs[1, 0]
+    g = res.tables["fig20_plain"]
+    ax.semilogy(g["jump"], np.maximum(g["J"], 1e-4), "ko-", ms=3, label="without update")
+    ax.semilogy(f["jump"], np.maximum(f["J"], 1e-4), "gs-", ms=3, label="with ℓ_c2 update")
+    ax.set_title("Fig. 20(c): J (eq. 16) per jump [%]", fontsize=9)
+    ax.set_xlabel("jump")
+    ax.legend(fontsize=7)
+    axs[1, 1].axis("off")
+    return fig
+
+
+@register("aslip-rough-terrain", "Rough terrain with faulty height estimates", "seeds/001 Sec. VI-B, Fig. 20", _plot)
+def aslip_rough_terrain(quick: bool = False) -> StudyResult:
+    from ...control import ApexController, run_jumps
+    p = AslipParams()
+    plant = AslipExactMap(p, saturation=True)
+    pm = AslipApproxMap(p, method="improved")
+    n_jumps = 15 if quick else 40
+    seeds = [SEED] if quick else [SEED + i for i in range(8)]
+    res = StudyResult("aslip-rough-terrain", params=params_dict(p), seed=SEED,
+                      config=dict(target=list(TARGET), heights=list(HEIGHTS), widths=list(WIDTHS),
+                                  estimate_error=EST_ERROR, jumps=n_jumps, terrains=len(seeds),
+                                  planner="ApexController(improved approximate map, solver='lm')",
+                                  plant="exact map with actuator saturation"))
+    means = {"plain": [], "update": []}
+    pes = {"plain": [], "update": []}
+    fails = {"plain": Counter(), "update": Counter()}
+    risers = {"plain": 0, "update": 0}
+    for k, sd in enumerate(seeds):
+        terr = rough(2.5 * n_jumps + 10, seed=sd, width=WIDTHS, heights=HEIGHTS, start=1.0)
+        est = terr.perturbed(EST_ERROR, seed=sd + 1)
+        for name, upd in (("plain", False), ("update", True)):
+            log = run_jumps(plant, ApexController(pm, solver="lm"), (0.0, TARGET[0], TARGET[1]), TARGET, n_jumps,
+                            terrain=terr, estimate=est, stance_update=upd)
+            n = len(log.cost)
+            if n < n_jumps:
+                fails[name][log.status[-1].name] += 1
+            means[name] += list(log.cost)
+            risers[name] += log.risers
+            pe_y = 100 * np.abs(log.apex[1:n + 1, 1] - log.ground[:n] - TARGET[0]) / TARGET[0]
+            pe_x = 100 * np.abs(log.apex[1:n + 1, 2] - TARGET[1]) / TARGET[1]
+            pes[name] += list(np.maximum(pe_y, pe_x))
+            if k == 0:
+                res.tables[f"fig20_{name}"] = dict(jump=np.arange(1, n + 1), PE_y=pe_y, PE_xd=pe_x, J=log.cost,
+                                                   foot_x=log.foot_x[:n], ground=log.ground[:n],
+                                                   ground_plan=log.ground_plan[:n], apex_x=log.apex[1:n + 1, 0],
+                                                   apex_y=log.apex[1:n + 1, 1])
+                dh = np.abs(np.diff(np.concatenate([[0.0], log.ground[:n]])))
+                res.extras["first_terrain"] = dict(max_landing_height=float(np.max(np.abs(log.ground[:n]))),
+                                                   max_height_change=float(dh.max()) if n else None)
+            if k == 0 and name == "plain":
+                xs = np.concatenate([[0.0], terr.edges])
+                res.tables["terrain"] = dict(x=xs, h=terr.height(xs), h_est=est.height(xs))
+    for name in ("plain", "update"):
+        res.extras[f"{name}_failures"] = dict(fails[name])
+        res.extras[f"{name}_riser_landings"] = risers[name]
+    ft = res.extras["first_terrain"]
+    res.compare("terrain: largest landing height, largest height change between landings [m]", "0.26, 0.46",
+                f"{ft['max_landing_height']:.2f}, {ft['max_height_change']:.2f} (first terrain)",
+                f"blocks U{WIDTHS} m wide, heights U{HEIGHTS} m (the paper's generator is not given)")
+    u = res.tables["fig20_update"]
+    res.compare("PE_y, PE_ẋ per jump, with the ℓ_c2 update (first terrain) [%]", "both <= 4, PE_ẋ > PE_y on average",
+                f"max {np.max(u['PE_y']):.2f}, {np.max(u['PE_xd']):.2f}; mean {np.mean(u['PE_y']):.2f}, "
+                f"{np.mean(u['PE_xd']):.2f}" if len(u["PE_y"]) else "no jump completed",
+                f"height estimates off by U(±{EST_ERROR}) m per block")
+    res.compare("mean J (eq. 16) per jump [%]: without → with the ℓ_c2 update", "significantly smaller with it",
+                f"{np.mean(means['plain']):.2f} → {np.mean(means['update']):.2f} over {len(seeds)} terrain(s) "
+                f"({len(means['plain'])} / {len(means['update'])} jumps)",
+                f"failed runs without / with: {dict(fails['plain']) or 'none'} / {dict(fails['update']) or 'none'}")
+    res.decisions += [
+        f"Rough terrain: blocks U{WIDTHS} m wide with heights U{HEIGHTS} m (flat before x = 1 m); the estimate "
+        f"is the terrain with every block off by U(±{EST_ERROR}) m (Fig. 20's estimate error is not given).",
+        "The controller plans on the estimate's landing height, the plant lands on the true terrain (first "
+        "touchdown of the fall); the target is 1.5 m above the ground of each jump and 2 m/s.",
+        "A foot that meets a block's riser touches down on the riser's face (point foot), the jump's ground being "
+        "the contact height there (slipkit.terrain); such landings are counted in extras.",
+    ]
+    return res
