@@ -20,13 +20,14 @@ def test_studies_register_in_the_documented_order_one_per_module():
     ids = list(studies())
     assert ids == ["scm-stride", "scm-accuracy", "scm-deadbeat", "scm-stability",
                    "aslip-leglength", "aslip-reachable", "aslip-energy", "aslip-feasibility", "aslip-errors",
-                   "aslip-noise", "aslip-cot", "aslip-timing", "aslip-adaptive"]
+                   "aslip-noise", "aslip-cot", "aslip-timing", "aslip-adaptive", "aslip-foothold-horizon",
+                   "aslip-terrain-recovery", "aslip-rough-terrain", "aslip-footholds"]
     for package, prefix in ((pkg, "aslip"), (scm_pkg, "scm")):
         for mod in pkgutil.iter_modules(package.__path__):
             if mod.name == "helpers":
                 continue
             m = importlib.import_module(f"{package.__name__}.{mod.name}")
-            st = studies()[f"{prefix}-{mod.name}"]
+            st = studies()[f"{prefix}-{mod.name.replace('_', '-')}"]
             assert st.run.__module__ == m.__name__ and st.plot.__module__ == m.__name__
 
 

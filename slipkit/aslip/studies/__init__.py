@@ -1,28 +1,28 @@
-"""Active-SLIP paper studies (seeds/001): Sections II-IV and the timing of Section V.
+"""Active-SLIP paper studies (seeds/001): Sections II-VI (all but VI-D) and the timing of Section V.
 
 One module per study (``run`` and ``plot``, registered by id with
 :func:`slipkit.studies.register`); the analysis shared between them lives in
 :mod:`.helpers`.  Importing this package registers the studies in this order:
 
-=================  ===================  ==============================================
-module             id                   reproduces (seeds/001)
-=================  ===================  ==============================================
-``leglength``      aslip-leglength      Sec. III-A, eqs. (5)-(6), Figs. 4-5
-``reachable``      aslip-reachable      Figs. 6-7
-``energy``         aslip-energy         eq. (11), Fig. 8
-``feasibility``    aslip-feasibility    Sec. IV-A, Fig. 9
-``errors``         aslip-errors         Sec. IV-B, Figs. 10-11
-``noise``          aslip-noise          Sec. IV-C, Fig. 12
-``cot``            aslip-cot            Sec. IV-D, eq. (15), Fig. 13
-``timing``         aslip-timing         Sec. V (timing)
-``adaptive``       aslip-adaptive       Sec. V-A/B, eqs. (16)-(18), Figs. 14-15
-``horizon``        aslip-foothold-      Sec. V-C, eq. (19), Figs. 16-17
-                   horizon
-``recovery``       aslip-terrain-       Sec. VI-A, Figs. 18-19
-                   recovery
-``rough``          aslip-rough-terrain  Sec. VI-B, Fig. 20
-``footholds``      aslip-footholds      Sec. VI-C, Fig. 21
-=================  ===================  ==============================================
+====================  ======================  =======================================
+module                id                      reproduces (seeds/001)
+====================  ======================  =======================================
+``leglength``         aslip-leglength         Sec. III-A, eqs. (5)-(6), Figs. 4-5
+``reachable``         aslip-reachable         Figs. 6-7
+``energy``            aslip-energy            eq. (11), Fig. 8
+``feasibility``       aslip-feasibility       Sec. IV-A, Fig. 9
+``errors``            aslip-errors            Sec. IV-B, Figs. 10-11
+``noise``             aslip-noise             Sec. IV-C, Fig. 12
+``cot``               aslip-cot               Sec. IV-D, eq. (15), Fig. 13
+``timing``            aslip-timing            Sec. V (timing)
+``adaptive``          aslip-adaptive          Sec. V-A/B, eqs. (16)-(18), Figs. 14-15
+``foothold_horizon``  aslip-foothold-horizon  Sec. V-C, eq. (19), Figs. 16-17
+``terrain_recovery``  aslip-terrain-recovery  Sec. VI-A, Figs. 18-19
+``rough_terrain``     aslip-rough-terrain     Sec. VI-B, Fig. 20
+``footholds``         aslip-footholds         Sec. VI-C, Fig. 21
+====================  ======================  =======================================
+
+A module ``a_b`` registers the id ``aslip-a-b``.
 """
 from .helpers import (DEG, SEED, cost_of_transport, errors_by_gamma, fig6_params, lnl_demand, params_dict,
                       percentage_errors, sample_jumps)
@@ -35,9 +35,9 @@ from .noise import aslip_noise
 from .cot import aslip_cot
 from .timing import aslip_timing
 from .adaptive import aslip_adaptive
-from .horizon import aslip_foothold_horizon
-from .recovery import aslip_terrain_recovery
-from .rough import aslip_rough_terrain
+from .foothold_horizon import aslip_foothold_horizon
+from .terrain_recovery import aslip_terrain_recovery
+from .rough_terrain import aslip_rough_terrain
 from .footholds import aslip_footholds
 
 __all__ = ["aslip_leglength", "aslip_reachable", "aslip_energy", "aslip_feasibility", "aslip_errors", "aslip_noise",

@@ -11,7 +11,7 @@ from ...terrain import rough
 from ..maps import AslipApproxMap, AslipExactMap
 from ..params import AslipParams
 from .helpers import SEED, params_dict
-from .horizon import desired_footholds
+from .foothold_horizon import desired_footholds
 
 START = (0.0, 1.4, 1.2)
 Y_DES = 1.4
