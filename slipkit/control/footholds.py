@@ -288,7 +288,21 @@ class FootholdPlanner:
 
     def control_for(self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4,
                     terrain: Piecewise | None = None) -> np.ndarray:
-        """The first control of :meth:`plan`."""
+        """The first control of :meth:`plan`.
+
+        Parameters
+        ----------
+        state : tuple of float
+            Current apex (x, y, ẋ).
+        footholds : array_like
+            Desired footholds [m], increasing.
+        j_prev : int
+            Index of the foothold the last executed jump aimed at (-1: none yet).
+        y_des : float
+            Desired apex height above the terrain [m].
+        terrain : Piecewise, optional
+            The terrain the plan assumes (default flat at 0).
+        """
         return self.plan(state, footholds, j_prev, y_des, terrain)[0].copy()
 
 
