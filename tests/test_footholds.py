@@ -219,3 +219,18 @@ def test_lm_apex_controller_plans_at_least_as_well_as_nelder_mead():
         assert np.all(u_lm >= lm._lo) and np.all(u_lm <= lm._hi) and u_nm.shape == u_lm.shape
     with pytest.raises(ParameterError, match="solver"):
         ApexController(pm, solver="bfgs")
+
+
+def test_drop_margin_survives_the_fig19_drop():
+    plant = AslipExactMap(saturation=True)
+    pm = AslipApproxMap(method="improved")
+    runs = {}
+    for dm in (0.0, 0.6):
+        runs[dm] = run_jumps(plant, ApexController(pm, solver="lm", drop_margin=dm), (0.0, 2.0, 1.3), (2.0, 1.3), 4,
+                             terrain=step(1e-6, -0.6), stance_update=True)
+    assert runs[0.0].status[0] == StepStatus.SPRING_BOTTOM_OUT          # PAPER-NOTES' prediction
+    assert all(s == StepStatus.OK for s in runs[0.6].status) and runs[0.6].cost[-1] < 1.0
+    with pytest.raises(ParameterError, match="drop_margin"):
+        ApexController(pm, drop_margin=0.5)                              # needs solver="lm"
+    with pytest.raises(ParameterError, match="drop_margin"):
+        ApexController(pm, solver="lm", drop_margin=-0.1)

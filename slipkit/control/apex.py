@@ -113,15 +113,27 @@ class ApexController:
         one batched call — compiled (:mod:`slipkit.aslip._planning`) on the approximate maps,
         ``step_batch`` on any other map.  Ties (3 inputs, 2 targets) are broken by the damped
         step from the scanned start, which is deterministic.
+    drop_margin : float, optional
+        Height uncertainty [m] (``solver="lm"`` on an approximate map only; default 0): a
+        control counts as failing unless its jump also succeeds when it lands
+        ``drop_margin`` lower than planned (a bottom-out margin against unexpected drops,
+        beyond the paper); when no scanned control survives the margin, the plan ignores it.
     """
 
     def __init__(self, planning_map: ReturnMap, theta_bounds: tuple[float, float] | None = None,
                  n_scan: int = 9, xatol: float = 1e-6, reach_tol: float = REACH_TOL,
-                 solver: str = "nelder-mead") -> None:
+                 solver: str = "nelder-mead", drop_margin: float = 0.0) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
         if not isinstance(solver, str) or solver not in ("nelder-mead", "lm"):
             raise ParameterError(f"solver = {solver!r}; allowed 'nelder-mead', 'lm'")
         self.solver = solver
+        dm = check_vector("drop_margin", drop_margin, 1, "height uncertainty below the planned ground, m")[0]
+        if dm < 0.0:
+            raise ParameterError(f"drop_margin = {dm:g} m must be >= 0")
+        if dm > 0.0 and (solver != "lm" or not hasattr(planning_map, "_P")):
+            raise ParameterError("drop_margin needs solver='lm' and an approximate planning map (compiled path)")
+        self.drop_margin = float(dm)
+        self._robust = False
         lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
         if theta_bounds is not None:
             tlo, thi = check_vector("theta_bounds", theta_bounds, 2, "touchdown-angle bounds, rad")
@@ -241,6 +253,14 @@ class ApexController:
             fn = KP.apex_rows_par if B >= 64 else KP.apex_rows
             fn(float(apex[0]), float(apex[1]), float(apex[2]), 0.0, U, P, method, only, float(tgt[0]), float(tgt[1]),
                float(self.scales[0]), float(self.scales[1]), recs, R, ok)
+            if self.drop_margin > 0.0 and self._robust:
+                # the same controls landing drop_margin lower must not fail either (bottom-out margin)
+                R2 = np.empty((B, 2))
+                ok2 = np.empty(B, dtype=np.int64)
+                fn(float(apex[0]), float(apex[1]), float(apex[2]), -self.drop_margin, U, P, method, only,
+                   float(tgt[0]), float(tgt[1]), float(self.scales[0]), float(self.scales[1]), recs, R2, ok2)
+                R[ok2 == 0] = KP.FAIL_RES
+                ok = ok & ok2
             return R, ok
         from ..aslip._planning import FAIL_RES
         b = self.planning_map.step_batch(np.repeat(apex[None, :], B, axis=0), U)
@@ -279,6 +299,14 @@ class ApexController:
         return best, cbest
 
     def _control_lm(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
+        self._robust = self.drop_margin > 0.0
+        if self._robust:
+            R, ok = self._resid(apex, tgt, self._grid)
+            if not np.any(ok):
+                self._robust = False        # no scanned control survives the margin: plan without it
+        return self._control_lm_tiers(apex, tgt)
+
+    def _control_lm_tiers(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
         # starts in tiers, stopping at the first reachable plan: the warm start alone, a 5-point scan
         # (plus the warm start), the n_scan scan, the twice-finer scan; the best plan is kept
         if getattr(self, "_coarse", None) is None:

@@ -85,13 +85,15 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
     horizons = (1, 2, 3, 4, 5, 6)
-    n_approx = 30 if quick else 1000
+    # full mode: 1,000 jumps per N on the improved map, 300 on the paper map (its long-horizon plans are 10x
+    # slower: its compounding errors make the least squares work harder); not the paper's 10,000 (time budget)
+    n_jumps = {"improved": 30, "paper": 30} if quick else {"improved": 1000, "paper": 300}
     exact_cfg = {2: 6} if quick else {1: 30, 2: 30}
     seg = 100
     res = StudyResult("aslip-foothold-horizon", params=params_dict(p), seed=SEED,
                       config=dict(terrain="flat", spacing_ell0=[0.3, 1.0], start=list(START), y_des=Y_DES,
                                   w_y=0.8, w_xd=1.0, skip=False, horizons=list(horizons),
-                                  jumps_per_approx_map_and_N=n_approx, jumps_exact_planner=exact_cfg,
+                                  jumps_per_N=n_jumps, jumps_exact_planner=exact_cfg,
                                   segment=seg, plant="exact map with actuator saturation",
                                   first_foothold="where the start apex lands with θ_TD = 100°"))
     rows = dict(map=[], N=[], jumps=[], mean_error_cm=[], median_error_cm=[], mean_plan_time_s=[],
@@ -100,7 +102,8 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
     for meth in ("paper", "improved"):
         for N in horizons:
             pl = FootholdPlanner(AslipApproxMap(p, method=meth), horizon=N)
-            e, t, fails, _ = foothold_segments(plant, pl, n_approx, seg, np.random.default_rng(SEED + N), 0.3, 1.0)
+            e, t, fails, _ = foothold_segments(plant, pl, n_jumps[meth], seg, np.random.default_rng(SEED + N), 0.3,
+                                               1.0)
             summary[(meth, N)] = (e, t, fails)
     for N, n in exact_cfg.items():
         pl = FootholdPlanner(AslipExactMap(p, saturation=True, track_work=False), horizon=N)
@@ -132,9 +135,18 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
                 "the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
                 "time budget; it plans on the plant's own model, so its error is the horizon's alone")
     res.compare("mean foothold error, approximate planner, N = 6 [cm]", "0.45 (10,000 jumps)",
-                f"improved {100 * np.mean(im6[0]):.2f}, paper {100 * np.mean(pa6[0]):.2f} "
+                f"improved {100 * np.mean(im6[0]):.3f}, paper {100 * np.mean(pa6[0]):.2f} "
                 f"over {len(im6[0])} / {len(pa6[0])} jumps",
-                f"{n_approx} jumps per (map, N), not 10,000: the whole `slipkit reproduce` must stay under 15 min")
+                f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole `slipkit reproduce` "
+                "must stay under 15 min; "
+                "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)")
+    best = min(((N, float(np.mean(summary[("improved", N)][0]))) for N in horizons if len(summary[("improved", N)][0])),
+               key=lambda v: v[1])
+    res.compare("error vs horizon, improved map", "decreases with N (Figs. 16-17)",
+                ", ".join(f"N={N}: {100 * np.mean(summary[('improved', N)][0]):.3f}" for N in horizons)
+                + f" cm; best N = {best[0]}",
+                "not monotone beyond the best N: eq. (19) trades the first jump's foothold (the only one executed) "
+                "against the heights and footholds of later jumps; more iterations do not change it")
     res.compare("median planning time per jump [ms]: approximate N = 6 vs numeric N = 2", "≈ 50 (N = 6); numeric "
                 "only N = 2 fits t << 0.5 s",
                 f"improved N = 6: {1e3 * np.median(im6[1]):.1f}; exact N = 2: "
@@ -148,7 +160,9 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
         "Fig. 17's set-up is not given: start apex (0, 1.4 m, 1.0 m/s), y_des = 1.4 m (Fig. 21's value), "
         "w_y = 0.8, w_ẋ = 1 (Fig. 21's), no skipping (each jump aims at the next foothold); the first desired "
         "foothold is where the start apex lands with θ_TD = 100°, then spacings U(0.3, 1.0) ℓ0.",
-        "Runs are 100-jump segments with fresh footholds; a failed jump ends its segment and is counted by status.",
+        "Runs are 100-jump segments with fresh footholds; a failed jump ends its segment and is counted by status; "
+        "full mode: 1,000 jumps per N on the improved map, 300 on the paper map, 30 for the exact-map planner "
+        "(N = 1, 2), not the paper's 10,000 (time budget).",
         "Optimiser: projected Levenberg–Marquardt on eq. (19) with a forward-difference Jacobian, receding "
         "horizon, shifted warm start; cold starts from a greedy sequence and a constant-control scan.",
     ]

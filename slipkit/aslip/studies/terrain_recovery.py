@@ -41,7 +41,7 @@ def _plot(res: StudyResult):
             axs[r, c].set_xlabel("ẋ [m/s]")
         axs[r, 0].set_ylabel("y [m]")
     fig.colorbar(cs, ax=axs[:2, :], label="jumps to J <= 1 % (white: failed / not recovered / blank cell)")
-    for c, upd in enumerate(("plain", "update")):
+    for c, upd in enumerate(("plain", "update", "margin")):
         f = res.tables[f"fig19_{upd}"]
         ax = axs[2, c]
         ax.semilogy(f["jump"], np.maximum(f["PE_y"], 1e-4), "ro-", ms=3, label="PE_y [%]")
@@ -50,13 +50,12 @@ def _plot(res: StudyResult):
         ax.set_title(f"Fig. 19: y = 2, ẋ = 1.3, drop 0.6 m ({upd})", fontsize=9)
         ax.set_xlabel("jump")
         ax.legend(fontsize=7)
-    f = res.tables["fig19_update"]
-    ax = axs[2, 2]
+    f = res.tables["fig19_margin"]
+    ax = axs[2, 3]
     ax.plot(f["foot_x"], f["ground"], "rx", label="foot")
     ax.plot(f["apex_x"], f["apex_y"], "b.:", label="apex")
-    ax.set_title("Fig. 19(a): apexes and footholds", fontsize=9)
+    ax.set_title("Fig. 19(a): apexes and footholds (margin)", fontsize=9)
     ax.legend(fontsize=7)
-    axs[2, 3].axis("off")
     return fig
 
 
@@ -112,9 +111,9 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
                     f"failures {a[3] or 'none'} → {b[3] or 'none'}; not within 1 % after {MAX_JUMPS} jumps: "
                     f"{a[2]} → {b[2]}; {a[1]} blank cells")
     # Fig. 19: y = 2 m, ẋ = 1.3 m/s, unforeseen drop of 0.6 m
-    for upd_name, upd in (("plain", False), ("update", True)):
-        log = run_jumps(plant, ApexController(pm, solver="lm"), (0.0, 2.0, 1.3), (2.0, 1.3), MAX_JUMPS,
-                        terrain=step(EDGE, -0.6), stance_update=upd)
+    for upd_name, upd, margin in (("plain", False, 0.0), ("update", True, 0.0), ("margin", True, 0.6)):
+        log = run_jumps(plant, ApexController(pm, solver="lm", drop_margin=margin), (0.0, 2.0, 1.3), (2.0, 1.3),
+                        MAX_JUMPS, terrain=step(EDGE, -0.6), stance_update=upd)
         n = len(log.cost)
         rel_y = log.apex[1:n + 1, 1] - log.ground[:n]
         res.tables[f"fig19_{upd_name}"] = dict(
@@ -122,12 +121,16 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
             PE_xd=100 * np.abs(log.apex[1:n + 1, 2] - 1.3) / 1.3, J=log.cost, foot_x=log.foot_x[:n],
             ground=log.ground[:n], apex_x=log.apex[1:n + 1, 0], apex_y=log.apex[1:n + 1, 1])
         k = recovery_jumps(log.cost, MAX_JUMPS)
-        res.compare(f"Fig. 19 (y = 2, ẋ = 1.3, drop 0.6 m), {'with' if upd else 'without'} ℓ_c2 update",
+        label = {"plain": "without ℓ_c2 update", "update": "with ℓ_c2 update",
+                 "margin": "with ℓ_c2 update and a 0.6 m bottom-out margin (drop_margin, beyond the paper)"}[upd_name]
+        res.compare(f"Fig. 19 (y = 2, ẋ = 1.3, drop 0.6 m), {label}",
                     "within 1 % in 5 jumps",
                     (f"within 1 % after {k} jumps" if k else "not within 1 %")
                     + (f"; stopped at jump {n + 1}: {log.status[-1].name}" if n < MAX_JUMPS else ""),
                     "PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it lands 0.6 m "
-                    "lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)")
+                    "lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)" if margin == 0.0 else
+                    "every planned control must also survive landing 0.6 m lower (used here only: applied to every "
+                    "jump it also restricts steady tracking)")
     res.decisions += [
         "Fig. 18's grid: y ∈ [1, 2.5] m × ẋ ∈ [0.5, 3] m/s (Table I), start apex = the target relative to the "
         "new ground; the step's edge is just ahead of the start apex, so the first landing is on the new ground "
@@ -135,6 +138,8 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
         "Recovery = the first jump whose eq. (16) cost is <= 1 %; the plain controller (Sec. V-A) plans on the "
         "improved approximate map with the compiled Levenberg–Marquardt solver; the plant has actuator saturation.",
         "Blank cells (Δh > 0): the start apex is less than ℓ0 above the raised ground (no room for the leg).",
+        "Beyond the paper, Fig. 19's case also runs with ApexController(drop_margin=0.6): every planned control "
+        "must also survive landing 0.6 m lower.",
         "In-stance update: ℓ_c2 re-chosen from the actual touchdown on the planning map (scan + golden section, "
         "never worse than the flight plan's ℓ_c2).",
     ]
