@@ -87,8 +87,8 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
     horizons = (1, 2, 3, 4, 5, 6)
     # full mode: 1,000 jumps per N on the improved map, 300 on the paper map (its long-horizon plans are 10x
     # slower: its compounding errors make the least squares work harder); not the paper's 10,000 (time budget)
-    n_jumps = {"improved": 30, "paper": 30} if quick else {"improved": 1000, "paper": 300}
-    exact_cfg = {2: 6} if quick else {1: 30, 2: 30}
+    n_jumps = {"improved": 20, "paper": 20} if quick else {"improved": 1000, "paper": 300}
+    exact_cfg = {2: 4} if quick else {1: 30, 2: 30}
     seg = 100
     res = StudyResult("aslip-foothold-horizon", params=params_dict(p), seed=SEED,
                       config=dict(terrain="flat", spacing_ell0=[0.3, 1.0], start=list(START), y_des=Y_DES,
@@ -120,8 +120,8 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
         rows["failed_segments"].append(sum(fails.values()))
         res.extras[f"failures_{meth}_N{N}"] = dict(fails)
     res.tables["fig17"] = {k: np.array(v) for k, v in rows.items()}
-    # Fig. 16: per-jump errors over one 100-jump segment (30 in quick mode), improved map, N = 3 and 5
-    n16 = 30 if quick else 100
+    # Fig. 16: per-jump errors over one 100-jump segment (20 in quick mode), improved map, N = 3 and 5
+    n16 = 20 if quick else 100
     f16 = {}
     for N in (3, 5):
         pl = FootholdPlanner(AslipApproxMap(p, method="improved"), horizon=N)
