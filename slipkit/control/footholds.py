@@ -95,7 +95,7 @@ class FootholdPlanner:
     """
 
     def __init__(self, planning_map: ReturnMap, horizon: int = 1, w_y: float = 0.8, w_xd: float = 1.0,
-                 skip: bool = False, max_iter: int = 30, ftol: float = 1e-8, atol: float = 1e-10,
+                 skip: bool = False, max_iter: int = 30, ftol: float = 1e-6, atol: float = 1e-10,
                  theta_bounds: tuple[float, float] | None = None) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", "FootholdPlanner")
         if isinstance(horizon, (bool, np.bool_)) or not isinstance(horizon, (int, np.integer)) or horizon < 1:
