@@ -15,6 +15,8 @@ from .helpers import params_dict
 
 STEPS = (-0.5, -0.2, 0.2, 0.5)
 MAX_JUMPS = 15
+#: controllers of the grid: the paper's (V-A), with the in-stance update (VI-A), and the adaptive one (V-B) with it
+VARIANTS = {"plain": "plain, no ℓ_c2 update", "update": "plain + ℓ_c2 update", "adaptive": "adaptive + ℓ_c2 update"}
 #: the step's edge, just ahead of the start apex: every first landing is on the new ground (the foot is ahead of
 #: the hip for θ_TD >= 90°), and the controller, which plans on the last touchdown ground, does not expect it
 EDGE = 1e-6
@@ -27,23 +29,22 @@ def recovery_jumps(cost: np.ndarray, n_planned: int) -> int | None:
 
 
 def _plot(res: StudyResult):
-    fig, axs = figure(3, 4, width=15, height=10)
+    fig, axs = figure(4, 4, width=15, height=13)
     ny, nx = res.extras["shape"]
     g = res.tables["fig18"]
     Y = np.asarray(g["y"]).reshape(ny, nx)
     X = np.asarray(g["dx"]).reshape(ny, nx)
-    for r, upd in enumerate(("plain", "update")):
+    for r, upd in enumerate(VARIANTS):
         for c, dh in enumerate(STEPS):
             n = np.asarray(g[f"{upd}_{dh:+.1f}"], dtype=float).reshape(ny, nx)
             cs = axs[r, c].pcolormesh(X, Y, n, shading="nearest", cmap="viridis", vmin=1, vmax=MAX_JUMPS)
-            axs[r, c].set_title(f"Δh = {dh:+.1f} m, {'with' if upd == 'update' else 'without'} ℓ_c2 update",
-                                fontsize=9)
+            axs[r, c].set_title(f"Δh = {dh:+.1f} m, {VARIANTS[upd]}", fontsize=8)
             axs[r, c].set_xlabel("ẋ [m/s]")
         axs[r, 0].set_ylabel("y [m]")
-    fig.colorbar(cs, ax=axs[:2, :], label="jumps to J <= 1 % (white: failed / not recovered / blank cell)")
+    fig.colorbar(cs, ax=axs[:3, :], label="jumps to J <= 1 % (white: failed / not recovered / blank cell)")
     for c, upd in enumerate(("plain", "update", "margin")):
         f = res.tables[f"fig19_{upd}"]
-        ax = axs[2, c]
+        ax = axs[3, c]
         ax.semilogy(f["jump"], np.maximum(f["PE_y"], 1e-4), "ro-", ms=3, label="PE_y [%]")
         ax.semilogy(f["jump"], np.maximum(f["PE_xd"], 1e-4), "bD-", ms=3, label="PE_ẋ [%]")
         ax.axhline(1.0, color="k", ls=":", lw=0.8)
@@ -51,7 +52,7 @@ def _plot(res: StudyResult):
         ax.set_xlabel("jump")
         ax.legend(fontsize=7)
     f = res.tables["fig19_margin"]
-    ax = axs[2, 3]
+    ax = axs[3, 3]
     ax.plot(f["foot_x"], f["ground"], "rx", label="foot")
     ax.plot(f["apex_x"], f["apex_y"], "b.:", label="apex")
     ax.set_title("Fig. 19(a): apexes and footholds (margin)", fontsize=9)
@@ -62,7 +63,7 @@ def _plot(res: StudyResult):
 @register("aslip-terrain-recovery", "Recovery from unexpected terrain steps (in-stance ℓ_c2 update)",
           "seeds/001 Sec. VI-A, Figs. 18-19", _plot)
 def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
-    from ...control import ApexController, run_jumps
+    from ...control import AdaptiveApexController, ApexController, run_jumps
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
     pm = AslipApproxMap(p, method="improved")
@@ -77,7 +78,8 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
     res.extras["shape"] = [ny, nx]
     cols: dict[str, np.ndarray] = dict(y=Y.ravel(), dx=X.ravel())
     worst, counts = {}, {}
-    for upd_name, upd in (("plain", False), ("update", True)):
+    for upd_name, upd, ctl in (("plain", False, ApexController), ("update", True, ApexController),
+                               ("adaptive", True, AdaptiveApexController)):
         for dh in STEPS:
             n_rec = np.full(ny * nx, np.nan)
             fails, blank, never = Counter(), 0, 0
@@ -85,7 +87,7 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
                 if y - dh < p.ell0:
                     blank += 1          # the leg has no room to swing over the raised ground (Fig. 18(c, d))
                     continue
-                log = run_jumps(plant, ApexController(pm, solver="lm"), (0.0, y, dx), (y, dx), MAX_JUMPS,
+                log = run_jumps(plant, ctl(pm, solver="lm"), (0.0, y, dx), (y, dx), MAX_JUMPS,
                                 terrain=step(EDGE, dh), stance_update=upd)
                 k = recovery_jumps(log.cost, MAX_JUMPS)
                 if len(log.cost) < MAX_JUMPS:
@@ -104,12 +106,14 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
                                                         else None)
     res.tables["fig18"] = cols
     for dh in STEPS:
-        a, b = counts[("plain", dh)], counts[("update", dh)]
-        res.compare(f"Δh = {dh:+.1f} m: worst jumps to 1 % (without → with ℓ_c2 update)", "<= 8 (Fig. 18)",
-                    f"{worst[('plain', dh)]} → {worst[('update', dh)]}; recovered {a[0]} → {b[0]} of "
-                    f"{ny * nx - a[1]} cells",
-                    f"failures {a[3] or 'none'} → {b[3] or 'none'}; not within 1 % after {MAX_JUMPS} jumps: "
-                    f"{a[2]} → {b[2]}; {a[1]} blank cells")
+        a, b, c = counts[("plain", dh)], counts[("update", dh)], counts[("adaptive", dh)]
+        res.compare(f"Δh = {dh:+.1f} m: worst jumps to 1 % (plain → + ℓ_c2 update → adaptive + update)",
+                    "<= 8 (Fig. 18)",
+                    f"{worst[('plain', dh)]} → {worst[('update', dh)]} → {worst[('adaptive', dh)]}; recovered "
+                    f"{a[0]} → {b[0]} → {c[0]} of {ny * nx - a[1]} cells",
+                    f"failures {a[3] or 'none'} → {b[3] or 'none'} → {c[3] or 'none'}; not within 1 % after "
+                    f"{MAX_JUMPS} jumps: {a[2]} → {b[2]} → {c[2]} (the plain controller's steady bias on the "
+                    f"saturating plant is near 1 %); {a[1]} blank cells")
     # Fig. 19: y = 2 m, ẋ = 1.3 m/s, unforeseen drop of 0.6 m
     for upd_name, upd, margin in (("plain", False, 0.0), ("update", True, 0.0), ("margin", True, 0.6)):
         log = run_jumps(plant, ApexController(pm, solver="lm", drop_margin=margin), (0.0, 2.0, 1.3), (2.0, 1.3),
@@ -136,7 +140,9 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
         "new ground; the step's edge is just ahead of the start apex, so the first landing is on the new ground "
         "and the controller (planning on the last touchdown ground) does not expect it.",
         "Recovery = the first jump whose eq. (16) cost is <= 1 %; the plain controller (Sec. V-A) plans on the "
-        "improved approximate map with the compiled Levenberg–Marquardt solver; the plant has actuator saturation.",
+        "improved approximate map with the compiled Levenberg–Marquardt solver; the plant has actuator saturation. "
+        "The paper uses V-A; the adaptive controller (V-B, σ = 0.8, from the first jump on the new ground) is run "
+        "too, since the plain controller's steady error on the saturating plant is close to the 1 % threshold.",
         "Blank cells (Δh > 0): the start apex is less than ℓ0 above the raised ground (no room for the leg).",
         "Beyond the paper, Fig. 19's case also runs with ApexController(drop_margin=0.6): every planned control "
         "must also survive landing 0.6 m lower.",
