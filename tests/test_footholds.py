@@ -234,3 +234,12 @@ def test_drop_margin_survives_the_fig19_drop():
         ApexController(pm, drop_margin=0.5)                              # needs solver="lm"
     with pytest.raises(ParameterError, match="drop_margin"):
         ApexController(pm, solver="lm", drop_margin=-0.1)
+
+
+def test_exact_map_planner_runs_through_the_generic_path():
+    plant = AslipExactMap(saturation=True)
+    pl = FootholdPlanner(AslipExactMap(saturation=True, track_work=False), horizon=2)
+    assert pl._backend is None
+    F = 0.55 + np.cumsum(np.full(10, 0.7))
+    log = run_footholds(plant, pl, (0.0, 1.4, 1.2), F, 1.4, 3)
+    assert len(log.error) == 3 and np.all(log.error[1:] < 0.05)
