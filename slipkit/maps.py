@@ -27,7 +27,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, ParameterTypeError
 from .outputs import Step, StepBatch, masked
 from .status import StepStatus
 
@@ -119,7 +119,7 @@ class KernelMap(ReturnMap):
     def _as_rows(name: str, a: Any, width: int) -> np.ndarray:
         arr = np.asarray(a)
         if arr.dtype.kind not in "fiu":
-            raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+            raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
         if arr.ndim <= 1 and arr.size == width:
             arr = arr.reshape(1, width)
         if arr.ndim != 2 or arr.shape[1] != width:

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, ParameterTypeError
 from ..maps import ReturnMap
 from ..params import check_flag, check_int, check_value
 
@@ -36,10 +36,6 @@ AslipStepBatch = OUTPUTS.batch_class("AslipStepBatch", "A batch of active-SLIP j
 AslipStep.__module__ = AslipStepBatch.__module__ = __name__
 
 
-def _bad_type(name: str, value: Any) -> TypeError:
-    return TypeError(f"{name} = {value!r} is not a real number ({type(value).__name__})")
-
-
 def _real(name: str, v: Any) -> float:
     """A finite real (the fast path for floats; everything else via check_value)."""
     if isinstance(v, float) and -_INF < v < _INF:
@@ -51,7 +47,7 @@ def _rows(name: str, a: Any, width: int) -> np.ndarray:
     """``a`` as a C-contiguous (N, width) float array; (width,) is one row.  Wrong types or shapes raise."""
     arr = np.asarray(a)
     if arr.dtype.kind not in "fiu":
-        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
+        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
                         f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
     if arr.ndim == 1 and arr.shape[0] == width:
         arr = arr.reshape(1, width)
@@ -268,7 +264,7 @@ class AslipExactMap(AslipMapBase):
         fast = check_flag("fast", fast, "AslipExactMap")
         track_work = check_flag("track_work", track_work, "AslipExactMap")
         if sensor_noise is not None and not isinstance(sensor_noise, SensorNoise):
-            raise TypeError(f"sensor_noise = {sensor_noise!r} must be a SensorNoise or None")
+            raise ParameterTypeError(f"sensor_noise = {sensor_noise!r} must be a SensorNoise or None")
         if sensor_noise is not None and saturation:
             raise ParameterError("sensor_noise and saturation cannot be combined (choose one actuator model)")
         if not isinstance(actuation, str) or actuation not in ACTUATIONS:

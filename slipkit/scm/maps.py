@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, ParameterTypeError
 from ..maps import ReturnMap
 from ..params import check_flag, check_int, check_value
 from . import _kernels as K
@@ -32,7 +32,7 @@ _INF = math.inf
 def _reals(name: str, a: Any) -> np.ndarray:
     arr = np.asarray(a)
     if arr.dtype.kind not in "fiu":
-        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
+        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
                         f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
     if arr.ndim > 1:
         raise ParameterError(f"{name} has shape {arr.shape}; expected a scalar or a 1-d array")
