@@ -208,7 +208,7 @@ def params_for(model, rng):
 
 # --------------------------------------------------------------------------- the checks
 def _fields(batch):
-    return {f.name: getattr(batch, f.name) for f in dataclasses.fields(batch) if f.name != "status"}
+    return {name: getattr(batch, name) for name in batch.field_names}
 
 
 def _same_batch(a, b):

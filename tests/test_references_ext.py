@@ -289,8 +289,8 @@ def test_noiseless_sampled_law_converges_to_ideal_pfl_at_first_order():
     assert abs(slope - 1.0) < 0.2, (err, slope)        # band: the hold error is O(h), constant drifts ±20 %
 
 
-#: the random stream: not stated in the docs; found to be numpy's legacy MT19937 seeded with ``seed``
-#: (row i of a batch: ``seed + i``), three standard normals per sample in the order θ, θ̇, ℓ, the first
+#: the random stream: numpy's legacy MT19937 seeded with the jump's seed (``SensorNoise.seed``, or the
+#: per-row ``seeds`` of a batch), three standard normals per sample in the order θ, θ̇, ℓ, the first
 #: sample at touchdown (np.random.RandomState(seed).standard_normal reproduces numba's np.random.randn)
 def _legacy(seed):
     return np.random.RandomState(seed)
@@ -319,12 +319,12 @@ def test_noisy_map_preload_energy_is_k_lnl_td_squared_over_2():
     assert rel.max() <= 1e-12, f"preload_energy differs from k l_nl_td²/2 by up to {rel.max():.3g} (relative)"
 
 
-def test_noisy_batch_row_i_uses_seed_plus_i():
+def test_noisy_batch_row_i_uses_its_seed():
     p = AslipParams.from_gamma(20)
     rng = np.random.default_rng(9)
     _, S, U = _box(24, rng)
     nz = SensorNoise(seed=100)
-    b = AslipExactMap(p, sensor_noise=nz).step_batch(S, U)
+    b = AslipExactMap(p, sensor_noise=nz).step_batch(S, U, seeds=100 + np.arange(len(S)))
     for i in range(len(S)):
         ref = noisy_jump(S[i], U[i], noise_rng=_legacy(100 + i), **_noise_kw(p, nz))
         row = b.row(i)
@@ -343,7 +343,7 @@ def test_noise_statistics_match_reference():
     apex, ctl = (0.0, 1.4, 2.0), (103 * DEG, 0.02, -0.01)
     nz = SensorNoise(sigma_theta=0.1, sigma_thetadot=0.1, sigma_ell=0.01, period=2e-3, seed=0)
     n = 160
-    b = AslipExactMap(p, sensor_noise=nz).step_batch(np.repeat([apex], n, axis=0), np.array(ctl))
+    b = AslipExactMap(p, sensor_noise=nz).step_batch(np.repeat([apex], n, axis=0), np.array(ctl), seeds=np.arange(n))
     gen = np.random.default_rng(31337)
     refs = [noisy_jump(apex, ctl, noise_rng=gen, **_noise_kw(p, nz)) for _ in range(n)]
     ok_ref = np.array([r["status"] == "OK" for r in refs])
@@ -365,7 +365,7 @@ def test_noisy_map_energy_budget(sigma):
     nz = SensorNoise(0.1 * sigma, 0.1 * sigma, 0.01 * sigma, seed=3)
     rng = np.random.default_rng(4)
     _, S, U = _box(64, rng)
-    b = AslipExactMap(p, sensor_noise=nz).step_batch(S, U)
+    b = AslipExactMap(p, sensor_noise=nz).step_batch(S, U, seeds=3 + np.arange(len(S)))
     ok = b.ok
     assert ok.sum() > 10
     A = b.apex.data[ok]

@@ -31,8 +31,8 @@ def test_exact_matches_independent_reference(p, frac, th):
     ref = reference_stride(y, th, **_kw(p))
     # failures must agree too (statuses, not assumed away); the reference does not model the leg unloading
     # under a retracting crank, and reports the next apex whatever its height
-    if s.status is StepStatus.LEG_FORCE_NONPOSITIVE:
-        event("LEG_FORCE_NONPOSITIVE (not modelled by the reference)")
+    if s.status in (StepStatus.LEG_FORCE_NONPOSITIVE, StepStatus.SPRING_BOTTOM_OUT):
+        event(f"{s.status.name} (not modelled by the reference)")
         return
     if ref is None:
         assert s.status in (StepStatus.NO_LIFTOFF, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE), s.status
@@ -106,16 +106,26 @@ def test_one_newton_step_is_the_papers_eq13():
 @given(p=scm_params(damping=False), frac=st.floats(0.02, 1.5))
 def test_energy_conserved_without_damping_and_crank_motion(p, frac):
     y = p.y_touchdown + frac * 0.5
+    # undamped, crank fixed: the largest compression x solves k x²/2 = m g (h + x); the spring (rest length
+    # l0) bottoms out when x >= l0
+    mg, h = p.m * p.g, y - p.y_touchdown
+    x_max = (mg + math.sqrt(mg * mg + 2.0 * p.k * mg * h)) / p.k
     for mp in (ScmExactMap(p), ScmExactMap(p, numeric=True), ScmApproxMap(p)):
         s = mp.step(y, p.theta1)            # θ2 = θ1: the crank does not move
-        assert s.ok
-        assert abs(s.apex - y) <= 1e-9 * y
+        if abs(x_max - p.l0) < 1e-9:
+            continue                        # on the edge: either status is right
+        assert s.status is (StepStatus.SPRING_BOTTOM_OUT if x_max >= p.l0 else StepStatus.OK), (s.status, x_max)
+        if s.ok:
+            assert abs(s.apex - y) <= 1e-9 * y
 
 
 @given(p=scm_params(damping=False, equal_links=True), frac=st.floats(0.05, 1.0))
 def test_undamped_stance_is_time_symmetric(p, frac):
     y = p.y_touchdown + frac * 0.5
     s = ScmExactMap(p).step(y, p.theta1)
+    if s.status is StepStatus.SPRING_BOTTOM_OUT:
+        event("SPRING_BOTTOM_OUT (checked in test_energy_conserved_without_damping_and_crank_motion)")
+        return
     assert s.t_liftoff == pytest.approx(2 * s.t_bottom, rel=1e-10)
     assert s.v_liftoff == pytest.approx(math.sqrt(2 * p.g * (y - p.y_touchdown)), rel=1e-10)
 

@@ -82,8 +82,8 @@ _SAT_GUARDS = (
     Guard("sat_b", +1, SWITCH, "tracking -> negative rate limit"),
     Guard("sat_c", +1, SWITCH, "ℓ_act reaches +ℓ_max: hold"),
     Guard("sat_d", +1, SWITCH, "ℓ_act reaches -ℓ_max: hold"),
-    Guard("cmd_hi", 0, RESTART, "command ℓ_nl + ℓ_c crosses +ℓ_max (reference clip kink)"),
-    Guard("cmd_lo", 0, RESTART, "command ℓ_nl + ℓ_c crosses -ℓ_max (reference clip kink)"),
+    Guard("cmd_hi", 0, SWITCH, "command ℓ_nl + ℓ_c crosses +ℓ_max (reference clip kink; v jumps)"),
+    Guard("cmd_lo", 0, SWITCH, "command ℓ_nl + ℓ_c crosses -ℓ_max (reference clip kink; v jumps)"),
 )
 _FULL_COMMON = _TERMINAL_GUARDS + (_KINK,) + _SAT_GUARDS
 FULL = HybridSystem(
@@ -518,6 +518,7 @@ def reset_full(ev, t, z, p):
         p[U_LCSEG] = p[U_TARGET]          # ramp completed
         p[U_TSEG] = t
         full_schedule(p, t)
+        settle_regime(p, t, z)            # ℓ̇_c jumps: so does v
         return 0
     if ev == G_BOTTOM:
         p[U_TB] = t
@@ -527,12 +528,16 @@ def reset_full(ev, t, z, p):
         p[U_TARGET] = p[U_LC2]
         p[U_MODE] = FULL_DECOMPRESSION
         full_schedule(p, t)
+        settle_regime(p, t, z)
         return 0
     # actuator regime switch
     l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
     reg = int(p[U_REGIME])
     lmax = p[U_LAMAX]
-    if reg == REG_TRACK:
+    if ev > G_SAT_D:
+        # the reference clip switched on or off: no forced transition, v jumps (settled below)
+        pass
+    elif reg == REG_TRACK:
         if ev == G_SAT_A:
             reg = REG_VPOS
         elif ev == G_SAT_B:
@@ -563,7 +568,68 @@ def reset_full(ev, t, z, p):
         elif v <= -p[U_VAMAX]:
             reg = REG_VNEG
     set_regime(p, reg, t, la, cmd)
+    settle_regime(p, t, z)
     return 0
+
+
+@njit(cache=True, error_model="numpy")
+def settle_regime(p, t, z):
+    """Make the actuator regime consistent with the state at t (saturated actuator only).
+
+    A switch guard that starts past its threshold never fires (Drake's rule), and v
+    jumps where the reference clip or the ℓ_c ramp switches; so after every event the
+    regime is re-checked: leave a hold when v points inward, a rate limit when |v| is
+    below it, tracking when |v| exceeds the limit or ℓ_act reaches ±ℓ_max moving out
+    (thresholds with the same hysteresis as the guards).
+    """
+    if int(p[U_SAT]) != SAT_LIMITS:
+        return
+    l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
+    lmax = p[U_LAMAX]
+    vmax = p[U_VAMAX]
+    hv = _HYST * vmax
+    G = p[U_GAIN]
+    reg = int(p[U_REGIME])
+    reg0 = reg
+    ref = min(max(cmd, -lmax), lmax)
+    dref = v - G * (ref - la)
+    for _ in range(6):
+        v = dref + G * (ref - la)
+        nxt = reg
+        if reg == REG_TRACK:
+            if la >= lmax and v > 0.0:
+                nxt = REG_HPOS
+                la = lmax
+            elif la <= -lmax and v < 0.0:
+                nxt = REG_HNEG
+                la = -lmax
+            elif v > vmax:
+                nxt = REG_VPOS
+            elif v < -vmax:
+                nxt = REG_VNEG
+        elif reg == REG_VPOS:
+            if la >= lmax:
+                nxt = REG_HPOS
+                la = lmax
+            elif v < vmax - hv:
+                nxt = REG_TRACK
+        elif reg == REG_VNEG:
+            if la <= -lmax:
+                nxt = REG_HNEG
+                la = -lmax
+            elif v > -vmax + hv:
+                nxt = REG_TRACK
+        elif reg == REG_HPOS:
+            if v < -hv:
+                nxt = REG_TRACK
+        else:
+            if v > hv:
+                nxt = REG_TRACK
+        if nxt == reg:
+            break
+        reg = nxt
+    if reg != reg0:
+        set_regime(p, reg, t, la, cmd)
 
 
 @njit(cache=True, error_model="numpy")
@@ -584,14 +650,22 @@ def _noisy_sample(t, z, p):
     thd_m = z[3] + p[U_SIGTHD] * np.random.randn()
     l_m = z[0] + p[U_SIGL] * np.random.randn()
     held = (p[U_M] / p[U_K]) * (p[U_G] * math.sin(th_m) - l_m * thd_m * thd_m)
-    p[U_HELD] = held
-    p[U_NEXT] = p[U_NEXT] + p[U_PERIOD]
     lc = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
     if int(p[U_ACT]) == ACT_PFL_ONLY:
         lc = 0.0
+    # the held ℓ_act jumps: the actuator does ½k(δ_after² - δ_before²) of work on the spring at once
+    d0 = z[0] - p[U_ELL0] - p[U_HELD] - lc
     dl = z[0] - p[U_ELL0] - held - lc
+    dw = 0.5 * p[U_K] * (dl * dl - d0 * d0)
+    z[5] += abs(dw)
+    p[U_HELD] = held
+    p[U_NEXT] = p[U_NEXT] + p[U_PERIOD]
     if dl >= 0.0:
+        # take-off at the sample: the spring leaves with ½kδ² of tension the body never gets, so the
+        # body's energy changes by -½k δ_before² (the actuator took the stored energy back)
+        z[6] -= 0.5 * p[U_K] * d0 * d0
         return STOP_TAKEOFF_SAMPLE
+    z[6] += dw
     if dl < p[U_ELLKMIN] - p[U_ELLK0]:
         return STOP_BOTTOM_OUT
     p[U_TEND] = min(p[U_SEGEND], p[U_TMAX], p[U_NEXT])

@@ -116,7 +116,17 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
             if la0 < 0.0:
                 la0 = 0.0
     e_pre = 0.5 * k * la0 * la0
-    out.preload_energy = e_pre
+    w_abs0 = e_pre
+    if sat == SAT_NOISY:
+        # the actuator is pre-positioned in flight to the exact ℓ_nl,TD (the flight is ballistic and known);
+        # at touchdown the sampled law takes over with the first noisy sample: an impulsive jump of ℓ_act,
+        # whose work ½k(la0² - ℓ_nl,TD²) on the spring is booked (signed and unsigned)
+        e_exact = 0.5 * k * out.l_nl_td * out.l_nl_td
+        w_abs0 = e_exact + abs(e_pre - e_exact)
+        e_pre_out = e_exact
+    else:
+        e_pre_out = e_pre
+    out.preload_energy = e_pre_out
     # the leg must load just after touchdown: δ(0) = -ℓ_act(0) < 0, or = 0 and falling
     if la0 == 0.0 and ld0 >= 0.0:
         out.status = S.LEG_FORCE_NONPOSITIVE
@@ -205,13 +215,14 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         p[H.U_SIGL] = nz[2]
         _flight_down(p, H.U_FL, x_a, y_a, dx_a, th_td, la0, tf, segs, cnt)
         H.full_schedule(p, 0.0)
-        z = np.array([ell0, ld0, th_td, thd0, la0, e_pre, e_pre])
+        z = np.array([ell0, ld0, th_td, thd0, la0, w_abs0, e_pre])
         if sat == SAT_LIMITS:
-            # touchdown: ℓ_act = ℓ_nl,TD clipped to ±ℓ_max; classify the regime from there
-            H.set_regime(p, H.REG_HPOS if la0 >= lact_max else H.REG_VPOS, 0.0, la0, la0)
-            l, ld, th, thd, ldd, thdd, la, lad, v, cmd = H._full_terms(0.0, z, p)
-            H.set_regime(p, H.sat_regime(la0, v, p), 0.0, la0, cmd)
-        n_err = 4
+            # touchdown: ℓ_act = ℓ_nl,TD clipped to ±ℓ_max; start tracking and settle the regime from there
+            H.set_regime(p, H.REG_TRACK, 0.0, la0, la0)
+            H.settle_regime(p, 0.0, z)
+        # saturated: the tracking transient e0 exp(-G t) (G = 40 ω) sits in the work integrand; error-control the
+        # work quadratures too (otherwise off by ~1e-4 where a clip switch starts a transient)
+        n_err = 7 if sat == SAT_LIMITS else 4
         W = np.empty((WS_ROWS, 7))
         G = np.empty((3, H.N_FULL_G))
         rc, ev, t1, hn, ns = H.run_full(p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G,

@@ -38,9 +38,11 @@ OUTPUTS = OutputSpec("aslip", [
     Out("theta_takeoff", "leg angle at take-off [rad]", _TAKEOFF),
     Out("theta_bottom", "leg angle at the bottom [rad]", _STANCE, requires="reached_bottom"),
     Out("foot_x", "foothold [m]", _TOUCHED),
-    Out("work_abs", "∫|P_act| dt + pre-load energy [J] (paper's W_act,tot)", _TAKEOFF, option="track_work"),
+    Out("work_abs", "∫|P_act| dt + pre-load energy [J] (paper's W_act,tot; with sensor noise the impulsive work "
+        "of each jump of the held ℓ_act counts too)", _TAKEOFF, option="track_work"),
     Out("work_signed", "∫P_act dt + pre-load energy [J] (= ΔE at apex)", _TAKEOFF, option="track_work"),
-    Out("preload_energy", "k ℓ_nl,TD² / 2 [J]", _STANCE),
+    Out("preload_energy", "k ℓ_nl,TD² / 2 [J]: the spring energy pre-loaded in flight (saturated: ℓ_act(TD) "
+        "clipped to ℓ_act,max)", _STANCE),
     Out("l_nl_td", "ℓ_nl at touchdown [m]", _TOUCHED),
     # kernel-internal
     Out("reached_bottom", "the stance reached its leg-length minimum", kind="b", hidden=True),

@@ -422,6 +422,7 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt
         code, tau_b, tau_lo, y_lo, v_lo = phase2(y_td, v_td, r_l, P, newton_steps)
         t0 = 0.0
         y1, v1, th_l = y_td, v_td, theta2
+        bottom_in_p1 = False
     else:
         dth = theta2 - th1
         om = omega if dth >= 0.0 else -omega
@@ -458,7 +459,20 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt
         code, tau_b, tau_lo, y_lo, v_lo = phase2(y1, v1, r_l, P, -1)
         t0 = t1
         th_l = theta_l
+        bottom_in_p1 = bottom
     out.t_bottom = t0 + tau_b
+    if code != S.OK and code != S.NO_LIFTOFF:
+        out.status = code
+        return code
+    # the spring cannot compress beyond zero length: body at or below the crank's foot end at the bottom
+    if bottom_in_p1:
+        y_b = y1
+    else:
+        sb, wdb, yeqb, a1b, a2b, b1b, b2b = _osc_coeffs(y1, v1, crank_r(th_l, l1, l2), P)
+        y_b = _osc_eval(tau_b, sb, wdb, yeqb, a1b, a2b, b1b, b2b)[0]
+    if not (y_b - crank_r(th_l, l1, l2) > 0.0):
+        out.status = S.SPRING_BOTTOM_OUT
+        return S.SPRING_BOTTOM_OUT
     if code != S.OK:
         out.status = code
         return code

@@ -197,7 +197,8 @@ class ScmExactMap(_ScmMap):
     θ - θ2                           | toward θ2 | crank reaches θ2 (explicit: |θ2 - θ1|/|ω|)
     k(y - l0 - r) + d̄ ẏ              | up        | lift-off (first crossing after the bottom)
 
-    Statuses: OK, APEX_BELOW_TOUCHDOWN, LEG_FORCE_NONPOSITIVE (leg unloads during
+    Statuses: OK, APEX_BELOW_TOUCHDOWN, SPRING_BOTTOM_OUT (the spring compresses to zero
+    length, y - r <= 0, at the bottom), LEG_FORCE_NONPOSITIVE (leg unloads during
     compression; only when the crank retracts, θ2 > θ1), NO_LIFTOFF,
     LIFTOFF_VELOCITY_NONPOSITIVE, NEXT_APEX_BELOW_TOUCHDOWN, MAX_STEPS/SOLVER_FAILED.
 
@@ -262,7 +263,8 @@ class ScmApproxMap(_ScmMap):
     ``newton_steps=n`` takes n Newton steps from 2 t_b (``n=1`` is the paper's
     eq. 13 as printed).
 
-    Statuses: OK, APEX_BELOW_TOUCHDOWN, LEG_FORCE_NONPOSITIVE (h >= 0 just after
+    Statuses: OK, APEX_BELOW_TOUCHDOWN, SPRING_BOTTOM_OUT (spring at zero length at the
+    bottom), LEG_FORCE_NONPOSITIVE (h >= 0 just after
     touchdown, possible when r2 < r1), NO_LIFTOFF, LIFTOFF_VELOCITY_NONPOSITIVE,
     NEXT_APEX_BELOW_TOUCHDOWN.
 
