@@ -87,7 +87,10 @@ def schedule_next(lc_now, target, v_c):
     d = target - lc_now
     if d == 0.0 or v_c == 0.0:
         return 0.0, 0.0
-    return (v_c if d > 0.0 else -v_c), abs(d) / v_c
+    dur = abs(d) / v_c
+    if not dur > 0.0:
+        return 0.0, 0.0          # a distance so small its ramp time underflows: nothing to ramp
+    return (v_c if d > 0.0 else -v_c), dur
 
 
 @njit(cache=True, error_model="numpy")
@@ -140,6 +143,8 @@ def takeoff_to_apex(out, t, l, ld, th, thd, x_f, g):
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(dx) and math.isfinite(dy)
             and math.isfinite(t)):
         return S.NONFINITE
+    if not (y > 0.0 and 0.0 < th < math.pi):
+        return S.NO_LIFTOFF      # the body passed the ground (a ground crossing too brief for the guard)
     if not (dx > 0.0):
         return S.NEGATIVE_FORWARD_SPEED
     if not (dy > 0.0):
