@@ -176,12 +176,15 @@ class SupportsTracking(Protocol):
     * ``control_bounds()`` -> (lo, hi): arrays of the planning box of one control;
     * ``tracked(batch)`` -> (N, m) plain array of the tracked outputs of the next apex
       (active SLIP: (y, ẋ); SLIP-SCM: y), 0 where the stride failed;
-    * ``tracked_scales`` -> (m,) scales that make the tracked outputs dimensionless in a cost.
+    * ``tracked_scales`` -> (m,) scales that make the tracked outputs dimensionless in a cost;
+    * ``tracked_state(state)`` -> (m,) the tracked outputs of one state (the apex reached).
     """
 
     def control_bounds(self) -> tuple[np.ndarray, np.ndarray]: ...
 
     def tracked(self, batch: Any) -> np.ndarray: ...
+
+    def tracked_state(self, state: Any) -> np.ndarray: ...
 
     @property
     def tracked_scales(self) -> np.ndarray: ...

@@ -104,6 +104,9 @@ class _ProtocolOnly:
     def tracked(self, batch):
         return batch.raw
 
+    def tracked_state(self, state):
+        return self.inner.tracked_state(state)
+
     @property
     def tracked_scales(self):
         return self.inner.tracked_scales
@@ -258,3 +261,13 @@ def test_deadbeat_rejects_a_non_finite_target_before_running(bad):
     assert seen == []                                           # nothing ran: no half-finished log is lost
     log = run_strides(ScmExactMap(), ctl, 0.6, [0.62, 0.61])
     assert len(log.controls) == 2 and all(s is StepStatus.OK for s in log.status)
+
+
+def test_the_apex_controllers_run_on_any_tracking_map():
+    """Bounds, outputs and scales come from the model: the one-step and adaptive controllers run on SLIP-SCM."""
+    from slipkit.scm import ScmApproxMap, ScmExactMap
+    ctl = ApexController(ScmApproxMap())
+    u = ctl.control_for(0.6, 0.62)
+    assert ctl.last_reachable and ScmApproxMap().step(0.6, float(u[0])).apex == pytest.approx(0.62, abs=1e-7)
+    log = run_jumps(ScmExactMap(), AdaptiveApexController(ScmApproxMap()), 0.6, (0.62,), 8)
+    assert len(log.cost) == 8 and log.cost[-1] < 0.1 * log.cost[0]       # the adaptation removes f̂'s bias

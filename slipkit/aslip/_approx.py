@@ -377,6 +377,7 @@ def validity(out, st, x_a, y_a, dx_a, P):
     """
     M, ell0, k, lc_max, lact_max, g = P[0], P[1], P[4], P[6], P[7], P[9]
     if out.reached_bottom > 0.5 and not (math.isfinite(out.t_bottom) and math.isfinite(out.theta_bottom)):
+        out.reached_bottom = 0.0         # the bottom fields are not defined: never leave NaN unmasked
         return S.OUTSIDE_VALIDITY
     if st == S.NO_LIFTOFF and out.t_takeoff > 0.0 and not (out.takeoff[1] > 0.0 and 0.0 < out.theta_takeoff < _PI):
         return S.OUTSIDE_VALIDITY        # the approximate take-off lies below the ground (takeoff_to_apex)

@@ -22,13 +22,14 @@ Saturated actuator (``sat = SAT_LIMITS``): ℓ_act follows
 (slot ``regime``: tracking, rate-limited ±, position-held ±), each a smooth
 vector field; the switches between them are SWITCH guards located as events
 (with a 1e-12 relative hysteresis so a switch that starts on its boundary can
-leave again), and the command clip r = clip(·) is a RESTART guard.  The
+leave again), the command clip r = clip(·) is a SWITCH guard too, and after every
+event the regime is re-settled against the state (``settle_regime``).  The
 integrator therefore never steps across a kink of the vector field.  In every
 regime ℓ_act is a closed form, so the stiff tracking lag is never integrated:
 tracking, e = r - ℓ_act obeys ė = -G e exactly, ℓ_act = r - e0 exp(-G (t - t0));
 rate-limited, ℓ_act = ℓ_act,0 ± v_max (t - t0); held, ±ℓ_max.
 
-Guards of both systems (touchdown clock): take-off δ = ℓ - ℓ0 - ℓ_act ↑,
+Guards of all three systems (touchdown clock): take-off δ = ℓ - ℓ0 - ℓ_act ↑,
 reversal ẋ ↓, bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, body on the ground y ↓ (all
 terminal), and the kink of |P_act| = k(-δ)|ℓ̇_act| (ℓ̇_act crossing 0: RESTART, so
 the ∫|P_act| quadrature never steps across it; only with work tracking).
@@ -482,22 +483,6 @@ def guards_full(t, z, p, out):
 
 
 @njit(cache=True, error_model="numpy")
-def sat_regime(la, v, p):
-    """Regime of the saturated actuator at (ℓ_act, v) (used at touchdown and when leaving a hold)."""
-    lmax = p[U_LAMAX]
-    vmax = p[U_VAMAX]
-    if la >= lmax and v > 0.0:
-        return REG_HPOS
-    if la <= -lmax and v < 0.0:
-        return REG_HNEG
-    if v >= vmax:
-        return REG_VPOS
-    if v <= -vmax:
-        return REG_VNEG
-    return REG_TRACK
-
-
-@njit(cache=True, error_model="numpy")
 def full_schedule(p, t):
     """Mode end time: the ramp end, t_max or the next sample instant, whichever first."""
     u, dur = schedule_next(p[U_LCSEG], p[U_TARGET], p[U_VC])
@@ -657,7 +642,8 @@ def _noisy_sample(t, z, p):
     d0 = z[0] - p[U_ELL0] - p[U_HELD] - lc
     dl = z[0] - p[U_ELL0] - held - lc
     dw = 0.5 * p[U_K] * (dl * dl - d0 * d0)
-    z[5] += abs(dw)
+    # unsigned work of the jump: ∫|kδ||dδ| along δ0 -> δ1, which passes through δ = 0 when the signs differ
+    z[5] += 0.5 * p[U_K] * (d0 * d0 + dl * dl) if d0 * dl < 0.0 else abs(dw)
     p[U_HELD] = held
     p[U_NEXT] = p[U_NEXT] + p[U_PERIOD]
     if dl >= 0.0:

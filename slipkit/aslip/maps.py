@@ -36,11 +36,15 @@ AslipStepBatch = OUTPUTS.batch_class("AslipStepBatch", "A batch of active-SLIP j
 AslipStep.__module__ = AslipStepBatch.__module__ = __name__
 
 
-def _real(name: str, v: Any) -> float:
-    """A finite real (the fast path for floats; everything else via check_value)."""
-    if isinstance(v, float) and -_INF < v < _INF:
+#: physical bounds of an apex state (x [m], y [m], ẋ [m/s]): far beyond any hopper, and squares stay finite
+APEX_BOUNDS = (1e9, 1e5, 1e3)
+
+
+def _real(name: str, v: Any, bound: float, unit: str) -> float:
+    """A real in [-bound, bound] (the fast path for floats; everything else via check_value)."""
+    if isinstance(v, float) and -bound <= v <= bound:
         return float(v)
-    return check_value(name, v, -_INF, _INF, "()", "", "ActiveApex")
+    return check_value(name, v, -bound, bound, "[]", unit, "ActiveApex")
 
 
 def _rows(name: str, a: Any, width: int) -> np.ndarray:
@@ -94,7 +98,8 @@ class AslipMapBase(ReturnMap):
         ct = control.tolist() if isinstance(control, np.ndarray) else control
         if not isinstance(ct, (tuple, list)) or len(ct) != 3:
             raise ParameterError(f"control = {control!r} must be (theta_td, lc1, lc2): three numbers")
-        s = (_real("apex.x", st[0]), _real("apex.y", st[1]), _real("apex.xdot", st[2]))
+        bx, by, bv = APEX_BOUNDS
+        s = (_real("apex.x", st[0], bx, "m"), _real("apex.y", st[1], by, "m"), _real("apex.xdot", st[2], bv, "m/s"))
         return s, self._check_control(ct[0], ct[1], ct[2])
 
     def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -104,9 +109,12 @@ class AslipMapBase(ReturnMap):
             U = np.ascontiguousarray(np.broadcast_to(U, S.shape))
         if S.shape[0] != U.shape[0]:
             raise ParameterError(f"apex has {S.shape[0]} rows but control has {U.shape[0]}; they must match")
-        if not np.isfinite(S).all():
-            i = int(np.flatnonzero(~np.all(np.isfinite(S), axis=1))[0])
-            raise ParameterError(f"apex[{i}] = {S[i]} is not finite")
+        inside = np.abs(S) <= np.array(APEX_BOUNDS)          # False for NaN too
+        if not inside.all():
+            i, j = (int(v[0]) for v in np.nonzero(~inside))
+            name = ("apex.x", "apex.y", "apex.xdot")[j]
+            raise ParameterError(f"{name}[{i}] = {S[i, j]} is outside [-{APEX_BOUNDS[j]:g}, {APEX_BOUNDS[j]:g}] "
+                                 "(ActiveApex; a finite, physical state)")
         th = U[:, 0]
         if not ((th > 0.0) & (th < math.pi)).all():
             i = int(np.flatnonzero(~((th > 0) & (th < math.pi)))[0])
@@ -135,7 +143,7 @@ class AslipMapBase(ReturnMap):
         """
         s, u = self._validate(apex, control)
         rec, flat, ints = OUTPUTS.scratch()
-        flat[:] = OUTPUTS._blank_flat
+        OUTPUTS.reset_scratch(flat)
         self._one(s, u, rec)
         return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
 
@@ -178,6 +186,16 @@ class AslipMapBase(ReturnMap):
         """
         return batch.values("apex")[:, 1:3]
 
+    def tracked_state(self, state: Any) -> np.ndarray:
+        """(y, ẋ) of an apex state (x, y, ẋ).
+
+        Parameters
+        ----------
+        state : tuple of float
+            Apex (x, y, ẋ).
+        """
+        return np.asarray(state, dtype=float).reshape(3)[1:3]
+
     @property
     def tracked_scales(self) -> np.ndarray:
         """(ℓ0, ℓ0/τ) with τ = 1 s: eq. (16) divides both errors by ℓ0."""
@@ -216,15 +234,17 @@ class AslipExactMap(AslipMapBase):
     Statuses: OK, APEX_BELOW_TOUCHDOWN, SPRING_TENSION_AT_TOUCHDOWN (ℓ_nl,TD < 0),
     LEG_FORCE_NONPOSITIVE (passive, ℓ̇_TD >= 0), NEGATIVE_FORWARD_SPEED, SPRING_BOTTOM_OUT,
     NO_LIFTOFF (no take-off within 4 natural periods, or the body reaches the ground),
-    LIFTOFF_VELOCITY_NONPOSITIVE, MAX_STEPS / SOLVER_FAILED.
+    LIFTOFF_VELOCITY_NONPOSITIVE, MAX_STEPS / SOLVER_FAILED / NONFINITE (numerical).
 
     Actuation: ``"pfl"`` ℓ_act = ℓ_nl + ℓ_c (eq. 4 and the two-element ℓ_c schedule);
     ``"pfl_only"`` ℓ_c ≡ 0; ``"none"`` passive SLIP.  With PFL and no saturation the
     leg length is the closed form (5)/(6) per segment and only (θ, θ̇) is integrated
-    (compiled DOP853, ``rtol``/``atol``).  ``saturation=True`` makes ℓ_act a state:
+    (compiled DOP853, ``rtol``/``atol``).  ``saturation=True`` limits the actuator:
     ℓ̇_act = clip(ṙ + G (r - ℓ_act), ±vact_max), r = clip(ℓ_nl + ℓ_c, ±lact_max)
-    (ṙ = 0 while clipped), G = 40 ω, and ℓ_act held at ±lact_max; the full state
-    (ℓ, ℓ̇, θ, θ̇, ℓ_act) is integrated.  Decisions: docs/decisions.md.
+    (ṙ = 0 while clipped), G = 40 ω, and ℓ_act held at ±lact_max; the clips are
+    regimes switched at located events, ℓ_act is a closed form within each regime,
+    and (ℓ, ℓ̇, θ, θ̇) with the work quadratures is integrated.  The stance runs on the
+    shared hybrid driver (:mod:`slipkit.aslip._fields`).  Decisions: docs/decisions.md.
 
     Parameters
     ----------
@@ -314,7 +334,7 @@ class AslipExactMap(AslipMapBase):
         else:
             sd = int(self._seeds(np.array([check_int("seed", seed, 0, 2 ** 32 - 1)]), 1)[0])
         rec, flat, ints = OUTPUTS.scratch()
-        flat[:] = OUTPUTS._blank_flat
+        OUTPUTS.reset_scratch(flat)
         K.stride_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._act, self._sat, self.fast, self.track_work,
                      self.rtol, self.atol, self._nz, sd, rec)
         return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
@@ -356,6 +376,10 @@ class AslipExactMap(AslipMapBase):
             Capacity of the record (doubled and re-run on overflow).
         """
         s, u = self._validate(apex, control)
+        max_steps = check_int("max_steps", max_steps, 1, 10 ** 8, "record")
+        max_segments = check_int("max_segments", max_segments, 1, 10 ** 8, "record")
+        if seed is not None and self.sensor_noise is None:
+            raise ParameterError("seed is only used with sensor_noise")
         sd = self._seed if seed is None else check_int("seed", seed, 0, 2 ** 32 - 1)
         if self._act == ACT_NONE:
             system, sampler = K.H.PASSIVE, K.H.sample_passive
@@ -398,6 +422,8 @@ class AslipApproxMap(AslipMapBase):
 
     Statuses: as the exact map; reversal and bottom-out are checked at 10 samples
     per segment; the actuator work is a trapezoid quadrature over those samples.
+    A physically impossible approximate result (take-off below the ground, θ_TO
+    outside (0, π), absurd work, a non-finite value, λ² <= 0) is OUTSIDE_VALIDITY.
 
     Parameters
     ----------

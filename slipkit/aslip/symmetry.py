@@ -12,7 +12,7 @@ __all__ = ["symmetric_touchdown_angle"]
 
 def symmetric_touchdown_angle(map_: AslipMapBase, apex: np.ndarray, lo: float = math.radians(90.0),
                               hi: float = math.radians(150.0), iters: int = 40) -> np.ma.MaskedArray:
-    """θ_TD per apex row such that θ(t_bottom) = π/2 (a symmetric stance), by batched bisection.
+    """θ_TD per apex row such that θ(t_bottom) = π/2 (a symmetric stance), by a batched Illinois iteration.
 
     With the leg length symmetric about the bottom (passive SLIP, or PFL with ℓ_c ≡ 0)
     θ(t_bottom) = π/2 makes the whole stance symmetric (θ_TO = π - θ_TD).  θ(t_bottom)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..maps import StepStatus
+from ..params import check_int
 from . import _approx as KA
 from ._layout import OUTPUTS
 from .maps import AslipApproxMap, AslipExactMap, AslipStep, YuLiCaiMap
@@ -54,9 +55,7 @@ def trajectory(map_: AslipExactMap | AslipApproxMap, apex, control, n: int = 200
     """
     if isinstance(map_, YuLiCaiMap) or not isinstance(map_, (AslipExactMap, AslipApproxMap)):
         raise ValueError("trajectory() needs an AslipExactMap or an AslipApproxMap")
-    n = int(n)
-    if n < 2:
-        raise ValueError(f"n = {n} must be >= 2")
+    n = check_int("n", n, 2, 10 ** 7, "trajectory samples per phase")
     p = map_.params
     if map_.is_exact:
         st, (sampler, rec, segs, cnt) = map_.record(apex, control)

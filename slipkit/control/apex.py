@@ -50,6 +50,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError
+from ..params import check_int, check_value
 from ..maps import ReturnMap, StepStatus
 from ._common import check_count, check_vector, tracking_map
 
@@ -114,8 +115,7 @@ class ApexController:
             lo[0], hi[0] = tlo, thi
         if lo.shape != hi.shape or not np.all(lo < hi):
             raise ParameterError(f"{type(planning_map).__name__}.control_bounds() = ({lo}, {hi}) is not a box lo < hi")
-        if int(n_scan) < 2:
-            raise ParameterError(f"n_scan = {n_scan} must be >= 2")
+        n_scan = check_int("n_scan", n_scan, 2, 65, "ApexController scan points per axis")
         reach_tol = check_vector("reach_tol", reach_tol, 1, "planned cost, %")[0]
         if reach_tol < 0.0:
             raise ParameterError(f"reach_tol = {reach_tol:g} % must be >= 0")
@@ -123,7 +123,7 @@ class ApexController:
         self._lo, self._hi = lo, hi
         self._centre = 0.5 * (self._lo + self._hi)
         self.scales = np.array(planning_map.tracked_scales, dtype=float).reshape(-1)
-        self.xatol = float(xatol)
+        self.xatol = check_value("xatol", xatol, 0.0, 1.0, "(]", "", "ApexController, Nelder-Mead control tolerance")
         self.reach_tol = float(reach_tol)
         axes = [np.linspace(a, b, int(n_scan)) for a, b in self.bounds]
         self._grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
@@ -226,7 +226,7 @@ class AdaptiveApexController(ApexController):
     planning_map : ReturnMap
         Planning map.
     sigma : tuple of float, optional
-        (σ1, σ2), each in (0, 1); the paper uses 0.8.
+        One gain per tracked output (active SLIP: (σ1, σ2)), each in (0, 1); default 0.8 each (the paper).
     theta_bounds : tuple of float, optional
         Touchdown-angle bounds [rad].
     n_scan : int, optional
@@ -237,17 +237,20 @@ class AdaptiveApexController(ApexController):
         Planned cost [%] up to which the commanded target counts as reachable.
     """
 
-    def __init__(self, planning_map: ReturnMap, sigma: tuple[float, float] = (0.8, 0.8),
+    def __init__(self, planning_map: ReturnMap, sigma: tuple[float, ...] | None = None,
                  theta_bounds: tuple[float, float] | None = None, n_scan: int = 9, xatol: float = 1e-6,
                  reach_tol: float = REACH_TOL) -> None:
         super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol)
-        sigma = check_vector("sigma", sigma, 2, "adaptation gains (sigma1, sigma2), paper eqs. 17-18")
-        for name, s in zip(("sigma1", "sigma2"), sigma):
-            if not (0.0 < s < 1.0):
-                raise ParameterError(f"{name} = {s:g} is outside (0, 1) (paper eqs. 17-18)")
-        self.sigma = (float(sigma[0]), float(sigma[1]))
-        self.goal: tuple[float, float] | None = None
-        self.commanded: tuple[float, float] | None = None
+        n_out = len(self.scales)
+        if sigma is None:
+            sigma = (0.8,) * n_out        # the paper's σ1 = σ2 = 0.8
+        sigma = check_vector("sigma", sigma, n_out, "adaptation gains, one per tracked output (paper eqs. 17-18)")
+        for i, s_ in enumerate(sigma):
+            if not (0.0 < s_ < 1.0):
+                raise ParameterError(f"sigma{i + 1} = {s_:g} is outside (0, 1) (paper eqs. 17-18)")
+        self.sigma = tuple(float(v) for v in sigma)
+        self.goal: tuple[float, ...] | None = None
+        self.commanded: tuple[float, ...] | None = None
 
     def control_for(self, state: Any, target: Any) -> np.ndarray:
         """The control for ``state``, planned toward the adapted target (the goal is ``target``).
@@ -259,7 +262,7 @@ class AdaptiveApexController(ApexController):
         target : tuple of float
             The true goal (y_des,0, ẋ_des,0); a new goal restarts the adaptation.
         """
-        goal = check_vector("target", target, 2, "goal (y_des,0, xdot_des,0)")
+        goal = check_vector("target", target, len(self.scales), "goal (the tracked outputs, e.g. y_des,0, xdot_des,0)")
         if self.goal is None or goal != self.goal:
             self.goal = goal
             self.commanded = goal
@@ -275,14 +278,14 @@ class AdaptiveApexController(ApexController):
         """
         if self.goal is None or self.commanded is None:
             return
-        reached = (float(next_state[1]), float(next_state[2]))
+        reached = [float(v) for v in self.planning_map.tracked_state(next_state)]
         new = []
         for c, g, s, r in zip(self.commanded, self.goal, self.sigma, reached):
             v = c - s * (r - g)
             if not self.last_reachable and abs(v - g) > abs(c - g):
                 v = c            # the plan could not reach c: do not wind the target further out
             new.append(v)
-        self.commanded = (new[0], new[1])
+        self.commanded = tuple(new)
 
 
 @dataclass
@@ -321,10 +324,11 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
         Number of jumps.
     """
     tracking_map(execution_map, "execution_map", "run_jumps")
-    x0 = np.array(check_vector("start", start, 3, "initial apex (x, y, xdot)"))
-    target = check_vector("target", target, 2, "(y_des, xdot_des)")
+    x0 = np.array(check_vector("start", start, None, "initial apex state"))
+    scales = np.asarray(execution_map.tracked_scales, dtype=float)
+    target = check_vector("target", target, len(scales), "the tracked outputs, e.g. (y_des, xdot_des)")
+    tgt = np.array(target)
     n = check_count("n", n)
-    s0, s1 = (float(v) for v in execution_map.tracked_scales)
     apex = [x0]
     ctl, cost, status, planned, reach = [], [], [], [], []
     for _ in range(n):
@@ -336,9 +340,11 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
         ctl.append(u)
         if not s.ok:
             break
-        nxt = np.array(s.apex)
+        nxt = np.atleast_1d(np.array(s.apex, dtype=float))
         controller.observe(apex[-1], u, nxt)
-        cost.append(apex_cost(nxt, target, s0, s0 / s1))
+        # eq. (16) on the model's tracked outputs and scales
+        cost.append(float(100.0 * np.hypot.reduce(np.abs((execution_map.tracked_state(nxt) - tgt) / scales))))
         apex.append(nxt)
-    return JumpLog(apex=np.array(apex), controls=np.array(ctl).reshape(-1, 3), cost=np.array(cost), status=status,
+    n_u = len(np.atleast_1d(ctl[0])) if ctl else len(controller.bounds)
+    return JumpLog(apex=np.array(apex), controls=np.array(ctl).reshape(-1, n_u), cost=np.array(cost), status=status,
                    planned_cost=np.array(planned, dtype=float), reachable=reach)

@@ -1,9 +1,14 @@
 """Compiled integration machinery shared by the models.
 
-``integrate`` (DOP853 with event location) and ``rk_step`` live in
-:mod:`slipkit.integrate._kernels`; they take numba-compiled vector fields and
-guards as arguments.  :mod:`slipkit.integrate.roots` has compiled scalar root
-finders used for closed-form event times.
+* :mod:`slipkit.integrate._kernels` — DOP853 (scipy's tableau and step control) with
+  directional event location on the dense output, guard rates for crossings hidden
+  inside a step, and optional recording of the dense output;
+  :func:`make_integrator` specialises it to a model's compiled vector field and guards
+  (closures, so numba caches them).
+* :mod:`slipkit.integrate.hybrid` — the mode/guard/reset driver every model runs on
+  (:class:`~slipkit.integrate.hybrid.HybridSystem`, :func:`~slipkit.integrate.hybrid.make_driver`,
+  :func:`~slipkit.integrate.hybrid.make_sampler`).
+* :mod:`slipkit.integrate.roots` — the one compiled bracketing root finder (Illinois).
 """
 from ._kernels import EVENT, MAX_STEPS, REACHED_END, STEP_UNDERFLOW, WS_ROWS, Integrator, make_integrator
 

@@ -323,10 +323,15 @@ def make_integrator(rhs, events):
         gbuf = G[2]
         if n_events > 0:
             events(t, y, args, g_old)
-        h_abs = min(abs(h0), abs(t_end - t0)) if t_end > t0 else 0.0
-        if h_abs <= 10.0 * abs(np.nextafter(t, np.inf) - t):
+        span = t_end - t0 if t_end > t0 else 0.0
+        ulp10 = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if not span > ulp10:
             # empty or round-off-sized interval: nothing to integrate
             return REACHED_END, max(t, t_end), y, -1, 0, h0
+        # the first step: the caller's proposal, within the interval, never below the round-off floor
+        h_abs = min(abs(h0), span) if h0 > 0.0 else span
+        if h_abs < 2.0 * ulp10:
+            h_abs = min(2.0 * ulp10, span)
         steps = 0
         while steps < max_steps:
             min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)

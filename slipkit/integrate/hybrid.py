@@ -302,6 +302,8 @@ def make_sampler(system: HybridSystem, dense_eval, observe, n_obs: int):
         y = np.zeros(n)
         F = np.empty((7, n))
         y0 = np.empty(n)
+        if ns == 0:
+            return out                 # nothing recorded
         for i in range(ts.shape[0]):
             t = ts[i]
             while s < ns - 1 and segs[s, 2] < t:
@@ -309,7 +311,7 @@ def make_sampler(system: HybridSystem, dense_eval, observe, n_obs: int):
             kind = int(segs[s, 0])
             p = segs[s, SEG_HEAD:SEG_HEAD + n_p]
             tt = min(max(t, segs[s, 1]), segs[s, 2])
-            if kind == NUMERIC:
+            if kind == NUMERIC and nk > 0:
                 while k < nk - 1 and (rec[k, 0] < s or (rec[k, 0] == s and rec[k, 1] + rec[k, 2] < tt)):
                     k += 1
                 if int(rec[k, 0]) != s:

@@ -38,7 +38,7 @@ def make_illinois(f):
             if not (a < x < b):
                 x = 0.5 * (a + b)
             fx = f(x, args)
-            if fx != fx:                      # NaN: bisect toward a
+            if fx != fx:                      # NaN: give up (the caller sees a NaN bracket end)
                 b = x
                 fb = fx
                 break

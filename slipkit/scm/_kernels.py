@@ -249,9 +249,13 @@ def phase1_closed(y_td, v_td, om, t_end, P):
             tb = closest(a, b, fa, fb)
             yb, vb = _p1_eval(tb, om, th1, s, wd, c0, pc, qc, ah, bh)
             return S.OK, tb, yb, 0.0, True
-        h = k * (y - l0 - 2.0 * l1 * math.cos(th1 + om * t)) + d * v
+        r_t = 2.0 * l1 * math.cos(th1 + om * t)
+        h = k * (y - l0 - r_t) + d * v
         if h >= 0.0:
             return S.LEG_FORCE_NONPOSITIVE, t, y, v, False
+        if not (y - r_t > 0.0):
+            # the spring length y - r reached 0 while the crank retracts (before the bottom)
+            return S.SPRING_BOTTOM_OUT, t, y, v, False
         t_prev = t
         v_prev = v
     y, v = _p1_eval(t_end, om, th1, s, wd, c0, pc, qc, ah, bh)
@@ -270,6 +274,7 @@ CRANK = HybridSystem(
         # the leg unloads: h crosses a tiny threshold upward (h is exactly 0 at touchdown when d = 0,
         # and Drake's rule would ignore a guard that starts at zero, dips and comes back within one step)
         Guard("unload", +1, TERMINAL, "h = k(y - l0 - r) + d ẏ rises through 0: the leg would pull", rates=True),
+        Guard("bottom_out", -1, TERMINAL, "the spring length y - r reaches 0", rates=True),
     ), "the crank moves from θ1 toward θ2 at |ω| until θ2 (the mode's end time t*)"),),
 )
 N_CRANK_P = CRANK.n_params
@@ -306,8 +311,11 @@ def _events(t, z, p, out):
     k, d, l0, r, th, om, acc, l1, l2 = _crank_terms(t, z, p)
     out[0] = z[1]
     out[1] = k * (z[0] - l0 - r) + d * z[1] - 1e-12 * k * l0
+    out[2] = z[0] - r
+    rd = om * crank_dr(th, l1, l2)
     out[_C_ROFF] = acc
-    out[_C_ROFF + 1] = k * (z[1] - om * crank_dr(th, l1, l2)) + d * acc
+    out[_C_ROFF + 1] = k * (z[1] - rd) + d * acc
+    out[_C_ROFF + 2] = z[1] - rd
 
 
 @njit(cache=True, error_model="numpy")
@@ -385,6 +393,8 @@ def phase1_numeric(y_td, v_td, om, t_end, P, rtol, atol, rec, segs, cnt):
     if code == R_TERMINAL:
         if ev == 0:
             return S.OK, t, z[0], 0.0, True
+        if ev == 2:
+            return S.SPRING_BOTTOM_OUT, t, z[0], z[1], False
         return S.LEG_FORCE_NONPOSITIVE, t, z[0], z[1], False
     if code == R_STOPPED:
         return S.OK, t_end, z[0], z[1], False

@@ -27,6 +27,8 @@ ScmStep.__module__ = ScmStepBatch.__module__ = __name__
 #: batches smaller than this run the serial kernel
 SERIAL_BELOW = 64
 _INF = math.inf
+#: physical bound of an apex height [m]
+Y_BOUND = 1e5
 
 
 def _reals(name: str, a: Any) -> np.ndarray:
@@ -34,8 +36,10 @@ def _reals(name: str, a: Any) -> np.ndarray:
     if arr.dtype.kind not in "fiu":
         raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
                         f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
+    if arr.ndim == 2 and arr.shape[1] == 1:
+        arr = arr[:, 0]                 # a column of one-dimensional states (as the generic controllers pass)
     if arr.ndim > 1:
-        raise ParameterError(f"{name} has shape {arr.shape}; expected a scalar or a 1-d array")
+        raise ParameterError(f"{name} has shape {arr.shape}; expected a scalar, a 1-d array or an (N, 1) column")
     return np.ascontiguousarray(arr.reshape(-1), dtype=np.float64)
 
 
@@ -58,6 +62,8 @@ class _ScmMap(ReturnMap):
     def _theta2(theta2: Any) -> float:
         if isinstance(theta2, ScmControl):
             theta2 = theta2.theta2
+        if isinstance(theta2, np.ndarray) and theta2.size == 1:
+            theta2 = theta2.reshape(())
         if isinstance(theta2, float) and 0.0 <= theta2 <= math.pi / 2:
             return float(theta2)
         return check_value("theta2", theta2, 0.0, math.pi / 2, "[]", "rad", "ScmControl, paper eq. 5",
@@ -67,9 +73,11 @@ class _ScmMap(ReturnMap):
     def _y(y_apex: Any) -> float:
         if isinstance(y_apex, ScmApex):
             y_apex = y_apex.y
-        if isinstance(y_apex, float) and -_INF < y_apex < _INF:
+        if isinstance(y_apex, np.ndarray) and y_apex.size == 1:
+            y_apex = y_apex.reshape(())
+        if isinstance(y_apex, float) and -Y_BOUND <= y_apex <= Y_BOUND:
             return float(y_apex)
-        return check_value("y_apex", y_apex, -math.inf, math.inf, "()", "m", "apex height")
+        return check_value("y_apex", y_apex, -Y_BOUND, Y_BOUND, "[]", "m", "apex height")
 
     def _validate(self, state: Any, control: Any) -> tuple[float, float]:
         return self._y(state), self._theta2(control)
@@ -83,9 +91,9 @@ class _ScmMap(ReturnMap):
             y = np.full_like(th, y[0])
         if y.shape != th.shape:
             raise ParameterError(f"y_apex has {y.size} entries but theta2 has {th.size}; they must match")
-        if not np.isfinite(y).all():
-            i = int(np.flatnonzero(~np.isfinite(y))[0])
-            raise ParameterError(f"y_apex[{i}] = {y[i]} is not finite (apex height, m)")
+        if not (np.abs(y) <= Y_BOUND).all():
+            i = int(np.flatnonzero(~(np.abs(y) <= Y_BOUND))[0])
+            raise ParameterError(f"y_apex[{i}] = {y[i]} is outside [-{Y_BOUND:g}, {Y_BOUND:g}] m (apex height)")
         bad = ~((th >= 0.0) & (th <= math.pi / 2))
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
@@ -96,7 +104,7 @@ class _ScmMap(ReturnMap):
     # -- stepping ----------------------------------------------------------
     def _step(self, state: float, control: float) -> ScmStep:
         rec, flat, ints = OUTPUTS.scratch()
-        flat[:] = OUTPUTS._blank_flat
+        OUTPUTS.reset_scratch(flat)
         K.stride_one(state, control, self._P, self._method, self._newton, self.rtol, self.atol, rec)
         return OUTPUTS.step_from_scratch(ScmStep, flat, ints)
 
@@ -115,13 +123,18 @@ class _ScmMap(ReturnMap):
             Apex height [m].
         theta2 : float
             Crank target [rad].
+        max_steps : int, optional
+            Capacity of the record of the numeric phase (doubled and re-run on overflow).
         """
         y, th = self._validate(y_apex, theta2)
-        rec, segs, cnt = K.CRANK.record_buffers(max_steps, 64)
-        out = OUTPUTS.new(1)
-        K.stride_record(y, th, self._P, self._method, self._newton, self.rtol, self.atol, out, rec, segs, cnt)
-        if cnt[2]:
-            raise RuntimeError(f"stride record overflow (more than {max_steps} steps); pass a larger max_steps")
+        max_steps = check_int("max_steps", max_steps, 1, 10 ** 8, "record")
+        while True:
+            rec, segs, cnt = K.CRANK.record_buffers(max_steps, 64)
+            out = OUTPUTS.new(1)
+            K.stride_record(y, th, self._P, self._method, self._newton, self.rtol, self.atol, out, rec, segs, cnt)
+            if cnt[2] == 0:
+                break
+            max_steps *= 2                          # overflow: a longer record, the same run again
         return OUTPUTS.make_step(ScmStep, out), (rec, segs, cnt)
 
     def step(self, y_apex: Any, theta2: Any) -> ScmStep:  # type: ignore[override]
@@ -162,6 +175,16 @@ class _ScmMap(ReturnMap):
             Result of :meth:`step_batch`.
         """
         return batch.values("apex").reshape(-1, 1)
+
+    def tracked_state(self, state: Any) -> np.ndarray:
+        """(y,) of an apex height.
+
+        Parameters
+        ----------
+        state : float
+            Apex height [m].
+        """
+        return np.asarray(state, dtype=float).reshape(1)
 
     @property
     def tracked_scales(self) -> np.ndarray:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..maps import StepStatus
+from ..params import check_int
 from . import _kernels as K
 from .maps import ScmApproxMap, ScmExactMap, ScmStep
 
@@ -54,9 +55,7 @@ def trajectory(map_: ScmExactMap | ScmApproxMap, y_apex: float, theta2: float,
     """
     if not isinstance(map_, (ScmExactMap, ScmApproxMap)):
         raise ValueError("trajectory() needs an ScmExactMap or an ScmApproxMap")
-    n = int(n)
-    if n < 2:
-        raise ValueError(f"n = {n} must be >= 2")
+    n = check_int("n", n, 2, 10 ** 7, "trajectory samples per phase")
     st, (rec, segs, cnt) = map_.record(y_apex, theta2)
     if st.status is not StepStatus.OK:
         raise ValueError(f"the stride fails: {st.status.name} ({st.status.message})")
