@@ -87,6 +87,7 @@ _SAT_GUARDS = (
     Guard("cmd_lo", 0, SWITCH, "command ℓ_nl + ℓ_c crosses -ℓ_max (reference clip kink; v jumps)"),
 )
 _FULL_COMMON = _TERMINAL_GUARDS + (_KINK,) + _SAT_GUARDS
+_BOTTOM = Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: bottom, ℓ_c target -> ℓ_c2")
 FULL = HybridSystem(
     name="aslip-stance-full",
     state=("ell", "elldot", "theta", "thetadot", "l_act", "work_abs", "work_signed"),
@@ -96,10 +97,11 @@ FULL = HybridSystem(
                                           "t_max", "t_bottom", "theta_bottom", "regime", "reg_t0", "reg_la0",
                                           "reg_e0", "work", "foot_x")
     + FLIGHT_SLOTS,
-    modes=(Mode("compression", _FULL_COMMON + (Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: bottom, "
-                                                                          "ℓ_c target -> ℓ_c2"),),
-                "before the bottom"),
-           Mode("decompression", _FULL_COMMON, "after the bottom")),
+    # the saturation guards are tested only in the saturated modes, the bottom only before it
+    modes=(Mode("compression", _TERMINAL_GUARDS + (_KINK, _BOTTOM), "before the bottom"),
+           Mode("decompression", _TERMINAL_GUARDS + (_KINK,), "after the bottom"),
+           Mode("compression_sat", _FULL_COMMON + (_BOTTOM,), "saturated actuator, before the bottom"),
+           Mode("decompression_sat", _FULL_COMMON, "saturated actuator, after the bottom")),
 )
 
 PASSIVE = HybridSystem(
@@ -136,12 +138,16 @@ U_TMAX, U_TB, U_THB, U_REGIME, U_WORK, U_FOOT, U_FL = (_U[n] for n in ("t_max", 
                                                                     "work", "foot_x", "fl0"))
 U_RT0, U_RLA0, U_RE0 = _U["reg_t0"], _U["reg_la0"], _U["reg_e0"]
 FULL_COMPRESSION, FULL_DECOMPRESSION = FULL.mode("compression"), FULL.mode("decompression")
+FULL_COMPRESSION_SAT, FULL_DECOMPRESSION_SAT = FULL.mode("compression_sat"), FULL.mode("decompression_sat")
 U_ROFF = FULL.rate_offset
 N_FULL_G = 2 * FULL.rate_offset
 G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND, G_KINK = (FULL.guard("compression", n) for n in
                                                          ("takeoff", "reversal", "bottom_out", "ground", "kink"))
-G_SAT_A, G_SAT_B, G_SAT_C, G_SAT_D = (FULL.guard("compression", n) for n in ("sat_a", "sat_b", "sat_c", "sat_d"))
+G_SAT_A, G_SAT_B, G_SAT_C, G_SAT_D = (FULL.guard("compression_sat", n) for n in ("sat_a", "sat_b", "sat_c", "sat_d"))
 G_BOTTOM = FULL.guard("compression", "bottom")
+G_BOTTOM_SAT = FULL.guard("compression_sat", "bottom")
+assert FULL.guard("compression_sat", "kink") == G_KINK and FULL_DECOMPRESSION == FULL_COMPRESSION + 1
+assert FULL_DECOMPRESSION_SAT == FULL_COMPRESSION_SAT + 1
 assert FAST.guard("stance_work", "takeoff") == G_TAKEOFF and FAST.guard("stance_work", "kink") == G_KINK
 assert (G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND) == (0, 1, 2, 3)
 
@@ -473,12 +479,12 @@ def guards_full(t, z, p, out):
     l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
     _terminal_guards(l, ld, ldd, th, thd, thdd, la, lad, (p[U_ELL0], p[U_ELLK0], p[U_ELLKMIN]), out, U_ROFF)
     out[G_KINK] = lad if p[U_WORK] > 0.5 else 1.0
-    if int(p[U_SAT]) == SAT_LIMITS:
+    mode = int(p[U_MODE])
+    if mode >= FULL_COMPRESSION_SAT:
         _sat_guards(la, v, cmd, p, out, G_SAT_A)
-    else:
-        for i in range(6):
-            out[G_SAT_A + i] = -1.0 if i < 4 else 1.0
-    if int(p[U_MODE]) == FULL_COMPRESSION:
+        if mode == FULL_COMPRESSION_SAT:
+            out[G_BOTTOM_SAT] = ld
+    elif mode == FULL_COMPRESSION:
         out[G_BOTTOM] = ld
 
 
@@ -505,13 +511,14 @@ def reset_full(ev, t, z, p):
         full_schedule(p, t)
         settle_regime(p, t, z)            # ℓ̇_c jumps: so does v
         return 0
-    if ev == G_BOTTOM:
+    mode = int(p[U_MODE])
+    if (ev == G_BOTTOM and mode == FULL_COMPRESSION) or (ev == G_BOTTOM_SAT and mode == FULL_COMPRESSION_SAT):
         p[U_TB] = t
         p[U_THB] = z[2]
         p[U_LCSEG] = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
         p[U_TSEG] = t
         p[U_TARGET] = p[U_LC2]
-        p[U_MODE] = FULL_DECOMPRESSION
+        p[U_MODE] = mode + 1              # the same actuator model, after the bottom
         full_schedule(p, t)
         settle_regime(p, t, z)
         return 0

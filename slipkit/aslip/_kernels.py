@@ -195,7 +195,8 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         p = np.zeros(H.N_FULL_P)
         for i in range(10):
             p[H.U_M + i] = P[i]
-        p[H.U_MODE] = H.FULL_COMPRESSION if pre_bottom else H.FULL_DECOMPRESSION
+        base = H.FULL_COMPRESSION_SAT if sat == SAT_LIMITS else H.FULL_COMPRESSION
+        p[H.U_MODE] = base if pre_bottom else base + 1
         p[H.U_W] = w
         p[H.U_TMAX] = t_max
         p[H.U_LC2] = lc2
