@@ -29,18 +29,13 @@ def test_exact_matches_independent_reference(p, frac, th):
     y = p.y_touchdown + frac * 0.6
     s = ScmExactMap(p).step(y, th)
     ref = reference_stride(y, th, **_kw(p))
-    # failures must agree too (statuses, not assumed away); the reference does not model the leg unloading
-    # under a retracting crank, and reports the next apex whatever its height
-    if s.status in (StepStatus.LEG_FORCE_NONPOSITIVE, StepStatus.SPRING_BOTTOM_OUT):
-        event(f"{s.status.name} (not modelled by the reference)")
-        return
+    # statuses must agree too, not be assumed away
     if ref is None:
         assert s.status in (StepStatus.NO_LIFTOFF, StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE), s.status
         return
-    if ref["apex"] <= p.y_touchdown:
-        assert s.status is StepStatus.NEXT_APEX_BELOW_TOUCHDOWN, (s.status, ref)
+    assert s.status.name == ref["status"], (s.status, ref)
+    if not s.ok:
         return
-    assert s.ok, (s.status, ref)
     assert abs(s.apex - ref["apex"]) <= APEX_TOL
     assert abs(s.v_liftoff - ref["v_liftoff"]) <= 1e-7
     assert abs(s.t_liftoff - ref["t_liftoff"]) <= 1e-8

@@ -19,7 +19,8 @@ def r_of(theta, l1, l2):
 
 def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2=0.1, g=9.81,
                      theta1=math.radians(45.0), omega=74.32, rtol=RTOL, atol=ATOL):
-    """Return dict(apex, v_liftoff, y_liftoff, t_bottom, t_liftoff) or None if it fails."""
+    """Return dict(status, apex, v_liftoff, y_liftoff, t_bottom, t_liftoff), dict(status) for a failure
+    before lift-off (LEG_FORCE_NONPOSITIVE, SPRING_BOTTOM_OUT), or None without a lift-off."""
     y_td = l0 + r_of(theta1, l1, l2)
     if y_apex <= y_td:
         return None
@@ -39,9 +40,25 @@ def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2
     t_b = None
     t0, z0 = 0.0, [y_td, v_td]
     theta_lock = theta2
+
+    def unload(t, z):          # the leg force -h reaches 0 (a retracting crank pulls the foot)
+        th = theta1 + sgn * omega * t
+        return k * (z[0] - l0 - r_of(th, l1, l2)) + d * z[1] - 1e-12 * k * l0
+    unload.terminal = True
+    unload.direction = 1
+
+    def coil(t, z):            # the spring length y - r reaches 0
+        return z[0] - r_of(theta1 + sgn * omega * t, l1, l2)
+    coil.terminal = True
+    coil.direction = -1
+
     if t_star > 0:
         sol = solve_ivp(rhs_moving, (0.0, t_star), z0, method="DOP853", rtol=rtol, atol=atol,
-                        events=bottom)
+                        events=(bottom, unload, coil))
+        if sol.t_events[1].size and (not sol.t_events[0].size or sol.t_events[1][0] < sol.t_events[0][0]):
+            return dict(status="LEG_FORCE_NONPOSITIVE")
+        if sol.t_events[2].size and (not sol.t_events[0].size or sol.t_events[2][0] < sol.t_events[0][0]):
+            return dict(status="SPRING_BOTTOM_OUT")
         if sol.t_events[0].size:
             t_b = sol.t_events[0][0]
             t0, z0 = t_b, list(sol.y_events[0][0])
@@ -58,6 +75,8 @@ def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2
                         events=bottom)
         t_b = sol.t_events[0][0]
         t0, z0 = t_b, list(sol.y_events[0][0])
+    if z0[0] - r_l <= 0.0:       # locked crank: the shortest spring is at the bottom
+        return dict(status="SPRING_BOTTOM_OUT")
 
     def liftoff(t, z):
         return k * (z[0] - l0 - r_l) + d * z[1]
@@ -69,5 +88,8 @@ def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2
     if not sol.t_events[0].size:
         return None
     y_lo, v_lo = sol.y_events[0][0]
-    return dict(apex=y_lo + v_lo ** 2 / (2 * g), v_liftoff=v_lo, y_liftoff=y_lo, t_bottom=t_b,
+    apex = y_lo + v_lo ** 2 / (2 * g)
+    status = "OK" if v_lo > 0 and apex > y_td else (
+        "LIFTOFF_VELOCITY_NONPOSITIVE" if v_lo <= 0 else "NEXT_APEX_BELOW_TOUCHDOWN")
+    return dict(status=status, apex=apex, v_liftoff=v_lo, y_liftoff=y_lo, t_bottom=t_b,
                 t_liftoff=sol.t_events[0][0])
