@@ -31,7 +31,7 @@ from .errors import ParameterError, ParameterTypeError
 from .outputs import Step, StepBatch, masked
 from .status import StepStatus
 
-__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "SupportsJacobian", "SupportsTracking",
+__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian", "SupportsTracking",
            "register_map", "registry", "check_return_map", "masked"]
 
 
@@ -92,6 +92,32 @@ class ReturnMap(ABC):
         """
 
 
+def as_rows(name: str, a: Any, width: int) -> np.ndarray:
+    """``a`` as a C-contiguous (N, width) float array; (width,) is one row.
+
+    Wrong types (strings, bools, complex, objects) raise :class:`ParameterTypeError`,
+    other shapes :class:`ParameterError`: nothing is silently reshaped or truncated.
+
+    Parameters
+    ----------
+    name : str
+        Argument name (for the message).
+    a : array_like
+        The rows.
+    width : int
+        Entries per row.
+    """
+    arr = np.asarray(a)
+    if arr.dtype.kind not in "fiu":
+        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
+                                 f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
+    if arr.ndim == 1 and arr.shape[0] == width:
+        arr = arr.reshape(1, width)
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ParameterError(f"{name} has shape {arr.shape}; expected (N, {width}) or ({width},)")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
 class KernelMap(ReturnMap):
     """A return map backed by one compiled row kernel over an :class:`~slipkit.outputs.OutputSpec`.
 
@@ -117,14 +143,7 @@ class KernelMap(ReturnMap):
 
     @staticmethod
     def _as_rows(name: str, a: Any, width: int) -> np.ndarray:
-        arr = np.asarray(a)
-        if arr.dtype.kind not in "fiu":
-            raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
-        if arr.ndim <= 1 and arr.size == width:
-            arr = arr.reshape(1, width)
-        if arr.ndim != 2 or arr.shape[1] != width:
-            raise ParameterError(f"{name} has shape {arr.shape}; expected (N, {width}) or ({width},)")
-        arr = np.ascontiguousarray(arr, dtype=np.float64)
+        arr = as_rows(name, a, width)
         if not np.isfinite(arr).all():
             raise ParameterError(f"{name} has non-finite entries")
         return arr

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError, ParameterTypeError
-from ..maps import ReturnMap
+from ..maps import ReturnMap, as_rows
 from ..params import check_flag, check_int, check_value
 
 from . import _approx as KA
@@ -45,19 +45,6 @@ def _real(name: str, v: Any, bound: float, unit: str) -> float:
     if isinstance(v, float) and -bound <= v <= bound:
         return float(v)
     return check_value(name, v, -bound, bound, "[]", unit, "ActiveApex")
-
-
-def _rows(name: str, a: Any, width: int) -> np.ndarray:
-    """``a`` as a C-contiguous (N, width) float array; (width,) is one row.  Wrong types or shapes raise."""
-    arr = np.asarray(a)
-    if arr.dtype.kind not in "fiu":
-        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
-                        f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
-    if arr.ndim == 1 and arr.shape[0] == width:
-        arr = arr.reshape(1, width)
-    if arr.ndim != 2 or arr.shape[1] != width:
-        raise ParameterError(f"{name} has shape {arr.shape}; expected (N, {width}) or ({width},)")
-    return np.ascontiguousarray(arr, dtype=np.float64)
 
 
 class AslipMapBase(ReturnMap):
@@ -103,8 +90,8 @@ class AslipMapBase(ReturnMap):
         return s, self._check_control(ct[0], ct[1], ct[2])
 
     def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
-        S = _rows("apex", states, 3)
-        U = _rows("control", controls, 3)
+        S = as_rows("apex", states, 3)
+        U = as_rows("control", controls, 3)
         if U.shape[0] == 1 and S.shape[0] > 1:
             U = np.ascontiguousarray(np.broadcast_to(U, S.shape))
         if S.shape[0] != U.shape[0]:
