@@ -22,13 +22,14 @@ Saturated actuator (``sat = SAT_LIMITS``): ℓ_act follows
 (slot ``regime``: tracking, rate-limited ±, position-held ±), each a smooth
 vector field; the switches between them are SWITCH guards located as events
 (with a 1e-12 relative hysteresis so a switch that starts on its boundary can
-leave again), and the command clip r = clip(·) is a RESTART guard.  The
+leave again), the command clip r = clip(·) is a SWITCH guard too, and after every
+event the regime is re-settled against the state (``settle_regime``).  The
 integrator therefore never steps across a kink of the vector field.  In every
 regime ℓ_act is a closed form, so the stiff tracking lag is never integrated:
 tracking, e = r - ℓ_act obeys ė = -G e exactly, ℓ_act = r - e0 exp(-G (t - t0));
 rate-limited, ℓ_act = ℓ_act,0 ± v_max (t - t0); held, ±ℓ_max.
 
-Guards of both systems (touchdown clock): take-off δ = ℓ - ℓ0 - ℓ_act ↑,
+Guards of all three systems (touchdown clock): take-off δ = ℓ - ℓ0 - ℓ_act ↑,
 reversal ẋ ↓, bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, body on the ground y ↓ (all
 terminal), and the kink of |P_act| = k(-δ)|ℓ̇_act| (ℓ̇_act crossing 0: RESTART, so
 the ∫|P_act| quadrature never steps across it; only with work tracking).
@@ -82,10 +83,11 @@ _SAT_GUARDS = (
     Guard("sat_b", +1, SWITCH, "tracking -> negative rate limit"),
     Guard("sat_c", +1, SWITCH, "ℓ_act reaches +ℓ_max: hold"),
     Guard("sat_d", +1, SWITCH, "ℓ_act reaches -ℓ_max: hold"),
-    Guard("cmd_hi", 0, RESTART, "command ℓ_nl + ℓ_c crosses +ℓ_max (reference clip kink)"),
-    Guard("cmd_lo", 0, RESTART, "command ℓ_nl + ℓ_c crosses -ℓ_max (reference clip kink)"),
+    Guard("cmd_hi", 0, SWITCH, "command ℓ_nl + ℓ_c crosses +ℓ_max (reference clip kink; v jumps)"),
+    Guard("cmd_lo", 0, SWITCH, "command ℓ_nl + ℓ_c crosses -ℓ_max (reference clip kink; v jumps)"),
 )
 _FULL_COMMON = _TERMINAL_GUARDS + (_KINK,) + _SAT_GUARDS
+_BOTTOM = Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: bottom, ℓ_c target -> ℓ_c2")
 FULL = HybridSystem(
     name="aslip-stance-full",
     state=("ell", "elldot", "theta", "thetadot", "l_act", "work_abs", "work_signed"),
@@ -95,10 +97,11 @@ FULL = HybridSystem(
                                           "t_max", "t_bottom", "theta_bottom", "regime", "reg_t0", "reg_la0",
                                           "reg_e0", "work", "foot_x")
     + FLIGHT_SLOTS,
-    modes=(Mode("compression", _FULL_COMMON + (Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: bottom, "
-                                                                          "ℓ_c target -> ℓ_c2"),),
-                "before the bottom"),
-           Mode("decompression", _FULL_COMMON, "after the bottom")),
+    # the saturation guards are tested only in the saturated modes, the bottom only before it
+    modes=(Mode("compression", _TERMINAL_GUARDS + (_KINK, _BOTTOM), "before the bottom"),
+           Mode("decompression", _TERMINAL_GUARDS + (_KINK,), "after the bottom"),
+           Mode("compression_sat", _FULL_COMMON + (_BOTTOM,), "saturated actuator, before the bottom"),
+           Mode("decompression_sat", _FULL_COMMON, "saturated actuator, after the bottom")),
 )
 
 PASSIVE = HybridSystem(
@@ -135,12 +138,16 @@ U_TMAX, U_TB, U_THB, U_REGIME, U_WORK, U_FOOT, U_FL = (_U[n] for n in ("t_max", 
                                                                     "work", "foot_x", "fl0"))
 U_RT0, U_RLA0, U_RE0 = _U["reg_t0"], _U["reg_la0"], _U["reg_e0"]
 FULL_COMPRESSION, FULL_DECOMPRESSION = FULL.mode("compression"), FULL.mode("decompression")
+FULL_COMPRESSION_SAT, FULL_DECOMPRESSION_SAT = FULL.mode("compression_sat"), FULL.mode("decompression_sat")
 U_ROFF = FULL.rate_offset
 N_FULL_G = 2 * FULL.rate_offset
 G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND, G_KINK = (FULL.guard("compression", n) for n in
                                                          ("takeoff", "reversal", "bottom_out", "ground", "kink"))
-G_SAT_A, G_SAT_B, G_SAT_C, G_SAT_D = (FULL.guard("compression", n) for n in ("sat_a", "sat_b", "sat_c", "sat_d"))
+G_SAT_A, G_SAT_B, G_SAT_C, G_SAT_D = (FULL.guard("compression_sat", n) for n in ("sat_a", "sat_b", "sat_c", "sat_d"))
 G_BOTTOM = FULL.guard("compression", "bottom")
+G_BOTTOM_SAT = FULL.guard("compression_sat", "bottom")
+assert FULL.guard("compression_sat", "kink") == G_KINK and FULL_DECOMPRESSION == FULL_COMPRESSION + 1
+assert FULL_DECOMPRESSION_SAT == FULL_COMPRESSION_SAT + 1
 assert FAST.guard("stance_work", "takeoff") == G_TAKEOFF and FAST.guard("stance_work", "kink") == G_KINK
 assert (G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND) == (0, 1, 2, 3)
 
@@ -472,29 +479,13 @@ def guards_full(t, z, p, out):
     l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
     _terminal_guards(l, ld, ldd, th, thd, thdd, la, lad, (p[U_ELL0], p[U_ELLK0], p[U_ELLKMIN]), out, U_ROFF)
     out[G_KINK] = lad if p[U_WORK] > 0.5 else 1.0
-    if int(p[U_SAT]) == SAT_LIMITS:
+    mode = int(p[U_MODE])
+    if mode >= FULL_COMPRESSION_SAT:
         _sat_guards(la, v, cmd, p, out, G_SAT_A)
-    else:
-        for i in range(6):
-            out[G_SAT_A + i] = -1.0 if i < 4 else 1.0
-    if int(p[U_MODE]) == FULL_COMPRESSION:
+        if mode == FULL_COMPRESSION_SAT:
+            out[G_BOTTOM_SAT] = ld
+    elif mode == FULL_COMPRESSION:
         out[G_BOTTOM] = ld
-
-
-@njit(cache=True, error_model="numpy")
-def sat_regime(la, v, p):
-    """Regime of the saturated actuator at (ℓ_act, v) (used at touchdown and when leaving a hold)."""
-    lmax = p[U_LAMAX]
-    vmax = p[U_VAMAX]
-    if la >= lmax and v > 0.0:
-        return REG_HPOS
-    if la <= -lmax and v < 0.0:
-        return REG_HNEG
-    if v >= vmax:
-        return REG_VPOS
-    if v <= -vmax:
-        return REG_VNEG
-    return REG_TRACK
 
 
 @njit(cache=True, error_model="numpy")
@@ -518,21 +509,27 @@ def reset_full(ev, t, z, p):
         p[U_LCSEG] = p[U_TARGET]          # ramp completed
         p[U_TSEG] = t
         full_schedule(p, t)
+        settle_regime(p, t, z)            # ℓ̇_c jumps: so does v
         return 0
-    if ev == G_BOTTOM:
+    mode = int(p[U_MODE])
+    if (ev == G_BOTTOM and mode == FULL_COMPRESSION) or (ev == G_BOTTOM_SAT and mode == FULL_COMPRESSION_SAT):
         p[U_TB] = t
         p[U_THB] = z[2]
         p[U_LCSEG] = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
         p[U_TSEG] = t
         p[U_TARGET] = p[U_LC2]
-        p[U_MODE] = FULL_DECOMPRESSION
+        p[U_MODE] = mode + 1              # the same actuator model, after the bottom
         full_schedule(p, t)
+        settle_regime(p, t, z)
         return 0
     # actuator regime switch
     l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
     reg = int(p[U_REGIME])
     lmax = p[U_LAMAX]
-    if reg == REG_TRACK:
+    if ev > G_SAT_D:
+        # the reference clip switched on or off: no forced transition, v jumps (settled below)
+        pass
+    elif reg == REG_TRACK:
         if ev == G_SAT_A:
             reg = REG_VPOS
         elif ev == G_SAT_B:
@@ -563,7 +560,68 @@ def reset_full(ev, t, z, p):
         elif v <= -p[U_VAMAX]:
             reg = REG_VNEG
     set_regime(p, reg, t, la, cmd)
+    settle_regime(p, t, z)
     return 0
+
+
+@njit(cache=True, error_model="numpy")
+def settle_regime(p, t, z):
+    """Make the actuator regime consistent with the state at t (saturated actuator only).
+
+    A switch guard that starts past its threshold never fires (Drake's rule), and v
+    jumps where the reference clip or the ℓ_c ramp switches; so after every event the
+    regime is re-checked: leave a hold when v points inward, a rate limit when |v| is
+    below it, tracking when |v| exceeds the limit or ℓ_act reaches ±ℓ_max moving out
+    (thresholds with the same hysteresis as the guards).
+    """
+    if int(p[U_SAT]) != SAT_LIMITS:
+        return
+    l, ld, th, thd, ldd, thdd, la, lad, v, cmd = _full_terms(t, z, p)
+    lmax = p[U_LAMAX]
+    vmax = p[U_VAMAX]
+    hv = _HYST * vmax
+    G = p[U_GAIN]
+    reg = int(p[U_REGIME])
+    reg0 = reg
+    ref = min(max(cmd, -lmax), lmax)
+    dref = v - G * (ref - la)
+    for _ in range(6):
+        v = dref + G * (ref - la)
+        nxt = reg
+        if reg == REG_TRACK:
+            if la >= lmax and v > 0.0:
+                nxt = REG_HPOS
+                la = lmax
+            elif la <= -lmax and v < 0.0:
+                nxt = REG_HNEG
+                la = -lmax
+            elif v > vmax:
+                nxt = REG_VPOS
+            elif v < -vmax:
+                nxt = REG_VNEG
+        elif reg == REG_VPOS:
+            if la >= lmax:
+                nxt = REG_HPOS
+                la = lmax
+            elif v < vmax - hv:
+                nxt = REG_TRACK
+        elif reg == REG_VNEG:
+            if la <= -lmax:
+                nxt = REG_HNEG
+                la = -lmax
+            elif v > -vmax + hv:
+                nxt = REG_TRACK
+        elif reg == REG_HPOS:
+            if v < -hv:
+                nxt = REG_TRACK
+        else:
+            if v > hv:
+                nxt = REG_TRACK
+        if nxt == reg:
+            break
+        reg = nxt
+    if reg != reg0:
+        set_regime(p, reg, t, la, cmd)
 
 
 @njit(cache=True, error_model="numpy")
@@ -584,14 +642,23 @@ def _noisy_sample(t, z, p):
     thd_m = z[3] + p[U_SIGTHD] * np.random.randn()
     l_m = z[0] + p[U_SIGL] * np.random.randn()
     held = (p[U_M] / p[U_K]) * (p[U_G] * math.sin(th_m) - l_m * thd_m * thd_m)
-    p[U_HELD] = held
-    p[U_NEXT] = p[U_NEXT] + p[U_PERIOD]
     lc = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
     if int(p[U_ACT]) == ACT_PFL_ONLY:
         lc = 0.0
+    # the held ℓ_act jumps: the actuator does ½k(δ_after² - δ_before²) of work on the spring at once
+    d0 = z[0] - p[U_ELL0] - p[U_HELD] - lc
     dl = z[0] - p[U_ELL0] - held - lc
+    dw = 0.5 * p[U_K] * (dl * dl - d0 * d0)
+    # unsigned work of the jump: ∫|kδ||dδ| along δ0 -> δ1, which passes through δ = 0 when the signs differ
+    z[5] += 0.5 * p[U_K] * (d0 * d0 + dl * dl) if d0 * dl < 0.0 else abs(dw)
+    p[U_HELD] = held
+    p[U_NEXT] = p[U_NEXT] + p[U_PERIOD]
     if dl >= 0.0:
+        # take-off at the sample: the spring leaves with ½kδ² of tension the body never gets, so the
+        # body's energy changes by -½k δ_before² (the actuator took the stored energy back)
+        z[6] -= 0.5 * p[U_K] * d0 * d0
         return STOP_TAKEOFF_SAMPLE
+    z[6] += dw
     if dl < p[U_ELLKMIN] - p[U_ELLK0]:
         return STOP_BOTTOM_OUT
     p[U_TEND] = min(p[U_SEGEND], p[U_TMAX], p[U_NEXT])

@@ -249,9 +249,13 @@ def phase1_closed(y_td, v_td, om, t_end, P):
             tb = closest(a, b, fa, fb)
             yb, vb = _p1_eval(tb, om, th1, s, wd, c0, pc, qc, ah, bh)
             return S.OK, tb, yb, 0.0, True
-        h = k * (y - l0 - 2.0 * l1 * math.cos(th1 + om * t)) + d * v
+        r_t = 2.0 * l1 * math.cos(th1 + om * t)
+        h = k * (y - l0 - r_t) + d * v
         if h >= 0.0:
             return S.LEG_FORCE_NONPOSITIVE, t, y, v, False
+        if not (y - r_t > 0.0):
+            # the spring length y - r reached 0 while the crank retracts (before the bottom)
+            return S.SPRING_BOTTOM_OUT, t, y, v, False
         t_prev = t
         v_prev = v
     y, v = _p1_eval(t_end, om, th1, s, wd, c0, pc, qc, ah, bh)
@@ -270,6 +274,7 @@ CRANK = HybridSystem(
         # the leg unloads: h crosses a tiny threshold upward (h is exactly 0 at touchdown when d = 0,
         # and Drake's rule would ignore a guard that starts at zero, dips and comes back within one step)
         Guard("unload", +1, TERMINAL, "h = k(y - l0 - r) + d ẏ rises through 0: the leg would pull", rates=True),
+        Guard("bottom_out", -1, TERMINAL, "the spring length y - r reaches 0", rates=True),
     ), "the crank moves from θ1 toward θ2 at |ω| until θ2 (the mode's end time t*)"),),
 )
 N_CRANK_P = CRANK.n_params
@@ -306,8 +311,11 @@ def _events(t, z, p, out):
     k, d, l0, r, th, om, acc, l1, l2 = _crank_terms(t, z, p)
     out[0] = z[1]
     out[1] = k * (z[0] - l0 - r) + d * z[1] - 1e-12 * k * l0
+    out[2] = z[0] - r
+    rd = om * crank_dr(th, l1, l2)
     out[_C_ROFF] = acc
-    out[_C_ROFF + 1] = k * (z[1] - om * crank_dr(th, l1, l2)) + d * acc
+    out[_C_ROFF + 1] = k * (z[1] - rd) + d * acc
+    out[_C_ROFF + 2] = z[1] - rd
 
 
 @njit(cache=True, error_model="numpy")
@@ -385,6 +393,8 @@ def phase1_numeric(y_td, v_td, om, t_end, P, rtol, atol, rec, segs, cnt):
     if code == R_TERMINAL:
         if ev == 0:
             return S.OK, t, z[0], 0.0, True
+        if ev == 2:
+            return S.SPRING_BOTTOM_OUT, t, z[0], z[1], False
         return S.LEG_FORCE_NONPOSITIVE, t, z[0], z[1], False
     if code == R_STOPPED:
         return S.OK, t_end, z[0], z[1], False
@@ -422,6 +432,7 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt
         code, tau_b, tau_lo, y_lo, v_lo = phase2(y_td, v_td, r_l, P, newton_steps)
         t0 = 0.0
         y1, v1, th_l = y_td, v_td, theta2
+        bottom_in_p1 = False
     else:
         dth = theta2 - th1
         om = omega if dth >= 0.0 else -omega
@@ -458,7 +469,20 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt
         code, tau_b, tau_lo, y_lo, v_lo = phase2(y1, v1, r_l, P, -1)
         t0 = t1
         th_l = theta_l
+        bottom_in_p1 = bottom
     out.t_bottom = t0 + tau_b
+    if code != S.OK and code != S.NO_LIFTOFF:
+        out.status = code
+        return code
+    # the spring cannot compress beyond zero length: body at or below the crank's foot end at the bottom
+    if bottom_in_p1:
+        y_b = y1
+    else:
+        sb, wdb, yeqb, a1b, a2b, b1b, b2b = _osc_coeffs(y1, v1, crank_r(th_l, l1, l2), P)
+        y_b = _osc_eval(tau_b, sb, wdb, yeqb, a1b, a2b, b1b, b2b)[0]
+    if not (y_b - crank_r(th_l, l1, l2) > 0.0):
+        out.status = S.SPRING_BOTTOM_OUT
+        return S.SPRING_BOTTOM_OUT
     if code != S.OK:
         out.status = code
         return code
