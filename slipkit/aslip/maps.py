@@ -39,6 +39,7 @@ AslipStep.__module__ = AslipStepBatch.__module__ = __name__
 
 #: physical bounds of an apex state (x [m], y [m], ẋ [m/s]): far beyond any hopper, and squares stay finite
 APEX_BOUNDS = (1e9, 1e5, 1e3)
+_APEX_B = np.array(APEX_BOUNDS)
 
 
 def _real(name: str, v: Any, bound: float, unit: str) -> float:
@@ -109,6 +110,9 @@ class AslipMapBase(ReturnMap):
         self.params = params
         self._P = params._kernel_args()
         self._lc_max = params.lc_max
+        lm = params.lc_max
+        self._u_lo = np.array([np.nextafter(0.0, 1.0), -lm, -lm])      # θ_TD in the open (0, π)
+        self._u_hi = np.array([np.nextafter(math.pi, 0.0), lm, lm])
         self._blank = OUTPUTS.new(1)
 
     # -- validation ------------------------------------------------------------
@@ -141,6 +145,9 @@ class AslipMapBase(ReturnMap):
             U = np.ascontiguousarray(np.broadcast_to(U, S.shape))
         if S.shape[0] != U.shape[0]:
             raise ParameterError(f"apex has {S.shape[0]} rows but control has {U.shape[0]}; they must match")
+        # one comparison per array on the common path; the messages are built only on failure
+        if (np.abs(S) <= _APEX_B).all() and ((U >= self._u_lo) & (U <= self._u_hi)).all():
+            return S, U
         inside = np.abs(S) <= np.array(APEX_BOUNDS)          # False for NaN too
         if not inside.all():
             i, j = (int(v[0]) for v in np.nonzero(~inside))
