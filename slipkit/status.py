@@ -33,6 +33,12 @@ class StepStatus(IntEnum):
     SPRING_BOTTOM_OUT = 7
     #: the actuator would have to pre-load the spring in tension at touchdown
     SPRING_TENSION_AT_TOUCHDOWN = 8
+    #: the body tipped past its allowed angle (planar hopper)
+    BODY_TIPPED = 9
+    #: the foot touched the ground during the flight after take-off (planar hopper)
+    FOOT_SCUFF = 10
+    #: the flight did not end in a touchdown within its time limit
+    NO_TOUCHDOWN = 11
     #: the integrator hit its step limit
     MAX_STEPS = 100
     #: the integrator failed (step size underflow)
@@ -64,6 +70,9 @@ _MESSAGES = {
     StepStatus.NEGATIVE_FORWARD_SPEED: "forward velocity reached zero during stance",
     StepStatus.SPRING_BOTTOM_OUT: "the spring bottomed out (shorter than its minimum length)",
     StepStatus.SPRING_TENSION_AT_TOUCHDOWN: "the actuator would pre-load the spring in tension at touchdown",
+    StepStatus.BODY_TIPPED: "the body tipped past its allowed angle",
+    StepStatus.FOOT_SCUFF: "the foot touched the ground in the flight after take-off",
+    StepStatus.NO_TOUCHDOWN: "the flight did not end in a touchdown within its time limit",
     StepStatus.MAX_STEPS: "integrator step limit reached",
     StepStatus.SOLVER_FAILED: "integrator failed (step size underflow)",
     StepStatus.NONFINITE: "a non-finite value arose in the computation",

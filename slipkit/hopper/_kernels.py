@@ -1,0 +1,188 @@
+"""Compiled kernels of the hopper's exact map: one apex-to-apex jump on the shared hybrid driver.
+
+apex (COM state + internal state) → ``down`` (hip PD to θ_TD, leg servo to ℓ0) → touchdown
+(exact plastic impact, actuator pre-positioned) → ``stance`` (PFL on the SEA, ℓ_c schedule,
+hip torque) → take-off at spring rest → ``up`` (leg retracted) → COM apex (closed-form time).
+The kernels write the record of :data:`slipkit.hopper._layout.OUTPUTS` by field name.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..integrate.hybrid import R_MAX_RESTARTS, R_MAX_STEPS, R_STOPPED, R_TERMINAL, R_UNDERFLOW
+from ..status import StepStatus as S
+from . import _fields as H
+from . import _generated as G
+
+__all__ = ["stride", "stride_rows", "stride_rows_par", "stride_one", "stride_record"]
+
+MAX_STEPS = 200000
+MAX_RESTARTS = 64
+#: flight time limit before NO_TOUCHDOWN [s]
+T_FLIGHT_MAX = 10.0
+#: stance time limit (NO_LIFTOFF) in natural periods 2π sqrt(M/k)
+STANCE_PERIODS = 4.0
+HMAX = 0.02
+
+_run = H.DRIVER.run
+N_PARAMS = H.SYSTEM.n_params
+WS_ROWS_ = H.SYSTEM.workspace()[0].shape[0]
+G_COLS = H.SYSTEM.workspace()[1].shape[1]
+
+
+@njit(cache=True, error_model="numpy")
+def apex_to_flight(a, K, z):
+    """Flight state z (body COM (hip) coordinates) from an apex record a (COM x, y, ẋ + internal state)."""
+    M, m, ll = K[0], K[1], K[4]
+    mu = m / (M + m)
+    phi, dphi, th, dth, l, dl = a[3], a[4], a[5], a[6], a[7], a[8]
+    c = math.cos(th)
+    s = math.sin(th)
+    r = l - ll
+    z[0] = a[0] + mu * r * c
+    z[1] = a[1] + mu * r * s
+    z[2] = phi
+    z[3] = th
+    z[4] = l
+    z[5] = a[2] + mu * (dl * c - r * dth * s)
+    z[6] = 0.0 + mu * (dl * s + r * dth * c)
+    z[7] = dphi
+    z[8] = dth
+    z[9] = dl
+
+
+@njit(cache=True, error_model="numpy")
+def _status(code, ev, mode):
+    if code == R_MAX_STEPS or code == R_MAX_RESTARTS:
+        return S.MAX_STEPS
+    if code == R_UNDERFLOW:
+        return S.SOLVER_FAILED
+    if code == R_STOPPED:
+        if ev == H.STOP_APEX:
+            return S.OK
+        if ev == H.STOP_NO_TOUCHDOWN:
+            return S.NO_TOUCHDOWN
+        if ev == H.STOP_TENSION:
+            return S.SPRING_TENSION_AT_TOUCHDOWN
+        if ev == H.STOP_NO_LIFTOFF:
+            return S.NO_LIFTOFF
+        if ev == H.STOP_NO_APEX:
+            return S.LIFTOFF_VELOCITY_NONPOSITIVE
+        if ev == H.STOP_UNLOADED:
+            return S.LEG_FORCE_NONPOSITIVE
+        return S.NONFINITE
+    # terminal guards
+    if mode == H.STANCE:
+        if ev == H.G_REVERSAL:
+            return S.NEGATIVE_FORWARD_SPEED
+        if ev == H.G_BOTTOM_OUT:
+            return S.SPRING_BOTTOM_OUT
+        if ev == H.G_UNLOADING:
+            return S.LEG_FORCE_NONPOSITIVE
+        return S.BODY_TIPPED
+    if mode == H.UP and ev == H.G_SCUFF:
+        return S.FOOT_SCUFF
+    return S.BODY_TIPPED
+
+
+@njit(cache=True, error_model="numpy")
+def stride(a, th_td, lc1, lc2, K, hip, sea, act, rtol, atol, out, rec, segs, cnt):
+    """One apex-to-apex jump from the apex record ``a`` (9); fills ``out`` and returns the status."""
+    p = np.zeros(N_PARAMS)
+    for i in range(K.shape[0]):
+        p[H.I_P0 + i] = K[i]
+    p[0] = H.DOWN
+    p[1] = T_FLIGHT_MAX
+    p[H.I_THTD] = th_td
+    p[H.I_LC1] = lc1
+    p[H.I_LC2] = lc2
+    p[H.I_OHIP] = hip
+    p[H.I_OSEA] = sea
+    p[H.I_OACT] = act
+    p[H.I_TSMAX] = STANCE_PERIODS * 2.0 * math.pi * math.sqrt(K[0] / K[9])
+    z = np.empty(10)
+    apex_to_flight(a, K, z)
+    out.n_torque_sat = 0.0
+    out.n_current_sat = 0.0
+    if not (z[1] - z[4] * math.sin(z[3]) > 0.0):
+        out.status = S.APEX_BELOW_TOUCHDOWN
+        return S.APEX_BELOW_TOUCHDOWN
+    W = np.empty((WS_ROWS_, 10))
+    Gw = np.empty((3, G_COLS))
+    H.init_sat_flags(z, p)
+    code, ev, t, h, n = _run(p, 0.0, z, rtol, atol, 1e-3, HMAX, MAX_STEPS, MAX_RESTARTS, W, Gw, rec, segs, cnt)
+    mode = int(p[0])
+    st = _status(code, ev, mode)
+    out.n_torque_sat = p[H.I_NTS]
+    out.n_current_sat = p[H.I_NIS]
+    touched = mode != H.DOWN or (code == R_STOPPED and ev == H.STOP_TENSION)
+    if code == R_STOPPED and ev == H.STOP_TENSION:
+        touched = True
+    if touched:
+        ttd = p[H.I_TTD]
+        out.t_touchdown = ttd
+        out.theta_touchdown = p[H.I_THTDA]
+        for i in range(6):
+            out.touchdown[i] = p[H.I_TD + i]
+        out.impact_loss = p[H.I_IMPLOSS]
+        out.foot_x = p[H.I_FOOT]
+        out.l_nl_td = p[H.I_LNLTD]
+        out.reached_bottom = p[H.I_REACHED]
+        out.t_bottom = p[H.I_TBOT] - ttd
+        if p[H.I_TTO] > 0.0:
+            out.t_takeoff = p[H.I_TTO] - ttd
+            for i in range(4):
+                out.takeoff[i] = p[H.I_COM + i]
+            for i in range(6):
+                out.takeoff_stance[i] = p[H.I_TO + i]
+        if st == S.OK:
+            out.t_apex = t - ttd
+            com = np.empty(4)
+            G.flight_com(z[0:5], z[5:10], K[0:6], com)
+            out.apex[0] = com[0]
+            out.apex[1] = com[1]
+            out.apex[2] = com[2]
+            out.apex[3] = z[2]
+            out.apex[4] = z[7]
+            out.apex[5] = z[3]
+            out.apex[6] = z[8]
+            out.apex[7] = z[4]
+            out.apex[8] = z[9]
+            for i in range(9):
+                if not math.isfinite(out.apex[i]):
+                    st = S.NONFINITE
+            if st == S.OK and not (com[2] > 0.0):
+                st = S.NEGATIVE_FORWARD_SPEED
+    out.status = st
+    return st
+
+
+@njit(cache=True, error_model="numpy")
+def stride_rows(A, U, K, hip, sea, act, rtol, atol, out):
+    """Rows of jumps, serial."""
+    rec = np.zeros((0, 1))
+    segs = np.zeros((0, 1))
+    cnt = np.zeros(3, dtype=np.int64)
+    for i in range(A.shape[0]):
+        stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, hip, sea, act, rtol, atol, out[i], rec, segs, cnt)
+    return out
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def stride_rows_par(A, U, K, hip, sea, act, rtol, atol, out):
+    """Rows of jumps on all threads."""
+    for i in prange(A.shape[0]):
+        rec = np.zeros((0, 1))
+        segs = np.zeros((0, 1))
+        cnt = np.zeros(3, dtype=np.int64)
+        stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, hip, sea, act, rtol, atol, out[i], rec, segs, cnt)
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def stride_record(a, th_td, lc1, lc2, K, hip, sea, act, rtol, atol, out, rec, segs, cnt):
+    """One jump with its run recorded (dense output) for trajectories."""
+    return stride(a, th_td, lc1, lc2, K, hip, sea, act, rtol, atol, out[0], rec, segs, cnt)
