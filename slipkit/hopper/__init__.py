@@ -1,0 +1,16 @@
+"""Planar one-legged hopper with leg mass and body inertia (seeds/001 Sec. VI-D, Fig. 22, Table II, Appendix).
+
+Public names
+------------
+HopperParams, HopperApex, HopperControl   parameters (Table II + the gains the paper leaves open), apex, control
+HopperExactMap                            the simulated map (derived equations, compiled hybrid driver)
+HopperApproxMap                           active-SLIP closed form with the Appendix's TD/TO treatment
+HopperStep, HopperStepBatch               results
+trajectory, HopperTrajectory              time series of one simulated jump
+"""
+from .maps import HopperApproxMap, HopperExactMap, HopperStep, HopperStepBatch
+from .params import HopperApex, HopperControl, HopperParams
+from .trajectory import HopperTrajectory, trajectory
+
+__all__ = ["HopperParams", "HopperApex", "HopperControl", "HopperExactMap", "HopperApproxMap", "HopperStep",
+           "HopperStepBatch", "trajectory", "HopperTrajectory"]

@@ -114,10 +114,10 @@ class HopperParams:
                          why="> 0")
     g: float = param(9.81, unit="m/s^2", range=(1e-2, 1e3), closed="[]", source="Table II", why="g > 0")
     # --- controller gains and design choices the paper does not give (docs/decisions.md)
-    kp_flight: float = param(175.0, unit="N m/rad", range=(0.0, 1e6), closed="[]",
-                             source="choice: flight hip PD to θ_TD, ≈ 12 rad/s on the 1.2 kg m² relative inertia",
+    kp_flight: float = param(750.0, unit="N m/rad", range=(0.0, 1e6), closed="[]",
+                             source="choice: flight hip PD to θ_TD, ≈ 25 rad/s on the 1.2 kg m² relative inertia",
                              why=">= 0")
-    kd_flight: float = param(30.0, unit="N m s/rad", range=(0.0, 1e6), closed="[]",
+    kd_flight: float = param(60.0, unit="N m s/rad", range=(0.0, 1e6), closed="[]",
                              source="choice: flight hip PD, critically damped", why=">= 0")
     omega_leg: float = param(40.0, unit="rad/s", range=(1e-2, 1e4), closed="[]",
                              source="choice: flight leg-length servo bandwidth (critically damped)", why="> 0")

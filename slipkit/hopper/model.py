@@ -1,0 +1,11 @@
+"""Declaration of the planar-hopper model package (read by :mod:`slipkit.models`)."""
+from ..models import ModelSpec
+
+MODEL = ModelSpec(
+    name="hopper",
+    title="Planar one-legged hopper with leg mass and body inertia (seeds/001 Sec. VI-D)",
+    maps=("maps:HopperExactMap", "maps:HopperApproxMap"),
+    studies=("studies",),
+    order=2,
+    kernels=("_generated.py", "_layout.py", "_fields.py", "_kernels.py", "_approx.py"),
+)

@@ -1,0 +1,1 @@
+"""Studies of the planar hopper (registered on import)."""
