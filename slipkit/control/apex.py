@@ -314,14 +314,18 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
     controller : ApexController
         Plans on its own map.
     start : tuple of float
-        Initial apex (x, y, ẋ).
+        Initial apex (x, y, ẋ), or a model's longer apex record that begins with them
+        (e.g. :class:`~slipkit.hopper.HopperApex`).
     target : tuple of float
         (y_des, ẋ_des).
     n : int
         Number of jumps.
     """
     tracking_map(execution_map, "execution_map", "run_jumps")
-    x0 = np.array(check_vector("start", start, 3, "initial apex (x, y, xdot)"))
+    x0 = np.array(check_vector("start", start, None, "initial apex (x, y, xdot[, model-specific apex state])"))
+    if x0.size < 3:
+        raise ParameterError(f"start = {start!r} has {x0.size} entries; it must have at least 3: (x, y, xdot), "
+                             "then any further apex state of the model (e.g. a HopperApex)")
     target = check_vector("target", target, 2, "(y_des, xdot_des)")
     n = check_count("n", n)
     s0, s1 = (float(v) for v in execution_map.tracked_scales)

@@ -1,0 +1,307 @@
+"""The planar hopper (seeds/001 Sec. VI-D): parameters, derived equations, impact, maps, reference, control."""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from slipkit.control import ApexController, run_jumps
+from slipkit.errors import ParameterError
+from slipkit.hopper import HopperApex, HopperApproxMap, HopperExactMap, HopperParams, trajectory
+from slipkit.hopper import _fields as H
+from slipkit.hopper import _generated as G
+from slipkit.maps import StepStatus, SupportsTracking, check_return_map
+
+sys.path.insert(0, str(Path(__file__).parent))
+from reference.hopper_reference import Ref  # noqa: E402
+
+P = HopperParams()
+DYN = P._dyn_args()
+#: energy/momentum drift allowed with rtol 1e-12 over one stance or flight (issue 9: <= 1e-8 relative)
+CONSERVATION_TOL = 1e-8
+#: agreement of the compiled simulator with the solve_ivp reference (both at rtol ~1e-11, the
+#: controllers have kinks the reference restarts at too): measured 1e-13 (PID) to 5e-11 (ideal), allow 20x
+REF_TOL = 1e-9
+
+
+# ---------------------------------------------------------------- parameters and state
+def test_defaults_are_table_ii():
+    assert (P.M, P.m, P.J, P.J_l, P.ell0, P.ell_l) == (10.0, 1.0, 10.0, 1.0, 1.0, 0.5)
+    assert (P.u_max, P.tau_max, P.b, P.f, P.kappa, P.m_eff, P.v_c, P.lc_max, P.lact_max) == \
+        (20.0, 50.0, 50.0, 5.0, 68.8, 10.0, 0.5, 0.05, 0.1)
+    assert P.k == pytest.approx(1962.0) and P.gamma == pytest.approx(20.0)
+    assert P.impact_ratio == pytest.approx((10.5) / 11.25)            # PAPER-NOTES: 0.933
+    assert HopperParams.from_gamma(20.0, total=True).k == pytest.approx(20 * 11 * 9.81)
+
+
+@pytest.mark.parametrize("field, value", [("M", -1.0), ("m", 0.0), ("J", math.nan), ("ell_l", 1.5),
+                                          ("ellk0", 1.2), ("tau_max", -5.0), ("k", 1e-3), ("retract", 0.6)])
+def test_bad_params_raise_naming_the_field(field, value):
+    with pytest.raises(ParameterError, match=field):
+        HopperParams(**{field: value})
+
+
+def test_apex_from_com():
+    a = HopperApex.from_com(0.5, 1.3, 1.2)
+    assert (a.x, a.y, a.dx) == (0.5, 1.3, 1.2)
+    assert a.phi == a.dphi == a.dtheta == a.dell == 0.0 and a.theta == math.pi / 2 and a.ell == 1.0
+    assert len(a) == 9
+
+
+# ---------------------------------------------------------------- the derived equations
+def test_generated_module_matches_its_digest():
+    import hashlib
+    text = Path(G.__file__).read_text()
+    body, _, tail = text.rpartition("\n#: sha256")
+    assert hashlib.sha256((body + "\n").encode()).hexdigest() in tail
+
+
+def _flight_free(t, z, kt, c0, k):
+    """Flight with a conservative hip spring τ = -kt (φ - θ + c0) and a free leg on a spring F = -k (ℓ - 1)."""
+    q, qd = z[:5], z[5:]
+    tau = -kt * (q[2] - q[3] + c0)
+    F = -k * (q[4] - 1.0)
+    qdd = np.empty(5)
+    H.flight_accel_free(q, qd, tau, F, DYN, qdd)
+    return np.r_[qd, qdd]
+
+
+def _flight_energy(z, kt, c0, k):
+    e = np.empty(1)
+    G.flight_energy(z[:5], z[5:], DYN, e)
+    return e[0] + 0.5 * kt * (z[2] - z[3] + c0) ** 2 + 0.5 * k * (z[4] - 1.0) ** 2
+
+
+def test_flight_energy_and_angular_momentum_are_conserved():
+    z0 = np.array([0.0, 1.3, 0.1, 1.6, 0.95, 1.5, 2.0, -0.5, 1.0, 0.3])
+    kt, c0, k = 30.0, -1.5, 500.0
+    sol = solve_ivp(_flight_free, (0.0, 0.6), z0, method="DOP853", rtol=1e-12, atol=1e-13, args=(kt, c0, k),
+                    dense_output=True)
+    e0 = _flight_energy(z0, kt, c0, k)
+    h = np.empty(1)
+    G.flight_hcom(z0[:5], z0[5:], DYN, h)
+    h0 = h[0]
+    for t in np.linspace(0.0, 0.6, 7):
+        z = sol.sol(t)
+        assert abs(_flight_energy(z, kt, c0, k) - e0) <= CONSERVATION_TOL * abs(e0)
+        G.flight_hcom(z[:5], z[5:], DYN, h)
+        assert abs(h[0] - h0) <= CONSERVATION_TOL * max(1.0, abs(h0))
+        com = np.empty(4)
+        G.flight_com(z[:5], z[5:], DYN, com)
+        com0 = np.empty(4)
+        G.flight_com(z0[:5], z0[5:], DYN, com0)
+        assert com[2] == pytest.approx(com0[2], abs=1e-9)                    # the COM is ballistic
+        assert com[3] == pytest.approx(com0[3] - 9.81 * t, abs=1e-9)
+
+
+def test_flight_momentum_with_the_servo_and_pd_of_the_map():
+    """The map's flight (hip PD, leg servo: internal forces) keeps the COM angular momentum."""
+    p = np.zeros(H.SYSTEM.n_params)
+    p[H.I_P0:H.I_P0 + len(P._kernel_args())] = P._kernel_args()
+    p[0] = H.UP
+    p[H.I_THTD] = 1.8
+    z0 = np.array([0.0, 1.3, 0.05, 1.3, 1.03, 1.5, 2.0, -0.3, -1.0, 0.3])
+
+    def f(t, z):
+        out = np.empty(10)
+        H.rhs(t, z, p, out)
+        return out
+    sol = solve_ivp(f, (0.0, 0.05), z0, method="DOP853", rtol=1e-12, atol=1e-13)   # before the PD saturates
+    h = np.empty(1)
+    G.flight_hcom(z0[:5], z0[5:], DYN, h)
+    h0 = h[0]
+    G.flight_hcom(sol.y[:5, -1], sol.y[5:, -1], DYN, h)
+    assert abs(h[0] - h0) <= CONSERVATION_TOL * max(1.0, abs(h0))
+    assert abs(sol.y[4, -1] - z0[4]) > 1e-3                                  # the servo did move the leg
+
+
+def test_stance_energy_is_conserved_with_the_actuator_frozen():
+    la, k = 0.03, P.k
+
+    def f(t, z):
+        qdd = np.empty(3)
+        H.stance_accel(z[:3], z[3:], 0.0, k * (1.0 + la - z[1]), DYN, qdd)
+        return np.r_[z[3:], qdd]
+
+    def energy(z):
+        e = np.empty(1)
+        G.stance_energy(z[:3], z[3:], DYN, e)
+        return e[0] + 0.5 * k * (z[1] - 1.0 - la) ** 2
+    z0 = np.array([1.75, 1.0, 0.02, -1.0, -2.8, 0.1])
+    sol = solve_ivp(f, (0.0, 0.25), z0, method="DOP853", rtol=1e-12, atol=1e-13, dense_output=True)
+    e0 = energy(z0)
+    for t in np.linspace(0, 0.25, 6):
+        assert abs(energy(sol.sol(t)) - e0) <= CONSERVATION_TOL * abs(e0)
+
+
+def test_stance_leg_length_equation_is_slip_eq3_with_the_body_mass():
+    """M ℓ̈ = F + M ℓ θ̇² - M g sin θ whatever the leg's mass, inertia and the hip torque (PAPER-NOTES)."""
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        dyn = np.array([rng.uniform(1, 50), rng.uniform(0.01, 5), rng.uniform(0.1, 20), rng.uniform(0, 3),
+                        rng.uniform(0, 0.9), 9.81])
+        q = np.array([rng.uniform(1.0, 2.1), rng.uniform(0.6, 1.1), rng.uniform(-0.5, 0.5)])
+        qd = rng.normal(size=3)
+        tau, F = rng.normal() * 20, rng.uniform(0, 800)
+        qdd = np.empty(3)
+        H.stance_accel(q, qd, tau, F, dyn, qdd)
+        M = dyn[0]
+        assert qdd[1] == pytest.approx((F + M * q[1] * qd[0] ** 2 - M * 9.81 * math.sin(q[0])) / M, rel=1e-13)
+        Is = M * q[1] ** 2 + dyn[1] * dyn[4] ** 2 + dyn[3]
+        assert qdd[0] == pytest.approx((-tau - 2 * M * q[1] * qd[1] * qd[0] - (M * q[1] + dyn[1] * dyn[4]) * 9.81
+                                        * math.cos(q[0])) / Is, rel=1e-12)
+
+
+def test_ideal_pfl_stance_follows_the_closed_form():
+    """Under ideal PFL with ℓ_c ≡ 0 the simulated leg length is ℓ0 + A cos ωt + B sin ωt (eq. 6) exactly."""
+    m = HopperExactMap(actuator="ideal")
+    s = m.step((0.0, 1.3, 1.4), (math.radians(100), 0.0, 0.0))
+    assert s.ok
+    th, l0, _, thd, ld0, _ = s.touchdown
+    w = math.sqrt(P.k / P.M)
+    A, B = l0 - P.ell0, ld0 / w
+    # bottom: ℓ̇ = ω(-A sin ωt + B cos ωt) = 0, first root with ℓ̇ rising
+    tb = (math.atan2(B, A) % math.pi) / w
+    assert s.t_bottom == pytest.approx(tb, abs=1e-9)
+    t = s.t_takeoff
+    l_to, ld_to = s.takeoff_stance[1], s.takeoff_stance[4]
+    assert l_to == pytest.approx(P.ell0 + A * math.cos(w * t) + B * math.sin(w * t), abs=1e-9)
+    assert ld_to == pytest.approx(w * (-A * math.sin(w * t) + B * math.cos(w * t)), abs=1e-8)
+
+
+# ---------------------------------------------------------------- the touchdown impact
+def test_closed_form_impact_equals_the_general_impulse_solution_and_loses_energy():
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        zf = np.array([0.0, 1.0, rng.uniform(-0.3, 0.3), rng.uniform(1.4, 2.1), rng.uniform(0.9, 1.05),
+                       rng.uniform(0.3, 3), rng.uniform(-4, -0.5), rng.normal(), rng.normal(), rng.normal() * 0.3])
+        post = np.empty(6)
+        H.impact_exact(zf, DYN, post)
+        qd = np.empty(5)
+        H.impact_general(zf, DYN, qd)
+        th, l = zf[3], zf[4]
+        c, s = math.cos(th), math.sin(th)
+        # the general solution in stance coordinates: the foot is at rest, the body moves by (ℓ̇, θ̇) about it
+        assert qd[3] == pytest.approx(post[3], rel=1e-10, abs=1e-12)
+        assert qd[4] == pytest.approx(post[4], rel=1e-10, abs=1e-12)
+        assert qd[0] * c + qd[1] * s == pytest.approx(post[4], rel=1e-10, abs=1e-12)
+        assert qd[2] == pytest.approx(post[5], rel=1e-12, abs=1e-14)
+        foot_v = np.empty(4)
+        G.flight_foot(zf[:5], qd, DYN, foot_v)
+        assert abs(foot_v[2]) < 1e-10 and abs(foot_v[3]) < 1e-10
+        # energy: lost, and by the impulse's work (Kelvin: ΔT = -½ Δq̇ᵀ M Δq̇ for a plastic impact)
+        e0, e1 = np.empty(1), np.empty(1)
+        G.flight_energy(zf[:5], zf[5:], DYN, e0)
+        zs = np.r_[post[:3], post[3:]]
+        G.stance_energy(zs[:3], zs[3:], DYN, e1)
+        Mm = np.empty((5, 5))
+        G.flight_mass(zf[:5], DYN, Mm)
+        dq = qd - zf[5:]
+        assert e0[0] - e1[0] == pytest.approx(0.5 * dq @ Mm @ dq, rel=1e-9)
+        assert e0[0] - e1[0] > 0
+
+
+def test_impact_scales_the_tangential_speed_as_paper_notes_say():
+    """Leg not rotating: v_θ⁺ = (Mℓ0 + mℓ_l)ℓ0/(Mℓ0² + mℓ_l² + J_l) v_θ⁻, v_r kept; ~9-10 % of KE lost."""
+    th = math.radians(100)
+    v = np.array([1.5, -2.0])
+    zf = np.array([0.0, 1.0, 0.0, th, 1.0, v[0], v[1], 0.0, 0.0, 0.0])
+    post = np.empty(6)
+    H.impact_exact(zf, DYN, post)
+    er, et = np.array([math.cos(th), math.sin(th)]), np.array([-math.sin(th), math.cos(th)])
+    assert post[4] == pytest.approx(v @ er)
+    assert post[3] * 1.0 == pytest.approx(P.impact_ratio * (v @ et))
+    s = HopperExactMap().step((0.0, 1.3, 1.5), (math.radians(100), 0.0, 0.0))
+    ke = 0.5 * (P.M + P.m) * (1.5 ** 2 + 2 * 9.81 * (1.3 - 0.95 * math.sin(s.theta_touchdown)))
+    assert 0.05 < s.impact_loss / ke < 0.15
+
+
+# ---------------------------------------------------------------- the maps
+@pytest.fixture(scope="module")
+def exact():
+    return HopperExactMap()
+
+
+def test_exact_map_contract(exact):
+    assert isinstance(exact, SupportsTracking)
+    check_return_map(exact, n=12)
+
+
+@pytest.mark.parametrize("impact", ["paper", "exact"])
+@pytest.mark.parametrize("method", ["paper", "improved"])
+def test_approx_map_contract(impact, method):
+    m = HopperApproxMap(impact=impact, method=method)
+    assert isinstance(m, SupportsTracking)
+    res = check_return_map(m, n=48)
+    assert res["status_counts"].get("OK", 0) > 5
+
+
+def test_com_apex_and_full_apex_inputs_agree(exact):
+    u = (math.radians(100), 0.01, 0.0)
+    a = exact.step((0.0, 1.3, 1.5), u)
+    b = exact.step(HopperApex.from_com(0.0, 1.3, 1.5), u)
+    assert a.apex == b.apex
+    assert isinstance(a.apex, HopperApex)
+
+
+def test_map_does_not_depend_on_x(exact):
+    u = (math.radians(102), 0.02, -0.01)
+    a, b = exact.step((0.0, 1.3, 1.5), u), exact.step((5.0, 1.3, 1.5), u)
+    assert a.apex.x + 5.0 == pytest.approx(b.apex.x, abs=1e-9)
+    assert np.allclose(a.apex[1:], b.apex[1:], atol=1e-9)
+
+
+@pytest.mark.parametrize("actuator", ["pid", "ideal"])
+def test_exact_map_agrees_with_the_solve_ivp_reference(actuator):
+    m = HopperExactMap(actuator=actuator, rtol=1e-11)
+    ref = Ref(actuator=actuator)
+    cases = [((0.0, 1.3, 1.5), (math.radians(100), 0.02, 0.0)),
+             ((0.0, 1.2, 1.0), (math.radians(97), -0.03, 0.04))]
+    for apex, u in cases:
+        s = m.step(apex, u)
+        st, ap, info = ref.jump(apex, *u)
+        assert s.ok and st == "ok"
+        assert np.max(np.abs(np.array(s.apex[:3]) - ap)) < REF_TOL
+        assert abs(s.t_takeoff - info["t_takeoff"]) < REF_TOL
+        assert abs(s.apex.phi - info["phi"]) < REF_TOL
+
+
+def test_statuses(exact):
+    u = (math.radians(100), 0.0, 0.0)
+    assert exact.step((0.0, 0.9, 1.0), u).status is StepStatus.APEX_BELOW_TOUCHDOWN
+    assert exact.step((0.0, 1.2, 0.3), (math.radians(120), 0.0, 0.0)).status is StepStatus.NEGATIVE_FORWARD_SPEED
+    assert exact.step((0.0, 1.2, 6.0), (math.radians(100), 0.0, 0.0)).status is StepStatus.SPRING_TENSION_AT_TOUCHDOWN
+    tip = HopperExactMap(dataclasses.replace(P, phi_max=0.005))
+    assert tip.step((0.0, 1.3, 1.5), u).status is StepStatus.BODY_TIPPED
+    soft = HopperExactMap(HopperParams.from_gamma(3.0))
+    assert soft.step((0.0, 2.5, 1.0), (math.radians(95), -0.05, -0.05)).status is StepStatus.SPRING_BOTTOM_OUT
+    # saturation is counted, not hidden: a large swing saturates the flight PD
+    s = exact.step((0.0, 1.4, 1.5), (math.radians(120), 0.0, 0.0))
+    assert s.n_torque_sat >= 1
+
+
+def test_trajectory_comes_from_the_same_run(exact):
+    apex, u = (0.0, 1.3, 1.5), (math.radians(100), 0.02, 0.0)
+    tr = trajectory(exact, apex, u, n=300)
+    s = exact.step(apex, u)
+    assert tr.y[-1] == pytest.approx(s.apex.y, abs=1e-8) and tr.dx[-1] == pytest.approx(s.apex.dx, abs=1e-8)
+    st = tr.mode == 1
+    assert st.any() and np.all(tr.R_y[st] > 0)
+    assert abs(tr.dy[-1]) < 1e-8
+
+
+# ---------------------------------------------------------------- control
+def test_apex_controller_on_the_approximate_map_runs_the_hopper():
+    plan = HopperApproxMap(impact="exact")
+    ctl = ApexController(plan)
+    start = HopperApex.from_com(0.0, 1.3, 1.5)
+    log = run_jumps(HopperExactMap(), ctl, start, (1.3, 1.5), 4)
+    assert all(s is StepStatus.OK for s in log.status)
+    assert log.apex.shape == (5, 9)
+    err = np.abs(log.apex[1:, 1:3] - np.array([1.3, 1.5]))
+    assert err[-1, 0] < 0.02 and err[-1, 1] < 0.1
