@@ -58,7 +58,7 @@ def test_generated_module_matches_its_digest():
     import hashlib
     text = Path(G.__file__).read_text()
     body, _, tail = text.rpartition("\n#: sha256")
-    assert hashlib.sha256((body + "\n").encode()).hexdigest() in tail
+    assert hashlib.sha256(body.encode()).hexdigest() == G.DIGEST and G.DIGEST in tail
 
 
 def _flight_free(t, z, kt, c0, k):
@@ -196,9 +196,10 @@ def test_closed_form_impact_equals_the_general_impulse_solution_and_loses_energy
         assert abs(foot_v[2]) < 1e-10 and abs(foot_v[3]) < 1e-10
         # energy: lost, and by the impulse's work (Kelvin: ΔT = -½ Δq̇ᵀ M Δq̇ for a plastic impact)
         e0, e1 = np.empty(1), np.empty(1)
-        G.flight_energy(zf[:5], zf[5:], DYN, e0)
-        zs = np.r_[post[:3], post[3:]]
-        G.stance_energy(zs[:3], zs[3:], DYN, e1)
+        kin = DYN.copy()
+        kin[5] = 0.0                                   # kinetic energy only (the potentials have other origins)
+        G.flight_energy(zf[:5], zf[5:], kin, e0)
+        G.stance_energy(post[:3], post[3:], kin, e1)
         Mm = np.empty((5, 5))
         G.flight_mass(zf[:5], DYN, Mm)
         dq = qd - zf[5:]

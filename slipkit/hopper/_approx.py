@@ -73,6 +73,22 @@ def approx_touchdown(a, th, K, impact):
 
 
 @njit(cache=True, error_model="numpy")
+def attitude_torque(a, th, tf, K):
+    """The stance attitude torque τ_c = -k_p φ_TD - k_d φ̇_TD predicted from the apex record a.
+
+    In flight the angular momentum about the COM, L = J φ̇ + I_rel θ̇ with the relative inertia
+    I_rel = J_l + M m/(M + m) (ℓ - ℓ_l)², is conserved; the hip PD brings the leg from θ_a to θ_TD
+    and to rest, so φ̇_TD = L/J and φ_TD = φ_a + (L t_f - I_rel(ℓ0) (θ_TD - θ_a))/J.
+    """
+    M, m, J, Jl, ll, ell0 = K[0], K[1], K[2], K[3], K[4], K[6]
+    Ia = Jl + M * m / (M + m) * (a[7] - ll) ** 2
+    I0 = Jl + M * m / (M + m) * (ell0 - ll) ** 2
+    L = J * a[4] + Ia * a[6]
+    phi_td = a[3] + (L * tf - I0 * (th - a[5])) / J
+    return -K[25] * phi_td - K[26] * (L / J)
+
+
+@njit(cache=True, error_model="numpy")
 def approx_stance_samples(a, th, lc1, lc2, K, PA, method, impact, ts, arecs):
     """The approximate stance state (ℓ, ℓ̇, θ, θ̇, ℓ_act, ℓ_c) at touchdown-clock times ``ts`` (into arecs.sample)."""
     code, tf, x_foot, xv, yv, vx, thd, ld, loss = approx_touchdown(a, th, K, impact)
@@ -83,7 +99,7 @@ def approx_stance_samples(a, th, lc1, lc2, K, PA, method, impact, ts, arecs):
 
 
 @njit(cache=True, error_model="numpy")
-def approx_stride(a, th, lc1, lc2, K, PA, method, impact, out, arec):
+def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     M, m, ll, g, ell0, retract = K[0], K[1], K[4], K[5], K[6], K[23]
     mu = m / (M + m)
     c = math.cos(th)
@@ -119,6 +135,15 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, out, arec):
     ldo = arec.takeoff_polar[1]
     thdo = arec.takeoff_polar[2]
     tho = arec.theta_takeoff
+    if use_att:
+        # eq. (21) corrected: the constant attitude torque τ_c of the stance deflects the leg angle by θ_φ,
+        # I_s θ̈_φ - I_s (g/ℓ0) θ_φ = -τ_c (the leg's own inertia and weight are cancelled by the hip)
+        tau_c = attitude_torque(a, th, tf, K)
+        Is = M * ell0 * ell0 + m * ll * ll + K[3]
+        lam = math.sqrt(g / ell0)
+        T = arec.t_takeoff
+        tho += -(tau_c / (Is * lam * lam)) * (math.cosh(lam * T) - 1.0)
+        thdo += -(tau_c / (Is * lam)) * math.sinh(lam * T)
     co = math.cos(tho)
     so = math.sin(tho)
     xbo = x_foot + l * co
@@ -166,14 +191,14 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, out, arec):
 
 
 @njit(cache=True, error_model="numpy")
-def approx_rows(A, U, K, PA, method, impact, out, arecs):
+def approx_rows(A, U, K, PA, method, impact, use_att, out, arecs):
     for i in range(A.shape[0]):
-        approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, out[i], arecs[i])
+        approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, use_att, out[i], arecs[i])
     return out
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def approx_rows_par(A, U, K, PA, method, impact, out, arecs):
+def approx_rows_par(A, U, K, PA, method, impact, use_att, out, arecs):
     for i in prange(A.shape[0]):
-        approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, out[i], arecs[i])
+        approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, use_att, out[i], arecs[i])
     return out

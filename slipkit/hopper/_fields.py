@@ -8,7 +8,9 @@ Modes (one 10-component state, read per mode):
   accelerations (the 5-DOF equations with ℓ̈ prescribed).
 * ``stance`` (foot pinned at ``foot_x``), z = (θ, ℓ, φ, θ̇, ℓ̇, φ̇, ℓ_act, ℓ̇_act, ∫e, ℓ_c).  Spring
   F_s = k (ℓ0 + ℓ_act - ℓ); ℓ_act tracks ℓ_nl + ℓ_c (PFL, eq. 4) through eq. (20) and a PID
-  current loop; the ℓ_c schedule; the hip torque (``opt_hip``).
+  current loop; the ℓ_c schedule; the hip torque (``opt_hip``): the leg's inertia and weight
+  cancelled (the leg angle obeys the massless-leg SLIP equation) plus a constant attitude torque
+  τ_c = -k_p φ_TD - k_d φ̇_TD set at touchdown (the paper's "constant τ_hip to keep the body upright").
 * ``up`` (flight, take-off → apex), as ``down`` with the leg-length servo to ℓ0 - ``retract``;
   the mode ends at the COM apex, known in closed form (the COM is ballistic).
 
@@ -30,7 +32,7 @@ RUNTIME = ("theta_td", "lc1", "lc2", "lc_target", "lc_rate", "pre_bottom", "foot
            "n_tsat", "n_isat", "opt_hip", "opt_sea", "opt_act", "t_td", "t_bottom", "reached", "t_to",
            "theta_bottom", "l_nl_td", "impact_loss", "theta_td_act", "stop",
            "td0", "td1", "td2", "td3", "td4", "td5", "to0", "to1", "to2", "to3", "to4", "to5",
-           "com0", "com1", "com2", "com3", "t_stance_max")
+           "com0", "com1", "com2", "com3", "t_stance_max", "tau_c")
 
 SYSTEM = HybridSystem(
     "hopper", state=tuple(f"z{i}" for i in range(10)), n_err=10,
@@ -67,6 +69,7 @@ I_TD = _SL["td0"]
 I_TO = _SL["to0"]
 I_COM = _SL["com0"]
 I_TSMAX = _SL["t_stance_max"]
+I_TAUC = _SL["tau_c"]
 
 DOWN = 0
 STANCE = 1
@@ -201,7 +204,7 @@ def _stance(z, p, qdd, aux):
         thdd_s = -(2.0 * ld * thd + g * c) / l          # the massless-leg (SLIP) angle equation
         tu = -((m * ll * ll + Jl) * thdd_s + m * ll * g * c)
     if hip == HIP_TRACK or hip == HIP_ATTITUDE:
-        tu += -p[I_kpa] * phi - p[I_kda] * phid
+        tu += p[I_TAUC]          # the attitude torque, constant over the stance (set at touchdown)
     tm = p[I_taumax]
     tau = min(max(tu, -tm), tm)
     stance_accel(z[0:3], z[3:6], tau, F, P, qdd)
@@ -406,6 +409,8 @@ def touchdown(t, z, p):
     for i in range(6):
         z[i] = post[i]
         p[I_TD + i] = post[i]
+    # attitude: a constant torque for the whole stance, PD on the post-impact body angle and rate
+    p[I_TAUC] = -p[I_kpa] * z[2] - p[I_kda] * z[5]
     M, k, g = p[I_M], p[I_k], p[I_g]
     th, l, thd, ld = z[0], z[1], z[3], z[4]
     lnl = (M / k) * (g * math.sin(th) - l * thd * thd)

@@ -15,7 +15,7 @@ import numpy as np
 from ..aslip._layout import OUTPUTS as ASLIP_OUTPUTS
 from ..errors import ParameterError
 from ..maps import ReturnMap
-from ..params import check_value
+from ..params import check_flag, check_value
 from . import _approx as KA
 from . import _kernels as K
 from . import _fields as H
@@ -288,9 +288,10 @@ class HopperApproxMap(HopperMapBase):
     ``impact="paper"``: the stance starts with the COM velocity (the Appendix; its
     x_body offset with the sign fixed by PAPER-NOTES), ``impact="exact"``: the closed-form
     plastic impact.  Take-off: ẋ_com = (M ẋ_body - m ℓ_l sin θ θ̇)/(M + m) (and ẏ_com), then
-    the ballistic COM apex.  The body attitude term θ_φ of eq. (21) is not added: under the
-    exact map's default ``hip="track"`` the leg angle obeys the SLIP angle equation except for
-    the attitude PD's share (docs/decisions.md).  The apex's internal state is not
+    the ballistic COM apex.  Under the exact map's default ``hip="track"`` the leg angle obeys the
+    SLIP angle equation except for the share of the constant attitude torque τ_c, which
+    ``attitude=True`` adds at take-off as eq. (21) intends, corrected: θ_φ solves
+    I_s θ̈_φ - I_s (g/ℓ0) θ_φ = -τ_c (docs/decisions.md).  The apex's internal state is not
     predicted: the nominal one is reported (upright, leg vertical and retracted).
 
     Parameters
@@ -301,13 +302,20 @@ class HopperApproxMap(HopperMapBase):
         "exact" (default) or "paper".
     method : str, optional
         "improved" (default) or "paper" (the angle approximation of Sec. III-A with the corrected δ̃).
+    attitude : bool, optional
+        Add θ_φ, the leg-angle deflection by the stance's constant attitude torque (eq. 21
+        corrected; the torque predicted from the apex's body angle and rate, see
+        :func:`slipkit.hopper._approx.attitude_torque`).  False: the plain active-SLIP angle.
     """
 
     map_id = "hopper-approx"
     is_exact = False
 
-    def __init__(self, params: HopperParams | None = None, impact: str = "exact", method: str = "improved") -> None:
+    def __init__(self, params: HopperParams | None = None, impact: str = "exact", method: str = "improved",
+                 attitude: bool = True) -> None:
         super().__init__(params)
+        self.attitude = check_flag("attitude", attitude, "HopperApproxMap")
+        self._att = self.attitude
         self.impact = impact
         self.method = method
         self._impact = _choice("impact", impact, IMPACTS, "HopperApproxMap")
@@ -325,4 +333,4 @@ class HopperApproxMap(HopperMapBase):
         else:
             arecs = ASLIP_OUTPUTS.new(n)
         fn = KA.approx_rows if serial else KA.approx_rows_par
-        fn(S, U, self._K, self._PA, self._method, self._impact, out, arecs)
+        fn(S, U, self._K, self._PA, self._method, self._impact, self._att, out, arecs)

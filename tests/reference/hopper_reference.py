@@ -98,7 +98,7 @@ class Ref:
             la = lnl + lc
         F = k * (self.ell0 + la - l)
         thdd_slip = -(2 * ld * thd + g * c) / l
-        tu = -((m * ll * ll + Jl) * thdd_slip + m * ll * g * c) - self.kp_att * phi - self.kd_att * phid
+        tu = -((m * ll * ll + Jl) * thdd_slip + m * ll * g * c) + self.tau_c
         tau = min(max(tu, -self.tau_max), self.tau_max)
         Is = M * l * l + m * ll * ll + Jl
         thdd = (-tau - 2 * M * l * ld * thd - (M * l + m * ll) * g * c) / Is
@@ -182,6 +182,7 @@ class Ref:
         assert abs(vr - ld) < 1e-9                  # consistent: the foot is at rest
         lnl = M / self.k * (g * s - l * thd * thd)
         zs = np.array([th, l, phi, thd, ld, qd_post[2], lnl, 0.0, 0.0, 0.0])
+        self.tau_c = -self.kp_att * phi - self.kd_att * qd_post[2]       # constant attitude torque of the stance
         lc_rate = math.copysign(self.v_c, lc1) if lc1 != 0 else 0.0
         target = lc1
         pre = ld < 0
