@@ -80,6 +80,15 @@ def approx_stance(map_: HopperApproxMap, apex, control, ts) -> dict:
     KA.approx_stance_samples(S[0], U[0, 0], U[0, 1], U[0, 2], map_._K, map_._PA, map_._method, map_._impact, ts,
                              arecs)
     ok = arecs["status"] == -1
-    smp = arecs["sample"]
+    smp = arecs["sample"].copy()
+    if map_.attitude:
+        # θ_φ(t) of the constant attitude torque, as the map adds it at take-off (eq. 21 corrected)
+        p = map_.params
+        tf = KA.approx_touchdown(S[0], U[0, 0], map_._K, map_._impact)[1]
+        tau_c = KA.attitude_torque(S[0], U[0, 0], tf, map_._K)
+        Is = p.M * p.ell0 ** 2 + p.m * p.ell_l ** 2 + p.J_l
+        lam = np.sqrt(p.g / p.ell0)
+        smp[:, 2] += -(tau_c / (Is * lam * lam)) * (np.cosh(lam * ts) - 1.0)
+        smp[:, 3] += -(tau_c / (Is * lam)) * np.sinh(lam * ts)
     names = ("ell", "dell", "theta", "dtheta", "ell_act", "ell_c")
     return {k: np.where(ok, smp[:, i], np.nan) for i, k in enumerate(names)} | {"t": ts, "valid": ok}
