@@ -1,0 +1,74 @@
+"""Planar-hopper benchmark: simulator, approximate map and controller, vs the solve_ivp reference, in one run.
+
+    python benchmarks/bench_hopper.py [--n 400] [--n-ivp 10] [--jumps 20]
+
+Targets (issue 9, this 2-core machine): simulator <= 5 ms per apex-to-apex jump (a solve_ivp
+version ~90 ms), approximate map <= 10 µs, controller on the approximate map <= 2 ms per jump.
+The error column is the max |Δ(COM x, y, ẋ)| of the next apex against the solve_ivp reference
+(tests/reference/hopper_reference.py, rtol 1e-11), on the same successful jumps.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from _common import best_time, machine, table
+from reference.hopper_reference import Ref
+
+from slipkit.control import ApexController
+from slipkit.hopper import HopperApex, HopperApproxMap, HopperExactMap
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=400)
+    ap.add_argument("--n-ivp", type=int, default=10)
+    ap.add_argument("--jumps", type=int, default=20)
+    a = ap.parse_args()
+    rng = np.random.default_rng(0)
+    ex = HopperExactMap()
+    S, U = ex.sample_inputs(a.n, rng)
+    b = ex.step_batch(S, U)
+    ok = np.flatnonzero(b.ok)[: a.n_ivp]
+    ref = Ref()
+    t0 = time.perf_counter()
+    R = np.array([ref.jump(tuple(S[i, :3]), *U[i])[1] for i in ok])
+    t_ivp = (time.perf_counter() - t0) / len(ok)
+    rows = [["solve_ivp reference (Python, rtol 1e-11)", len(ok), f"{t_ivp * 1e3:.1f} ms", "1", "-"]]
+    for rtol in (1e-8, 1e-10):
+        m = HopperExactMap(rtol=rtol)
+        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(50)], repeats=3) / 50
+        tb = best_time(lambda: m.step_batch(S, U), repeats=3) / a.n
+        e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).values("apex")[:, :3] - R)))
+        rows.append([f"HopperExactMap rtol {rtol:g} scalar", 50, f"{t1 * 1e3:.2f} ms", f"{t_ivp / t1:.0f}", f"{e:.1e}"])
+        rows.append([f"HopperExactMap rtol {rtol:g} batch (2 cores)", a.n, f"{tb * 1e3:.2f} ms", f"{t_ivp / tb:.0f}",
+                     f"{e:.1e}"])
+    for imp in ("exact", "paper"):
+        m = HopperApproxMap(impact=imp)
+        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(200)], repeats=3) / 200
+        Sb, Ub = np.repeat(S, 25, 0), np.repeat(U, 25, 0)
+        tb = best_time(lambda: m.step_batch(Sb, Ub), repeats=3) / len(Sb)
+        e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).values("apex")[:, :3] - R)))
+        rows.append([f"HopperApproxMap impact={imp} scalar", 200, f"{t1 * 1e6:.1f} µs", f"{t_ivp / t1:,.0f}",
+                     f"{e:.1e} (approximation)"])
+        rows.append([f"HopperApproxMap impact={imp} batch", len(Sb), f"{tb * 1e6:.2f} µs", f"{t_ivp / tb:,.0f}", ""])
+    ctl = ApexController(HopperApproxMap(impact="exact"))
+    apex = np.array(HopperApex.from_com(0.0, 1.3, 1.5))
+    ctl.control_for(apex, (1.3, 1.5))
+    t0 = time.perf_counter()
+    for _ in range(a.jumps):
+        u = ctl.control_for(apex, (1.3, 1.5))
+        s = ex.step(apex, u)
+        apex = np.array(s.apex)
+    t_ctl = (time.perf_counter() - t0) / a.jumps
+    rows.append(["ApexController on HopperApproxMap, per jump (+ simulator)", a.jumps, f"{t_ctl * 1e3:.1f} ms", "", ""])
+    print(machine())
+    print(table(rows, ["method", "jumps", "time per jump", "x solve_ivp", "max |Δ apex| vs reference"]))
+    print("targets: simulator <= 5 ms, approximate map <= 10 µs, controller <= 2 ms per jump (issue 9)")
+
+
+if __name__ == "__main__":
+    main()
