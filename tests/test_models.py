@@ -11,10 +11,10 @@ ROOT = Path(slipkit.__file__).resolve().parent
 
 
 def test_model_packages_are_discovered_in_their_declared_order():
-    assert discover() == ["aslip", "scm"]
-    assert [s.name for s in model_specs()] == ["scm", "aslip"]
+    assert discover() == ["aslip", "hopper", "scm"]
+    assert [s.name for s in model_specs()] == ["scm", "aslip", "hopper"]
     ids = list(studies())
-    assert ids.index("scm-stride") < ids.index("aslip-leglength")
+    assert ids.index("scm-stride") < ids.index("aslip-leglength") < ids.index("hopper-tracking")
 
 
 def test_registry_holds_exactly_the_declared_maps():

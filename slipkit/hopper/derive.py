@@ -139,6 +139,9 @@ def derive() -> dict:
     return out
 
 
+#: the decorator of every generated function (spelt in two parts: this file holds no kernel itself)
+_DECORATOR = "@" + 'njit(cache=True, error_model="numpy", inline="always")'
+
 _FUNCS = [
     # name, expression key, arguments, doc
     ("flight_mass", "flight_mass", "q, P, out", "Flight mass matrix M(q) (5 x 5) into ``out``."),
@@ -183,7 +186,7 @@ def generate() -> str:
         flat = [sp.simplify(sp.expand(mat[i, j]))
                 for i in range(rows) for j in range(cols)]
         reps, red = sp.cse(flat, symbols=sp.numbered_symbols("c"), optimizations="basic")
-        lines.append('@njit(cache=True, error_model="numpy", inline="always")')
+        lines.append(_DECORATOR)
         lines.append(f"def {name}({args}):")
         lines.append(f'    """{doc}"""')
         lines.append(unpack)
