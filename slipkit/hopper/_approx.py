@@ -191,14 +191,22 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
 
 
 @njit(cache=True, error_model="numpy")
-def approx_rows(A, U, K, PA, method, impact, use_att, out, arecs):
+def aslip_params(K):
+    """The active-SLIP parameter tuple of the body (M, ℓ0, ℓ_k0, ℓ_k,min, k, v_c, lc_max, lact_max, vact_max, g)."""
+    return (K[0], K[6], K[7], K[8], K[9], K[10], K[11], K[12], K[13], K[5])
+
+
+@njit(cache=True, error_model="numpy")
+def approx_rows(A, U, K, method, impact, use_att, out, arecs):
+    PA = aslip_params(K)
     for i in range(A.shape[0]):
         approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, use_att, out[i], arecs[i])
     return out
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def approx_rows_par(A, U, K, PA, method, impact, use_att, out, arecs):
+def approx_rows_par(A, U, K, method, impact, use_att, out, arecs):
+    PA = aslip_params(K)
     for i in prange(A.shape[0]):
         approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, use_att, out[i], arecs[i])
     return out

@@ -114,6 +114,22 @@ class HopperMapBase(ReturnMap):
         return S, self._controls("control", control, 1)
 
     def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
+        # lean path (controllers call this with one row per evaluation): float64 C-contiguous rows in range
+        if (type(states) is np.ndarray and type(controls) is np.ndarray and states.ndim == 2 and controls.ndim == 2
+                and states.shape[1] == 9 and controls.shape[1] == 3 and states.shape[0] == controls.shape[0]
+                and states.dtype == np.float64 and controls.dtype == np.float64
+                and states.flags.c_contiguous and controls.flags.c_contiguous):
+            lm = self._lm
+            if states.shape[0] == 1:
+                t, a, b = controls[0].tolist()
+                if 0.0 < t < math.pi and -lm <= a <= lm and -lm <= b <= lm and math.isfinite(sum(states[0].tolist())):
+                    return states, controls
+            else:
+                th = controls[:, 0]
+                lc = controls[:, 1:]
+                if (np.isfinite(states).all() and th.min() > 0.0 and th.max() < math.pi
+                        and -lm <= lc.min() and lc.max() <= lm):
+                    return states, controls
         S = self._states("apex", states)
         return S, self._controls("control", controls, S.shape[0])
 
@@ -171,7 +187,8 @@ class HopperMapBase(ReturnMap):
         batch : HopperStepBatch
             Result of :meth:`step_batch`.
         """
-        return batch.values("apex")[:, 1:3]
+        d = batch.data
+        return np.where((d["status"] == 0)[:, None], d["apex"][:, 1:3], 0.0)
 
     @property
     def tracked_scales(self) -> np.ndarray:
@@ -333,4 +350,4 @@ class HopperApproxMap(HopperMapBase):
         else:
             arecs = ASLIP_OUTPUTS.new(n)
         fn = KA.approx_rows if serial else KA.approx_rows_par
-        fn(S, U, self._K, self._PA, self._method, self._impact, self._att, out, arecs)
+        fn(S, U, self._K, self._method, self._impact, self._att, out, arecs)
