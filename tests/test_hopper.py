@@ -306,3 +306,18 @@ def test_apex_controller_on_the_approximate_map_runs_the_hopper():
     assert log.apex.shape == (5, 9)
     err = np.abs(log.apex[1:, 1:3] - np.array([1.3, 1.5]))
     assert err[-1, 0] < 0.02 and err[-1, 1] < 0.1
+
+
+def test_compiled_stance_conserves_energy_with_the_actuator_frozen_and_no_hip_torque():
+    """On the hybrid driver itself: touchdown⁺ to take-off, E = T + V_g + ½kδ² is constant (ℓ_act frozen, τ = 0)."""
+    m = HopperExactMap(hip="none", actuator="frozen", rtol=1e-12, atol=1e-14)
+    for apex, th in (((0.0, 1.3, 1.5), 100.0), ((0.0, 1.2, 1.0), 97.0), ((0.0, 1.4, 2.0), 104.0)):
+        s = m.step(apex, (math.radians(th), 0.03, -0.02))
+        assert s.t_takeoff is not None
+        e = np.empty(1)
+        G.stance_energy(np.array(s.touchdown[:3]), np.array(s.touchdown[3:]), DYN, e)
+        d_td = s.touchdown[1] - P.ell0 - s.l_nl_td
+        e_td = e[0] + 0.5 * P.k * d_td ** 2
+        G.stance_energy(np.array(s.takeoff_stance[:3]), np.array(s.takeoff_stance[3:]), DYN, e)
+        e_to = e[0]                                       # the spring is at rest at take-off
+        assert abs(e_to - e_td) <= CONSERVATION_TOL * abs(e_td)
