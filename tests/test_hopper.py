@@ -281,6 +281,13 @@ def test_statuses(exact):
     assert tip.step((0.0, 1.3, 1.5), u).status is StepStatus.BODY_TIPPED
     soft = HopperExactMap(HopperParams.from_gamma(3.0))
     assert soft.step((0.0, 2.5, 1.0), (math.radians(95), -0.05, -0.05)).status is StepStatus.SPRING_BOTTOM_OUT
+    assert exact.step((0.0, 1000.0, 1.0), u).status is StepStatus.NO_TOUCHDOWN
+    assert exact.step((0.0, 2.997, 2.571), (math.radians(83.9), -0.044, 0.007)).status is \
+        StepStatus.LEG_FORCE_NONPOSITIVE
+    assert exact.step((0.0, 1.501, 3.246), (math.radians(94.4), 0.01, 0.005)).status is \
+        StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE
+    slack = HopperExactMap(dataclasses.replace(P, retract=0.0, omega_leg=1.0))      # a leg that does not lift
+    assert slack.step((0.0, 1.3, 1.5), (math.radians(100), 0.0, -0.05)).status is StepStatus.FOOT_SCUFF
     # saturation is counted, not hidden: a large swing saturates the flight PD
     s = exact.step((0.0, 1.4, 1.5), (math.radians(120), 0.0, 0.0))
     assert s.n_torque_sat >= 1
