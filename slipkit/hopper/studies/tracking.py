@@ -170,7 +170,7 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
                       config=dict(jumps=n_jumps, seeds=seeds, every=10, start=START, y_box=Y_BOX, dx_box=DX_BOX,
                                   plant="HopperExactMap(hip='track', sea='printed', actuator='pid')"))
     rows: dict[str, list] = {k: [] for k in ("controller", "seed", "jumps", "failed", "mean_dy", "max_dy", "mean_ddx",
-                                             "max_ddx", "mean_J", "t_plan_ms", "t_sim_ms", "max_phi", "max_tau",
+                                             "max_ddx", "mean_dy_settled", "mean_ddx_settled", "mean_J", "t_plan_ms", "t_sim_ms", "max_phi", "max_tau",
                                              "max_friction")}
     fig23 = None
     for name, make in _controllers(p, quick).items():
@@ -178,12 +178,15 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
             tg = targets(np.random.default_rng(sd), n_jumps)
             r = run_tracking(plant, make, tg)
             d = np.abs(r["apex"][1:, 1:3] - r["target"])
+            # settled: without the first jump after each target change (one jump may not reach a moved target)
+            settled = d[np.arange(len(d)) % 10 != 0] if len(d) > 1 else d
             J = 100 * np.hypot(d[:, 0] / p.ell0, d[:, 1] / p.ell0)
             phi, tau, fr = _demands(plant, r["apex"], r["controls"]) if (not quick or name.startswith("approx, e")) \
                 else (math.nan, math.nan, math.nan)
             for k, v in (("controller", name), ("seed", sd), ("jumps", r["n"]), ("failed", r["failed"] or ""),
                          ("mean_dy", d[:, 0].mean()), ("max_dy", d[:, 0].max()), ("mean_ddx", d[:, 1].mean()),
-                         ("max_ddx", d[:, 1].max()), ("mean_J", J.mean()), ("t_plan_ms", 1e3 * r["t_plan"]),
+                         ("max_ddx", d[:, 1].max()), ("mean_dy_settled", settled[:, 0].mean()),
+                         ("mean_ddx_settled", settled[:, 1].mean()), ("mean_J", J.mean()), ("t_plan_ms", 1e3 * r["t_plan"]),
                          ("t_sim_ms", 1e3 * r["t_sim"]), ("max_phi", phi), ("max_tau", tau), ("max_friction", fr)):
                 rows[k].append(v)
             if fig23 is None and name.startswith("approx, exact"):
@@ -217,6 +220,8 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
         res.compare(f"{name}: mean |Δy| [mm], mean |Δẋ| [mm/s] (max)", "issue 9 target ≤ 1 mm, ≤ 10 mm/s (exact impact)",
                     f"{1e3 * sm['mean_dy'][sel].mean():.2f} ({1e3 * sm['max_dy'][sel].max():.1f}), "
                     f"{1e3 * sm['mean_ddx'][sel].mean():.1f} ({1e3 * sm['max_ddx'][sel].max():.0f})")
+        res.compare(f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
+                    "", f"{1e3 * sm['mean_dy_settled'][sel].mean():.2f}, {1e3 * sm['mean_ddx_settled'][sel].mean():.1f}")
         res.compare(f"{name}: planning / simulation time per jump [ms]", "controller ≤ 2 ms, simulator ≤ 5 ms (issue 9)",
                     f"{sm['t_plan_ms'][sel].mean():.1f} / {sm['t_sim_ms'][sel].mean():.2f}")
     res.decisions += [
