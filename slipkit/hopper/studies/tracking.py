@@ -48,6 +48,7 @@ def _controllers(p: HopperParams, quick: bool):
         "approx, exact impact": lambda: ApexController(HopperApproxMap(p, impact="exact")),
         "approx, paper impact": lambda: ApexController(HopperApproxMap(p, impact="paper")),
         "approx, paper impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="paper")),
+        "approx, exact impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="exact")),
     }
     if not quick:
         out["reference (plans on the simulator)"] = lambda: ApexController(HopperExactMap(p), n_scan=5)
@@ -222,6 +223,10 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
                     f"{1e3 * sm['mean_ddx'][sel].mean():.1f} ({1e3 * sm['max_ddx'][sel].max():.0f})")
         res.compare(f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
                     "", f"{1e3 * sm['mean_dy_settled'][sel].mean():.2f}, {1e3 * sm['mean_ddx_settled'][sel].mean():.1f}")
+        if np.isfinite(sm["max_phi"][sel]).all():
+            res.compare(f"{name}: max |φ| [deg], max |τ_hip| [N m], max friction demand |R_x|/R_y", "not given",
+                        f"{math.degrees(sm['max_phi'][sel].max()):.1f}, {sm['max_tau'][sel].max():.1f}, "
+                        f"{sm['max_friction'][sel].max():.2f}")
         res.compare(f"{name}: planning / simulation time per jump [ms]", "controller ≤ 2 ms, simulator ≤ 5 ms (issue 9)",
                     f"{sm['t_plan_ms'][sel].mean():.1f} / {sm['t_sim_ms'][sel].mean():.2f}")
     res.decisions += [
