@@ -143,7 +143,11 @@ class HopperMapBase(ReturnMap):
         control : sequence of float
             (θ_TD in (0, π), ℓ_c1, ℓ_c2 with |ℓ_c| <= lc_max).
         """
-        S, U = self._validate(apex, control)
+        if (type(apex) is np.ndarray and apex.shape == (9,) and type(control) is np.ndarray
+                and control.shape == (3,)):
+            S, U = self._validate_batch(apex.reshape(1, 9), control.reshape(1, 3))   # the lean path when valid
+        else:
+            S, U = self._validate(apex, control)
         return self._step(S, U)
 
     def step_batch(self, apex: Any, control: Any) -> HopperStepBatch:  # type: ignore[override]
