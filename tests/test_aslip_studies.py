@@ -20,8 +20,9 @@ def test_studies_register_in_the_documented_order_one_per_module():
     ids = list(studies())
     assert ids == ["scm-stride", "scm-accuracy", "scm-deadbeat", "scm-stability",
                    "aslip-leglength", "aslip-reachable", "aslip-energy", "aslip-feasibility", "aslip-errors",
-                   "aslip-noise", "aslip-cot", "aslip-timing", "aslip-adaptive"]
-    for package, prefix in ((pkg, "aslip"), (scm_pkg, "scm")):
+                   "aslip-noise", "aslip-cot", "aslip-timing", "aslip-adaptive", "hopper-tracking"]
+    import slipkit.hopper.studies as hopper_pkg
+    for package, prefix in ((pkg, "aslip"), (scm_pkg, "scm"), (hopper_pkg, "hopper")):
         for mod in pkgutil.iter_modules(package.__path__):
             if mod.name == "helpers":
                 continue
