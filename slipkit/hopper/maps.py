@@ -194,6 +194,19 @@ class HopperMapBase(ReturnMap):
         d = batch.data
         return np.where((d["status"] == 0)[:, None], d["apex"][:, 1:3], 0.0)
 
+    def tracked_state(self, state: Any) -> np.ndarray:
+        """COM (y, ẋ) of an apex state (a :class:`HopperApex`, 9 numbers, or the COM's (x, y, ẋ)).
+
+        Parameters
+        ----------
+        state : sequence of float
+            The apex.
+        """
+        a = np.asarray(state, dtype=float).reshape(-1)
+        if a.size not in (3, 9):
+            raise ParameterError(f"state has {a.size} entries; expected a HopperApex (9) or COM (x, y, xdot) (3)")
+        return a[1:3]
+
     @property
     def tracked_scales(self) -> np.ndarray:
         """(ℓ0, ℓ0/τ), τ = 1 s (eq. 16)."""
