@@ -71,6 +71,8 @@ def _scm(cls, **kw):
 #: every registered map with its defaults, plus every option
 CONFIGS = {}
 for _mid, _cls in sorted(registry().items()):
+    if _mid.split("-")[0] not in ("aslip", "scm"):
+        continue                     # the fuzzer draws parameters and rows for these two models only
     CONFIGS[_mid] = ("aslip" if _mid.startswith("aslip") else "scm", (lambda p, c=_cls: c(p)))
 CONFIGS.update({
     "aslip-exact[pfl_only]": _aslip(AslipExactMap, actuation="pfl_only"),

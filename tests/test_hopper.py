@@ -328,3 +328,21 @@ def test_compiled_stance_conserves_energy_with_the_actuator_frozen_and_no_hip_to
         G.stance_energy(np.array(s.takeoff_stance[:3]), np.array(s.takeoff_stance[3:]), DYN, e)
         e_to = e[0]                                       # the spring is at rest at take-off
         assert abs(e_to - e_td) <= CONSERVATION_TOL * abs(e_td)
+
+
+@pytest.mark.parametrize("kw", [dict(hip="attitude"), dict(hip="none"), dict(sea="reaction"), dict(actuator="ideal"),
+                                dict(actuator="frozen")])
+def test_exact_map_contract_every_option(kw):
+    check_return_map(HopperExactMap(**kw), n=8, seed=3)
+
+
+def test_approx_map_contract_without_the_attitude_term():
+    check_return_map(HopperApproxMap(attitude=False), n=24, seed=3)
+
+
+def test_bad_map_options_raise_naming_the_option():
+    for cls, kw in ((HopperExactMap, dict(hip="pd")), (HopperExactMap, dict(sea="x")), (HopperExactMap,
+                    dict(actuator="ideal ")), (HopperApproxMap, dict(impact="none")), (HopperApproxMap,
+                    dict(method="exact"))):
+        with pytest.raises(ParameterError, match=next(iter(kw))):
+            cls(**kw)
