@@ -21,8 +21,9 @@ def test_studies_register_in_the_documented_order_one_per_module():
     assert ids == ["scm-stride", "scm-accuracy", "scm-deadbeat", "scm-stability",
                    "aslip-leglength", "aslip-reachable", "aslip-energy", "aslip-feasibility", "aslip-errors",
                    "aslip-noise", "aslip-cot", "aslip-timing", "aslip-adaptive", "aslip-foothold-horizon",
-                   "aslip-terrain-recovery", "aslip-rough-terrain", "aslip-footholds"]
-    for package, prefix in ((pkg, "aslip"), (scm_pkg, "scm")):
+                   "aslip-terrain-recovery", "aslip-rough-terrain", "aslip-footholds", "hopper-tracking"]
+    import slipkit.hopper.studies as hopper_pkg
+    for package, prefix in ((pkg, "aslip"), (scm_pkg, "scm"), (hopper_pkg, "hopper")):
         for mod in pkgutil.iter_modules(package.__path__):
             if mod.name == "helpers":
                 continue
