@@ -18,8 +18,10 @@ slipkit.integrate     compiled DOP853 with event location; the hybrid mode/guard
 slipkit.control       dead-beat and adaptive controllers, closed-loop runs
 slipkit.analysis      fixed points, Jacobians, stability
 slipkit.studies       study registry, data/figure output, the report
+slipkit.terrain       ground profiles (flat, steps, piecewise, seeded rough) and their estimates
 slipkit.scm           SLIP-SCM model, maps and studies
-slipkit.aslip         active SLIP model, maps and studies
+slipkit.aslip         active SLIP model, maps and studies (flat ground and terrain, footholds)
+slipkit.hopper        planar hopper with leg mass and body inertia (Sec. VI-D)
 """
 from ._numba_cache import configure as _configure_numba_cache
 
