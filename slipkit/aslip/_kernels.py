@@ -113,8 +113,17 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
             np.random.seed(seed)
             la0 = l_nl(th_td + nz[0] * np.random.randn(), thd0 + nz[1] * np.random.randn(),
                        ell0 + nz[2] * np.random.randn(), P)
-            if la0 < 0.0:
-                la0 = 0.0
+            if la0 <= 0.0:
+                # the first (noisy) sample puts the spring at rest or in tension at once: as at any sample
+                # instant (δ jumps to >= 0), the foot leaves right away; the body keeps its energy, the
+                # pre-load goes back to the actuator (signed 0, unsigned ½k(ℓ_nl,TD² + la0²))
+                e_exact = 0.5 * k * out.l_nl_td * out.l_nl_td
+                out.preload_energy = e_exact
+                out.work_abs = 2.0 * e_exact + 0.5 * k * la0 * la0
+                out.work_signed = 0.0
+                st = takeoff_to_apex(out, 0.0, ell0, ld0, th_td, thd0, x_f, g)   # falling: never OK
+                out.status = st
+                return st
     e_pre = 0.5 * k * la0 * la0
     w_abs0 = e_pre
     if sat == SAT_NOISY:
