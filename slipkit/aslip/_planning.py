@@ -211,33 +211,31 @@ def lc2_update(x, y, dx, th, l1, l2, h, P, method, only_nl, y_t, dx_t, sy, sdx, 
 
 
 @njit(cache=True, error_model="numpy")
+def _apex_row(b, x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok):
+    """Row b of :func:`apex_rows`."""
+    st, xn, yn, dxn, foot = jump(x, y, dx, U[b, 0], U[b, 1], U[b, 2], h, P, method, only_nl, recs[b])
+    if st == 0:
+        R[b, 0] = (yn - h - y_t) / sy
+        R[b, 1] = (dxn - dx_t) / sdx
+        ok[b] = 1
+    else:
+        R[b, 0] = FAIL_RES
+        R[b, 1] = FAIL_RES
+        ok[b] = 0
+
+
+@njit(cache=True, error_model="numpy")
 def apex_rows(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok):
     """Eq. (16) residuals ((y' - h - y_t)/sy, (ẋ' - ẋ_t)/sdx) of one jump per control row U (B, 3), serial.
 
     ``ok[b]`` = 1 where the jump succeeds; failing rows get residuals (FAIL_RES, FAIL_RES).
     """
     for b in range(U.shape[0]):
-        st, xn, yn, dxn, foot = jump(x, y, dx, U[b, 0], U[b, 1], U[b, 2], h, P, method, only_nl, recs[b])
-        if st == 0:
-            R[b, 0] = (yn - h - y_t) / sy
-            R[b, 1] = (dxn - dx_t) / sdx
-            ok[b] = 1
-        else:
-            R[b, 0] = FAIL_RES
-            R[b, 1] = FAIL_RES
-            ok[b] = 0
+        _apex_row(b, x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def apex_rows_par(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok):
     """:func:`apex_rows` on all threads."""
     for b in prange(U.shape[0]):
-        st, xn, yn, dxn, foot = jump(x, y, dx, U[b, 0], U[b, 1], U[b, 2], h, P, method, only_nl, recs[b])
-        if st == 0:
-            R[b, 0] = (yn - h - y_t) / sy
-            R[b, 1] = (dxn - dx_t) / sdx
-            ok[b] = 1
-        else:
-            R[b, 0] = FAIL_RES
-            R[b, 1] = FAIL_RES
-            ok[b] = 0
+        _apex_row(b, x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)

@@ -184,13 +184,17 @@ class AslipMapBase(ReturnMap):
             (default 0).  The jump is the flat-ground jump from y - ground, with
             ``ground`` added to every height output (apex y, take-off y).
         """
+        return self._scalar(apex, control, ground, None)
+
+    def _scalar(self, apex: Any, control: Any, ground: Any, seed: Any) -> AslipStep:
+        """The scalar step: validate, shift to the ground, run ``_one`` on the scratch record, lift back."""
         s, u = self._validate(apex, control)
         h = 0.0 if isinstance(ground, float) and ground == 0.0 else _ground(ground)
         if h != 0.0:
             s = (s[0], s[1] - h, s[2])
         rec, flat, ints = OUTPUTS.scratch()
         OUTPUTS.reset_scratch(flat)
-        self._one(s, u, rec)
+        self._one(s, u, rec, seed)
         if h != 0.0:
             _lift(rec, h)
         return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
@@ -207,17 +211,24 @@ class AslipMapBase(ReturnMap):
         ground : float or array_like, optional
             Ground height [m] for every row, or one per row (N,); default 0.
         """
+        return self._batch(apex, control, ground, None)
+
+    def _batch(self, apex: Any, control: Any, ground: Any, seeds: Any) -> AslipStepBatch:
+        """The batch step: validate, shift to the ground(s), run ``_run``, lift back."""
         S, U = self._validate_batch(apex, control)
-        h = 0.0 if isinstance(ground, float) and ground == 0.0 else _grounds(ground, S.shape[0])
-        if np.any(h != 0.0):
-            S = _lower(S, h)
+        flat = isinstance(ground, float) and ground == 0.0
+        if not flat:
+            h = _grounds(ground, S.shape[0])
+            flat = not np.any(h != 0.0)
+            if not flat:
+                S = _lower(S, h)
         out = OUTPUTS.new(S.shape[0])
-        self._run(S, U, self._seeds(None, S.shape[0]), out)
-        if np.any(h != 0.0):
+        self._run(S, U, self._seeds(seeds, S.shape[0]), out)
+        if not flat:
             _lift(out, h)
         return AslipStepBatch(out, self._disabled)
 
-    def _one(self, s: tuple, u: tuple, out: np.ndarray) -> None:
+    def _one(self, s: tuple, u: tuple, out: np.ndarray, seed: Any) -> None:
         raise NotImplementedError
 
     def _step(self, state: Any, control: Any) -> AslipStep:
@@ -387,21 +398,15 @@ class AslipExactMap(AslipMapBase):
             Height [m] of the ground of touchdown and take-off (default 0): the
             flat-ground jump from y - ground, every height output raised by ``ground``.
         """
-        s, u = self._validate(apex, control)
-        h = 0.0 if isinstance(ground, float) and ground == 0.0 else _ground(ground)
-        if h != 0.0:
-            s = (s[0], s[1] - h, s[2])
+        return self._scalar(apex, control, ground, seed)
+
+    def _one(self, s: tuple, u: tuple, out: np.ndarray, seed: Any) -> None:
         if seed is None:
             sd = self._seed
         else:
             sd = int(self._seeds(np.array([check_int("seed", seed, 0, 2 ** 32 - 1)]), 1)[0])
-        rec, flat, ints = OUTPUTS.scratch()
-        OUTPUTS.reset_scratch(flat)
         K.stride_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._act, self._sat, self.fast, self.track_work,
-                     self.rtol, self.atol, self._nz, sd, rec)
-        if h != 0.0:
-            _lift(rec, h)
-        return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
+                     self.rtol, self.atol, self._nz, sd, out)
 
     def step_batch(self, apex: Any, control: Any, seeds: Any = None,  # type: ignore[override]
                    ground: Any = 0.0) -> AslipStepBatch:
@@ -419,15 +424,7 @@ class AslipExactMap(AslipMapBase):
         ground : float or array_like, optional
             Ground height [m] for every row, or one per row (N,); default 0.
         """
-        S, U = self._validate_batch(apex, control)
-        h = 0.0 if isinstance(ground, float) and ground == 0.0 else _grounds(ground, S.shape[0])
-        if np.any(h != 0.0):
-            S = _lower(S, h)
-        out = OUTPUTS.new(S.shape[0])
-        self._run(S, U, self._seeds(seeds, S.shape[0]), out)
-        if np.any(h != 0.0):
-            _lift(out, h)
-        return AslipStepBatch(out, self._disabled)
+        return self._batch(apex, control, ground, seeds)
 
     def _run(self, S: np.ndarray, U: np.ndarray, seeds: np.ndarray, out: np.ndarray) -> None:
         fn = K.stride_rows if S.shape[0] < SERIAL_BELOW else K.stride_rows_par
@@ -525,7 +522,7 @@ class AslipApproxMap(AslipMapBase):
         fn = KA.approx_rows if S.shape[0] < SERIAL_BELOW else KA.approx_rows_par
         fn(S, U, self._P, self._m, self._only, out)
 
-    def _one(self, s: tuple, u: tuple, out: np.ndarray) -> None:
+    def _one(self, s: tuple, u: tuple, out: np.ndarray, seed: Any) -> None:
         KA.approx_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._m, self._only, out)
 
 
@@ -552,5 +549,5 @@ class YuLiCaiMap(AslipMapBase):
         fn = KA.approx_rows if S.shape[0] < SERIAL_BELOW else KA.approx_rows_par
         fn(S, U, self._P, KA.METHOD_YLC, True, out)
 
-    def _one(self, s: tuple, u: tuple, out: np.ndarray) -> None:
+    def _one(self, s: tuple, u: tuple, out: np.ndarray, seed: Any) -> None:
         KA.approx_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, KA.METHOD_YLC, True, out)

@@ -69,3 +69,14 @@ def check_count(name: str, value: Any) -> int:
     if value < 0:
         raise ParameterError(f"{name} = {value} must be >= 0")
     return int(value)
+
+
+def control_box(planning_map: Any, theta_bounds: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) of the map's planning box, the first control's range replaced by ``theta_bounds`` if given."""
+    lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
+    if theta_bounds is not None:
+        tlo, thi = check_vector("theta_bounds", theta_bounds, 2, "touchdown-angle bounds, rad")
+        if not (0.0 < tlo < thi < math.pi):
+            raise ParameterError(f"theta_bounds = ({tlo:g}, {thi:g}) rad must satisfy 0 < lo < hi < pi")
+        lo[0], hi[0] = tlo, thi
+    return lo, hi

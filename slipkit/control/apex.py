@@ -53,7 +53,7 @@ from scipy import optimize
 from ..errors import ParameterError
 from ..params import check_int, check_value
 from ..maps import ReturnMap, StepStatus
-from ._common import check_count, check_vector, tracking_map
+from ._common import check_count, control_box, check_vector, tracking_map
 
 __all__ = ["ApexController", "AdaptiveApexController", "JumpLog", "run_jumps", "apex_cost", "stance_lc2"]
 
@@ -135,12 +135,7 @@ class ApexController:
             raise ParameterError("drop_margin needs solver='lm' and an approximate planning map (compiled path)")
         self.drop_margin = float(dm)
         self._robust = False
-        lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
-        if theta_bounds is not None:
-            tlo, thi = check_vector("theta_bounds", theta_bounds, 2, "touchdown-angle bounds, rad")
-            if not (0.0 < tlo < thi < math.pi):
-                raise ParameterError(f"theta_bounds = ({tlo:g}, {thi:g}) rad must satisfy 0 < lo < hi < pi")
-            lo[0], hi[0] = tlo, thi
+        lo, hi = control_box(planning_map, theta_bounds)
         if lo.shape != hi.shape or not np.all(lo < hi):
             raise ParameterError(f"{type(planning_map).__name__}.control_bounds() = ({lo}, {hi}) is not a box lo < hi")
         n_scan = check_int("n_scan", n_scan, 2, 65, "ApexController scan points per axis")

@@ -43,7 +43,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..maps import ReturnMap, StepStatus
 from ..terrain import Piecewise, check_terrain, flat
-from ._common import check_count, check_series, check_vector, tracking_map
+from ._common import check_count, control_box, check_series, check_vector, tracking_map
 
 __all__ = ["FootholdPlanner", "FootholdLog", "run_footholds"]
 
@@ -111,12 +111,7 @@ class FootholdPlanner:
         self.max_iter = int(max_iter)
         self.ftol = float(check_vector("ftol", ftol, 1, "relative tolerance")[0])
         self.atol = float(check_vector("atol", atol, 1, "cost tolerance, m²")[0])
-        lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
-        if theta_bounds is not None:
-            tlo, thi = check_vector("theta_bounds", theta_bounds, 2, "touchdown-angle bounds, rad")
-            if not (0.0 < tlo < thi < math.pi):
-                raise ParameterError(f"theta_bounds = ({tlo:g}, {thi:g}) rad must satisfy 0 < lo < hi < pi")
-            lo[0], hi[0] = tlo, thi
+        lo, hi = control_box(planning_map, theta_bounds)
         self._lo, self._hi = lo, hi
         N = self.horizon
         self._LO, self._HI = np.tile(lo, N), np.tile(hi, N)
