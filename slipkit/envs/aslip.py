@@ -206,7 +206,7 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
     terrain_length : float, optional
         Length [m] of the drawn rough terrain (default 3 ℓ0 per step of ``max_steps`` + 10 ℓ0;
         its last block extends to infinity).
-    max_steps, target_every, action_mode, fail_cost, start_range, target_range, render_mode
+    max_steps, target_every, action_mode, fail_cost, start_range, target_range, render_mode : see ActiveSlipEnv
         As :class:`ActiveSlipEnv`.
 
     Version History

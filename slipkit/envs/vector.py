@@ -44,7 +44,7 @@ class ActiveSlipVectorEnv(VectorEnv):
     ----------
     num_envs : int
         Number of hoppers.
-    params, max_steps, target_every, action_mode, fail_cost, start_range, target_range
+    params, max_steps, target_every, action_mode, fail_cost, start_range, target_range : see ActiveSlipEnv
         As :class:`~slipkit.envs.ActiveSlipEnv`.
     """
 
