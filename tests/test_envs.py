@@ -12,16 +12,16 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
-import slipkit.envs as E  # noqa: E402
-from gymnasium.utils import seeding  # noqa: E402
-from gymnasium.utils.env_checker import check_env, data_equivalence  # noqa: E402
-from gymnasium.vector import AutoresetMode, SyncVectorEnv  # noqa: E402
-from slipkit.aslip import AslipExactMap  # noqa: E402
-from slipkit.aslip.symmetry import symmetric_touchdown_angle  # noqa: E402
-from slipkit.control import apex_cost  # noqa: E402
-from slipkit.errors import ParameterError  # noqa: E402
-from slipkit.status import StepStatus  # noqa: E402
-from slipkit.terrain import Piecewise, step as step_terrain  # noqa: E402
+import slipkit.envs as E
+from gymnasium.utils import seeding
+from gymnasium.utils.env_checker import check_env, data_equivalence
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from slipkit.aslip import AslipExactMap
+from slipkit.aslip.symmetry import symmetric_touchdown_angle
+from slipkit.control import apex_cost
+from slipkit.errors import ParameterError
+from slipkit.status import StepStatus
+from slipkit.terrain import Piecewise, step as step_terrain
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the one warning check_env gives for our physical-unit action boxes (documented: wrap with RescaleAction)
@@ -317,7 +317,7 @@ def test_every_public_parameter_is_documented(qual, func, doc):
 
 def test_readme_example_runs_and_the_controller_beats_the_random_policy(capsys):
     text = (ROOT / "README.md").read_text()
-    code = re.search(r"<!-- rl-example[^>]*-->\s*```python\n(.*?)```", text, re.S).group(1)
+    code = re.search(r"<!-- rl-example[^>]*-->\s*```python\n(.*?)```", text, re.DOTALL).group(1)
     ns: dict = {}
     exec(compile(code, "README.md:rl-example", "exec"), ns)
     out = capsys.readouterr().out

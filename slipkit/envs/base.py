@@ -9,7 +9,7 @@ from gymnasium import spaces
 
 from ..errors import ParameterError
 from ..status import StepStatus
-from ._common import (FAIL_COST, OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE, check_env_args, check_options, check_ranges,
+from ._common import (OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE, check_env_args, check_options, check_ranges,
                       check_render_mode, clip_or_reject, cost, fail_reward, figure_to_rgb, new_figure)
 
 __all__ = ["StrideEnv"]

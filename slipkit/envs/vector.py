@@ -1,7 +1,7 @@
 """``ActiveSlipVectorEnv``: many active-SLIP hoppers at once, one ``step_batch`` of the exact map per step."""
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium.utils import seeding
@@ -11,7 +11,7 @@ from gymnasium.vector.utils import batch_space
 from ..errors import ParameterError
 from ..params import check_int
 from ..status import StepStatus
-from ._common import (FAIL_COST, OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE, clip_or_reject_rows, cost, fail_reward)
+from ._common import FAIL_COST, OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE, clip_or_reject_rows, cost, fail_reward
 from .aslip import ACTION_NAMES, ActiveSlipEnv
 
 __all__ = ["ActiveSlipVectorEnv"]
@@ -48,7 +48,7 @@ class ActiveSlipVectorEnv(VectorEnv):
         As :class:`~slipkit.envs.ActiveSlipEnv`.
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int, params: Any = None, max_steps: int = 200, target_every: int | None = 25,
                  action_mode: str = "clip", fail_cost: float = FAIL_COST, start_range: Any = None,
@@ -218,4 +218,3 @@ class ActiveSlipVectorEnv(VectorEnv):
 
     def render(self) -> None:
         """Not supported: render one row with :class:`~slipkit.envs.ActiveSlipEnv` (``render_mode="rgb_array"``)."""
-        return None
