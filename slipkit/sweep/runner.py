@@ -1,0 +1,311 @@
+"""Running a sweep: one compiled ``step_batch`` call per chunk, on Dask or serially.
+
+:func:`chunk_table` computes one chunk (a pure function of the spec and the chunk
+index); :func:`run` sends the unfinished chunks to Dask (a
+``dask.distributed.LocalCluster`` by default, or the scheduler at ``scheduler``)
+or runs them in this process (``serial=True``), and the client writes each
+returned table to the store as it arrives (so workers need no shared disk).
+
+Rows are independent and each row's inputs depend only on its index, so the
+result is bit for bit the same for any split, worker count, numba thread count,
+interruption and resume (``tests/test_sweep.py`` checks serial against Dask,
+killed and resumed).
+"""
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .spec import SweepSpec
+from .store import SweepError, Store
+
+__all__ = ["run", "chunk_table", "empty_schema", "SweepResult", "CONNECT_TIMEOUT"]
+
+#: seconds to wait for an existing scheduler before failing
+CONNECT_TIMEOUT = 5.0
+#: one compiled batch call at a time per process: workers run as threads in ``in_process`` mode and
+#: numba's default (workqueue) threading layer must not be entered from two threads at once
+_KERNEL_LOCK = threading.Lock()
+_SPECS: dict[str, SweepSpec] = {}
+_MAPS: dict[tuple, Any] = {}
+
+
+@dataclass
+class SweepResult:
+    """What :func:`run` did.
+
+    Attributes
+    ----------
+    out : Path
+        The output folder.
+    n_rows, n_chunks : int
+        Size of the sweep.
+    computed : list of int
+        Chunks computed by this run (in completion order).
+    skipped : int
+        Chunks already finished before this run (not recomputed).
+    elapsed_s : float
+        Wall time of this run's computation (cluster start-up excluded).
+    """
+
+    out: Path
+    n_rows: int
+    n_chunks: int
+    computed: list[int] = field(default_factory=list)
+    skipped: int = 0
+    elapsed_s: float = 0.0
+    rows_computed: int = 0
+
+    @property
+    def complete(self) -> bool:
+        return self.skipped + len(self.computed) == self.n_chunks
+
+    @property
+    def rows_per_s(self) -> float:
+        return self.rows_computed / self.elapsed_s if self.elapsed_s > 0 else 0.0
+
+
+def _spec(raw: dict, spec_hash: str) -> SweepSpec:
+    sp = _SPECS.get(spec_hash)
+    if sp is None:
+        sp = _SPECS[spec_hash] = SweepSpec(raw)
+    return sp
+
+
+def _map(spec: SweepSpec, overrides: dict[str, float]) -> Any:
+    key = (spec.spec_hash,) + tuple(sorted(overrides.items()))
+    m = _MAPS.get(key)
+    if m is None:
+        if len(_MAPS) > 256:
+            _MAPS.clear()
+        m = _MAPS[key] = spec.make_map(overrides)
+    return m
+
+
+def _records(spec: SweepSpec, cols: dict[str, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any,
+                                                                                frozenset]:
+    """Run the rows: (S, U, output records, OutputSpec, disabled options)."""
+    pkeys = [a for a in spec.axes if a.target == "params"]
+    if not spec.random_params:
+        m = _map(spec, {a.name: float(cols[a.key][0]) for a in pkeys})       # constant within a chunk
+        S, U = spec.input_arrays(cols, m.params, n)
+        with _KERNEL_LOCK:
+            batch = spec.inputs.call(m, S, U)
+        return S, U, batch.data, type(batch).spec, batch.disabled
+    P = np.column_stack([cols[a.key] for a in pkeys])
+    uniq, inv = np.unique(P, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    S = U = data = ospec = disabled = None
+    for g in range(len(uniq)):
+        rows = np.flatnonzero(inv == g)
+        m = _map(spec, {a.name: float(v) for a, v in zip(pkeys, uniq[g])})
+        Sg, Ug = spec.input_arrays({k: v[rows] for k, v in cols.items()}, m.params, len(rows))
+        with _KERNEL_LOCK:
+            batch = spec.inputs.call(m, Sg, Ug)
+        if data is None:
+            S = np.empty((n, Sg.shape[1]))
+            U = np.empty((n, Ug.shape[1]))
+            data = np.empty(n, dtype=batch.data.dtype)
+            ospec, disabled = type(batch).spec, batch.disabled
+        S[rows], U[rows], data[rows] = Sg, Ug, batch.data
+    return S, U, data, ospec, disabled
+
+
+def _table(spec: SweepSpec, start: int, stop: int, cols: dict, S: np.ndarray, U: np.ndarray, data: np.ndarray,
+           ospec: Any, disabled: frozenset) -> Any:
+    """The chunk's columnar table: row, state.*, control.*, swept params.*, status, every output field."""
+    import pyarrow as pa
+    names: list[str] = ["row"]
+    arrays: list[Any] = [pa.array(np.arange(start, stop, dtype=np.int64))]
+    for j, n in enumerate(spec.inputs.state):
+        names.append(f"state.{n}")
+        arrays.append(pa.array(np.ascontiguousarray(S[:, j])))
+    for j, n in enumerate(spec.inputs.control):
+        names.append(f"control.{n}")
+        arrays.append(pa.array(np.ascontiguousarray(U[:, j])))
+    for a in spec.axes:
+        if a.target == "params":
+            names.append(a.key)
+            arrays.append(pa.array(np.asarray(cols[a.key], dtype=np.float64)))
+    names.append("status")
+    arrays.append(pa.array(data["status"].astype(np.int16)))
+    for f in ospec.fields:
+        if f.hidden:
+            continue
+        undefined = ~ospec.defined(f.name, data, disabled)
+        v = data[f.name]
+        if f.size > 1:
+            comps = f.record._fields if f.record is not None else [str(c) for c in range(f.size)]
+            for c, cn in enumerate(comps):
+                names.append(f"{f.name}.{cn}")
+                arrays.append(pa.array(np.ascontiguousarray(v[:, c]), mask=undefined))
+        elif f.kind == "b":
+            names.append(f.name)
+            arrays.append(pa.array(v > 0.5, mask=undefined))
+        else:
+            names.append(f.name)
+            arrays.append(pa.array(np.ascontiguousarray(v), mask=undefined))
+    return pa.Table.from_arrays(arrays, names=names)
+
+
+def chunk_table(spec: SweepSpec, i: int) -> Any:
+    """Compute chunk ``i`` of ``spec``: a :class:`pyarrow.Table` of its rows (one ``step_batch`` call).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    i : int
+        Chunk index (``spec.chunks[i]`` is its row range).
+    """
+    from ..errors import ParameterError
+    start, stop = spec.chunks[i]
+    cols = spec.rows(start, stop)
+    try:
+        S, U, data, ospec, disabled = _records(spec, cols, stop - start)
+    except ParameterError as e:
+        raise SweepError(f"chunk {i} (rows {start}..{stop - 1}): {e}") from None
+    return _table(spec, start, stop, cols, S, U, data, ospec, disabled)
+
+
+def _task(raw: dict, spec_hash: str, i: int, numba_threads: int | None) -> Any:
+    """The Dask task: chunk ``i`` of the spec ``raw`` (the spec is rebuilt once per worker process)."""
+    if numba_threads:
+        import numba
+        numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
+    return chunk_table(_spec(raw, spec_hash), i)
+
+
+def empty_schema(spec: SweepSpec) -> Any:
+    """The chunk tables' schema (computed from the first row, one stride)."""
+    start, _ = spec.chunks[0]
+    cols = spec.rows(start, start + 1)
+    S, U, data, ospec, disabled = _records(spec, cols, 1)
+    return _table(spec, start, start + 1, cols, S, U, data, ospec, disabled).schema
+
+
+def _bar(total: int, initial: int, progress: bool | None) -> Any:
+    from tqdm import tqdm
+    disable = not sys.stderr.isatty() if progress is None else not progress
+    return tqdm(total=total, initial=initial, unit="row", unit_scale=True, desc="sweep", disable=disable,
+                smoothing=0.1, dynamic_ncols=True)
+
+
+def _connect(scheduler: str | None, workers: int | None, in_process: bool, timeout: float) -> tuple[Any, Any, int]:
+    """(client, cluster or None, worker threads) for an existing scheduler or a new LocalCluster."""
+    import dask
+    from distributed import Client, LocalCluster
+    if scheduler is not None:
+        try:
+            with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
+                client = Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as e:
+            raise SweepError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s "
+                             f"({type(e).__name__}: {e})") from None
+        nthreads = sum(client.nthreads().values()) or 1
+        return client, None, nthreads
+    n = workers or max(1, os.cpu_count() or 1)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=not in_process, dashboard_address=None,
+                           silence_logs=40)
+    client = Client(cluster, set_as_default=False)
+    return client, cluster, n
+
+
+def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, workers: int | None = None,
+        serial: bool = False, in_process: bool = False, connect_timeout: float = CONNECT_TIMEOUT,
+        progress: bool | None = None, max_chunks: int | None = None) -> SweepResult:
+    """Run (or resume) the sweep ``spec`` into the folder ``out``.
+
+    Finished chunks (listed in the manifest, or complete chunk files) are never
+    recomputed; a folder holding another spec's sweep raises :class:`SweepError`.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep (:func:`slipkit.sweep.load_spec`).
+    out : str or Path
+        Output folder.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``); default: a new LocalCluster.
+    workers : int, optional
+        Worker processes of the LocalCluster (one thread each); default: the CPU count.
+    serial : bool, optional
+        No Dask: compute the chunks one after another in this process (the reference run).
+    in_process : bool, optional
+        LocalCluster workers as threads of this process (``processes=False``; tests, debugging).
+    connect_timeout : float, optional
+        Seconds to wait for ``scheduler``.
+    progress : bool, optional
+        Progress bar on stderr (rows, rows/s); default: only when stderr is a terminal.
+    max_chunks : int, optional
+        Stop after computing this many chunks (a partial run; rerun to finish).
+    """
+    if not isinstance(spec, SweepSpec):
+        raise TypeError(f"spec must be a SweepSpec (slipkit.sweep.load_spec), got {type(spec).__name__}")
+    store = Store(out, spec, empty_schema(spec))
+    done = store.done
+    todo = [i for i in range(len(spec.chunks)) if i not in done]
+    if max_chunks is not None:
+        todo = todo[:max(0, int(max_chunks))]
+    res = SweepResult(Path(out), spec.n_rows, len(spec.chunks), skipped=len(done))
+    rows_done = sum(spec.chunks[i][1] - spec.chunks[i][0] for i in done)
+    bar = _bar(spec.n_rows, rows_done, progress)
+
+    def finish(i: int, table: Any) -> None:
+        store.write_chunk(i, table)
+        res.computed.append(i)
+        n = spec.chunks[i][1] - spec.chunks[i][0]
+        res.rows_computed += n
+        bar.update(n)
+
+    try:
+        if serial or not todo:
+            t0 = time.perf_counter()
+            for i in todo:
+                finish(i, chunk_table(spec, i))
+            res.elapsed_s = time.perf_counter() - t0
+            return res
+        client, cluster, nthreads = _connect(scheduler, workers, in_process, connect_timeout)
+        try:
+            from distributed import as_completed
+            numba_threads = None
+            if cluster is not None and not in_process:
+                numba_threads = max(1, (os.cpu_count() or 1) // nthreads)
+            t0 = time.perf_counter()
+            window = max(2, 2 * nthreads)
+            queue = list(todo)
+            first = [client.submit(_task, spec.raw, spec.spec_hash, i, numba_threads, pure=False)
+                     for i in queue[:window]]
+            index = {f.key: i for f, i in zip(first, queue)}
+            queue = queue[window:]
+            ac = as_completed(first)
+            for fut in ac:
+                i = index.pop(fut.key)
+                try:
+                    table = fut.result()
+                except SweepError:
+                    raise
+                except Exception as e:
+                    raise SweepError(f"chunk {i} failed on the cluster: {type(e).__name__}: {e}") from None
+                fut.release()
+                finish(i, table)
+                if queue:
+                    j = queue.pop(0)
+                    nf = client.submit(_task, spec.raw, spec.spec_hash, j, numba_threads, pure=False)
+                    index[nf.key] = j
+                    ac.add(nf)
+            res.elapsed_s = time.perf_counter() - t0
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        return res
+    finally:
+        bar.close()

@@ -1,0 +1,483 @@
+"""Sweep specifications: a TOML file parsed, checked and turned into rows and chunks.
+
+A spec names a registered return map (``map = "aslip-exact"``, an id of
+:func:`slipkit.maps.registry`), the map's keyword options (``[options]``), fixed
+model parameters (``[params]``, fields of the model's Params dataclass), fixed
+state and control values (``[state]``, ``[control]``, the fields of the model's
+state and control records), and the axes (``[axes.state]``, ``[axes.control]``,
+``[axes.params]``).  An axis is a grid (``values = [...]``, ``linspace = [start,
+stop, num]``, ``geomspace = [start, stop, num]``) or a seeded random draw
+(``uniform = [lo, hi]``, ``normal = [mean, std]``, ``choice = [...]``); ``deg =
+true`` converts its values from degrees to radians.
+
+Rows
+----
+The rows are the cartesian product of the grid axes times ``samples`` random
+draws, in C order with the model-parameter grid axes outermost (in spec order),
+then the state and control grid axes (in spec order), then the sample index.
+Row ``r`` is therefore the same row whatever the chunking: its inputs are a
+pure function of the spec and ``r``.  Random draw ``j`` of axis ``k`` comes
+from the block ``j // 65536`` of a PCG64 stream seeded with ``(seed, k, block)``,
+so it does not depend on how rows are split either; every grid point gets the
+same ``samples`` draws (common random numbers across the grid).
+
+Chunks never straddle two model-parameter grid points, so a chunk is one
+``step_batch`` call on one map.  With random model-parameter axes every row has
+its own parameters and a chunk calls ``step_batch`` once per distinct set
+(slower; prefer parameter grids).
+
+Every malformed spec raises :class:`SpecError` naming the key.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import inspect
+import itertools
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["SpecError", "SweepSpec", "Axis", "load_spec", "parse_spec", "MAX_ROWS"]
+
+#: the largest sweep a spec may describe (rows); the row index is an int64
+MAX_ROWS = 2 ** 40
+#: rows per random-draw block (draws depend on the sample index only, not on the chunking)
+DRAW_BLOCK = 65536
+DEFAULT_CHUNK_ROWS = 4096
+_TOP_KEYS = ("map", "description", "chunk_rows", "samples", "seed", "options", "params", "state", "control", "axes")
+_GRID = ("values", "linspace", "geomspace")
+_RANDOM = ("uniform", "normal", "choice")
+_TARGETS = ("state", "control", "params")
+
+
+class SpecError(ParameterError):
+    """A malformed sweep spec; ``key`` is the dotted key at fault (``"axes.state.y.linspace"``)."""
+
+    def __init__(self, key: str, msg: str) -> None:
+        super().__init__(f"sweep spec: {key}: {msg}")
+        self.key = key
+
+
+# ------------------------------------------------------------------ what a map takes
+@dataclass(frozen=True)
+class MapInputs:
+    """How a family of maps is fed: its state and control fields, defaults and step_batch call."""
+
+    model: str
+    params_cls: type
+    state: tuple[str, ...]
+    control: tuple[str, ...]
+    #: default of a state/control field (a number, or ``"params.NAME"``: that model parameter)
+    defaults: dict[str, Any]
+    #: step_batch(map, S (N, n_state), U (N, n_control)) -> StepBatch
+    call: Callable[[Any, np.ndarray, np.ndarray], Any]
+    #: the map's input checks (no stride computed), same arguments
+    check: Callable[[Any, np.ndarray, np.ndarray], Any]
+
+
+def _inputs(model: str) -> MapInputs | None:
+    """The input description of model ``model`` (None if the sweep does not know it)."""
+    if model == "aslip":
+        from ..aslip.params import ActiveApex, AslipControl, AslipParams
+        return MapInputs("aslip", AslipParams, ActiveApex._fields, AslipControl._fields,
+                         {"state.x": 0.0, "control.lc1": 0.0, "control.lc2": 0.0},
+                         lambda m, S, U: m.step_batch(S, U), lambda m, S, U: m._validate_batch(S, U))
+    if model == "scm":
+        from ..scm.params import ScmApex, ScmControl, ScmParams
+        return MapInputs("scm", ScmParams, ScmApex._fields, ScmControl._fields, {},
+                         lambda m, S, U: m.step_batch(S[:, 0], U[:, 0]),
+                         lambda m, S, U: m._validate_batch(S[:, 0], U[:, 0]))
+    if model == "hopper":
+        from ..hopper.params import HopperApex, HopperControl, HopperParams
+        d = {f"state.{k}": v for k, v in HopperApex._field_defaults.items()}
+        d["state.x"] = 0.0
+        d["state.ell"] = "params.ell0"
+        d.update({"control.lc1": 0.0, "control.lc2": 0.0})
+        return MapInputs("hopper", HopperParams, HopperApex._fields, HopperControl._fields, d,
+                         lambda m, S, U: m.step_batch(S, U), lambda m, S, U: m._validate_batch(S, U))
+    return None
+
+
+def _model_of(cls: type) -> str:
+    from ..models import model_specs
+    for sp in model_specs():
+        if any(c is cls for c in sp.map_classes()):
+            return sp.name
+    return ""  # pragma: no cover - every registered map comes from a model spec
+
+
+# ------------------------------------------------------------------ axes
+@dataclass(frozen=True)
+class Axis:
+    """One axis of a sweep: a grid of values or a seeded random draw.
+
+    Parameters
+    ----------
+    target : str
+        ``"state"``, ``"control"`` or ``"params"``.
+    name : str
+        The field it sets.
+    kind : str
+        ``"grid"`` or one of ``"uniform"``, ``"normal"``, ``"choice"``.
+    values : ndarray
+        Grid values, or the ``choice`` values; the distribution's arguments otherwise.
+    deg : bool
+        Values given in degrees (converted to radians).
+    """
+
+    target: str
+    name: str
+    kind: str
+    values: np.ndarray
+    deg: bool = False
+
+    @property
+    def key(self) -> str:
+        return f"{self.target}.{self.name}"
+
+    @property
+    def is_grid(self) -> bool:
+        return self.kind == "grid"
+
+    def bounds(self) -> tuple[float, float] | None:
+        """(min, max) of the values this axis can take (None for an unbounded normal draw)."""
+        if self.kind == "normal":
+            return None
+        v = self.values
+        return float(v.min()), float(v.max())
+
+    def draw(self, seed: int, k: int, j: np.ndarray) -> np.ndarray:
+        """The draws of sample indices ``j`` of random axis number ``k`` (blocks of DRAW_BLOCK)."""
+        out = np.empty(len(j), dtype=np.float64)
+        blocks = j // DRAW_BLOCK
+        for b in np.unique(blocks):
+            rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, k, int(b)])))
+            if self.kind == "uniform":
+                vals = rng.uniform(self.values[0], self.values[1], DRAW_BLOCK)
+            elif self.kind == "normal":
+                vals = rng.normal(self.values[0], self.values[1], DRAW_BLOCK)
+            else:
+                vals = self.values[rng.integers(0, len(self.values), DRAW_BLOCK)]
+            m = blocks == b
+            out[m] = vals[j[m] % DRAW_BLOCK]
+        return out
+
+
+def _number(key: str, v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise SpecError(key, f"{v!r} is not a number")
+    if not math.isfinite(v):
+        raise SpecError(key, f"{v!r} is not finite")
+    return float(v)
+
+
+def _int(key: str, v: Any, lo: int, hi: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise SpecError(key, f"{v!r} is not an integer")
+    if not lo <= v <= hi:
+        raise SpecError(key, f"{v} is outside [{lo}, {hi}]")
+    return v
+
+
+def _numbers(key: str, v: Any, n: int | None = None) -> list[float]:
+    if not isinstance(v, list):
+        raise SpecError(key, f"{v!r} is not a list of numbers")
+    if n is not None and len(v) != n:
+        raise SpecError(key, f"needs {n} entries, got {len(v)}")
+    if not v:
+        raise SpecError(key, "is empty")
+    return [_number(f"{key}[{i}]", x) for i, x in enumerate(v)]
+
+
+def _axis(target: str, name: str, body: Any) -> Axis:
+    key = f"axes.{target}.{name}"
+    if not isinstance(body, dict):
+        raise SpecError(key, f"an axis is a table such as {{ linspace = [a, b, n] }} or {{ uniform = [lo, hi] }}, "
+                             f"got {body!r}")
+    forms = [k for k in body if k in _GRID + _RANDOM]
+    for k in body:
+        if k not in _GRID + _RANDOM + ("deg",):
+            raise SpecError(f"{key}.{k}", f"unknown axis key; allowed: {', '.join(_GRID + _RANDOM + ('deg',))}")
+    if len(forms) != 1:
+        raise SpecError(key, f"give exactly one of {', '.join(_GRID + _RANDOM)} (got {', '.join(forms) or 'none'})")
+    form = forms[0]
+    fk = f"{key}.{form}"
+    deg = body.get("deg", False)
+    if not isinstance(deg, bool):
+        raise SpecError(f"{key}.deg", f"{deg!r} is not true or false")
+    v = body[form]
+    if form == "values" or form == "choice":
+        vals = np.array(_numbers(fk, v), dtype=np.float64)
+    elif form in ("linspace", "geomspace"):
+        if not isinstance(v, list) or len(v) != 3:
+            raise SpecError(fk, f"needs [start, stop, num], got {v!r}")
+        a, b = _number(f"{fk}[0]", v[0]), _number(f"{fk}[1]", v[1])
+        n = _int(f"{fk}[2]", v[2], 1, 10 ** 9)
+        if form == "geomspace" and (a <= 0 or b <= 0):
+            raise SpecError(fk, f"geomspace needs start, stop > 0, got {a}, {b}")
+        vals = np.linspace(a, b, n) if form == "linspace" else np.geomspace(a, b, n)
+    else:
+        a, b = _numbers(fk, v, 2)
+        if form == "uniform" and not a < b:
+            raise SpecError(fk, f"needs lo < hi, got [{a}, {b}]")
+        if form == "normal" and not b > 0:
+            raise SpecError(fk, f"needs std > 0, got {b}")
+        vals = np.array([a, b])
+    if deg:
+        vals = np.radians(vals)      # grid values, bounds, choices, or a normal's mean and std alike
+    return Axis(target, name, "grid" if form in _GRID else form, vals, deg)
+
+
+# ------------------------------------------------------------------ the spec
+class SweepSpec:
+    """A checked sweep spec (see the module docstring); build with :func:`load_spec` or :func:`parse_spec`.
+
+    Attributes
+    ----------
+    raw : dict
+        The spec as parsed (TOML types); its canonical JSON is hashed into ``spec_hash``.
+    spec_hash : str
+        sha256 of the canonical JSON of ``raw``.
+    map_id : str
+        Registry id of the map.
+    n_rows : int
+        Number of rows.
+    chunks : list of (start, stop)
+        Row ranges of the chunks, in row order.
+    """
+
+    def __init__(self, raw: dict) -> None:
+        self.raw = raw
+        self.spec_hash = hashlib.sha256(canonical(raw).encode()).hexdigest()
+        for k in raw:
+            if k not in _TOP_KEYS:
+                raise SpecError(k, f"unknown key; allowed: {', '.join(_TOP_KEYS)}")
+        from ..maps import registry
+        if "map" not in raw:
+            raise SpecError("map", "missing: name a registered map, one of " + ", ".join(sorted(registry())))
+        mid = raw["map"]
+        reg = registry()
+        if not isinstance(mid, str) or mid not in reg:
+            raise SpecError("map", f"{mid!r} is not a registered map; known: {', '.join(sorted(reg))}")
+        self.map_id = mid
+        self.map_cls = reg[mid]
+        inputs = _inputs(_model_of(self.map_cls))
+        if inputs is None:  # pragma: no cover - every model of the library has an input description
+            raise SpecError("map", f"{mid!r} has no sweep input description")
+        self.inputs = inputs
+        if "description" in raw and not isinstance(raw["description"], str):
+            raise SpecError("description", f"{raw['description']!r} is not a string")
+        self.chunk_rows = _int("chunk_rows", raw.get("chunk_rows", DEFAULT_CHUNK_ROWS), 1, 10 ** 7)
+        self.seed = _int("seed", raw.get("seed", 0), 0, 2 ** 63 - 1)
+        self.options = self._options(raw.get("options", {}))
+        self.fixed_params = self._fixed_params(raw.get("params", {}))
+        self.fixed = {}
+        for target, names in (("state", inputs.state), ("control", inputs.control)):
+            tab = raw.get(target, {})
+            if not isinstance(tab, dict):
+                raise SpecError(target, f"must be a table of {target} fields ({', '.join(names)})")
+            for k, v in tab.items():
+                if k not in names:
+                    raise SpecError(f"{target}.{k}", f"unknown {target} field of {mid}; known: {', '.join(names)}")
+                self.fixed[f"{target}.{k}"] = _number(f"{target}.{k}", v)
+        self.axes = self._axes(raw.get("axes", {}))
+        random_axes = [a for a in self.axes if not a.is_grid]
+        if "samples" in raw:
+            self.samples = _int("samples", raw["samples"], 1, MAX_ROWS)
+            if not random_axes:
+                raise SpecError("samples", "given, but no axis is random (uniform, normal or choice)")
+        else:
+            if random_axes:
+                raise SpecError("samples", f"missing: axis {random_axes[0].key} is random, so give the number of "
+                                           "draws (samples = N)")
+            self.samples = 0
+        for target, names in (("state", inputs.state), ("control", inputs.control)):
+            for n in names:
+                key = f"{target}.{n}"
+                if key not in self.fixed and key not in {a.key for a in self.axes} and key not in inputs.defaults:
+                    raise SpecError(key, f"no value: give it in [{target}] or as an axis [axes.{target}]")
+        self.param_grid = [a for a in self.axes if a.is_grid and a.target == "params"]
+        self.input_grid = [a for a in self.axes if a.is_grid and a.target != "params"]
+        self.random = random_axes
+        self.random_params = any(a.target == "params" for a in random_axes)
+        self.shape = tuple(len(a.values) for a in self.param_grid + self.input_grid) + \
+            ((self.samples,) if self.samples else ())
+        self.n_rows = int(np.prod(self.shape, dtype=object)) if self.shape else 1
+        if self.n_rows > MAX_ROWS:
+            raise SpecError("axes", f"{self.n_rows} rows exceed the limit of {MAX_ROWS}")
+        self.block = int(np.prod(self.shape[len(self.param_grid):], dtype=object)) if self.shape else 1
+        self.chunks = [(b * self.block + s, b * self.block + min(s + self.chunk_rows, self.block))
+                       for b in range(self.n_rows // self.block) for s in range(0, self.block, self.chunk_rows)]
+        self.columns = [f"state.{n}" for n in inputs.state] + [f"control.{n}" for n in inputs.control] + \
+            [a.key for a in self.axes if a.target == "params"]
+        self._check_values()
+
+    # -- sections
+    def _options(self, tab: Any) -> dict:
+        if not isinstance(tab, dict):
+            raise SpecError("options", "must be a table of the map's keyword options")
+        sig = inspect.signature(self.map_cls.__init__)
+        allowed = [n for n, p in sig.parameters.items() if n not in ("self", "params")
+                   and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+        for k, v in tab.items():
+            if k not in allowed:
+                raise SpecError(f"options.{k}", f"not an option of {self.map_cls.__name__}; "
+                                                f"known: {', '.join(allowed)}")
+            if isinstance(v, (dict, list)):
+                raise SpecError(f"options.{k}", f"{v!r} must be a number, a string or true/false")
+        return dict(tab)
+
+    def _fixed_params(self, tab: Any) -> dict:
+        if not isinstance(tab, dict):
+            raise SpecError("params", f"must be a table of {self.inputs.params_cls.__name__} fields")
+        names = [f.name for f in dataclasses.fields(self.inputs.params_cls)]
+        for k, v in tab.items():
+            if k not in names:
+                raise SpecError(f"params.{k}", f"not a field of {self.inputs.params_cls.__name__}; "
+                                               f"known: {', '.join(names)}")
+            if isinstance(v, (dict, list)):
+                raise SpecError(f"params.{k}", f"{v!r} must be a number")
+        return dict(tab)
+
+    def _axes(self, tab: Any) -> list[Axis]:
+        if not isinstance(tab, dict):
+            raise SpecError("axes", "must be a table with sub-tables state, control, params")
+        names = {"state": self.inputs.state, "control": self.inputs.control,
+                 "params": tuple(f.name for f in dataclasses.fields(self.inputs.params_cls))}
+        axes = []
+        for target, sub in tab.items():
+            if target not in _TARGETS:
+                raise SpecError(f"axes.{target}", f"unknown; allowed: {', '.join(_TARGETS)}")
+            if not isinstance(sub, dict):
+                raise SpecError(f"axes.{target}", "must be a table of axes")
+            for name, body in sub.items():
+                if name not in names[target]:
+                    raise SpecError(f"axes.{target}.{name}", f"unknown {target} field of {self.map_id}; known: "
+                                                             f"{', '.join(names[target])}")
+                key = f"{target}.{name}"
+                if key in self.fixed or (target == "params" and name in self.fixed_params):
+                    raise SpecError(f"axes.{key}", f"also given as a fixed value in [{target}]; choose one")
+                axes.append(_axis(target, name, body))
+        return axes
+
+    # -- maps and inputs
+    def params_for(self, overrides: dict[str, float]) -> Any:
+        """The Params of a row: the fixed parameters with ``overrides`` (ParameterError if invalid)."""
+        return self.inputs.params_cls(**{**self.fixed_params, **overrides})
+
+    def make_map(self, overrides: dict[str, float]) -> Any:
+        """The map of a row's parameters (ParameterError if they or the options are invalid)."""
+        return self.map_cls(params=self.params_for(overrides), **self.options)
+
+    def _first(self, key: str) -> float | str:
+        if key in self.fixed:
+            return self.fixed[key]
+        for a in self.axes:
+            if a.key == key:
+                return float(a.values[0])
+        return self.inputs.defaults[key]
+
+    def _check_values(self) -> None:
+        """Build the maps and run the map's input checks on the extremes of every axis (names the key)."""
+        def overrides(extra: dict) -> dict:
+            return {**{a.name: float(a.values[0]) for a in self.axes if a.target == "params"}, **extra}
+
+        def build(key: str, ov: dict) -> Any:
+            try:
+                return self.make_map(ov)
+            except ParameterError as e:
+                raise SpecError(key, str(e)) from None
+            except TypeError as e:
+                raise SpecError(key, f"invalid for {self.map_cls.__name__}: {e}") from None
+
+        base = build("options" if self.options else "params", overrides({}))
+        for a in self.axes:
+            if a.target == "params" and a.bounds() is not None:
+                for v in a.bounds():
+                    build(f"axes.{a.key}", overrides({a.name: v}))
+        if self.param_grid:
+            for combo in itertools.islice(itertools.product(*[a.values for a in self.param_grid]), 256):
+                build("axes.params", overrides({a.name: float(v) for a, v in zip(self.param_grid, combo)}))
+
+        def check(key: str, vals: dict) -> None:
+            S, U = self.input_arrays(vals, base.params, 1)
+            try:
+                self.inputs.check(base, S, U)
+            except ParameterError as e:
+                raise SpecError(key, str(e)) from None
+
+        first = {k: self._first(k) for k in self.columns if not k.startswith("params.")}
+        check("state" if "state" in self.raw else "control", first)
+        for a in self.axes:
+            if a.target != "params" and a.bounds() is not None:
+                for v in a.bounds():
+                    check(f"axes.{a.key}", {**first, a.key: v})
+
+    def input_arrays(self, cols: dict, params: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(S, U) row arrays of the state and control columns ``cols`` (arrays or scalars)."""
+        def col(target: str, name: str) -> np.ndarray:
+            key = f"{target}.{name}"
+            v = cols.get(key, self.inputs.defaults.get(key))
+            if isinstance(v, str):                       # "params.NAME": a model parameter
+                v = getattr(params, v.split(".", 1)[1])
+            return np.broadcast_to(np.asarray(v, dtype=np.float64), (n,))
+        S = np.column_stack([col("state", k) for k in self.inputs.state])
+        U = np.column_stack([col("control", k) for k in self.inputs.control])
+        return np.ascontiguousarray(S), np.ascontiguousarray(U)
+
+    def rows(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """The swept and fixed input columns of rows ``start:stop`` (pure function of the spec and row index)."""
+        r = np.arange(start, stop, dtype=np.int64)
+        n = len(r)
+        idx = np.unravel_index(r, self.shape) if self.shape else ()
+        out: dict[str, np.ndarray] = {}
+        for i, a in enumerate(self.param_grid + self.input_grid):
+            out[a.key] = a.values[idx[i]]
+        if self.random:
+            j = idx[-1].astype(np.int64)
+            for k, a in enumerate(self.random):
+                out[a.key] = a.draw(self.seed, k, j)
+        for key, v in self.fixed.items():
+            out[key] = np.full(n, v)
+        return out
+
+    def __repr__(self) -> str:
+        return f"SweepSpec(map={self.map_id!r}, rows={self.n_rows}, chunks={len(self.chunks)})"
+
+
+def canonical(raw: dict) -> str:
+    """The canonical JSON of a parsed spec (sorted keys): what ``spec_hash`` hashes."""
+    return json.dumps(raw, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def parse_spec(text: str) -> SweepSpec:
+    """A :class:`SweepSpec` from TOML text (SpecError on a TOML syntax error too)."""
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SpecError("(toml)", str(e)) from None
+    return SweepSpec(raw)
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """A :class:`SweepSpec` from a TOML file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The spec file.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as e:
+        raise SpecError("(file)", f"cannot read {str(p)!r}: {e.strerror or e}") from None
+    return parse_spec(text)
