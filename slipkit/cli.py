@@ -1,4 +1,5 @@
-"""Command line: ``slipkit study list | study run ID --out DIR [--quick] | reproduce --out DIR [--quick]``.
+"""Command line: ``slipkit study list | study run ID --out DIR [--quick] | reproduce --out DIR [--quick]
+| sweep SPEC --out DIR [--scheduler ADDRESS] [--workers N]``.
 
 Usage errors (an unknown study id, ``--only`` without ids, an ``--out`` that is
 not a writable folder) print one line on stderr and return 2 before any study runs.
@@ -31,6 +32,13 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="results", help="output folder (default: results)")
     rep.add_argument("--quick", action="store_true", help="smaller sample sizes (under 2 minutes)")
     rep.add_argument("--only", nargs="*", default=None, help="run only these study ids")
+    sw = sub.add_parser("sweep", help="run (or resume) a parameter sweep from a TOML spec on Dask (extra: sweep)")
+    sw.add_argument("spec", help="sweep spec (TOML; see examples/sweep-aslip.toml)")
+    sw.add_argument("--out", required=True, help="output folder (Parquet chunks + manifest.json); rerun to resume")
+    sw.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a LocalCluster)")
+    sw.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: CPU count)")
+    sw.add_argument("--serial", action="store_true", help="no Dask: compute the chunks in this process")
+    sw.add_argument("--in-process", action="store_true", help="LocalCluster workers as threads of this process")
     return ap
 
 
@@ -57,6 +65,8 @@ def _fail(msg: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``slipkit`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
+    if args.cmd == "sweep":
+        return _sweep(args)
     from .studies import get_study, reproduce, run_study, studies
     if args.cmd == "study" and args.study_cmd == "list":
         for s in studies().values():
@@ -91,6 +101,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"report: {report}")
         return 0
     return 2  # pragma: no cover
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    """``slipkit sweep``: usage and spec errors exit 2 with one line on stderr; a failed run exits 1."""
+    try:
+        import distributed  # noqa: F401
+        import pyarrow  # noqa: F401
+        import tqdm  # noqa: F401
+    except ImportError as e:
+        return _fail(f"sweep needs the sweep extra (pip install -e '.[sweep]'): {e}")
+    from .sweep import SpecError, SweepError, load_spec, run
+    if args.workers is not None and args.workers < 1:
+        return _fail(f"--workers {args.workers}: needs at least 1")
+    try:
+        spec = load_spec(args.spec)
+    except SpecError as e:
+        return _fail(str(e))
+    try:
+        res = run(spec, args.out, scheduler=args.scheduler, workers=args.workers, serial=args.serial,
+                  in_process=args.in_process)
+    except SweepError as e:
+        print(f"slipkit: {e}", file=sys.stderr)
+        return 1
+    print(f"sweep {spec.map_id}: {res.n_rows} rows in {res.n_chunks} chunks ({len(res.computed)} computed, "
+          f"{res.skipped} already done) in {res.elapsed_s:.2f} s ({res.rows_per_s:,.0f} rows/s) -> {res.out}")
+    return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

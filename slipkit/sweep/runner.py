@@ -285,7 +285,7 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
                      for i in queue[:window]]
             index = {f.key: i for f, i in zip(first, queue)}
             queue = queue[window:]
-            ac = as_completed(first)
+            ac = as_completed(first, loop=client.loop)
             for fut in ac:
                 i = index.pop(fut.key)
                 try:
