@@ -125,7 +125,8 @@ def _sweep(args: argparse.Namespace) -> int:
         print(f"slipkit: {e}", file=sys.stderr)
         return 1
     print(f"sweep {spec.map_id}: {res.n_rows} rows in {res.n_chunks} chunks ({len(res.computed)} computed, "
-          f"{res.skipped} already done) in {res.elapsed_s:.2f} s ({res.rows_per_s:,.0f} rows/s) -> {res.out}")
+          f"{res.skipped} already done) in {res.elapsed_s:.2f} s ({res.rows_per_s:,.0f} rows/s; start-up "
+          f"{res.startup_s:.2f} s) -> {res.out}")
     return 0
 
 

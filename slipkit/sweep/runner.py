@@ -52,7 +52,11 @@ class SweepResult:
     skipped : int
         Chunks already finished before this run (not recomputed).
     elapsed_s : float
-        Wall time of this run's computation (cluster start-up excluded).
+        Wall time of this run's computation (start-up excluded).
+    startup_s : float
+        Wall time to start (or reach) the cluster and import the kernels in every worker.
+    rows_computed : int
+        Rows computed by this run.
     """
 
     out: Path
@@ -62,6 +66,7 @@ class SweepResult:
     skipped: int = 0
     elapsed_s: float = 0.0
     rows_computed: int = 0
+    startup_s: float = 0.0
 
     @property
     def complete(self) -> bool:
@@ -183,6 +188,12 @@ def _task(raw: dict, spec_hash: str, i: int, numba_threads: int | None) -> Any:
     return chunk_table(_spec(raw, spec_hash), i)
 
 
+def _warm(raw: dict, spec_hash: str) -> None:
+    """Import the kernels and build the spec and its first map in a worker (before the clock starts)."""
+    sp = _spec(raw, spec_hash)
+    _records(sp, sp.rows(0, 1), 1)
+
+
 def empty_schema(spec: SweepSpec) -> Any:
     """The chunk tables' schema (computed from the first row, one stride)."""
     start, _ = spec.chunks[0]
@@ -272,12 +283,17 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
                 finish(i, chunk_table(spec, i))
             res.elapsed_s = time.perf_counter() - t0
             return res
+        tc = time.perf_counter()
         client, cluster, nthreads = _connect(scheduler, workers, in_process, connect_timeout)
+        cluster_s = time.perf_counter() - tc
         try:
             from distributed import as_completed
             numba_threads = None
             if cluster is not None and not in_process:
                 numba_threads = max(1, (os.cpu_count() or 1) // nthreads)
+            ts = time.perf_counter()
+            client.run(_warm, spec.raw, spec.spec_hash)
+            res.startup_s = time.perf_counter() - ts + cluster_s
             t0 = time.perf_counter()
             window = max(2, 2 * nthreads)
             queue = list(todo)

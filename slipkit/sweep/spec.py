@@ -36,6 +36,7 @@ import inspect
 import itertools
 import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,6 +57,8 @@ _TOP_KEYS = ("map", "description", "chunk_rows", "samples", "seed", "options", "
 _GRID = ("values", "linspace", "geomspace")
 _RANDOM = ("uniform", "normal", "choice")
 _TARGETS = ("state", "control", "params")
+#: field names in the maps' own messages that differ from the state/control record's
+_ALIASES = {"apex.xdot": "dx", "y_apex": "y", "lc1,": "lc1"}
 
 
 class SpecError(ParameterError):
@@ -407,15 +410,37 @@ class SweepSpec:
             for combo in itertools.islice(itertools.product(*[a.values for a in self.param_grid]), 256):
                 build("axes.params", overrides({a.name: float(v) for a, v in zip(self.param_grid, combo)}))
 
-        def check(key: str, vals: dict) -> None:
+        def error(vals: dict) -> ParameterError | None:
             S, U = self.input_arrays(vals, base.params, 1)
             try:
                 self.inputs.check(base, S, U)
             except ParameterError as e:
-                raise SpecError(key, str(e)) from None
+                return e
+            return None
+
+        def check(key: str, vals: dict) -> None:
+            e = error(vals)
+            if e is not None:
+                raise SpecError(key, str(e))
 
         first = {k: self._first(k) for k in self.columns if not k.startswith("params.")}
-        check("state" if "state" in self.raw else "control", first)
+        e = error(first)
+        if e is not None:
+            # blame the axis whose own value, once replaced, makes the row pass; else the fixed values
+            for a in self.axes:
+                if a.target != "params" and a.bounds() is not None and any(
+                        error({**first, a.key: v}) is None for v in (*a.bounds(), float(np.median(a.values)))):
+                    raise SpecError(f"axes.{a.key}", str(e))
+            # else the field the map's message starts with (theta_td[0] = ..., apex.y[0] = ..., y_apex[0] = ...)
+            lead = re.match(r"[\w.]+", str(e))
+            field = _ALIASES.get(lead.group(0), lead.group(0)).rsplit(".", 1)[-1] if lead else ""
+            for a in self.axes:
+                if a.target != "params" and a.name == field:
+                    raise SpecError(f"axes.{a.key}", str(e))
+            for k in self.fixed:
+                if k.rsplit(".", 1)[-1] == field:
+                    raise SpecError(k, str(e))
+            raise SpecError("state" if "state" in self.raw else "control", str(e))
         for a in self.axes:
             if a.target != "params" and a.bounds() is not None:
                 for v in a.bounds():
