@@ -18,12 +18,12 @@ pytest.importorskip("distributed")
 pa = pytest.importorskip("pyarrow")
 pytest.importorskip("tqdm")
 
-from slipkit import sweep  # noqa: E402
-from slipkit.aslip import AslipExactMap, AslipParams  # noqa: E402
-from slipkit.cli import main  # noqa: E402
-from slipkit.scm import ScmExactMap  # noqa: E402
-from slipkit.sweep import SpecError, SweepError, parse_spec  # noqa: E402
-from slipkit.sweep.store import MANIFEST, Store  # noqa: E402
+from slipkit import sweep
+from slipkit.aslip import AslipExactMap, AslipParams
+from slipkit.cli import main
+from slipkit.scm import ScmExactMap
+from slipkit.sweep import SpecError, SweepError, parse_spec
+from slipkit.sweep.store import MANIFEST, Store
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -42,7 +42,7 @@ theta_td = { linspace = [90.0, 135.0, 20], deg = true }
 """
 
 
-def bits(t: "pa.Table") -> dict:
+def bits(t: pa.Table) -> dict:
     """Every column as (validity, raw bits of the valid values): equal dicts are bit for bit equal tables."""
     out = {}
     for name in t.column_names:
@@ -86,8 +86,8 @@ def serial(tmp_path_factory):
     ('map = "aslip-exact"\nsamples = 5\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8', "samples"),
     ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[axes.control]\ntheta_td = { linspace = [90, 200, 3] }',
      "axes.control.theta_td"),
-    ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
-     'M = { values = [80.0, -3.0] }', "axes.params.M"),
+    (('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
+      'M = { values = [80.0, -3.0] }'), "axes.params.M"),
     ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[options]\nactuation = "magic"',
      "options"),
     ('map = = 1', "(toml)"),

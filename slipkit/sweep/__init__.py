@@ -19,5 +19,14 @@ from .runner import SweepResult, chunk_table, run
 from .spec import SpecError, SweepSpec, load_spec, parse_spec
 from .store import SweepError, load
 
-__all__ = ["SpecError", "SweepError", "SweepSpec", "SweepResult", "load_spec", "parse_spec", "run", "load",
-           "chunk_table"]
+__all__ = [
+           "SpecError",
+           "SweepError",
+           "SweepResult",
+           "SweepSpec",
+           "chunk_table",
+           "load",
+           "load_spec",
+           "parse_spec",
+           "run",
+]

@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 
 from .spec import SweepSpec
-from .store import SweepError, Store
+from .store import Store, SweepError
 
-__all__ = ["run", "chunk_table", "empty_schema", "SweepResult", "CONNECT_TIMEOUT"]
+__all__ = ["CONNECT_TIMEOUT", "SweepResult", "chunk_table", "empty_schema", "run"]
 
 #: seconds to wait for an existing scheduler before failing
 CONNECT_TIMEOUT = 5.0
@@ -308,7 +308,7 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
                     table = fut.result()
                 except SweepError:
                     raise
-                except Exception as e:
+                except Exception as e:  # noqa: BLE001 - any task failure becomes one SweepError naming the chunk
                     raise SweepError(f"chunk {i} failed on the cluster: {type(e).__name__}: {e}") from None
                 fut.release()
                 finish(i, table)

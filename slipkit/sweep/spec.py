@@ -38,15 +38,16 @@ import json
 import math
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["SpecError", "SweepSpec", "Axis", "load_spec", "parse_spec", "MAX_ROWS"]
+__all__ = ["MAX_ROWS", "Axis", "SpecError", "SweepSpec", "load_spec", "parse_spec"]
 
 #: the largest sweep a spec may describe (rows); the row index is an int64
 MAX_ROWS = 2 ** 40

@@ -29,7 +29,7 @@ from typing import Any
 
 from .._version import __version__
 
-__all__ = ["SweepError", "Store", "load", "MANIFEST", "FORMAT"]
+__all__ = ["FORMAT", "MANIFEST", "Store", "SweepError", "load"]
 
 MANIFEST = "manifest.json"
 FORMAT = 1
@@ -89,7 +89,7 @@ def _chunk_meta(path: Path) -> dict | None:
     try:
         md = pq.read_schema(path).metadata or {}
         return json.loads(md[_META_KEY])
-    except Exception:          # a truncated or foreign file: not a finished chunk of ours
+    except Exception:  # noqa: BLE001 - a truncated or foreign file: not a finished chunk of ours
         return None
 
 
