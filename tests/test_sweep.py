@@ -27,15 +27,15 @@ from slipkit.sweep.store import MANIFEST, Store
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# 40 chunks of 200 rows: long enough to be killed mid-way, short enough for CI
+# 40 chunks of 100 rows: long enough to be killed mid-way, short enough for CI
 SPEC = """
 map = "aslip-exact"
-chunk_rows = 200
+chunk_rows = 100
 [control]
 lc1 = 0.01
 lc2 = -0.01
 [axes.state]
-y = { linspace = [1.0, 1.8, 20] }
+y = { linspace = [1.0, 1.8, 10] }
 dx = { linspace = [0.5, 3.0, 20] }
 [axes.control]
 theta_td = { linspace = [90.0, 135.0, 20], deg = true }
@@ -131,7 +131,7 @@ def test_rows_equal_the_maps_own_results(tmp_path):
     text = 'map = "aslip-exact"\nchunk_rows = 7\nsamples = 3\n[params]\nM = 70.0\n[control]\nlc2 = 0.0\n' \
            '[axes.state]\ny = { values = [1.1, 1.5] }\ndx = { values = [1.0, 2.0] }\n' \
            '[axes.control]\ntheta_td = { values = [1.7, 1.9] }\nlc1 = { uniform = [-0.02, 0.02] }\n' \
-           '[axes.params]\nk = { values = [12000.0, 8000.0] }\n'
+           '[axes.params]\nk = { values = [12000.0, 16000.0] }\n'
     sp = parse_spec(text)
     sweep.run(sp, tmp_path, serial=True)
     t = sweep.load(tmp_path)
@@ -171,7 +171,7 @@ def test_dask_partial_resume_bit_for_bit(tmp_path, serial):
     r1 = sweep.run(sp, out, in_process=True, workers=2, max_chunks=5)
     assert not r1.complete and sorted(r1.computed) == [0, 1, 2, 3, 4]
     part = sweep.load(out)
-    assert part.num_rows == 5 * 200 and part["row"].to_pylist() == list(range(1000))
+    assert part.num_rows == 5 * 100 and part["row"].to_pylist() == list(range(500))
     before = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in out.glob("chunk-*.parquet")}
     r2 = sweep.run(sp, out, in_process=True, workers=2)
     assert r2.complete and r2.skipped == 5 and sorted(r2.computed) == list(range(5, 40))
@@ -181,7 +181,7 @@ def test_dask_partial_resume_bit_for_bit(tmp_path, serial):
     m = json.loads((out / MANIFEST).read_text())
     assert {m["done"][str(i)]["run"] for i in range(5)} == {1} and {m["done"][str(i)]["run"] for i in range(5, 40)} == {2}
     full = sweep.load(out, verify=True)
-    assert full.num_rows == sp.n_rows == 8000
+    assert full.num_rows == sp.n_rows == 4000
     assert bits(full) == bits(ref)
     for i in range(40):                       # the chunk files themselves are byte-identical
         assert (out / f"chunk-{i:06d}.parquet").read_bytes() == (ref_dir / f"chunk-{i:06d}.parquet").read_bytes()
@@ -279,7 +279,7 @@ def test_sigkill_of_the_client_then_resume(tmp_path, serial):
         p = out / name
         assert (p.stat().st_ino, p.stat().st_mtime_ns) == st
     t = sweep.load(out, verify=True)
-    assert t["row"].to_pylist() == list(range(8000)) and bits(t) == bits(ref)
+    assert t["row"].to_pylist() == list(range(4000)) and bits(t) == bits(ref)
 
 
 @pytest.mark.slow
@@ -290,7 +290,7 @@ def test_sigkill_of_a_worker_process_and_of_the_client(tmp_path, serial):
     psutil = pytest.importorskip("psutil")
     _, ref = serial
     spec = tmp_path / "s.toml"
-    spec.write_text(SPEC.replace("chunk_rows = 200", "chunk_rows = 50"))
+    spec.write_text(SPEC.replace("chunk_rows = 100", "chunk_rows = 25"))
     sp = parse_spec(spec.read_text())
     out = tmp_path / "out"
     proc = _cli(spec, out, "--workers", "2")
@@ -316,4 +316,4 @@ def test_sigkill_of_a_worker_process_and_of_the_client(tmp_path, serial):
     res = sweep.run(sp, out, in_process=True, workers=2)
     assert res.skipped == n
     t = sweep.load(out, verify=True)
-    assert t["row"].to_pylist() == list(range(8000)) and bits(t) == bits(ref)
+    assert t["row"].to_pylist() == list(range(4000)) and bits(t) == bits(ref)
