@@ -3,7 +3,20 @@
 ``run(quick) -> StudyResult`` computes; ``plot(result) -> Figure`` draws;
 :func:`run_study` writes ``<out>/<id>/`` with one CSV per table, ``result.json``
 (parameters, configuration, seed, library version, the paper-vs-ours table and
-the decisions) and ``figure.png``.  ``result.json`` is strict JSON: a NaN or
+the decisions) and ``figure.png``.
+
+The paper-vs-ours table is a list of :class:`Comparison` records, each with a
+:class:`Verdict`.  A study states the verdict through one of three calls, so the
+mark in the report is never hand-written:
+
+* :meth:`StudyResult.check` — the paper gives a number or a claim we can test:
+  the study passes ``holds=`` computed from its own numbers (e.g.
+  ``abs(ours - 1.31) <= 0.1 * 1.31``) and ``criterion=`` saying what was tested;
+  a ``differs`` verdict needs a ``note`` giving the reason;
+* :meth:`StudyResult.figure_only` — the paper shows the quantity only in a figure
+  (no number to compare with);
+* :meth:`StudyResult.ours_only` — a number the paper does not report (a check of
+  our own: an energy budget, failure counts, ...).  ``result.json`` is strict JSON: a NaN or
 infinity anywhere in it is written as ``null``.
 """
 from __future__ import annotations
@@ -14,6 +27,7 @@ import math
 import platform
 import time
 from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
 from typing import Any, Callable
 
@@ -21,17 +35,44 @@ import numpy as np
 
 from .._version import __version__
 
-__all__ = ["Comparison", "StudyResult", "Study", "register", "studies", "get_study", "run_study", "jsonable"]
+__all__ = ["Verdict", "Comparison", "StudyResult", "Study", "register", "studies", "get_study", "run_study", "jsonable"]
+
+
+class Verdict(str, Enum):
+    """How one of our numbers stands against the paper's (the mark in the report)."""
+
+    REPRODUCED = "reproduced"    #: the paper's number or claim holds for ours, by the stated criterion
+    DIFFERS = "differs"          #: it does not; the comparison's note says why
+    FIGURE_ONLY = "figure only"  #: the paper shows it only in a figure: no number to compare with
+    OURS_ONLY = "ours only"      #: the paper reports no such number (a check of our own)
 
 
 @dataclass
 class Comparison:
-    """One line of the paper-vs-ours table."""
+    """One line of the paper-vs-ours table.
+
+    ``criterion`` says how the verdict was computed (for ``reproduced`` / ``differs``);
+    ``note`` is context, and for ``differs`` the reason.
+    """
 
     quantity: str
     paper: str
     ours: str
     note: str = ""
+    verdict: Verdict = field(kw_only=True)
+    criterion: str = field(default="", kw_only=True)
+
+    def __post_init__(self) -> None:
+        self.verdict = Verdict(self.verdict)
+        if self.verdict in (Verdict.REPRODUCED, Verdict.DIFFERS) and not self.criterion:
+            raise ValueError(f"comparison {self.quantity!r}: a {self.verdict.value!r} verdict needs the criterion tested")
+        if self.verdict is Verdict.DIFFERS and not self.note:
+            raise ValueError(f"comparison {self.quantity!r}: a 'differs' verdict needs a note giving the reason")
+
+    def as_dict(self) -> dict[str, str]:
+        """The record as plain strings (``result.json``)."""
+        return dict(quantity=self.quantity, paper=self.paper, ours=self.ours, verdict=self.verdict.value,
+                    criterion=self.criterion, note=self.note)
 
 
 @dataclass
@@ -48,8 +89,62 @@ class StudyResult:
     extras: dict[str, Any] = field(default_factory=dict)
     elapsed_s: float = 0.0
 
-    def compare(self, quantity: str, paper: str, ours: str, note: str = "") -> None:
-        self.comparisons.append(Comparison(quantity, paper, ours, note))
+    def check(self, quantity: str, paper: str, ours: str, *, holds: Any, criterion: str, note: str = "",
+              why_not: str = "") -> Comparison:
+        """Add a comparison whose verdict is ``holds`` (computed by the study from its numbers).
+
+        Parameters
+        ----------
+        quantity, paper, ours : str
+            The row: what is compared, the paper's value or claim, ours.
+        holds : bool
+            Whether the paper's value or claim holds for ours by ``criterion``.
+        criterion : str
+            What was tested (e.g. "within 10 % of the paper's mean").
+        note : str, optional
+            Context, shown in either case.
+        why_not : str, optional
+            The reason when ``holds`` is false (prepended to ``note``); a difference
+            without any reason raises ``ValueError``.
+        """
+        if not isinstance(holds, (bool, np.bool_)):
+            raise TypeError(f"holds = {holds!r} must be a bool computed from the study's numbers")
+        ok = bool(holds)
+        text = note if ok else "; ".join(t for t in (why_not, note) if t)
+        return self._add(Comparison(quantity, paper, ours, text, criterion=criterion,
+                                    verdict=Verdict.REPRODUCED if ok else Verdict.DIFFERS))
+
+    def figure_only(self, quantity: str, ours: str, note: str = "", paper: str = "(figure only)") -> Comparison:
+        """Add a row the paper shows only in a figure (no number to compare with).
+
+        Parameters
+        ----------
+        quantity, ours : str
+            What is shown, and our value.
+        note : str, optional
+            Context.
+        paper : str, optional
+            What the paper shows (default "(figure only)").
+        """
+        return self._add(Comparison(quantity, paper, ours, note, verdict=Verdict.FIGURE_ONLY))
+
+    def ours_only(self, quantity: str, ours: str, note: str = "", paper: str = "not reported") -> Comparison:
+        """Add a row of our own (the paper reports no such number).
+
+        Parameters
+        ----------
+        quantity, ours : str
+            What is measured, and our value.
+        note : str, optional
+            Context.
+        paper : str, optional
+            What the paper says (default "not reported").
+        """
+        return self._add(Comparison(quantity, paper, ours, note, verdict=Verdict.OURS_ONLY))
+
+    def _add(self, c: Comparison) -> Comparison:
+        self.comparisons.append(c)
+        return c
 
     def write(self, folder: Path) -> list[Path]:
         """Write the tables (CSV) and metadata (JSON) into ``folder``."""
@@ -69,7 +164,7 @@ class StudyResult:
         meta = dict(study=self.study_id, slipkit_version=__version__, python=platform.python_version(),
                     numpy=np.__version__, seed=self.seed, params=self.params, config=self.config,
                     elapsed_s=self.elapsed_s, extras=self.extras,
-                    comparisons=[c.__dict__ for c in self.comparisons], decisions=self.decisions)
+                    comparisons=[c.as_dict() for c in self.comparisons], decisions=self.decisions)
         p = folder / "result.json"
         p.write_text(json.dumps(jsonable(meta), indent=2, allow_nan=False))
         paths.append(p)

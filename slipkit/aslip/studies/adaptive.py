@@ -9,6 +9,11 @@ from ..maps import AslipApproxMap, AslipExactMap
 from ..params import AslipParams
 from .helpers import params_dict
 
+#: Fig. 14: max J after 9 jumps ≈ 0.3 %, read off the figure (hence the band)
+FIG14_J9, FIG14_BAND = 0.3, 0.25
+#: Fig. 15: "errors converge to zero" read as J after 9 jumps below this [%]
+FIG15_J9 = 1e-2
+
 
 def _plot_adaptive(res: StudyResult):
     fig, axs = figure(3, 4, width=14, height=9.5)
@@ -64,17 +69,30 @@ def aslip_adaptive(quick: bool = False) -> StudyResult:
         res.extras[f"{meth}_failed_runs"] = fails
         j1, j9 = J[:, 0], J[:, 8]
         held = np.isfinite(j9) & (j9 < 1.0)
-        res.compare(f"max J after 1 jump → after 9 jumps [%], planning on the {meth} map", "≈ 70 → ≈ 0.3 (Fig. 14)",
-                    f"{np.nanmax(j1):.2f} → {np.nanmax(j9):.3g} (median {np.nanmedian(j9):.2g}); "
-                    f"{held.sum()} of {ny * nx} states held within 1 %",
-                    f"{fails} runs stop on a failed jump; the grid corners are outside the set a jump can hold "
-                    "with θ_TD ∈ [90°, 135°], |ℓ_c| ≤ 0.05 m")
+        j9max = float(np.nanmax(j9)) if np.isfinite(j9).any() else float("inf")
+        why = []
+        if fails:
+            why.append(f"{fails} run(s) stop on a failed jump: the grid corners are outside the set a jump can hold "
+                       "with θ_TD ∈ [90°, 135°], |ℓ_c| ≤ 0.05 m")
+        if j9max > FIG14_J9 * (1 + FIG14_BAND):
+            why.append(f"{ny * nx - held.sum()} state(s) not within 1 % after 9 jumps"
+                       + ("; the paper map's own prediction errors are 5-14x the improved map's (aslip-errors)"
+                          if meth == "paper" else ""))
+        res.check(f"max J after 1 jump → after 9 jumps [%], planning on the {meth} map", "≈ 70 → ≈ 0.3 (Fig. 14)",
+                  f"{np.nanmax(j1):.2f} → {np.nanmax(j9):.3g} (median {np.nanmedian(j9):.2g}); "
+                  f"{held.sum()} of {ny * nx} states held within 1 %",
+                  holds=not why, criterion=f"every run completes 9 jumps and max J after 9 <= {FIG14_J9:g} % "
+                  f"+ {FIG14_BAND:.0%} (read off Fig. 14)", why_not="; ".join(why))
     for y, dx in ((2.4, 2.8), (1.8, 1.6), (1.3, 0.8)):
         log = run_jumps(plant, AdaptiveApexController(AslipApproxMap(p, method="improved")), (0.0, y, dx), (y, dx), 9)
         res.tables[f"fig15_{y}_{dx}"] = dict(jump=np.arange(1, len(log.cost) + 1), J=log.cost,
                                              dy=log.apex[1:, 1] - y, ddx=log.apex[1:, 2] - dx)
-        res.compare(f"Fig. 15 case {{{y}, {dx}}}: J after jumps 1, 9 [%] (improved planner)", "errors converge to zero",
-                    f"{log.cost[0]:.3g}, {log.cost[-1]:.2g}" if len(log.cost) == 9 else f"stopped: {log.status[-1].name}")
+        done = len(log.cost) == 9
+        res.check(f"Fig. 15 case {{{y}, {dx}}}: J after jumps 1, 9 [%] (improved planner)", "errors converge to zero",
+                  f"{log.cost[0]:.3g}, {log.cost[-1]:.2g}" if done else f"stopped: {log.status[-1].name}",
+                  holds=bool(done and log.cost[-1] < FIG15_J9 and log.cost[-1] < log.cost[0]),
+                  criterion=f"9 jumps done, J after 9 < {FIG15_J9:g} % and below J after 1",
+                  why_not="the run stopped on a failed jump" if not done else "J does not fall below the threshold")
     res.tables["fig14"] = cols
     res.decisions += [
         "Controller: batched coarse scan (9 x 9 x 9 over θ_TD ∈ [90°, 135°], ℓ_c1, ℓ_c2 ∈ ±0.05 m) plus the previous "

@@ -57,10 +57,14 @@ def aslip_cot(quick: bool = False) -> StudyResult:
     res.extras["shape_a"] = [ny, nx]
     res.tables["fig13a"] = dict(y=Y.ravel(), dx=X.ravel(), cot=cot_a.filled(np.nan))
     res.tables["fig13b"] = dict(lc1=L1.ravel(), lc2=L2.ravel(), cot=cot_b.filled(np.nan))
-    res.compare("Fig. 13(a) max cost of transport (PFL only, symmetric jumps)", "< 0.21",
-                f"{cot_a.max():.3f} (median {np.ma.median(cot_a):.3f}; {cot_a.count()} of {len(S)} jumps)")
-    res.compare("Fig. 13(b) max cost of transport (PFL + ℓ_c1, ℓ_c2)", "< 0.26",
-                f"{cot_b.max():.3f} (min {cot_b.min():.3f}; {cot_b.count()} of {n * n} jumps)")
+    res.check("Fig. 13(a) max cost of transport (PFL only, symmetric jumps)", "< 0.21",
+              f"{cot_a.max():.3f} (median {np.ma.median(cot_a):.3f}; {cot_a.count()} of {len(S)} jumps)",
+              holds=bool(cot_a.max() < 0.21), criterion="our largest value < 0.21 (the figure's colour-bar top)",
+              why_not="our jumps cost more than the paper's figure shows")
+    res.check("Fig. 13(b) max cost of transport (PFL + ℓ_c1, ℓ_c2)", "< 0.26",
+              f"{cot_b.max():.3f} (min {cot_b.min():.3f}; {cot_b.count()} of {n * n} jumps)",
+              holds=bool(cot_b.max() < 0.26), criterion="our largest value < 0.26 (the figure's colour-bar top)",
+              why_not="our jumps cost more than the paper's figure shows")
     res.decisions += [
         "W_act,tot = ∫|P_act| dt + k ℓ_nl,TD²/2 (unsigned power, plus the pre-load put in during flight), "
         "P_act = -k(ℓ_k - ℓ_k0) ℓ̇_act; d = the apex-to-apex distance.",

@@ -38,11 +38,14 @@ def aslip_energy(quick: bool = False) -> StudyResult:
     res = StudyResult("aslip-energy", params=params_dict(p), config=dict(apex=[0, 1.4, 2.0], theta_td_deg=103, grid=n))
     res.tables["grid"] = dict(lc1=L1.ravel(), lc2=L2.ravel(), dE=dE, work_signed=b.work_signed.filled(np.nan))
     imax, imin = int(np.nanargmax(dE)), int(np.nanargmin(dE))
-    res.compare("largest increase at (ℓ_c1, ℓ_c2)", "ℓ_c1 < 0, ℓ_c2 > 0",
-                f"({L1.ravel()[imax]:+.3f}, {L2.ravel()[imax]:+.3f}) m, ΔE = {dE[imax]:+.2f} J")
-    res.compare("largest decrease at (ℓ_c1, ℓ_c2)", "ℓ_c1 > 0, ℓ_c2 < 0",
-                f"({L1.ravel()[imin]:+.3f}, {L2.ravel()[imin]:+.3f}) m, ΔE = {dE[imin]:+.2f} J")
-    res.compare("ΔE = pre-load + ∫P_act dt (energy budget)", "—",
-                f"max mismatch {np.nanmax(np.abs(dE - res.tables['grid']['work_signed'])):.1e} J")
+    for what, i, s1, s2, paper in (("increase", imax, -1, 1, "ℓ_c1 < 0, ℓ_c2 > 0"),
+                                   ("decrease", imin, 1, -1, "ℓ_c1 > 0, ℓ_c2 < 0")):
+        a, b = float(L1.ravel()[i]), float(L2.ravel()[i])
+        res.check(f"largest {what} at (ℓ_c1, ℓ_c2)", paper, f"({a:+.3f}, {b:+.3f}) m, ΔE = {dE[i]:+.2f} J",
+                  holds=s1 * a > 0 and s2 * b > 0, criterion="the grid's extreme lies strictly inside that quadrant",
+                  why_not=f"the extreme is at ℓ_c1 = {a:+.3f} m, ℓ_c2 = {b:+.3f} m: on or past the quadrant's edge "
+                          f"(a {len(lc)}-point grid)")
+    res.ours_only("ΔE = pre-load + ∫P_act dt (energy budget)",
+                  f"max mismatch {np.nanmax(np.abs(dE - res.tables['grid']['work_signed'])):.1e} J", paper="—")
     res.decisions += ["Fig. 8 uses Fig. 6's caption parameters (M = 10 kg, k = 1962 N/m), θ_TD = 103°."]
     return res

@@ -62,9 +62,13 @@ def aslip_feasibility(quick: bool = False) -> StudyResult:
         res.extras[f"label_{k}"] = f"Fig. 9({k}): ℓ_nl ≤ {la} ℓ0, v_nl ≤ {va} ℓ0/τ"
         res.extras[f"feasible_fraction_{k}"] = dict(zip(sorted(gammas, reverse=True), frac[k]))
         fr = dict(zip(sorted(gammas, reverse=True), frac[k]))
-        res.compare(f"feasible fraction of the grid, ℓ_nl ≤ {la} ℓ0, v_nl ≤ {va} ℓ0/τ",
-                    "works well for γ ≥ 100; small for γ ≤ 10", ", ".join(f"γ={g}: {fr[g]:.2f}" for g in gammas),
-                    "as printed" if k in ("a", "b") else "a tenth of the printed allocation")
+        hi = min(fr[g] for g in gammas if g >= 100)
+        lo = max(fr[g] for g in gammas if g <= 10)
+        res.check(f"feasible fraction of the grid, ℓ_nl ≤ {la} ℓ0, v_nl ≤ {va} ℓ0/τ",
+                  "works well for γ ≥ 100; small for γ ≤ 10", ", ".join(f"γ={g}: {fr[g]:.2f}" for g in gammas),
+                  holds=hi > 0 and hi >= 2 * lo, criterion="the fraction at every γ ≥ 100 is at least twice the "
+                  "fraction at γ ≤ 10", why_not="the low-γ fraction is not small against the high-γ one",
+                  note="as printed" if k in ("a", "b") else "a tenth of the printed allocation")
     res.decisions += [
         "A symmetric jump: θ_TD such that θ(t_bottom) = π/2 under PFL with ℓ_c ≡ 0 (batched bisection). Take-off "
         "happens when the pre-loaded spring unloads, so ℓ(TO) ≠ ℓ0 and the apex changes even then.",

@@ -16,6 +16,9 @@ from .helpers import DEG, SEED, params_dict
 START = (0.0, 1.4, 1.0)
 Y_DES = 1.4
 
+#: an error or time the paper prints counts as reproduced when ours is at most this much larger
+ERROR_BAND = 0.25
+
 
 def desired_footholds(start, n, rng, lo, hi, ell0=1.0, g=9.81):
     """n desired footholds: the first where ``start`` lands with θ_TD = 100° (reachable), then spacings U(lo, hi)."""
@@ -130,32 +133,43 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
     res.tables["fig16"] = dict(jump=np.arange(1, n16 + 1), N3_error_cm=f16[3], N5_error_cm=f16[5])
     ex2 = summary.get(("exact", 2))
     im6, pa6 = summary[("improved", 6)], summary[("paper", 6)]
-    res.compare("mean foothold error, numeric (exact-map) planner, N = 2 [cm]", "3.64 (10,000 jumps)",
-                f"{100 * np.mean(ex2[0]):.2f} over {len(ex2[0])} jumps" if ex2 is not None and len(ex2[0]) else "n/a",
-                "the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
-                "time budget; it plans on the plant's own model, so its error is the horizon's alone")
-    res.compare("mean foothold error, approximate planner, N = 6 [cm]", "0.45 (10,000 jumps)",
-                f"improved {100 * np.mean(im6[0]):.3f}, paper {100 * np.mean(pa6[0]):.2f} "
-                f"over {len(im6[0])} / {len(pa6[0])} jumps",
-                f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole `slipkit reproduce` "
-                "must stay under 15 min; "
-                "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)")
+    e_ex = 100 * float(np.mean(ex2[0])) if ex2 is not None and len(ex2[0]) else None
+    res.check("mean foothold error, numeric (exact-map) planner, N = 2 [cm]", "3.64 (10,000 jumps)",
+              f"{e_ex:.2f} over {len(ex2[0])} jumps" if e_ex is not None else "n/a",
+              holds=e_ex is not None and e_ex <= 3.64 * (1 + ERROR_BAND),
+              criterion=f"ours <= the paper's + {ERROR_BAND:.0%}",
+              why_not="a larger error" if e_ex is not None else "no jump was run",
+              note="the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
+                   "time budget; it plans on the plant's own model, so its error is the horizon's alone")
     best = min(((N, float(np.mean(summary[("improved", N)][0]))) for N in horizons if len(summary[("improved", N)][0])),
                key=lambda v: v[1])
-    res.compare("error vs horizon, improved map", "decreases with N (Figs. 16-17)",
-                ", ".join(f"N={N}: {100 * np.mean(summary[('improved', N)][0]):.3f}" for N in horizons)
-                + f" cm; best N = {best[0]}",
-                "not monotone beyond the best N: eq. (19) trades the first jump's foothold (the only one executed) "
-                "against the heights and footholds of later jumps; more iterations do not change it")
-    res.compare("median planning time per jump [ms]: approximate N = 6 vs numeric N = 2", "≈ 50 (N = 6); numeric "
-                "only N = 2 fits t << 0.5 s",
-                f"improved N = 6: {1e3 * np.median(im6[1]):.1f}; exact N = 2: "
-                + (f"{1e3 * np.median(ex2[1]):.0f}" if ex2 is not None and len(ex2[1]) else "n/a"),
-                "2-core machine shared with other jobs; compiled batch rollouts (one call = costs and Jacobian)")
+    e6 = 100 * float(np.mean(im6[0]))
+    res.check("mean foothold error, approximate planner, N = 6 [cm]", "0.45 (10,000 jumps)",
+              f"improved {e6:.3f}, paper {100 * np.mean(pa6[0]):.2f} over {len(im6[0])} / {len(pa6[0])} jumps",
+              holds=e6 <= 0.45 * (1 + ERROR_BAND), criterion=f"improved map's error <= the paper's + {ERROR_BAND:.0%}",
+              why_not=f"N = 6 is past this planner's best horizon (N = {best[0]}: {100 * best[1]:.3f} cm, next row)",
+              note=f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole `slipkit reproduce` "
+                   "must stay under 15 min; "
+                   "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)")
+    by_n = [float(np.mean(summary[("improved", N)][0])) for N in horizons]
+    res.check("error vs horizon, improved map", "decreases with N (Figs. 16-17)",
+              ", ".join(f"N={N}: {100 * e:.3f}" for N, e in zip(horizons, by_n)) + f" cm; best N = {best[0]}",
+              holds=bool(np.all(np.diff(by_n) <= 0)), criterion="the mean error never grows with N",
+              why_not="not monotone beyond the best N: eq. (19) trades the first jump's foothold (the only one executed) "
+                      "against the heights and footholds of later jumps; more iterations do not change it")
+    t6 = 1e3 * float(np.median(im6[1]))
+    t2 = 1e3 * float(np.median(ex2[1])) if ex2 is not None and len(ex2[1]) else None
+    res.check("median planning time per jump [ms]: approximate N = 6 vs numeric N = 2", "≈ 50 (N = 6); numeric "
+              "only N = 2 fits t << 0.5 s",
+              f"improved N = 6: {t6:.1f}; exact N = 2: " + (f"{t2:.0f}" if t2 is not None else "n/a"),
+              holds=t6 <= 50 * (1 + ERROR_BAND) and t2 is not None and t2 < 500,
+              criterion=f"approximate N = 6 <= 50 ms + {ERROR_BAND:.0%} and numeric N = 2 < 500 ms",
+              why_not="slower planning on this machine",
+              note="2-core machine shared with other jobs; compiled batch rollouts (one call = costs and Jacobian)")
     fails_tot = {k: sum(v[2].values()) for k, v in summary.items()}
-    res.compare("failed segments (a jump failed on the plant), by map and N", "not reported",
-                ", ".join(f"{m} N={n}: {c}" for (m, n), c in sorted(fails_tot.items()) if c) or "none",
-                "statuses in extras; a failure ends a 100-jump segment, the next starts afresh")
+    res.ours_only("failed segments (a jump failed on the plant), by map and N",
+                  ", ".join(f"{m} N={n}: {c}" for (m, n), c in sorted(fails_tot.items()) if c) or "none",
+                  "statuses in extras; a failure ends a 100-jump segment, the next starts afresh")
     res.decisions += [
         "Fig. 17's set-up is not given: start apex (0, 1.4 m, 1.0 m/s), y_des = 1.4 m (Fig. 21's value), "
         "w_y = 0.8, w_ẋ = 1 (Fig. 21's), no skipping (each jump aims at the next foothold); the first desired "

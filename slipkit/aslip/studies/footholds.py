@@ -85,15 +85,19 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
     e0 = errs[0]
     allerr = np.concatenate(errs)
     res.extras.update(failures=dict(fails), skipped_footholds=skipped, median_plan_time_s=float(np.median(times)))
-    res.compare(f"mean foothold error over {n_steps} steps, N = 4, skipping allowed [cm]", "2.05",
-                f"{100 * np.mean(e0):.2f} (first terrain, {len(e0)} steps); {100 * np.mean(allerr):.2f} over "
-                f"{len(seeds)} terrain(s), {len(allerr)} steps",
-                f"{skipped} desired footholds skipped; failed runs: {dict(fails) or 'none'}; median planning time "
+    res.check(f"mean foothold error over {n_steps} steps, N = 4, skipping allowed [cm]", "2.05",
+              f"{100 * np.mean(e0):.2f} (first terrain, {len(e0)} steps); {100 * np.mean(allerr):.2f} over "
+              f"{len(seeds)} terrain(s), {len(allerr)} steps",
+              holds=bool(100 * np.mean(allerr) <= 2.05 * 1.25), criterion="ours (all terrains) <= the paper's + 25 %",
+              why_not="larger foothold errors",
+              note=f"{skipped} desired footholds skipped; failed runs: {dict(fails) or 'none'}; median planning time "
                 f"{1e3 * np.median(times):.1f} ms (paper's budget 0.05 s)")
     y_rel = np.asarray(res.tables["fig21"]["y_rel"])
-    res.compare("apex height above the terrain (first terrain) [m]", f"≈ y_des = {Y_DES}",
-                f"mean {np.mean(y_rel):.3f}, range [{np.min(y_rel):.3f}, {np.max(y_rel):.3f}]" if len(y_rel) else "-",
-                "w_y = 0.8 trades height against foothold error")
+    res.check("apex height above the terrain (first terrain) [m]", f"≈ y_des = {Y_DES}",
+              f"mean {np.mean(y_rel):.3f}, range [{np.min(y_rel):.3f}, {np.max(y_rel):.3f}]" if len(y_rel) else "-",
+              holds=bool(len(y_rel) and abs(np.mean(y_rel) - Y_DES) <= 0.05 * Y_DES),
+              criterion="mean within 5 % of y_des", why_not="the height is traded against the foothold error",
+              note="w_y = 0.8 trades height against foothold error")
     res.decisions += [
         f"Uneven terrain: blocks U{WIDTHS} m wide, heights U{HEIGHTS} m (not given); desired footholds from where "
         "the start apex lands with θ_TD = 100°, spacings U(0.6, 1.2) m; the planner knows the terrain.",

@@ -10,6 +10,9 @@ from ..params import AslipParams
 from ..trajectory import trajectory
 from .helpers import DEG, SEED, params_dict, sample_jumps
 
+#: eqs. (5)-(6) count as exact when they match the integration of (3) at rtol 1e-12 to this many metres
+EXACT_TOL = 1e-9
+
 
 def _plot_leglength(res: StudyResult):
     fig, ax = figure(1, 2, width=11, height=4)
@@ -54,8 +57,10 @@ def aslip_leglength(quick: bool = False) -> StudyResult:
     tr = trajectory(AslipExactMap(AslipParams()), (0.0, 1.4, 2.0), (103 * DEG, 0.03, -0.02), n=200)
     st = tr.phase == 1
     res.tables["example"] = dict(t=tr.t[st] - tr.step.t_touchdown, ell=tr.ell[st], l_act=tr.l_act[st], l_c=tr.l_c[st])
-    res.compare("max leg-length error, closed form vs integration of (3)", "exact (“(5) and (6) are exact solutions”)",
-                f"{max(errs):.1e} m", "PAPER-NOTES: ~1e-10; integration at rtol 1e-12")
+    res.check("max leg-length error, closed form vs integration of (3)", "exact (“(5) and (6) are exact solutions”)",
+              f"{max(errs):.1e} m", holds=max(errs) <= EXACT_TOL, criterion=f"<= {EXACT_TOL:g} m (integration of (3) "
+              "at rtol 1e-12 is the reference)", why_not="the closed form departs from the integrated stance",
+              note="PAPER-NOTES: ~1e-10; integration at rtol 1e-12")
     res.decisions += ["Signed ℓ_c ramp from its current value, local time per segment (PAPER-NOTES).",
                       "Example: apex (0, 1.4, 2), θ_TD = 103°, ℓ_c1 = 0.03 m, ℓ_c2 = -0.02 m, Table I, γ = 20."]
     return res

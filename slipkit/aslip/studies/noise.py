@@ -11,6 +11,9 @@ from ..maps import AslipApproxMap, AslipExactMap, SensorNoise
 from ..params import AslipParams
 from .helpers import SEED, params_dict, percentage_errors, sample_jumps
 
+#: "still a good level of accuracy" (Sec. IV-C) read as: noise adds at most this many percentage points
+NOISE_BAND_PP = 2.0
+
 
 def _plot_noise(res: StudyResult):
     fig, ax = figure(1, 3, width=13, height=4)
@@ -56,8 +59,11 @@ def aslip_noise(quick: bool = False) -> StudyResult:
         for meth in ("paper", "improved"):
             c = [cols[f"{meth}_clean_{j}"][gi] for j in range(3)]
             z = [cols[f"{meth}_noisy_{j}"][gi] for j in range(3)]
-            res.compare(f"γ = {gammas[gi]}, {meth}: mean PE_x, PE_y, PE_ẋ [%] clean → noisy",
-                        "noise degrades, accuracy stays good", ", ".join(f"{a:.2f}→{b:.2f}" for a, b in zip(c, z)))
+            res.check(f"γ = {gammas[gi]}, {meth}: mean PE_x, PE_y, PE_ẋ [%] clean → noisy",
+                      "noise degrades, accuracy stays good", ", ".join(f"{a:.2f}→{b:.2f}" for a, b in zip(c, z)),
+                      holds=all(b - a <= NOISE_BAND_PP for a, b in zip(c, z)),
+                      criterion=f"each noisy mean at most {NOISE_BAND_PP:g} percentage points above the clean one",
+                      why_not="the noise costs more than that here")
     res.decisions += [
         "The plant runs the PFL law from θ, θ̇, ℓ sampled at 1000 Hz with Gaussian noise (σ = 0.1, 0.1, 0.01) and "
         "a zero-order hold of ℓ_nl (ℓ_c stays continuous); the approximation predicts from the apex seen with "

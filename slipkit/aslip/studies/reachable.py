@@ -74,12 +74,13 @@ def aslip_reachable(quick: bool = False) -> StudyResult:
     res.extras["fig6_status"] = b.status_counts()
     res.extras["fig7_status"] = b7.status_counts()
     y, dx = A[:, 1], A[:, 2]
-    res.compare("Fig. 6 reachable y range [m]", "(figure only)", f"{np.nanmin(y):.3f} … {np.nanmax(y):.3f}")
-    res.compare("Fig. 6 reachable ẋ range [m/s]", "(figure only)", f"{np.nanmin(dx):.3f} … {np.nanmax(dx):.3f}")
+    res.figure_only("Fig. 6 reachable y range [m]", f"{np.nanmin(y):.3f} … {np.nanmax(y):.3f}")
+    res.figure_only("Fig. 6 reachable ẋ range [m/s]", f"{np.nanmin(dx):.3f} … {np.nanmax(dx):.3f}")
     th_ok = np.degrees(U7[ok, 0])
-    res.compare("Fig. 7 θ_TD with a successful jump [deg]", "85 … 170 shown",
-                f"{th_ok.min():.0f} … {th_ok.max():.0f} ({ok.sum()} of {len(ok)} jumps succeed)",
-                "the others reverse or fail: counted in result.json")
+    res.figure_only("Fig. 7 θ_TD with a successful jump [deg]",
+                    f"{th_ok.min():.0f} … {th_ok.max():.0f} ({ok.sum()} of {len(ok)} jumps succeed)",
+                    "the caption's θ_TD ∈ [85°, 170°] is the range of inputs; the others reverse or fail: counted "
+                    "in result.json", paper="85 … 170 shown")
     res.decisions += ["Fig. 6 with the caption's M = 10 kg, k = 1962 N/m (γ = 20); θ_TD = 103° (> 90°: foot ahead).",
                       "Fig. 7's caption range ℓ_c ∈ [-0.05 ℓ0, 0.5 ℓ0] is read as ±0.05 ℓ0 (Table I's ℓ_c bound).",
                       "Unsaturated PFL actuator (the caption's ±0.05 m is the ℓ_c bound)."]

@@ -93,18 +93,30 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
         res.extras[f"{name}_failures"] = dict(fails[name])
         res.extras[f"{name}_riser_landings"] = risers[name]
     ft = res.extras["first_terrain"]
-    res.compare("terrain: largest landing height, largest height change between landings [m]", "0.26, 0.46",
-                f"{ft['max_landing_height']:.2f}, {ft['max_height_change']:.2f} (first terrain)",
-                f"blocks U{WIDTHS} m wide, heights U{HEIGHTS} m (the paper's generator is not given)")
+    mh, mc = ft["max_landing_height"], ft["max_height_change"]
+    res.check("terrain: largest landing height, largest height change between landings [m]", "0.26, 0.46",
+              f"{mh:.2f}, {mc:.2f} (first terrain)" if mc is not None else "no landing",
+              holds=mc is not None and abs(mh - 0.26) <= 0.25 * 0.26 and abs(mc - 0.46) <= 0.25 * 0.46,
+              criterion="both within 25 % of Fig. 20's", why_not="our terrain is drawn by our own generator",
+              note=f"blocks U{WIDTHS} m wide, heights U{HEIGHTS} m (the paper's generator is not given)")
     u = res.tables["fig20_update"]
-    res.compare("PE_y, PE_ẋ per jump, with the ℓ_c2 update (first terrain) [%]", "both <= 4, PE_ẋ > PE_y on average",
-                f"max {np.max(u['PE_y']):.2f}, {np.max(u['PE_xd']):.2f}; mean {np.mean(u['PE_y']):.2f}, "
-                f"{np.mean(u['PE_xd']):.2f}" if len(u["PE_y"]) else "no jump completed",
-                f"height estimates off by U(±{EST_ERROR}) m per block")
-    res.compare("mean J (eq. 16) per jump [%]: without → with the ℓ_c2 update", "significantly smaller with it",
-                f"{np.mean(means['plain']):.2f} → {np.mean(means['update']):.2f} over {len(seeds)} terrain(s) "
-                f"({len(means['plain'])} / {len(means['update'])} jumps)",
-                f"failed runs without / with: {dict(fails['plain']) or 'none'} / {dict(fails['update']) or 'none'}")
+    done = len(u["PE_y"]) > 0
+    res.check("PE_y, PE_ẋ per jump, with the ℓ_c2 update (first terrain) [%]", "both <= 4, PE_ẋ > PE_y on average",
+              f"max {np.max(u['PE_y']):.2f}, {np.max(u['PE_xd']):.2f}; mean {np.mean(u['PE_y']):.2f}, "
+              f"{np.mean(u['PE_xd']):.2f}" if done else "no jump completed",
+              holds=bool(done and max(np.max(u["PE_y"]), np.max(u["PE_xd"])) <= 4.0
+                         and np.mean(u["PE_xd"]) > np.mean(u["PE_y"])),
+              criterion="every PE <= 4 % and mean PE_ẋ > mean PE_y",
+              why_not=("no jump completed" if not done else
+                       "the bound holds but mean PE_ẋ <= mean PE_y: the terrain is not the paper's (first row)"
+                       if max(np.max(u["PE_y"]), np.max(u["PE_xd"])) <= 4.0 else "some jump's PE exceeds 4 %"),
+              note=f"height estimates off by U(±{EST_ERROR}) m per block")
+    jp, ju = float(np.mean(means["plain"])), float(np.mean(means["update"]))
+    res.check("mean J (eq. 16) per jump [%]: without → with the ℓ_c2 update", "significantly smaller with it",
+              f"{jp:.2f} → {ju:.2f} over {len(seeds)} terrain(s) ({len(means['plain'])} / {len(means['update'])} jumps)",
+              holds=ju <= 0.75 * jp, criterion="at least 25 % smaller with the update",
+              why_not="the update gains less on this terrain",
+              note=f"failed runs without / with: {dict(fails['plain']) or 'none'} / {dict(fails['update']) or 'none'}")
     res.decisions += [
         f"Rough terrain: blocks U{WIDTHS} m wide with heights U{HEIGHTS} m (flat before x = 1 m); the estimate "
         f"is the terrain with every block off by U(±{EST_ERROR}) m (Fig. 20's estimate error is not given).",

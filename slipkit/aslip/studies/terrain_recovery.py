@@ -21,6 +21,9 @@ VARIANTS = {"plain": "plain, no ℓ_c2 update", "update": "plain + ℓ_c2 update
 #: the hip for θ_TD >= 90°), and the controller, which plans on the last touchdown ground, does not expect it
 EDGE = 1e-6
 
+#: Fig. 18's colour bar tops at 8 jumps
+FIG18_WORST = 8
+
 
 def recovery_jumps(cost: np.ndarray, n_planned: int) -> int | None:
     """Jumps until eq. (16) is within 1 % (the first jump with J <= 1 %), None if never (or the run failed first)."""
@@ -107,11 +110,18 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
     res.tables["fig18"] = cols
     for dh in STEPS:
         a, b, c = counts[("plain", dh)], counts[("update", dh)], counts[("adaptive", dh)]
-        res.compare(f"Δh = {dh:+.1f} m: worst jumps to 1 % (plain → + ℓ_c2 update → adaptive + update)",
-                    "<= 8 (Fig. 18)",
-                    f"{worst[('plain', dh)]} → {worst[('update', dh)]} → {worst[('adaptive', dh)]}; recovered "
-                    f"{a[0]} → {b[0]} → {c[0]} of {ny * nx - a[1]} cells",
-                    f"failures {a[3] or 'none'} → {b[3] or 'none'} → {c[3] or 'none'}; not within 1 % after "
+        cells = ny * nx - b[1]
+        wb = worst[("update", dh)]
+        why = ([f"{cells - b[0]} of {cells} cells do not recover with the update (failures: {b[3] or 'none'}; "
+                f"not within 1 % after {MAX_JUMPS} jumps: {b[2]})"] if b[0] < cells else []) \
+            + ([f"the slowest recovery takes {wb:g} jumps"] if wb is not None and wb > FIG18_WORST else [])
+        res.check(f"Δh = {dh:+.1f} m: worst jumps to 1 % (plain → + ℓ_c2 update → adaptive + update)",
+                  f"<= {FIG18_WORST} (Fig. 18)",
+                  f"{worst[('plain', dh)]} → {wb} → {worst[('adaptive', dh)]}; recovered "
+                  f"{a[0]} → {b[0]} → {c[0]} of {ny * nx - a[1]} cells",
+                  holds=not why and b[0] > 0, criterion=f"with the ℓ_c2 update (Sec. VI-A) every cell recovers, in "
+                  f"<= {FIG18_WORST} jumps", why_not="; ".join(why) or "no cell recovers",
+                  note=f"failures {a[3] or 'none'} → {b[3] or 'none'} → {c[3] or 'none'}; not within 1 % after "
                     f"{MAX_JUMPS} jumps: {a[2]} → {b[2]} → {c[2]} (the plain controller's steady bias on the "
                     f"saturating plant is near 1 %); {a[1]} blank cells")
     # Fig. 19: y = 2 m, ẋ = 1.3 m/s, unforeseen drop of 0.6 m
@@ -127,14 +137,16 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
         k = recovery_jumps(log.cost, MAX_JUMPS)
         label = {"plain": "without ℓ_c2 update", "update": "with ℓ_c2 update",
                  "margin": "with ℓ_c2 update and a 0.6 m bottom-out margin (drop_margin, beyond the paper)"}[upd_name]
-        res.compare(f"Fig. 19 (y = 2, ẋ = 1.3, drop 0.6 m), {label}",
-                    "within 1 % in 5 jumps",
-                    (f"within 1 % after {k} jumps" if k else "not within 1 %")
-                    + (f"; stopped at jump {n + 1}: {log.status[-1].name}" if n < MAX_JUMPS else ""),
-                    "PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it lands 0.6 m "
+        res.check(f"Fig. 19 (y = 2, ẋ = 1.3, drop 0.6 m), {label}",
+                  "within 1 % in 5 jumps",
+                  (f"within 1 % after {k} jumps" if k else "not within 1 %")
+                  + (f"; stopped at jump {n + 1}: {log.status[-1].name}" if n < MAX_JUMPS else ""),
+                  holds=k is not None and k <= 5, criterion="eq. (16) <= 1 % within 5 jumps",
+                  why_not="PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it lands 0.6 m "
                     "lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)" if margin == 0.0 else
-                    "every planned control must also survive landing 0.6 m lower (used here only: applied to every "
-                    "jump it also restricts steady tracking)")
+                  "a landing 0.6 m lower still fails",
+                  note="" if margin == 0.0 else "every planned control must also survive landing 0.6 m lower (used "
+                  "here only: applied to every jump it also restricts steady tracking)")
     res.decisions += [
         "Fig. 18's grid: y ∈ [1, 2.5] m × ẋ ∈ [0.5, 3] m/s (Table I), start apex = the target relative to the "
         "new ground; the step's edge is just ahead of the start apex, so the first landing is on the new ground "

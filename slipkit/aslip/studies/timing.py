@@ -56,12 +56,19 @@ def aslip_timing(quick: bool = False) -> StudyResult:
     res = StudyResult("aslip-timing", seed=SEED, params=params_dict(p), config=dict(n=n, n_solve_ivp=n_ivp, cores=2))
     res.tables["timing"] = dict(method=np.array([r[0] for r in rows]), seconds_per_stance=np.array([r[1] for r in rows]))
     d = dict(rows)
-    res.compare("approximate map, per stance", "9.42e-5 s (Matlab, i7)", f"{d['approximate, paper (batch)']:.2e} s")
-    res.compare("exact map, per stance", "0.0259 s (ode45)", f"{d['exact, compiled (batch)']:.2e} s (compiled, batched)")
-    res.compare("solve_ivp per stance", "0.0259 s (ode45)", f"{ivp_t:.2e} s")
-    res.compare("speed-up approximate vs numerical", "> 250x",
-                f"{ivp_t / d['approximate, paper (batch)']:,.0f}x vs solve_ivp; "
-                f"{d['exact, compiled (batch)'] / d['approximate, paper (batch)']:.0f}x vs our compiled exact map")
+    ta, te = d["approximate, paper (batch)"], d["exact, compiled (batch)"]
+    other = "another machine and language: only 'at least as fast' is tested"
+    res.check("approximate map, per stance", "9.42e-5 s (Matlab, i7)", f"{ta:.2e} s", holds=ta <= 9.42e-5,
+              criterion="ours <= the paper's time", why_not="slower than the paper's Matlab", note=other)
+    res.check("exact map, per stance", "0.0259 s (ode45)", f"{te:.2e} s (compiled, batched)", holds=te <= 0.0259,
+              criterion="ours <= the paper's time", why_not="slower than the paper's ode45", note=other)
+    res.check("solve_ivp per stance", "0.0259 s (ode45)", f"{ivp_t:.2e} s", holds=ivp_t <= 0.0259,
+              criterion="ours <= the paper's time", why_not="slower than the paper's ode45", note=other)
+    res.check("speed-up approximate vs numerical", "> 250x",
+              f"{ivp_t / ta:,.0f}x vs solve_ivp; {te / ta:.0f}x vs our compiled exact map", holds=ivp_t / ta > 250,
+              criterion="solve_ivp time / approximate time > 250",
+              why_not="the approximate map's advantage over a plain solve_ivp jump is smaller on this machine",
+              note="the compiled exact map narrows the gap (second figure)")
     res.decisions += ["Times are minima over repeats after a warm-up (compilation excluded), on this machine's "
                       "2 cores; the solve_ivp row is slipkit.aslip.baseline.solve_ivp_jump: the jump written as an "
                       "ode45 user writes it (full state, Python right-hand side, terminal events, one call per ℓ_c "

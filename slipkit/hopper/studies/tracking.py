@@ -215,20 +215,29 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
     sm = res.tables["summary"]
     for name in _controllers(p, quick):
         sel = sm["controller"] == name
-        res.compare(f"{name}: jumps done / failures over {len(seeds)} seed(s)", "100/100 jumps (Fig. 23)",
-                    f"{int(sm['jumps'][sel].sum())}/{n_jumps * len(seeds)}; failures: "
-                    f"{[f for f in sm['failed'][sel] if f] or 'none'}")
-        res.compare(f"{name}: mean |Δy| [mm], mean |Δẋ| [mm/s] (max)", "issue 9 target ≤ 1 mm, ≤ 10 mm/s (exact impact)",
-                    f"{1e3 * sm['mean_dy'][sel].mean():.2f} ({1e3 * sm['max_dy'][sel].max():.1f}), "
-                    f"{1e3 * sm['mean_ddx'][sel].mean():.1f} ({1e3 * sm['max_ddx'][sel].max():.0f})")
-        res.compare(f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
-                    "", f"{1e3 * sm['mean_dy_settled'][sel].mean():.2f}, {1e3 * sm['mean_ddx_settled'][sel].mean():.1f}")
+        failed = [f for f in sm["failed"][sel] if f]
+        done = int(sm["jumps"][sel].sum())
+        res.check(f"{name}: jumps done / failures over {len(seeds)} seed(s)", "100/100 jumps (Fig. 23)",
+                  f"{done}/{n_jumps * len(seeds)}; failures: {failed or 'none'}",
+                  holds=done == n_jumps * len(seeds) and not failed, criterion="every jump done, no failure",
+                  why_not=f"failed jump(s): {failed}",
+                  note="" if n_jumps == 100 else f"{n_jumps} jumps per seed here (quick)")
+        dy, ddx = 1e3 * sm["mean_dy"][sel].mean(), 1e3 * sm["mean_ddx"][sel].mean()
+        met = "met" if dy <= 1.0 and ddx <= 10.0 else "missed"
+        res.figure_only(f"{name}: mean |Δy| [mm], mean |Δẋ| [mm/s] (max)",
+                        f"{dy:.2f} ({1e3 * sm['max_dy'][sel].max():.1f}), {ddx:.1f} ({1e3 * sm['max_ddx'][sel].max():.0f})",
+                        f"issue 9 target (≤ 1 mm, ≤ 10 mm/s, for the exact impact) {met}", paper="Fig. 23")
+        res.ours_only(f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
+                      f"{1e3 * sm['mean_dy_settled'][sel].mean():.2f}, {1e3 * sm['mean_ddx_settled'][sel].mean():.1f}",
+                      paper="—")
         if np.isfinite(sm["max_phi"][sel]).all():
-            res.compare(f"{name}: max |φ| [deg], max |τ_hip| [N m], max friction demand |R_x|/R_y", "not given",
-                        f"{math.degrees(sm['max_phi'][sel].max()):.1f}, {sm['max_tau'][sel].max():.1f}, "
-                        f"{sm['max_friction'][sel].max():.2f}")
-        res.compare(f"{name}: planning / simulation time per jump [ms]", "controller ≤ 2 ms, simulator ≤ 5 ms (issue 9)",
-                    f"{sm['t_plan_ms'][sel].mean():.1f} / {sm['t_sim_ms'][sel].mean():.2f}")
+            res.ours_only(f"{name}: max |φ| [deg], max |τ_hip| [N m], max friction demand |R_x|/R_y",
+                          f"{math.degrees(sm['max_phi'][sel].max()):.1f}, {sm['max_tau'][sel].max():.1f}, "
+                          f"{sm['max_friction'][sel].max():.2f}", paper="not given")
+        tp, ts_ = sm["t_plan_ms"][sel].mean(), sm["t_sim_ms"][sel].mean()
+        res.ours_only(f"{name}: planning / simulation time per jump [ms]", f"{tp:.1f} / {ts_:.2f}",
+                      "issue 9 target (controller ≤ 2 ms, simulator ≤ 5 ms) "
+                      + ("met" if tp <= 2.0 and ts_ <= 5.0 else "missed"))
     res.decisions += [
         "Targets: start (1.3 m, 1.5 m/s); every 10 jumps the previous target moves by U(±0.1 m), U(±0.3 m/s), "
         f"clipped to y ∈ {Y_BOX} m, ẋ ∈ {DX_BOX} m/s (the paper gives no box); errors against the target in force.",

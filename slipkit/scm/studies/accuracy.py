@@ -39,6 +39,12 @@ _SETTINGS = (("default motor, converged lift-off", 74.32, None), ("default motor
              ("slow motor, converged lift-off", SLOW_OMEGA, None), ("slow motor, one Newton step", SLOW_OMEGA, 1))
 
 
+#: eq. (15)'s means count as reproduced within this relative band (they depend on the unstated θ1, |ω|)
+ACCURACY_BAND = 0.10
+#: Fig. 3's knee is read off a figure: ±1°
+KNEE_BAND_DEG = 1.0
+
+
 def _plot_accuracy(res: StudyResult):
     fig, ax = figure(2, 2, width=10, height=6.5, sharex=True)
     for j, (label, om, ns) in enumerate(_SETTINGS):
@@ -77,14 +83,29 @@ def scm_accuracy(quick: bool = False) -> StudyResult:
                                          lv_mean=a["lv_mean_by_theta"], lv_std=a["lv_std_by_theta"],
                                          reached_fraction=a["reached_fraction"])
         knee = a["theta2"][a["reached_fraction"] >= 0.5]
-        knee_txt = f"{np.degrees(knee.min()):.1f}°" if knee.size else "none"
+        knee_deg = float(np.degrees(knee.min())) if knee.size else None
+        knee_txt = f"{knee_deg:.1f}°" if knee.size else "none"
         res.extras[label] = dict(E_ap_mean=float(a["E_ap"].mean()), E_ap_std=float(a["E_ap"].std()),
                                  E_lv_mean=float(a["E_lv"].mean()), E_lv_std=float(a["E_lv"].std()),
                                  knee_deg=knee_txt, failures=a["failures"])
         e = res.extras[label]
-        res.compare(f"E_ap, E_lv [%] — {label}", "1.31 ± 1.05, 1.93 ± 1.44",
-                    f"{e['E_ap_mean']:.2f} ± {e['E_ap_std']:.2f}, {e['E_lv_mean']:.2f} ± {e['E_lv_std']:.2f}",
-                    f"crank reaches θ2 for θ2 ≥ {knee_txt} (paper knee: 32°)")
+        slow, newton = om == SLOW_OMEGA, ns is not None
+        res.check(f"E_ap, E_lv [%] — {label}", "1.31 ± 1.05, 1.93 ± 1.44",
+                  f"{e['E_ap_mean']:.2f} ± {e['E_ap_std']:.2f}, {e['E_lv_mean']:.2f} ± {e['E_lv_std']:.2f}",
+                  holds=abs(e["E_ap_mean"] - 1.31) <= ACCURACY_BAND * 1.31
+                  and abs(e["E_lv_mean"] - 1.93) <= ACCURACY_BAND * 1.93,
+                  criterion=f"both means within {ACCURACY_BAND:.0%} of the paper's",
+                  why_not=("the slow motor (the one with the 32° knee) still moves the crank during stance, which "
+                           "f̂ (crank at θ2 from touchdown) neglects" if slow else
+                           "one Newton step on the lift-off time instead of a converged one" if newton else ""),
+                  note=f"crank reaches θ2 for θ2 ≥ {knee_txt} (paper knee: 32°)"
+                  + ("; θ1 and |ω| were calibrated on eq. (15) (PAPER-NOTES)" if not slow else ""))
+        if not newton:
+            res.check(f"θ2 from which the crank reaches θ2 (knee of Fig. 3) [deg] — {label}", "32",
+                      knee_txt, holds=knee_deg is not None and abs(knee_deg - 32.0) <= KNEE_BAND_DEG,
+                      criterion=f"within {KNEE_BAND_DEG:g}° of 32°",
+                      why_not="at |ω| = 74.32 rad/s (the speed that reproduces eq. 15) the crank reaches every θ2; "
+                              "no single (θ1, |ω|) gives both the knee and eq. (15)" if not slow else "")
     res.decisions += [
         "θ1 and |ω| are not in the paper: θ1 = 45° and |ω| = 74.32 rad/s reproduce eq. (15); at that speed the "
         "crank always reaches θ2, so there is no 32° knee. |ω| = 4.84 rad/s puts the knee at 32° but gives errors "

@@ -35,6 +35,10 @@ def _plot_deadbeat(res: StudyResult):
     return fig
 
 
+#: the paper's mean dead-beat tracking error [%] (Sec. IV-A)
+PAPER_MEAN_ERROR = 9.5e-3
+
+
 @register("scm-deadbeat", "Dead-beat apex tracking of a sinusoid", "seeds/000 Sec. IV-A, Fig. 5", _plot_deadbeat)
 def scm_deadbeat(quick: bool = False) -> StudyResult:
     p = ScmParams()
@@ -55,9 +59,14 @@ def scm_deadbeat(quick: bool = False) -> StudyResult:
                                strides=len(e))
     res.tables["tracking"] = cols
     lab = {"plan_approx": "plan on f̂", "plan_exact": "plan on exact f", "adaptive": "adaptive, plan on f̂"}
+    why = {"plan_approx": "a pure f̂ dead-beat inherits f̂'s one-step bias (1-3 %)",
+           "plan_exact": "planning on the exact map should be exact up to the root finder's tolerance",
+           "adaptive": "the mean includes the first hops, while the learnt error model is still converging"}
     for key, x in res.extras.items():
-        res.compare(f"mean tracking error [%] — {lab[key]}", "9.5e-3",
-                    f"{x['mean']:.3g} (max {x['max']:.3g}; after hop 10: {x['mean_after_warmup']:.3g})")
+        res.check(f"mean tracking error [%] — {lab[key]}", "9.5e-3",
+                  f"{x['mean']:.3g} (max {x['max']:.3g}; after hop 10: {x['mean_after_warmup']:.3g})",
+                  holds=x["mean"] <= PAPER_MEAN_ERROR, criterion="mean over all hops <= the paper's 9.5e-3 %",
+                  why_not=why[key])
     res.decisions += [
         "Reference 0.6 + 0.1 sin(2πn/25) m from a 0.6 m start (Fig. 5's reference is not given); θ2 ∈ [15°, 45°].",
         "Eq. (16) uses the current apex: θ2* = argmin |f̂(y_n, θ2) - y*|, solved by a batched scan and brentq.",

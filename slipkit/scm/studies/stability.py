@@ -74,21 +74,25 @@ def scm_stability(quick: bool = False) -> StudyResult:
                                 dfdy_range_in_interest=[float(inside[:, 1].min()), float(inside[:, 1].max())],
                                 dfdy_range_all=[float(arr[:, 1].min()), float(arr[:, 1].max())])
     ex, ap = res.extras["exact"], res.extras["approx"]
-    res.compare("θ2 = 24°: fixed point [m], df/dy (exact)", "stable (|λ| < 1)",
-                f"{ex['at24'][0]:.4f}, {ex['at24'][1]:.4f}", "PAPER-NOTES: 0.625, 0.743")
-    res.compare("θ2 = 24°: fixed point [m], df/dy (f̂)", "stable (|λ| < 1)",
-                f"{ap['at24'][0]:.4f}, {ap['at24'][1]:.4f}", "PAPER-NOTES: 0.578, 0.721")
-    res.compare("df/dy over fixed points in [0.4, 0.8] m (exact)", "inside the unit disk",
-                f"{ex['dfdy_range_in_interest'][0]:.3f} … {ex['dfdy_range_in_interest'][1]:.3f}",
-                f"all fixed points for θ2 in [15°, 45°]: {ex['dfdy_range_all'][0]:.3f} … {ex['dfdy_range_all'][1]:.3f} "
-                "(PAPER-NOTES: about 0.66-0.83)")
+    for name, x, notes in (("exact", ex, "PAPER-NOTES: 0.625, 0.743"), ("f̂", ap, "PAPER-NOTES: 0.578, 0.721")):
+        res.check(f"θ2 = 24°: fixed point [m], df/dy ({name})", "stable (|λ| < 1)",
+                  f"{x['at24'][0]:.4f}, {x['at24'][1]:.4f}", holds=abs(x["at24"][1]) < 1.0,
+                  criterion="|df/dy| < 1 at the fixed point", why_not="the fixed point is unstable", note=notes)
+    lo, hi = ex["dfdy_range_in_interest"]
+    res.check("df/dy over fixed points in [0.4, 0.8] m (exact)", "inside the unit disk", f"{lo:.3f} … {hi:.3f}",
+              holds=max(abs(lo), abs(hi)) < 1.0, criterion="|df/dy| < 1 at every fixed point in [0.4, 0.8] m",
+              why_not="some fixed points are unstable",
+              note=f"all fixed points for θ2 in [15°, 45°]: {ex['dfdy_range_all'][0]:.3f} … "
+                   f"{ex['dfdy_range_all'][1]:.3f} (PAPER-NOTES: about 0.66-0.83)")
     for name, x in (("exact", ex), ("f̂", ap)):
         a = x["theta_no_fp_in_range_deg"]
         b = x["theta_no_hopping_deg"]
-        res.compare(f"θ2 above which no fixed point in [0.4, 0.8] m ({name})", "“after a certain degree”",
-                    f"{a:.2f}°" if a else "n/a", "PAPER-NOTES (exact): ≈ 35.5°")
-        res.compare(f"θ2 above which hopping dies out ({name})", "—", f"{b:.2f}°" if b else "n/a",
-                    "PAPER-NOTES (exact): ≈ 40.5°")
+        res.check(f"θ2 above which no fixed point in [0.4, 0.8] m ({name})", "“after a certain degree”",
+                  f"{a:.2f}°" if a else "n/a", holds=bool(a), criterion="such a θ2 exists in [15°, 45°]",
+                  why_not="fixed points in [0.4, 0.8] m for every θ2 in [15°, 45°]",
+                  note="PAPER-NOTES (exact): ≈ 35.5°")
+        res.ours_only(f"θ2 above which hopping dies out ({name})", f"{b:.2f}°" if b else "n/a",
+                      "PAPER-NOTES (exact): ≈ 40.5°", paper="—")
     res.decisions += [
         "Eq. (17) is the input gain df/dθ2 [m/rad], not an eigenvalue; the eigenvalue of the 1-D map is df/dy "
         "at the fixed point (Fig. 7). Both by central differences.",
