@@ -1,4 +1,5 @@
-"""Command line: ``slipkit study list | study run ID --out DIR [--quick] | reproduce --out DIR [--quick]``.
+"""Command line: ``slipkit study list | study run ID --out DIR [--quick] | reproduce --out DIR [--quick] |
+animate MODEL --out FILE``.
 
 Usage errors (an unknown study id, ``--only`` without ids, an ``--out`` that is
 not a writable folder) print one line on stderr and return 2 before any study runs.
@@ -31,7 +32,45 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="results", help="output folder (default: results)")
     rep.add_argument("--quick", action="store_true", help="smaller sample sizes (under 2 minutes)")
     rep.add_argument("--only", nargs="*", default=None, help="run only these study ids")
+    _animate_parser(sub)
     return ap
+
+
+def _animate_parser(sub) -> None:
+    from .animate import MODELS
+    an = sub.add_parser("animate", help="animate a run of a model into a GIF (or MP4 with ffmpeg)",
+                        description="Animate a run of MODEL into FILE (.gif through Pillow; .mp4 needs ffmpeg). "
+                                    "Angles on the command line are in degrees.")
+    an.add_argument("model", metavar="MODEL", help=f"one of: {', '.join(MODELS)}")
+    an.add_argument("--out", required=True, metavar="FILE", help="output file, .gif or .mp4")
+    an.add_argument("--start", nargs="+", type=float, default=None, metavar="V",
+                    help="start apex: scm: y [m]; aslip, terrain: x y xdot [m, m, m/s]; hopper: COM x y xdot")
+    an.add_argument("--control", nargs="+", type=float, default=None, metavar="V",
+                    help="fixed control of every jump: scm: theta2 [deg]; aslip, hopper: theta_TD [deg] l_c1 l_c2 "
+                         "[m] (default: planned by the apex controller)")
+    an.add_argument("--jumps", type=int, default=None, help="jumps (strides) to run, 1-50 (default 1 for scm, else 3)")
+    an.add_argument("--fps", type=int, default=12, help="frames per second (default 12)")
+    an.add_argument("--dpi", type=int, default=60, help="resolution of the 4 x 3 inch frames (default 60)")
+    an.add_argument("--frames-per-jump", type=int, default=36, help="frames per jump (default 36)")
+    an.add_argument("--seed", type=int, default=0, help="seed of the rough terrain (terrain only)")
+
+
+def _animate(args) -> int:
+    import math
+
+    from .animate import animate
+    from .errors import ParameterError
+    control = None
+    if args.control is not None:
+        control = [math.radians(args.control[0])] + list(args.control[1:])     # degrees on the command line
+    try:
+        r = animate(args.model, args.out, start=args.start, control=control, jumps=args.jumps, fps=args.fps,
+                    dpi=args.dpi, frames_per_jump=args.frames_per_jump, seed=args.seed)
+    except ParameterError as e:
+        return _fail(str(e))
+    stop = f"; stopped early: {r.stopped.name}" if r.stopped is not None else ""
+    print(f"{r.path}: {r.frames} frames, {r.jumps} jump(s), {r.path.stat().st_size / 1024:.0f} kB{stop}")
+    return 0
 
 
 def _out_error(out: str) -> str | None:
@@ -57,6 +96,8 @@ def _fail(msg: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``slipkit`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
+    if args.cmd == "animate":
+        return _animate(args)
     from .studies import get_study, reproduce, run_study, studies
     if args.cmd == "study" and args.study_cmd == "list":
         for s in studies().values():
@@ -74,7 +115,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{args.study_id}: {res.elapsed_s:.2f} s -> {folder}")
         w = max([len(c.quantity) for c in res.comparisons] + [8])
         for c in res.comparisons:
-            print(f"  {c.quantity:<{w}}  paper: {c.paper:<26} ours: {c.ours}  {c.note}")
+            print(f"  {c.quantity:<{w}}  paper: {c.paper:<26} ours: {c.ours}  [{c.verdict.value}]  {c.note}")
         return 0
     if args.cmd == "reproduce":
         if args.only is not None:
