@@ -85,7 +85,8 @@ def _frame_rows(n_samples: int, per_jump: int) -> np.ndarray:
 
 
 def _concat(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    """The jumps one after the other; a jump's first frame (the previous one's last apex) is dropped."""
+    return {k: np.concatenate([p[k][1 if j else 0:] for j, p in enumerate(parts)]) for k in parts[0]}
 
 
 def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int) -> Scene:

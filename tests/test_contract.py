@@ -70,7 +70,7 @@ def test_result_json_is_strict_json_with_nan_as_null(tmp_path):
                       extras=dict(arr=np.array([1.0, np.nan, -np.inf]), nested={"a": [np.nan, {"b": np.float32("nan")}]},
                                   masked=np.ma.MaskedArray([1.0, 2.0], mask=[False, True]),
                                   by_key={np.int64(20): np.nan, 200: 0.5}, count=np.int64(4), flag=np.bool_(True)))
-    res.compare("q", "paper", float("nan"), note=np.nan)
+    res.ours_only("q", float("nan"), note=np.nan, paper="paper")
     res.tables["t"] = dict(x=np.array([np.nan, 1.0]))
     res.write(tmp_path)
     text = (tmp_path / "result.json").read_text()
@@ -83,7 +83,8 @@ def test_result_json_is_strict_json_with_nan_as_null(tmp_path):
     assert meta["extras"]["masked"] == [1.0, None]
     assert meta["extras"]["by_key"] == {"20": None, "200": 0.5}
     assert meta["extras"]["count"] == 4 and meta["extras"]["flag"] is True
-    assert meta["comparisons"] == [dict(quantity="q", paper="paper", ours=None, note=None)]
+    assert meta["comparisons"] == [dict(quantity="q", paper="paper", ours=None, verdict="ours only", criterion="",
+                                        note=None)]
     assert (tmp_path / "t.csv").read_text().splitlines() == ["x", "nan", "1.0"]
 
 

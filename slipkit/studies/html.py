@@ -43,7 +43,9 @@ span.badge.fig, span.badge.ours { background: #ececf0; color: #444; }
 img.figure { max-width: 100%; height: auto; border: 1px solid #eee; }
 figure { margin: .8em 0; } figcaption { color: #555; font-size: .9em; }
 div.anims { display: flex; flex-wrap: wrap; gap: 1em; }
-div.anims figure { flex: 1 1 320px; margin: 0; } div.anims img { max-width: 100%; height: auto; }
+div.anims figure { flex: 1 1 340px; margin: 0; max-width: 420px; }
+div.anims img { width: 100%; height: auto; border: 1px solid #eee; }
+td.study { white-space: nowrap; }
 ul.decisions li { margin: .2em 0; }
 a { color: #0b57d0; text-decoration: none; } a:hover { text-decoration: underline; }
 """
@@ -101,7 +103,7 @@ def render_html(report: "Report", out: Path | str) -> str:
     counts = report.counts()
     b.append('<p class="counts">' + "".join(f'<span class="badge {_CLASS[v]}">{_e(MARKS[v])}: {counts[v]}</span>'
                                            for v in Verdict) + "</p>")
-    rows = [[f'<td><a href="#{_e(e.anchor)}">{_e(e.study.study_id)}</a></td>', td(c.quantity), td(c.paper),
+    rows = [[f'<td class="study"><a href="#{_e(e.anchor)}">{_e(e.study.study_id)}</a></td>', td(c.quantity), td(c.paper),
              td(c.ours), _verdict_cell(c.verdict), td(reason(c))] for e, c in report.summary()]
     b += ['<div id="summary-table">'] + _table(["study", "quantity", "paper", "ours", "verdict", "criterion / reason"],
                                                 rows) + ["</div>"]
