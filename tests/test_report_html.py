@@ -176,3 +176,18 @@ def test_report_opens_in_a_headless_browser(report, tmp_path):
     from PIL import Image
     with Image.open(shot) as im:
         assert im.size == (1200, 1600) and im.convert("L").getextrema()[0] < 128   # not a blank page
+
+
+class _Tty(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_shows_on_a_terminal_only(tmp_path):
+    from slipkit.studies import reproduce
+    quiet, tty = io.StringIO(), _Tty()
+    reproduce(tmp_path / "a", quick=True, only=["scm-stride"], stream=quiet, animations=False)
+    reproduce(tmp_path / "b", quick=True, only=["scm-stride"], stream=tty, animations=False)
+    assert quiet.getvalue() == ""
+    assert "1/1" in tty.getvalue() and "scm-stride" in tty.getvalue()
+    assert (tmp_path / "a" / "report.html").exists() and not (tmp_path / "a" / "animations").exists()
