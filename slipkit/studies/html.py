@@ -46,6 +46,7 @@ div.anims { display: flex; flex-wrap: wrap; gap: 1em; }
 div.anims figure { flex: 1 1 340px; margin: 0; max-width: 420px; }
 div.anims img { width: 100%; height: auto; border: 1px solid #eee; }
 td.study { white-space: nowrap; }
+#summary-table td:nth-child(2) { min-width: 16em; }
 ul.decisions li { margin: .2em 0; }
 a { color: #0b57d0; text-decoration: none; } a:hover { text-decoration: underline; }
 """
