@@ -274,17 +274,17 @@ class OutputSpec:
         """The scalar result dataclass: ``status`` plus every public field (``None`` where undefined)."""
         flds = [(f.name, Any, dataclasses.field(default=None)) for f in self.fields if not f.hidden]
         cls = dataclasses.make_dataclass(name, flds, bases=(Step,), frozen=True)
-        cls.__doc__ = doc + "\n\nFields\n------\n" + "\n".join(
-            f"{f.name} : {f.doc}" for f in self.fields if not f.hidden)
+        cls.__doc__ = doc + "\n\nAttributes\n----------\n" + "\n".join(
+            f"{f.name}\n    {f.doc}" for f in self.fields if not f.hidden)
         cls.__module__ = "slipkit"
         self.step_cls = cls
         return cls
 
     def batch_class(self, name: str, doc: str) -> type:
         """The batch result class (a :class:`StepBatch` bound to this spec)."""
-        cls = type(name, (StepBatch,), {"spec": self, "__slots__": (), "__doc__": doc + "\n\nFields (masked "
-                                        "arrays, (N,) or (N, n))\n------\n" + "\n".join(
-                                            f"{f.name} : {f.doc}" for f in self.fields if not f.hidden)})
+        cls = type(name, (StepBatch,), {"spec": self, "__slots__": (), "__doc__": doc + "  Every field is a "
+                                        "masked array, (N,) or (N, n).\n\nAttributes\n----------\n" + "\n".join(
+                                            f"{f.name}\n    {f.doc}" for f in self.fields if not f.hidden)})
         self.batch_cls = cls
         return cls
 

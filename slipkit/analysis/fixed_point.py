@@ -19,13 +19,13 @@ class FixedPoint:
 
     state: Any            #: the fixed state
     control: Any          #: the control it was found for
-    residual: float       #: |P(state) - state|
+    residual: float       #: ``|P(state) - state|``
     converged: bool       #: whether the root finder reported success
     raw: Any = None       #: the raw scipy result
 
 
 def central_step(x: float, scale: float = 1.0) -> float:
-    """Central-difference step scaled to the state: eps^(1/3) * max(|x|, scale).
+    """Central-difference step scaled to the state: ``eps^(1/3) * max(|x|, scale)``.
 
     Parameters
     ----------

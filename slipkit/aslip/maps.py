@@ -178,7 +178,7 @@ class AslipMapBase(ReturnMap):
         apex : tuple of float
             (x [m], y [m], ẋ [m/s]) at the apex, world coordinates.
         control : tuple of float
-            (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with |ℓ_c| <= lc_max.
+            (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with ``|ℓ_c| <= lc_max``.
         ground : float, optional
             Height [m] of the ground the jump touches down on and takes off from
             (default 0).  The jump is the flat-ground jump from y - ground, with
@@ -238,7 +238,7 @@ class AslipMapBase(ReturnMap):
         return self.step_batch(states, controls)
 
     def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Planning box of (θ_TD, ℓ_c1, ℓ_c2): θ_TD ∈ [90°, 135°] (validated range, PAPER-NOTES), |ℓ_c| <= lc_max."""
+        """Planning box of (θ_TD, ℓ_c1, ℓ_c2): θ_TD ∈ [90°, 135°] (validated range, PAPER-NOTES), ``|ℓ_c| <= lc_max``."""
         lm = self.params.lc_max
         return (np.array([math.radians(90.0), -lm, -lm]), np.array([math.radians(135.0), lm, lm]))
 
@@ -287,14 +287,14 @@ class AslipMapBase(ReturnMap):
 class AslipExactMap(AslipMapBase):
     """AslipExactMap — exact apex-to-apex map of the active SLIP [Piovan & Byl, seeds/001].
 
-    State   | symbol       | meaning                         | unit
-    apex    | (x, y, ẋ)    | forward position, height, speed | m, m, m/s
-    Control | θ_TD         | touchdown angle from +x (CCW)   | rad, (0, π); > π/2: foot ahead
-            | ℓ_c1, ℓ_c2   | actuator targets before / after the bottom | m, |ℓ_c| <= lc_max
+    State and control::
 
-    Guards (touchdown clock)
-    ------------------------
-    y - ℓ0 sin θ_TD (↓, explicit), ℓ̇ (↑, bottom, switches ℓ_c target), δ = ℓ - ℓ0 - ℓ_act (↑, take-off),
+        State   | symbol       | meaning                         | unit
+        apex    | (x, y, ẋ)    | forward position, height, speed | m, m, m/s
+        Control | θ_TD         | touchdown angle from +x (CCW)   | rad, (0, π); > π/2: foot ahead
+                | ℓ_c1, ℓ_c2   | actuator targets before / after the bottom | m, |ℓ_c| <= lc_max
+
+    Guards (touchdown clock): y - ℓ0 sin θ_TD (↓, explicit), ℓ̇ (↑, bottom, switches ℓ_c target), δ = ℓ - ℓ0 - ℓ_act (↑, take-off),
     ẋ (↓, reversal), δ - (ℓ_k,min - ℓ_k0) (↓, bottom-out), y (↓, body on the ground).
 
     Statuses: OK, APEX_BELOW_TOUCHDOWN, SPRING_TENSION_AT_TOUCHDOWN (ℓ_nl,TD < 0),
@@ -328,7 +328,7 @@ class AslipExactMap(AslipMapBase):
         Run the PFL law from noisy, sampled measurements (Fig. 12); the full state is integrated.
     track_work : bool, optional
         Integrate the actuator work (``work_abs``, ``work_signed``) with a restart at every
-        kink of |P_act| (default).  False skips that guard (about 15 % faster) and reports
+        kink of ``|P_act|`` (default).  False skips that guard (about 15 % faster) and reports
         the work fields as None.
 
     Examples
@@ -391,7 +391,7 @@ class AslipExactMap(AslipMapBase):
         apex : tuple of float
             (x [m], y [m], ẋ [m/s]) at the apex, world coordinates.
         control : tuple of float
-            (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with |ℓ_c| <= lc_max.
+            (θ_TD [rad] in (0, π), ℓ_c1 [m], ℓ_c2 [m]) with ``|ℓ_c| <= lc_max``.
         seed : int, optional
             Noise seed of this jump (``sensor_noise`` only; default ``sensor_noise.seed``).
         ground : float, optional

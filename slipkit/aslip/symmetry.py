@@ -19,7 +19,7 @@ def symmetric_touchdown_angle(map_: AslipMapBase, apex: np.ndarray, lo: float = 
     increases with θ_TD; rows with no sign change in [lo, hi] (or whose stance fails
     before the bottom at both ends) are masked.  All rows advance together, one
     ``step_batch`` (over the rows not yet converged) per iteration of a batched
-    Illinois (regula falsi) iteration; a row stops when it has |θ_b - π/2| <= 1e-10 (the integration tolerance).
+    Illinois (regula falsi) iteration; a row stops when it has ``|θ_b - π/2| <= 1e-10`` (the integration tolerance).
 
     Parameters
     ----------

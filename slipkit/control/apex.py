@@ -83,7 +83,7 @@ class ApexController:
 
     The control box and the cost scales come from the planning map
     (:class:`~slipkit.maps.SupportsTracking`); for the active-SLIP maps the box is
-    θ_TD ∈ [90°, 135°] (the validated range of PAPER-NOTES) and |ℓ_c| <= lc_max.
+    θ_TD ∈ [90°, 135°] (the validated range of PAPER-NOTES) and ``|ℓ_c| <= lc_max``.
 
     After each :meth:`control_for`: ``last_cost`` is the planned eq. (16) cost [%]
     of the returned control (``inf`` if the planned jump fails) and ``last_reachable``
@@ -229,7 +229,7 @@ class ApexController:
 
     # -- the batched Levenberg–Marquardt path (solver="lm") ------------------------------
     def _resid(self, apex: np.ndarray, tgt: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. (16) residual rows (B, 2) [fractions; J = 100 |r|] and ok (B,) of controls U (B, 3)."""
+        """Eq. (16) residual rows (B, 2) [fractions; ``J = 100 |r|``] and ok (B,) of controls U (B, 3)."""
         U = np.ascontiguousarray(U, dtype=float)
         B = U.shape[0]
         be = getattr(self, "_be", None)

@@ -26,7 +26,7 @@ __all__ = ["DeadbeatController", "AdaptiveDeadbeatController", "StrideLog", "run
 
 
 class DeadbeatController:
-    """θ* = argmin_θ |P̂(y_n, θ) + b(y_n, θ) - y*| over ``bounds`` (eq. 16 on the current apex).
+    """``θ* = argmin_θ |P̂(y_n, θ) + b(y_n, θ) - y*|`` over ``bounds`` (eq. 16 on the current apex).
 
     The objective is non-smooth and the exact SLIP-SCM map is flat in θ2 where
     the motor cannot reach θ2, so the search is a scan with the batched map
@@ -206,7 +206,7 @@ class StrideLog:
 
     @property
     def tracking_error_percent(self) -> np.ndarray:
-        """100 |y_{n+1} - y*_n| / y*_n for the completed strides."""
+        """``100 |y_{n+1} - y*_n| / y*_n`` for the completed strides."""
         n = len(self.controls)
         return 100.0 * np.abs(self.states[1:n + 1] - self.targets[:n]) / self.targets[:n]
 

@@ -373,7 +373,7 @@ def _aim_py(F: np.ndarray, j_prev: int, xf: float, skip: bool) -> int:
 @dataclass
 class FootholdLog:
     """A foothold run: ``apex[n]`` before jump n; per jump ``foot_x``, ``aimed`` (index), ``error``
-    (|foot_x - footholds[aimed]| [m]), ``ground`` [m], ``plan_time`` [s], ``planned_cost`` (J_N^f [m²]);
+    (``|foot_x - footholds[aimed]|`` [m]), ``ground`` [m], ``plan_time`` [s], ``planned_cost`` (J_N^f [m²]);
     ``risers``: landings on a step's riser (:mod:`slipkit.terrain`)."""
 
     apex: np.ndarray

@@ -141,7 +141,7 @@ class HopperMapBase(ReturnMap):
         apex : HopperApex or sequence of float
             The apex: 9 numbers (a :class:`HopperApex`) or the COM's (x, y, ẋ) (upright, leg at rest).
         control : sequence of float
-            (θ_TD in (0, π), ℓ_c1, ℓ_c2 with |ℓ_c| <= lc_max).
+            (θ_TD in (0, π), ℓ_c1, ℓ_c2 with ``|ℓ_c| <= lc_max``).
         """
         if (type(apex) is np.ndarray and apex.shape == (9,) and type(control) is np.ndarray
                 and control.shape == (3,)):
@@ -179,7 +179,7 @@ class HopperMapBase(ReturnMap):
 
     # -- SupportsTracking
     def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Planning box: θ_TD ∈ [90°, 125°], |ℓ_c1|, |ℓ_c2| <= lc_max (docs/decisions.md)."""
+        """Planning box: θ_TD ∈ [90°, 125°], ``|ℓ_c1|, |ℓ_c2| <= lc_max`` (docs/decisions.md)."""
         lm = self.params.lc_max
         return np.array([math.radians(90.0), -lm, -lm]), np.array([math.radians(125.0), lm, lm])
 
@@ -233,10 +233,12 @@ class HopperMapBase(ReturnMap):
 class HopperExactMap(HopperMapBase):
     """HopperExactMap — the simulated apex-to-apex map of the planar hopper [Piovan & Byl, seeds/001 Sec. VI-D].
 
-    State   | symbol                      | meaning                                   | unit
-    apex    | x, y, ẋ                     | system COM position and forward speed     | m, m/s
-            | φ, φ̇, θ, θ̇, ℓ, ℓ̇            | body angle/rate, leg angle/rate, leg length/rate | rad, rad/s, m, m/s
-    Control | θ_TD, ℓ_c1, ℓ_c2            | touchdown angle (from +x), ℓ_c targets    | rad, m
+    State and control::
+
+        State   | symbol                      | meaning                                   | unit
+        apex    | x, y, ẋ                     | system COM position and forward speed     | m, m/s
+                | φ, φ̇, θ, θ̇, ℓ, ℓ̇            | body angle/rate, leg angle/rate, leg length/rate | rad, rad/s, m, m/s
+        Control | θ_TD, ℓ_c1, ℓ_c2            | touchdown angle (from +x), ℓ_c targets    | rad, m
 
     Phases (one hybrid system on the shared driver, :mod:`slipkit.hopper._fields`): flight with a
     hip PD to θ_TD and a leg-length servo to ℓ0 → touchdown (foot height ↓ 0) with the exact
@@ -248,7 +250,7 @@ class HopperExactMap(HopperMapBase):
     SPRING_TENSION_AT_TOUCHDOWN (ℓ_nl < 0 after the impact), LEG_FORCE_NONPOSITIVE (normal force
     ≤ 0 at touchdown or before take-off: unloading), NEGATIVE_FORWARD_SPEED (reversal), SPRING_BOTTOM_OUT,
     NO_LIFTOFF (no take-off in 4 periods), LIFTOFF_VELOCITY_NONPOSITIVE (COM ẏ ≤ 0 at take-off: no
-    apex), BODY_TIPPED (|φ| reaches phi_max), FOOT_SCUFF (foot below ground after take-off),
+    apex), BODY_TIPPED (``|φ|`` reaches phi_max), FOOT_SCUFF (foot below ground after take-off),
     MAX_STEPS / SOLVER_FAILED / NONFINITE.  ``n_torque_sat`` and ``n_current_sat`` count the
     entries into the limits (never hidden).
 

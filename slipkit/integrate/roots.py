@@ -60,5 +60,5 @@ def make_illinois(f):
 
 @njit(cache=True)
 def closest(a, b, fa, fb):
-    """The bracket end with the smaller |f| (ties: b)."""
+    """The bracket end with the smaller ``|f|`` (ties: b)."""
     return b if abs(fb) <= abs(fa) else a

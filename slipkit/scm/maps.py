@@ -208,24 +208,26 @@ class _ScmMap(ReturnMap):
 class ScmExactMap(_ScmMap):
     """ScmExactMap — exact apex-to-apex map of the SLIP-SCM hopper (paper eq. 2-6).
 
-    State        | symbol | meaning                    | unit
-    apex         | y_a    | apex height                | m
-    Control      | θ2     | crank target               | rad, [0, π/2]
+    State and control::
 
-    Guards (touchdown clock)
-    -------------------------
-    expression                      | direction | meaning
-    y - (l0 + r1)                    | down      | touchdown (explicit: fall time sqrt(2(y_a - y_td)/g))
-    ẏ                                | up        | bottom; locks the crank if θ2 not yet reached
-    θ - θ2                           | toward θ2 | crank reaches θ2 (explicit: |θ2 - θ1|/|ω|)
-    k(y - l0 - r) + d̄ ẏ              | up        | lift-off (first crossing after the bottom)
+        State        | symbol | meaning                    | unit
+        apex         | y_a    | apex height                | m
+        Control      | θ2     | crank target               | rad, [0, π/2]
+
+    Guards (touchdown clock)::
+
+        expression                       | direction | meaning
+        y - (l0 + r1)                    | down      | touchdown (explicit: fall time sqrt(2(y_a - y_td)/g))
+        ẏ                                | up        | bottom; locks the crank if θ2 not yet reached
+        θ - θ2                           | toward θ2 | crank reaches θ2 (explicit: |θ2 - θ1|/|ω|)
+        k(y - l0 - r) + d̄ ẏ              | up        | lift-off (first crossing after the bottom)
 
     Statuses: OK, APEX_BELOW_TOUCHDOWN, SPRING_BOTTOM_OUT (the spring compresses to zero
     length, y - r <= 0, at the bottom), LEG_FORCE_NONPOSITIVE (leg unloads during
     compression; only when the crank retracts, θ2 > θ1), NO_LIFTOFF,
     LIFTOFF_VELOCITY_NONPOSITIVE, NEXT_APEX_BELOW_TOUCHDOWN, MAX_STEPS/SOLVER_FAILED.
 
-    Decisions (also in docs/decisions.md): the crank moves at |ω| toward θ2 from
+    Decisions (also in docs/decisions.md): the crank moves at ``|ω|`` toward θ2 from
     touchdown and locks at θ2 or at the bottom, whichever is first; the damper
     acts on the absolute ẏ; the leg is massless, so the crank is reset to θ1 in
     flight and the next touchdown is again at l0 + r1.

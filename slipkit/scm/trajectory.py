@@ -30,7 +30,7 @@ def trajectory(map_: ScmExactMap | ScmApproxMap, y_apex: float, theta2: float,
     """Sample one stride of ``map_`` from ``y_apex`` with crank target ``theta2``.
 
     The crank angle is θ1 in the descent; in stance it follows the map's model
-    (exact: moves at |ω| and locks; approximate: jumps to θ2 at touchdown);
+    (exact: moves at ``|ω|`` and locks; approximate: jumps to θ2 at touchdown);
     after lift-off it is shown at its locked value (the massless leg is reset
     to θ1 before the next touchdown).  The samples come from the run of the step
     itself (its closed-form segments and, where the moving-crank phase is

@@ -78,7 +78,7 @@ def percentage_errors(exact, approx, ell0: float = 1.0, tau: float = 1.0) -> dic
 
 
 def lnl_demand(m: AslipExactMap, S: np.ndarray, U: np.ndarray, n: int = 40) -> tuple[np.ndarray, np.ndarray]:
-    """max |ℓ_nl| and max |v_nl| over the stance of each jump (NaN where the jump fails).
+    """max ``|ℓ_nl|`` and max ``|v_nl|`` over the stance of each jump (NaN where the jump fails).
 
     Parameters
     ----------

@@ -102,7 +102,7 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
 
 
 def _demands(plant: HopperExactMap, apex: np.ndarray, controls: np.ndarray) -> tuple[float, float, float]:
-    """Max |φ| [rad], max |τ_hip| [N m], max |R_x|/R_y over the jumps (from their trajectories)."""
+    """Max ``|φ|`` [rad], max ``|τ_hip|`` [N m], max ``|R_x|/R_y`` over the jumps (from their trajectories)."""
     phi = tau = fr = 0.0
     for a, u in zip(apex[:-1], controls):
         tr = trajectory(plant, a, u, n=300)
