@@ -92,3 +92,19 @@ html_theme = "furo"
 html_title = f"slipkit {release}"
 html_static_path: list[str] = []
 nitpicky = False
+
+# names in an __all__ that are not slipkit's to document (slipkit.plotting re-exports matplotlib.pyplot)
+autosummary_context = {"skip_data": ["plt"]}
+
+
+def _drop_type_docstrings(app, what, name, obj, options, lines):
+    """A module constant without its own ``#:`` comment would show its type's docstring (int's): drop it."""
+    tdoc = getattr(type(obj), "__doc__", None)
+    text = [line.strip() for line in lines if line.strip()]
+    if what in ("data", "attribute") and text and isinstance(tdoc, str) and tdoc.strip():
+        if text[0] == tdoc.strip().splitlines()[0].strip():
+            lines.clear()
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", _drop_type_docstrings)
