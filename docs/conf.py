@@ -7,6 +7,7 @@ Build (from the repository root, with ``pip install -e ".[docs]"``)::
 ``-W`` turns every warning into an error: the site is built warning-free in CI.  The gallery
 (``docs/examples``, ``docs/tutorial``) is executed on every build, so no example can rot.
 """
+
 from __future__ import annotations
 
 import os
@@ -18,8 +19,8 @@ import matplotlib
 matplotlib.use("Agg")
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))            # the checked-out slipkit, also without an editable install
-sys.path.insert(0, str(Path(__file__).resolve().parent))   # docs/_ext helpers
+sys.path.insert(0, str(ROOT))  # the checked-out slipkit, also without an editable install
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # docs/_ext helpers
 
 import slipkit  # noqa: E402
 
@@ -42,18 +43,24 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "**.ipynb_checkpoints", "examples/GALLERY_HEADER.rst", "tutorial/GALLERY_HEADER.rst",
-                    "examples/*.py", "tutorial/*.py"]
+exclude_patterns = [
+    "_build",
+    "**.ipynb_checkpoints",
+    "examples/GALLERY_HEADER.rst",
+    "tutorial/GALLERY_HEADER.rst",
+    "examples/*.py",
+    "tutorial/*.py",
+]
 templates_path = ["_templates"]
 
 # -- autodoc / autosummary / numpydoc ------------------------------------------------------
 autosummary_generate = True
-autosummary_ignore_module_all = False     # a module's public names are its __all__
+autosummary_ignore_module_all = False  # a module's public names are its __all__
 autosummary_imported_members = False
 autodoc_default_options = {"member-order": "bysource"}
-autodoc_typehints = "none"                # numpydoc's Parameters sections carry the types
+autodoc_typehints = "none"  # numpydoc's Parameters sections carry the types
 autodoc_inherit_docstrings = True
-numpydoc_show_class_members = False       # the class template lists members itself
+numpydoc_show_class_members = False  # the class template lists members itself
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 numpydoc_validation_checks: set[str] = set()
@@ -66,7 +73,7 @@ intersphinx_mapping = {
     "matplotlib": ("https://matplotlib.org/stable", None),
 }
 if os.environ.get("SLIPKIT_DOCS_INTERSPHINX") != "1":
-    intersphinx_mapping = {}              # opt in with SLIPKIT_DOCS_INTERSPHINX=1 (off-line CI: no fetches)
+    intersphinx_mapping = {}  # opt in with SLIPKIT_DOCS_INTERSPHINX=1 (off-line CI: no fetches)
 
 # -- MyST ------------------------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "colon_fence"]
@@ -76,7 +83,7 @@ myst_heading_anchors = 3
 sphinx_gallery_conf = {
     "examples_dirs": ["examples", "tutorial"],
     "gallery_dirs": ["auto_examples", "auto_tutorial"],
-    "filename_pattern": r"/plot_",        # every plot_*.py is executed
+    "filename_pattern": r"/plot_",  # every plot_*.py is executed
     "within_subsection_order": "FileNameSortKey",
     "download_all_examples": False,
     "remove_config_comments": True,

@@ -5,6 +5,7 @@
 
 The tables are read from the code, so a new model or study appears in the docs without editing them.
 """
+
 from __future__ import annotations
 
 from docutils import nodes
@@ -38,6 +39,7 @@ class _TableDirective(SphinxDirective):
 class ModelsTable(_TableDirective):
     def lines(self) -> list[str]:
         from slipkit.models import model_specs
+
         rows = []
         for spec in model_specs():
             maps = ", ".join(f":class:`~{spec.package}.{ref.partition(':')[2]}`" for ref in spec.maps)
@@ -49,6 +51,7 @@ class StudiesTable(_TableDirective):
     def lines(self) -> list[str]:
         from slipkit.models import model_specs
         from slipkit.studies import studies
+
         specs = model_specs()
         rows = []
         for st in studies().values():

@@ -7,15 +7,16 @@ slider-crank changes during stance.  One stride goes from an apex, through touch
 bottom of the stance and lift-off, to the next apex.  The crank moves from θ1 toward the
 commanded θ2 at touchdown and locks there (or at the bottom).
 """
+
 import math
 
 import matplotlib.pyplot as plt
 
 from slipkit.scm import ScmExactMap, ScmParams, trajectory
 
-p = ScmParams()                                   # paper Table II (+ PAPER-NOTES defaults)
+p = ScmParams()  # paper Table II (+ PAPER-NOTES defaults)
 exact = ScmExactMap(p)
-s = exact.step(0.6, math.radians(24))             # apex height [m], crank target [rad]
+s = exact.step(0.6, math.radians(24))  # apex height [m], crank target [rad]
 print(s.status.name, f"next apex {s.apex:.4f} m, stance {s.t_liftoff * 1e3:.1f} ms")
 
 # %%

@@ -7,13 +7,14 @@ is (x, y, ẋ); the control of one jump is the touchdown angle θ_TD and the two
 targets ℓ_c1 (before the bottom) and ℓ_c2 (after it).  Partial feedback linearisation (PFL)
 makes the leg length a closed form; the exact map integrates only the leg angle.
 """
+
 import math
 
 import matplotlib.pyplot as plt
 
 from slipkit.aslip import AslipExactMap, AslipParams, trajectory
 
-p = AslipParams()                                  # Table I
+p = AslipParams()  # Table I
 exact = AslipExactMap(p)
 apex, ctl = (0.0, 1.4, 2.0), (math.radians(103), 0.02, -0.01)
 s = exact.step(apex, ctl)

@@ -8,14 +8,15 @@ and run on the same compiled hybrid driver as the other models.  The touchdown i
 the leg's velocity is lost, which the active-SLIP approximation
 (:class:`~slipkit.hopper.HopperApproxMap`) accounts for with the Appendix's treatment.
 """
+
 import math
 
 import matplotlib.pyplot as plt
 
 from slipkit.hopper import HopperApex, HopperApproxMap, HopperExactMap, HopperParams, trajectory
 
-p = HopperParams()                                         # Table II
-apex = HopperApex.from_com(0.0, 1.3, 1.5, p.ell0)          # COM at 1.3 m moving at 1.5 m/s, upright
+p = HopperParams()  # Table II
+apex = HopperApex.from_com(0.0, 1.3, 1.5, p.ell0)  # COM at 1.3 m moving at 1.5 m/s, upright
 ctl = (math.radians(100), 0.0, 0.0)
 sim = HopperExactMap(p)
 s = sim.step(apex, ctl)

@@ -8,6 +8,7 @@ contract: ``step`` for one stride, ``step_batch`` for many (compiled, row ``i`` 
 (with the corrected δ̃) and the improved one — are compared with the exact map on a batch of
 random apex states and controls drawn from the paper's ranges.
 """
+
 import time
 
 import matplotlib.pyplot as plt
@@ -15,11 +16,11 @@ import numpy as np
 
 from slipkit.aslip import AslipApproxMap, AslipExactMap, AslipParams
 
-p = AslipParams.from_gamma(20)                       # a soft leg: the approximations are tested hardest
+p = AslipParams.from_gamma(20)  # a soft leg: the approximations are tested hardest
 exact = AslipExactMap(p)
-S, U = exact.sample_inputs(2000, np.random.default_rng(0))   # Fig. 11's ranges
+S, U = exact.sample_inputs(2000, np.random.default_rng(0))  # Fig. 11's ranges
 
-exact.step_batch(S[:64], U[:64])                      # first call loads the compiled kernels
+exact.step_batch(S[:64], U[:64])  # first call loads the compiled kernels
 t0 = time.perf_counter()
 ref = exact.step_batch(S, U)
 t_exact = time.perf_counter() - t0
@@ -31,7 +32,7 @@ print(f"exact map: {len(S)} jumps in {t_exact:.2f} s, {ref.ok.mean():.0%} succee
 fig, ax = plt.subplots(figsize=(6, 3.5))
 for method, colour in (("paper", "tab:orange"), ("improved", "tab:blue")):
     approx = AslipApproxMap(p, method=method)
-    approx.step_batch(S[:64], U[:64])                  # first call loads the compiled kernels
+    approx.step_batch(S[:64], U[:64])  # first call loads the compiled kernels
     t0 = time.perf_counter()
     b = approx.step_batch(S, U)
     dt = time.perf_counter() - t0

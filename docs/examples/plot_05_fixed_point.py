@@ -7,6 +7,7 @@ y* = P(y*, θ2).  It is stable when the eigenvalue of ∂P/∂y there has modulu
 :func:`~slipkit.analysis.find_fixed_point` works on any return map and returns a record that
 :func:`~slipkit.analysis.map_jacobian` and :func:`~slipkit.analysis.eigenvalues` accept.
 """
+
 import math
 
 import matplotlib.pyplot as plt
@@ -39,7 +40,7 @@ ax1.legend(fontsize=8)
 thetas = np.radians(np.linspace(15, 45, 13))
 for m, style in ((exact, "b.-"), (ScmApproxMap(p), "r+--")):
     fps = [find_fixed_point(m, th, 0.6, bracket=(0.35, 2.0)) for th in thetas]
-    ok = [f.converged for f in fps]        # above ~41° the hopper settles below its touchdown height: none
+    ok = [f.converged for f in fps]  # above ~41° the hopper settles below its touchdown height: none
     lams = [eigenvalues(m, f)[0].real for f in fps if f.converged]
     ax2.plot(np.degrees(thetas[ok]), lams, style, label=type(m).__name__)
     print(type(m).__name__, "fixed points found for", sum(ok), "of", len(thetas), "crank targets")

@@ -8,6 +8,7 @@ on the fast approximate map f̂ and run on the exact map, it tracks a sinusoidal
 (seeds/000 Sec. IV-A, Fig. 5) to the accuracy of f̂; the adaptive variant learns the bias
 b(y, θ) between the two maps and removes most of the remaining error.
 """
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -21,8 +22,10 @@ reference = 0.6 + 0.1 * np.sin(2 * np.pi * np.arange(1, n + 1) / 25)
 
 fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(6, 5))
 ax1.plot(np.arange(1, n + 1), reference, "k-", lw=2, label="reference y*")
-for name, ctl in (("plan on f̂", DeadbeatController(ScmApproxMap(p))),
-                  ("plan on f̂, adaptive", AdaptiveDeadbeatController(ScmApproxMap(p)))):
+for name, ctl in (
+    ("plan on f̂", DeadbeatController(ScmApproxMap(p))),
+    ("plan on f̂, adaptive", AdaptiveDeadbeatController(ScmApproxMap(p))),
+):
     log = run_strides(plant, ctl, 0.6, reference)
     err = log.tracking_error_percent
     print(f"{name:20s}: mean tracking error {err.mean():.2e} %, after hop 10 {err[10:].mean():.2e} %")

@@ -8,6 +8,7 @@ approximate map.  :func:`~slipkit.control.run_jumps` runs it in closed loop on t
 Here the hopper starts at one gait and is commanded to another: a higher apex and a faster
 speed.
 """
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -16,7 +17,7 @@ from slipkit.control import AdaptiveApexController, run_jumps
 
 p = AslipParams()
 plant = AslipExactMap(p)
-start, target = (0.0, 1.3, 1.0), (1.5, 2.0)           # (x, y, ẋ) -> (y_des, ẋ_des)
+start, target = (0.0, 1.3, 1.0), (1.5, 2.0)  # (x, y, ẋ) -> (y_des, ẋ_des)
 ctl = AdaptiveApexController(AslipApproxMap(p, method="improved"))
 log = run_jumps(plant, ctl, start, target, 8)
 print("statuses:", {s.name for s in log.status})

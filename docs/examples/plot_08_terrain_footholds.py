@@ -11,6 +11,7 @@ unexpected step down, with and without the in-stance update of ℓ_c2 from the a
 touchdown.  Then the receding-horizon foothold planner of Sec. V-C/VI-C, which places the foot
 on desired footholds over rough ground it knows.
 """
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -19,7 +20,7 @@ from slipkit.control import ApexController, FootholdPlanner, run_footholds, run_
 from slipkit.terrain import rough, step
 
 p = AslipParams()
-plant = AslipExactMap(p, saturation=True)             # the plant has actuator limits (Table I)
+plant = AslipExactMap(p, saturation=True)  # the plant has actuator limits (Table I)
 planning = AslipApproxMap(p, method="improved")
 
 # %%
@@ -31,8 +32,7 @@ fig, ax = plt.subplots(figsize=(7, 3))
 xs = np.linspace(0, 12, 500)
 ax.plot(xs, drop.height(xs), "g-", lw=2, label="ground")
 for update, style in ((False, "o:"), (True, "s-")):
-    log = run_jumps(plant, ApexController(planning), (0.0, 1.4, 1.5), (1.4, 1.5), 8, terrain=drop,
-                    stance_update=update)
+    log = run_jumps(plant, ApexController(planning), (0.0, 1.4, 1.5), (1.4, 1.5), 8, terrain=drop, stance_update=update)
     print(f"stance update {update!s:5}: cost per jump [%]", np.array2string(log.cost, precision=2))
     ax.plot(log.apex[:, 0], log.apex[:, 1], style, ms=4, label=f"apex, in-stance update={update}")
 ax.set_xlabel("x [m]")
@@ -50,8 +50,10 @@ start = (0.0, 1.4, 1.2)
 footholds = 0.65 + np.cumsum(np.r_[0.0, np.full(14, 0.9)])
 planner = FootholdPlanner(planning, horizon=2)
 log = run_footholds(plant, planner, start, footholds, 1.4, 10, terrain)
-print(f"{len(log.error)} jumps, foothold error: median {1e3 * np.median(log.error):.1f} mm, "
-      f"max {1e3 * log.error.max():.1f} mm")
+print(
+    f"{len(log.error)} jumps, foothold error: median {1e3 * np.median(log.error):.1f} mm, "
+    f"max {1e3 * log.error.max():.1f} mm"
+)
 
 fig, ax = plt.subplots(figsize=(7, 3))
 xs = np.linspace(0, log.apex[-1, 0] + 1, 800)

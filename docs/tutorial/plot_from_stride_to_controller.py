@@ -42,10 +42,10 @@ print(f"touchdown after {s.t_touchdown:.3f} s, stance {s.t_takeoff:.3f} s, foot 
 # A jump that cannot complete returns a status naming why, and ``None`` for what it could not
 # compute.  Bad input is different: it is the caller's mistake and raises
 # :class:`~slipkit.errors.ParameterError`, naming the parameter and its allowed range.
-low = exact.step((0.0, 0.9, 2.0), (math.radians(103), 0.0, 0.0))   # apex below the touchdown height
+low = exact.step((0.0, 0.9, 2.0), (math.radians(103), 0.0, 0.0))  # apex below the touchdown height
 print(low.status.name, "-", low.status.message, "| apex:", low.apex)
 try:
-    exact.step((0.0, 1.4, 2.0), (103.0, 0.0, 0.0))                 # degrees instead of radians
+    exact.step((0.0, 1.4, 2.0), (103.0, 0.0, 0.0))  # degrees instead of radians
 except ParameterError as err:
     print("ParameterError:", err)
 
@@ -119,10 +119,13 @@ xs = np.linspace(0.0, 30.0, 1000)
 ax.plot(xs, terrain.height(xs), "g-", lw=2, label="true terrain")
 ax.plot(xs, estimate.height(xs), "g:", label="estimate")
 for update, style in ((False, "o:"), (True, "s-")):
-    log = run_jumps(plant, ApexController(approx), state, target, 12, terrain=terrain, estimate=estimate,
-                    stance_update=update)
-    print(f"in-stance update {update!s:5}: {len(log.cost)} jumps, median cost {np.median(log.cost):.2f} %, "
-          f"worst {log.cost.max():.2f} %")
+    log = run_jumps(
+        plant, ApexController(approx), state, target, 12, terrain=terrain, estimate=estimate, stance_update=update
+    )
+    print(
+        f"in-stance update {update!s:5}: {len(log.cost)} jumps, median cost {np.median(log.cost):.2f} %, "
+        f"worst {log.cost.max():.2f} %"
+    )
     ax.plot(log.apex[:, 0], log.apex[:, 1], style, ms=3, label=f"apex (update={update})")
 ax.set_xlim(0, log.apex[-1, 0] + 1)
 ax.set_xlabel("x [m]")
