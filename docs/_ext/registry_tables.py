@@ -2,6 +2,7 @@
 
 ``.. slipkit-models::``   one row per model package (:func:`slipkit.models.model_specs`): name, title, maps.
 ``.. slipkit-studies::``  one row per registered study (:func:`slipkit.studies.studies`): id, model, source, title.
+``.. slipkit-exports::``  the names :mod:`slipkit` re-exports and where each is documented.
 
 The tables are read from the code, so a new model or study appears in the docs without editing them.
 """
@@ -61,7 +62,37 @@ class StudiesTable(_TableDirective):
         return _list_table(["id", "model", "reproduces", "title"], rows, "22 8 35 35")
 
 
+class ExportsTable(_TableDirective):
+    """The names ``slipkit`` re-exports, each linked to the public package that documents it."""
+
+    def lines(self) -> list[str]:
+        import importlib
+
+        import slipkit
+
+        rows = []
+        for name in slipkit.__all__:
+            if name.startswith("_"):
+                continue
+            obj = getattr(slipkit, name)
+            parts = getattr(obj, "__module__", "slipkit").split(".")
+            home = None
+            for i in range(2, len(parts) + 1):  # the shortest public package listing the name in __all__
+                mod = ".".join(parts[:i])
+                if any(q.startswith("_") for q in parts[1:i]):
+                    break
+                if name in getattr(importlib.import_module(mod), "__all__", ()):
+                    home = mod
+                    break
+            if home is None:
+                raise RuntimeError(f"slipkit.{name}: no public module of {obj.__module__} lists it in __all__")
+            role = "class" if isinstance(obj, type) else "func"
+            rows.append([f":{role}:`~{home}.{name}`", f":mod:`{home}`"])
+        return _list_table(["name", "documented in"], rows, "50 50")
+
+
 def setup(app: Sphinx) -> dict[str, object]:
     app.add_directive("slipkit-models", ModelsTable)
     app.add_directive("slipkit-studies", StudiesTable)
+    app.add_directive("slipkit-exports", ExportsTable)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
