@@ -47,7 +47,10 @@ fig.tight_layout()
 # terrain; the plant is the exact map.
 terrain = rough(14.0, seed=3, width=(1.0, 2.5), heights=(0.0, 0.2), start=1.5)
 start = (0.0, 1.4, 1.2)
-footholds = 0.65 + np.cumsum(np.r_[0.0, np.full(14, 0.9)])
+# the first foothold where the start lands with θ_TD = 100° (reachable), then one every 0.9 m
+t_fall = np.sqrt(2 * (start[1] - p.ell0 * np.sin(np.radians(100))) / p.g)
+first = start[0] + start[2] * t_fall - p.ell0 * np.cos(np.radians(100))
+footholds = first + 0.9 * np.arange(15)
 planner = FootholdPlanner(planning, horizon=2)
 log = run_footholds(plant, planner, start, footholds, 1.4, 10, terrain)
 print(
