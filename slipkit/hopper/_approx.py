@@ -22,7 +22,7 @@ from ..status import StepStatus as S
 from ._fields import impact_exact
 from ._layout import IMPACT_EXACT
 
-__all__ = ["approx_stride", "approx_rows", "approx_rows_par"]
+__all__ = ["approx_stride", "approx_one", "approx_rows", "approx_rows_par", "attitude_deflection", "takeoff_shift"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -88,6 +88,87 @@ def attitude_torque(a, th, tf, K):
     return -K[25] * phi_td - K[26] * (L / J)
 
 
+#: RK4 steps of the attitude deflection over the stance (the result changes by < 1e-4 relative beyond 24)
+N_DEFLECT = 24
+
+
+@njit(cache=True, error_model="numpy")
+def _deflect_rhs(t, y, yd, tau_c, T, A, w, c, th0, thd0, th1, thd1, M, Il, g, ell0):
+    """(ẏ, ÿ) of the attitude deflection y = δθ along the reconstructed base stance (see attitude_deflection)."""
+    l = ell0 + A * math.sin(w * t) + c * t
+    ld = A * w * math.cos(w * t) + c
+    s = t / T
+    s2 = s * s
+    s3 = s2 * s
+    th = ((2.0 * s3 - 3.0 * s2 + 1.0) * th0 + (s3 - 2.0 * s2 + s) * T * thd0 + (3.0 * s2 - 2.0 * s3) * th1
+          + (s3 - s2) * T * thd1)
+    return yd, -(2.0 * ld / l) * yd + (g * math.sin(th) / l) * y - tau_c / (M * l * l + Il)
+
+
+@njit(cache=True, error_model="numpy")
+def attitude_deflection(tau_c, t_end, T, l_to, ld_td, th_td, thd_td, th_to, thd_to, K):
+    """(δθ, δθ̇) at ``t_end`` from touchdown: the leg-angle deflection by the constant stance attitude torque τ_c.
+
+    Under ``hip="track"`` the stance leg angle obeys (Mℓ² + I_l)(θ̈ - θ̈_SLIP) = -τ_c exactly (the
+    hip cancels the leg's own inertia and weight), I_l = mℓ_l² + J_l, θ̈_SLIP = -(2ℓ̇θ̇ + g cos θ)/ℓ,
+    and PFL keeps ℓ(t) independent of θ.  Linearised about the active-SLIP stance:
+    δθ̈ = -(2ℓ̇/ℓ) δθ̇ + (g sin θ/ℓ) δθ - τ_c/(Mℓ² + I_l), δθ(0) = δθ̇(0) = 0, integrated by RK4
+    (``N_DEFLECT`` steps) along the base stance reconstructed from its ends: ℓ = ℓ0 + A sin ωt + ct
+    (the PFL leg is a spring-mass of ω = √(k/M), A = ℓ̇_TD/ω, c matching the take-off length ℓ_TO
+    at T), θ the cubic Hermite of (θ, θ̇) at touchdown and take-off.  Replaces the constant-
+    coefficient form I_s θ̈_φ - I_s(g/ℓ0)θ_φ = -τ_c (ℓ ≡ ℓ0), which was ~14 % low on δθ and
+    ~9 % high on δθ̇ at take-off (docs/decisions.md).
+    """
+    M, m, Jl, ll, g, ell0, k = K[0], K[1], K[3], K[4], K[5], K[6], K[9]
+    Il = m * ll * ll + Jl
+    w = math.sqrt(k / M)
+    A = ld_td / w
+    c = (l_to - ell0 - A * math.sin(w * T)) / T
+    y = 0.0
+    yd = 0.0
+    h = t_end / N_DEFLECT
+    t = 0.0
+    for _ in range(N_DEFLECT):
+        a1, b1 = _deflect_rhs(t, y, yd, tau_c, T, A, w, c, th_td, thd_td, th_to, thd_to, M, Il, g, ell0)
+        a2, b2 = _deflect_rhs(t + 0.5 * h, y + 0.5 * h * a1, yd + 0.5 * h * b1, tau_c, T, A, w, c, th_td, thd_td,
+                              th_to, thd_to, M, Il, g, ell0)
+        a3, b3 = _deflect_rhs(t + 0.5 * h, y + 0.5 * h * a2, yd + 0.5 * h * b2, tau_c, T, A, w, c, th_td, thd_td,
+                              th_to, thd_to, M, Il, g, ell0)
+        a4, b4 = _deflect_rhs(t + h, y + h * a3, yd + h * b3, tau_c, T, A, w, c, th_td, thd_td, th_to, thd_to,
+                              M, Il, g, ell0)
+        y += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        yd += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+        t += h
+    return y, yd
+
+
+@njit(cache=True, error_model="numpy")
+def takeoff_shift(dth, dthd, T, tb, l, ld, th, thd, lc1, lc2, K):
+    """First-order shift dT of the take-off time by a leg-angle deflection (δθ, δθ̇) at the base take-off T.
+
+    Take-off is the spring at rest, f = ℓ - ℓ0 - ℓ_c - ℓ_nl(θ, θ̇, ℓ) ↑ 0 with the ideal actuator
+    ℓ_act = ℓ_nl + ℓ_c, ℓ_nl = (M/k)(g sin θ - ℓθ̇²); ℓ and ℓ_c do not depend on θ, so
+    δf = -(M/k)(g cos θ δθ - 2ℓθ̇ δθ̇) and dT = -δf/ḟ, ḟ = ℓ̇ - ℓ̇_c - ℓ̇_nl (ℓ̇_c: the ℓ_c ramp at
+    speed v_c, toward ℓ_c1 from touchdown, toward ℓ_c2 from the bottom ``tb``, if still running).
+    0 if ḟ <= 0 (no crossing to move).
+    """
+    M, g, k, v_c = K[0], K[5], K[9], K[10]
+    thdd = -(2.0 * ld * thd + g * math.cos(th)) / l
+    lnl_d = (M / k) * (g * math.cos(th) * thd - ld * thd * thd - 2.0 * l * thd * thdd)
+    lcb = lc1 if abs(lc1) <= v_c * tb else math.copysign(v_c * tb, lc1)
+    lc_d = 0.0
+    if tb < T:
+        if abs(lc2 - lcb) > v_c * (T - tb):
+            lc_d = math.copysign(v_c, lc2 - lcb)
+    elif abs(lc1) > v_c * T:
+        lc_d = math.copysign(v_c, lc1)
+    fd = ld - lc_d - lnl_d
+    if not (fd > 0.0):
+        return 0.0
+    dnl = (M / k) * (g * math.cos(th) * dth - 2.0 * l * thd * dthd)
+    return dnl / fd
+
+
 @njit(cache=True, error_model="numpy")
 def approx_stance_samples(a, th, lc1, lc2, K, PA, method, impact, ts, arecs):
     """The approximate stance state (ℓ, ℓ̇, θ, θ̇, ℓ_act, ℓ_c) at touchdown-clock times ``ts`` (into arecs.sample)."""
@@ -124,6 +205,7 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     if code != S.OK:
         out.status = code
         return code
+    arec.reached_bottom = 0.0          # pfl_stride sets it only when the stance reaches its bottom
     st = pfl_stride(xv, yv, vx, th, lc1, lc2, PA, method, False, arec)
     if arec.reached_bottom > 0.5:
         out.reached_bottom = 1.0
@@ -135,15 +217,20 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     ldo = arec.takeoff_polar[1]
     thdo = arec.takeoff_polar[2]
     tho = arec.theta_takeoff
+    T = arec.t_takeoff
     if use_att:
-        # eq. (21) corrected: the constant attitude torque τ_c of the stance deflects the leg angle by θ_φ,
-        # I_s θ̈_φ - I_s (g/ℓ0) θ_φ = -τ_c (the leg's own inertia and weight are cancelled by the hip)
+        # eq. (21) corrected: the constant attitude torque τ_c of the stance deflects the leg angle by θ_φ
+        # (the linear variational equation along the active-SLIP stance, attitude_deflection), and the
+        # deflection moves the take-off (spring at rest: ℓ_nl depends on θ, θ̇) by dT (takeoff_shift)
         tau_c = attitude_torque(a, th, tf, K)
-        Is = M * ell0 * ell0 + m * ll * ll + K[3]
-        lam = math.sqrt(g / ell0)
-        T = arec.t_takeoff
-        tho += -(tau_c / (Is * lam * lam)) * (math.cosh(lam * T) - 1.0)
-        thdo += -(tau_c / (Is * lam)) * math.sinh(lam * T)
+        dth, dthd = attitude_deflection(tau_c, T, T, l, ld_td, th, thd_td, tho, thdo, K)
+        tb = arec.t_bottom if arec.reached_bottom > 0.5 else T
+        dT = takeoff_shift(dth, dthd, T, tb, l, ldo, tho, thdo, lc1, lc2, K)
+        tho, thdo, l, ldo = (tho + thdo * dT + dth,
+                             thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
+                             l + ldo * dT,
+                             ldo + (l * thdo * thdo - g * math.sin(tho)) * dT)
+        T += dT
     co = math.cos(tho)
     so = math.sin(tho)
     xbo = x_foot + l * co
@@ -154,7 +241,7 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     yc = (M * ybo + m * ll * so) / (M + m)
     vxc = (M * vxb - m * ll * thdo * so) / (M + m)
     vyc = (M * vyb + m * ll * thdo * co) / (M + m)
-    out.t_takeoff = arec.t_takeoff
+    out.t_takeoff = T
     out.takeoff[0] = xc
     out.takeoff[1] = yc
     out.takeoff[2] = vxc
@@ -175,7 +262,7 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
         out.status = S.NEGATIVE_FORWARD_SPEED
         return S.NEGATIVE_FORWARD_SPEED
     tu = vyc / g
-    out.t_apex = arec.t_takeoff + tu
+    out.t_apex = T + tu
     out.apex[0] = xc + vxc * tu
     out.apex[1] = yc + 0.5 * vyc * tu
     out.apex[2] = vxc
@@ -194,6 +281,12 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
 def aslip_params(K):
     """The active-SLIP parameter tuple of the body (M, ℓ0, ℓ_k0, ℓ_k,min, k, v_c, lc_max, lact_max, vact_max, g)."""
     return (K[0], K[6], K[7], K[8], K[9], K[10], K[11], K[12], K[13], K[5])
+
+
+@njit(cache=True, error_model="numpy")
+def approx_one(a, u, K, method, impact, use_att, out, arec):
+    """One row into the one-record arrays ``out`` (hopper) and ``arec`` (active-SLIP scratch): the scalar step."""
+    approx_stride(a, u[0], u[1], u[2], K, aslip_params(K), method, impact, use_att, out[0], arec[0])
 
 
 @njit(cache=True, error_model="numpy")

@@ -356,15 +356,16 @@ class HopperApproxMap(HopperMapBase):
         self._method = _choice("method", method, METHODS, "HopperApproxMap")
         p = self.params
         self._PA = (p.M, p.ell0, p.ellk0, p.ellk_min, p.k, p.v_c, p.lc_max, p.lact_max, p.vact_max, p.g)
-        self._arec1 = ASLIP_OUTPUTS.new(1)
-        self._arec_blank = ASLIP_OUTPUTS.new(1)
+
+    def _step(self, S: np.ndarray, U: np.ndarray) -> HopperStep:
+        # the lean scalar path: one kernel call on the per-thread scratch records (the hopper's and the
+        # active-SLIP kernel's; the kernel resets the fields of the latter that it reads)
+        rec, flat, ints = OUTPUTS.scratch()
+        OUTPUTS.reset_scratch(flat)
+        KA.approx_one(S[0], U[0], self._K, self._method, self._impact, self._att, rec, ASLIP_OUTPUTS.scratch()[0])
+        return OUTPUTS.step_from_scratch(HopperStep, flat, ints)
 
     def _rows(self, S: np.ndarray, U: np.ndarray, out: np.ndarray, serial: bool) -> None:
-        n = S.shape[0]
-        if n == 1:
-            arecs = self._arec1
-            arecs[...] = self._arec_blank          # pfl_stride does not clear its record
-        else:
-            arecs = ASLIP_OUTPUTS.new(n)
+        arecs = ASLIP_OUTPUTS.new(S.shape[0])
         fn = KA.approx_rows if serial else KA.approx_rows_par
         fn(S, U, self._K, self._method, self._impact, self._att, out, arecs)

@@ -82,13 +82,19 @@ def approx_stance(map_: HopperApproxMap, apex, control, ts) -> dict:
     ok = arecs["status"] == -1
     smp = arecs["sample"].copy()
     if map_.attitude:
-        # θ_φ(t) of the constant attitude torque, as the map adds it at take-off (eq. 21 corrected)
-        p = map_.params
-        tf = KA.approx_touchdown(S[0], U[0, 0], map_._K, map_._impact)[1]
-        tau_c = KA.attitude_torque(S[0], U[0, 0], tf, map_._K)
-        Is = p.M * p.ell0 ** 2 + p.m * p.ell_l ** 2 + p.J_l
-        lam = np.sqrt(p.g / p.ell0)
-        smp[:, 2] += -(tau_c / (Is * lam * lam)) * (np.cosh(lam * ts) - 1.0)
-        smp[:, 3] += -(tau_c / (Is * lam)) * np.sinh(lam * ts)
+        # θ_φ(t) of the constant attitude torque, as the map adds it (eq. 21 corrected: the variational
+        # equation along the base stance, slipkit.hopper._approx.attitude_deflection)
+        base = HopperApproxMap(map_.params, impact=map_.impact, method=map_.method, attitude=False).step(S[0], U[0])
+        if base.status is StepStatus.OK:
+            tf = KA.approx_touchdown(S[0], U[0, 0], map_._K, map_._impact)[1]
+            tau_c = KA.attitude_torque(S[0], U[0, 0], tf, map_._K)
+            th_to, l_to, _, thd_to, _, _ = base.takeoff_stance
+            T = base.t_takeoff
+            for i, t in enumerate(ts):
+                if ok[i] and 0.0 < t <= T:
+                    dth, dthd = KA.attitude_deflection(tau_c, float(t), T, l_to, base.touchdown[4], U[0, 0],
+                                                       base.touchdown[3], th_to, thd_to, map_._K)
+                    smp[i, 2] += dth
+                    smp[i, 3] += dthd
     names = ("ell", "dell", "theta", "dtheta", "ell_act", "ell_c")
     return {k: np.where(ok, smp[:, i], np.nan) for i, k in enumerate(names)} | {"t": ts, "valid": ok}

@@ -42,16 +42,23 @@ def targets(rng: np.random.Generator, n_jumps: int, every: int = 10) -> np.ndarr
     return out
 
 
-def _controllers(p: HopperParams, quick: bool):
+#: the planner of the approximate-map controllers: batched Levenberg-Marquardt (~0.3 ms per jump; Nelder-Mead
+#: took ~21 ms for the same or worse tracking, docs/decisions.md), passed explicitly (the library default may change)
+SOLVER = "lm"
+
+
+def _controllers(p: HopperParams, quick: bool, solver: str = SOLVER):
     from ...control import AdaptiveApexController, ApexController
     out = {
-        "approx, exact impact": lambda: ApexController(HopperApproxMap(p, impact="exact")),
-        "approx, paper impact": lambda: ApexController(HopperApproxMap(p, impact="paper")),
-        "approx, paper impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="paper")),
-        "approx, exact impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="exact")),
+        "approx, exact impact": lambda: ApexController(HopperApproxMap(p, impact="exact"), solver=solver),
+        "approx, paper impact": lambda: ApexController(HopperApproxMap(p, impact="paper"), solver=solver),
+        "approx, paper impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="paper"), solver=solver),
+        "approx, exact impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="exact"), solver=solver),
     }
     if not quick:
-        out["reference (plans on the simulator)"] = lambda: ApexController(HopperExactMap(p), n_scan=5)
+        # the floor: planning on the simulator itself (Nelder-Mead from a 5^3 scan: one simulated jump per evaluation)
+        out["reference (plans on the simulator)"] = lambda: ApexController(HopperExactMap(p), n_scan=5,
+                                                                           solver="nelder-mead")
     return out
 
 
@@ -69,10 +76,13 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
     every : int, optional
         Jumps per target.
     """
-    ctl = make_ctl()
     apex = np.array(HopperApex.from_com(0.0, START[0], START[1], plant.params.ell0))
+    # warm-up outside the timing (a throwaway controller): the first calls load or compile the numba kernels
+    # (serial and parallel), which would otherwise be charged to the first jump (seconds)
+    plant.step(apex, make_ctl().control_for(apex, tuple(tg[0])))
+    ctl = make_ctl()
     apexes, controls, tgt, status = [apex], [], [], []
-    t_plan = t_sim = 0.0
+    t_plan, t_sim = [], []
     failed = None
     for k in range(0, len(tg), every):
         target = tuple(tg[k])
@@ -82,8 +92,8 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
             t1 = time.perf_counter()
             s = plant.step(apexes[-1], u)
             t2 = time.perf_counter()
-            t_plan += t1 - t0
-            t_sim += t2 - t1
+            t_plan.append(t1 - t0)
+            t_sim.append(t2 - t1)
             status.append(s.status.name)
             if not s.ok:
                 failed = s.status.name
@@ -97,8 +107,8 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
             break
     n = len(controls)
     return dict(apex=np.array(apexes), controls=np.array(controls).reshape(-1, 3), target=np.array(tgt).reshape(-1, 2),
-                failed=failed, n=n, t_plan=t_plan / max(n + (failed is not None), 1),
-                t_sim=t_sim / max(n + (failed is not None), 1))
+                failed=failed, n=n, t_plan=float(np.median(t_plan)), t_sim=float(np.median(t_sim)),
+                t_plan_mean=float(np.mean(t_plan)), t_sim_mean=float(np.mean(t_sim)))
 
 
 def _demands(plant: HopperExactMap, apex: np.ndarray, controls: np.ndarray) -> tuple[float, float, float]:
@@ -227,15 +237,18 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
             res.compare(f"{name}: max |φ| [deg], max |τ_hip| [N m], max friction demand |R_x|/R_y", "not given",
                         f"{math.degrees(sm['max_phi'][sel].max()):.1f}, {sm['max_tau'][sel].max():.1f}, "
                         f"{sm['max_friction'][sel].max():.2f}")
-        res.compare(f"{name}: planning / simulation time per jump [ms]", "controller ≤ 2 ms, simulator ≤ 5 ms (issue 9)",
-                    f"{sm['t_plan_ms'][sel].mean():.1f} / {sm['t_sim_ms'][sel].mean():.2f}")
+        res.compare(f"{name}: planning / simulation time per jump [ms] (median; kernels warmed up)", "controller ≤ 2 ms, simulator ≤ 5 ms (issue 9)",
+                    f"{np.median(sm['t_plan_ms'][sel]):.2f} / {np.median(sm['t_sim_ms'][sel]):.2f}")
     res.decisions += [
         "Targets: start (1.3 m, 1.5 m/s); every 10 jumps the previous target moves by U(±0.1 m), U(±0.3 m/s), "
         f"clipped to y ∈ {Y_BOX} m, ẋ ∈ {DX_BOX} m/s (the paper gives no box); errors against the target in force.",
         "Plant: HopperExactMap defaults (hip 'track' + constant attitude torque, eq. 20 as printed, PID current loop, "
         "current and torque limits enforced and counted); planners: ApexController on HopperApproxMap (improved "
-        "angle method) with the paper's or the exact impact, the paper impact with the V-B update (σ = 0.8), and a "
-        "reference that plans on the simulator itself (5^3 scan + Nelder-Mead).",
+        f"angle method, solver={SOLVER!r}) with the paper's or the exact impact, with and without the V-B update "
+        "(σ = 0.8), and a reference that plans on the simulator itself (5^3 scan + Nelder-Mead).",
+        "Times: per-jump medians (planning = control_for, simulation = one HopperExactMap.step), after a warm-up "
+        "jump outside the timing (the first call loads or compiles the numba kernels); the machine is shared, "
+        "so the medians are the figures to compare.",
         "A run stops at its first failed jump (counted as a failure, not dropped).",
     ]
     return res
