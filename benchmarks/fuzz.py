@@ -4,6 +4,10 @@
     python benchmarks/fuzz.py --rows 100000   # about a tenth of that
     python benchmarks/fuzz.py --quick         # 20,000 rows per map, a smoke run
     python benchmarks/fuzz.py --only aslip-exact[saturation] scm-exact
+    python benchmarks/fuzz.py --only hopper-exact hopper-approx --exact-hopper-rows 100000
+
+The planar hopper's exact maps simulate ~1 ms per jump, so they run ``--exact-hopper-rows``
+(default 20,000) rows each unless ``--rows`` is smaller; the hopper's approximate maps run ``--rows``.
 
 Each batch draws its parameters (two thirds far outside the paper's boxes, one third the
 defaults) and its rows (wide ranges mixed with edge values) from ``--seed`` and the batch
@@ -96,6 +100,8 @@ def main(argv=None) -> int:
                     help="batches per map with failures whose rows are re-run one by one to find the rows that "
                          "raise inside a normal-looking batch (silent exceptions); a batch that raises is always scanned")
     ap.add_argument("--only", nargs="*", default=None, help="map/option names (default: all)")
+    ap.add_argument("--exact-hopper-rows", type=int, default=20_000,
+                    help="rows per exact hopper map and option (~1 ms per jump; default 20,000)")
     args = ap.parse_args(argv)
     if args.rows < 1 or args.batch < 1 or args.scalar < 0 or args.recheck < 0:
         ap.error("--rows and --batch must be >= 1, --scalar and --recheck >= 0")
@@ -111,7 +117,8 @@ def main(argv=None) -> int:
     t_all = time.perf_counter()
     for name in names:
         t0 = time.perf_counter()
-        rep, meta = fuzz_config(name, rows, args.seed, args.batch, args.scalar, args.recheck, args.scans)
+        n_rows = min(rows, args.exact_hopper_rows) if name.startswith("hopper-exact") else rows
+        rep, meta = fuzz_config(name, n_rows, args.seed, args.batch, args.scalar, args.recheck, args.scans)
         dt = time.perf_counter() - t0
         c = rep.counts
         out.append([name, rep.rows, rep.ok] + [c[k] for k in FAILURE_KINDS[:7]] +

@@ -40,6 +40,7 @@ from hypothesis import strategies as st
 
 from slipkit import ParameterError, StepStatus
 from slipkit.aslip import AslipApproxMap, AslipExactMap, AslipParams, SensorNoise
+from slipkit.hopper import HopperApex, HopperApproxMap, HopperExactMap, HopperParams
 from slipkit.maps import check_return_map, registry
 from slipkit.scm import ScmApproxMap, ScmExactMap, ScmParams
 
@@ -68,12 +69,19 @@ def _scm(cls, **kw):
     return "scm", (lambda p: cls(p, **kw))
 
 
+def _hopper(cls, **kw):
+    return "hopper", (lambda p: cls(p, **kw))
+
+
+MODELS = ("aslip", "scm", "hopper")
+
+
 #: every registered map with its defaults, plus every option
 CONFIGS = {}
 for _mid, _cls in sorted(registry().items()):
-    if _mid.split("-")[0] not in ("aslip", "scm"):
-        continue                     # the fuzzer draws parameters and rows for these two models only
-    CONFIGS[_mid] = ("aslip" if _mid.startswith("aslip") else "scm", (lambda p, c=_cls: c(p)))
+    if _mid.split("-")[0] not in MODELS:
+        continue                     # the fuzzer draws parameters and rows for these models only
+    CONFIGS[_mid] = (_mid.split("-")[0], (lambda p, c=_cls: c(p)))
 CONFIGS.update({
     "aslip-exact[pfl_only]": _aslip(AslipExactMap, actuation="pfl_only"),
     "aslip-exact[none]": _aslip(AslipExactMap, actuation="none"),
@@ -90,14 +98,26 @@ CONFIGS.update({
     "scm-exact[numeric]": _scm(ScmExactMap, numeric=True),
     "scm-approx[newton_steps=1]": _scm(ScmApproxMap, newton_steps=1),
     "scm-approx[newton_steps=3]": _scm(ScmApproxMap, newton_steps=3),
+    "hopper-exact[hip=attitude]": _hopper(HopperExactMap, hip="attitude"),
+    "hopper-exact[hip=none]": _hopper(HopperExactMap, hip="none"),
+    "hopper-exact[sea=reaction]": _hopper(HopperExactMap, sea="reaction"),
+    "hopper-exact[actuator=ideal]": _hopper(HopperExactMap, actuator="ideal"),
+    "hopper-exact[actuator=frozen]": _hopper(HopperExactMap, actuator="frozen"),
+    "hopper-approx[impact=paper]": _hopper(HopperApproxMap, impact="paper"),
+    "hopper-approx[method=paper]": _hopper(HopperApproxMap, method="paper"),
+    "hopper-approx[attitude=False]": _hopper(HopperApproxMap, attitude=False),
 })
+#: the hopper's exact map simulates ~1 ms per jump (each example also re-runs its batch for determinism and
+#: threads): its hypothesis examples are fewer and smaller (CI time); benchmarks/fuzz.py runs the long fuzz
+HOPPER_EXAMPLES = 4
+HOPPER_ROWS = 32
 
 
 def make_map(name, params):
     """The map of configuration ``name`` on ``params`` (None: the model's defaults)."""
     model, factory = CONFIGS[name]
     if params is None:
-        params = AslipParams() if model == "aslip" else ScmParams()
+        params = {"aslip": AslipParams, "scm": ScmParams, "hopper": HopperParams}[model]()
     return factory(params)
 
 
@@ -135,6 +155,31 @@ def wide_scm_params(rng):
               omega=_logu(rng, 0.05, 5000.0))
     try:
         return ScmParams(**kw)
+    except ParameterError:
+        return None
+
+
+def wide_hopper_params(rng):
+    """Planar-hopper parameters around and far from Table II (but accepted), or None if rejected.
+
+    Drawn in proportion (masses, inertias and lengths scaled together, γ = kℓ0/Mg in [2, 200]) so
+    that most rows still reach a stance: the point is the kernels' behaviour on every branch.
+    """
+    ell0 = _logu(rng, 0.2, 5.0)
+    M = _logu(rng, 0.5, 500.0)
+    m = M * _logu(rng, 1e-3, 1.0)
+    g = _logu(rng, 0.5, 50.0) if rng.random() < 0.7 else 9.81
+    gamma = _logu(rng, 2.0, 200.0)
+    ellk0 = ell0 * rng.uniform(0.05, 0.95)
+    kw = dict(M=M, m=m, J=M * ell0 ** 2 * _logu(rng, 0.01, 10.0), J_l=m * ell0 ** 2 * rng.choice([0.0, _logu(rng, 1e-3, 1.0)]),
+              ell0=ell0, ell_l=ell0 * rng.uniform(0.0, 0.95), ellk0=ellk0, ellk_min=ellk0 * rng.choice([0.0, rng.uniform(0, 0.9)]),
+              k=gamma * M * g / ell0, v_c=_logu(rng, 1e-2, 20.0) * ell0, lc_max=ell0 * rng.choice([0.0, _logu(rng, 1e-3, 0.2)]),
+              u_max=_logu(rng, 0.1, 1e3), tau_max=M * g * ell0 * _logu(rng, 0.01, 10.0), g=g,
+              b=rng.choice([0.0, _logu(rng, 1.0, 500.0)]), f=rng.choice([0.0, _logu(rng, 0.1, 50.0)]),
+              kp_att=rng.choice([0.0, 40.0, _logu(rng, 1.0, 1e3)]), kd_att=rng.choice([0.0, 20.0, _logu(rng, 1.0, 1e3)]),
+              retract=ell0 * rng.choice([0.0, 0.1, rng.uniform(0.0, 0.5)]))
+    try:
+        return HopperParams(**kw)
     except ParameterError:
         return None
 
@@ -200,12 +245,60 @@ def scm_rows(p, n, rng):
     return y, np.clip(th, 0.0, math.pi / 2)
 
 
+def hopper_y_touchdown(p, th):
+    """COM height at which the upright hopper, leg at rest at θ_TD and ℓ0, touches the ground."""
+    mu = p.m / (p.M + p.m)
+    return (p.ell0 - mu * (p.ell0 - p.ell_l)) * np.sin(th)
+
+
+def hopper_rows(p, n, rng):
+    """(S (n, 9) HopperApex rows, U (n, 3)): wide COM apexes and internal states with edge values, valid controls."""
+    l0, lm = p.ell0, p.lc_max
+    th = _mix(rng, n, [(4, lambda k: rng.uniform(1e-6, math.pi - 1e-6, k)),
+                       (4, lambda k: np.radians(rng.uniform(90, 125, k))),
+                       (1, lambda k: math.pi / 2), (0.3, lambda k: 1e-12), (0.3, lambda k: math.pi - 1e-12)])
+    y_td = hopper_y_touchdown(p, th)
+    y = _mix(rng, n, [(4, lambda k: rng.uniform(0.0, 3.0, k) * l0), (3, lambda k: rng.uniform(1.1, 1.6, k) * l0),
+                      (0.5, lambda k: np.exp(rng.uniform(np.log(1e-6), np.log(1e2), k)) * l0),
+                      (0.3, lambda k: -rng.uniform(0, 2, k) * l0), (0.2, lambda k: 0.0)])
+    edge = rng.random(n)
+    y = np.where(edge < 0.04, y_td, y)
+    y = np.where((edge >= 0.04) & (edge < 0.08), np.nextafter(y_td, np.inf), y)
+    froude = math.sqrt(p.g * l0)
+    dx = _mix(rng, n, [(4, lambda k: rng.uniform(-1.0, 5.0, k) * froude), (3, lambda k: rng.uniform(0.2, 0.8, k) * froude),
+                       (1, lambda k: 0.0), (0.3, lambda k: 1e-12), (0.3, lambda k: -1e-12)])
+    x = _mix(rng, n, [(4, lambda k: 0.0), (1, lambda k: rng.uniform(-1e3, 1e3, k))])
+
+    def lc(k):
+        return _mix(rng, k, [(4, lambda j: rng.uniform(-lm, lm, j)), (1, lambda j: lm), (1, lambda j: -lm),
+                             (1, lambda j: 0.0)])
+    U = np.column_stack([th, np.clip(lc(n), -lm, lm), np.clip(lc(n), -lm, lm)])
+    S = np.array([HopperApex.from_com(0.0, 0.0, 0.0, l0)] * n, dtype=float).reshape(n, 9)
+    S[:, 0], S[:, 1], S[:, 2] = x, y, dx
+    # a quarter of the rows with an internal state off the upright, leg-at-rest one (as the simulator's apexes)
+    off = rng.random(n) < 0.25
+    k = int(off.sum())
+    S[off, 3] = rng.uniform(-0.6, 0.6, k)
+    S[off, 4] = rng.uniform(-3.0, 3.0, k)
+    S[off, 5] = math.pi / 2 + rng.uniform(-0.6, 0.6, k)
+    S[off, 6] = rng.uniform(-5.0, 5.0, k)
+    S[off, 7] = l0 * rng.uniform(0.6, 1.0, k)
+    S[off, 8] = rng.uniform(-1.0, 1.0, k) * froude
+    # half the rows from the study's box (upright), mostly valid jumps
+    box = rng.random(n) < 0.5
+    nb = int(box.sum())
+    S[box, :3] = np.column_stack([np.zeros(nb), rng.uniform(1.15, 1.5, nb) * l0, rng.uniform(0.15, 0.6, nb) * froude])
+    S[box, 3:] = np.array(HopperApex.from_com(0.0, 0.0, 0.0, l0)[3:])
+    U[box] = np.column_stack([np.radians(rng.uniform(90, 120, nb)), rng.uniform(-lm, lm, nb), rng.uniform(-lm, lm, nb)])
+    return np.ascontiguousarray(S), np.ascontiguousarray(U)
+
+
 def rows_for(model, p, n, rng):
-    return aslip_rows(p, n, rng) if model == "aslip" else scm_rows(p, n, rng)
+    return {"aslip": aslip_rows, "scm": scm_rows, "hopper": hopper_rows}[model](p, n, rng)
 
 
 def params_for(model, rng):
-    return wide_aslip_params(rng) if model == "aslip" else wide_scm_params(rng)
+    return {"aslip": wide_aslip_params, "scm": wide_scm_params, "hopper": wide_hopper_params}[model](rng)
 
 
 # --------------------------------------------------------------------------- the checks
@@ -325,6 +418,59 @@ def _scm_checks(m, y, th, b, ok, flag):
         t_fall = np.sqrt(np.maximum(2 * (y - y_td) / p.g, 0.0))
         flag("ok_inconsistent", htd & ~(np.abs(td - t_fall) <= IDENTITY_RTOL * (t_fall + 1e-9)),
              "t_touchdown differs from the fall's closed form")
+
+
+#: the exact hopper's COM flight take-off -> apex is integrated (rtol 1e-10), not closed form: a looser identity
+HOPPER_EXACT_RTOL = 1e-7
+
+
+def _hopper_checks(m, S, U, b, ok, flag):
+    p = m.params
+    g = p.g
+    st = b.status
+    for name, val in _fields(b).items():
+        d = np.asarray(val.data, float)
+        fin = np.all(np.isfinite(d), axis=1) if d.ndim == 2 else np.isfinite(d)
+        msk = np.ma.getmaskarray(val)
+        msk = msk.any(axis=1) if msk.ndim == 2 else msk
+        flag("ok_nonfinite", ok & ~fin, f"{name} not finite on an OK row")
+        flag("ok_nonfinite", ok & msk, f"{name} masked on an OK row")
+    A = np.asarray(b.apex.data, float)
+    T = np.asarray(b.takeoff.data, float)
+    with np.errstate(all="ignore"):
+        if not m.is_exact:
+            # the approximate touchdown is the closed-form fall of the upright, leg-at-rest hopper
+            below = S[:, 1] <= hopper_y_touchdown(p, U[:, 0])
+            flag("ok_impossible", below & (st != StepStatus.APEX_BELOW_TOUCHDOWN),
+                 "stance status for an apex at or below touchdown")
+            flag("ok_impossible", ~below & (st == StepStatus.APEX_BELOW_TOUCHDOWN), "APEX_BELOW_TOUCHDOWN above touchdown")
+            flag("ok_impossible", ok & ~(A[:, 2] > 0), "OK with a non-positive forward speed")
+        flag("ok_impossible", ok & ~(A[:, 1] > 0), "next apex at or below the ground")
+        flag("ok_impossible", ok & ~(T[:, 3] > 0), "take-off vertical COM velocity <= 0 on an OK row")
+        tto = np.asarray(b.t_takeoff.data, float)
+        flag("ok_impossible", ok & ~(tto > 0), "t_takeoff <= 0")
+        ttd = np.asarray(b.t_touchdown.data, float)
+        flag("ok_impossible", ok & ~(ttd >= 0), "t_touchdown < 0")
+        tap = np.asarray(b.t_apex.data, float)
+        flag("ok_impossible", ok & ~(tap > tto), "t_apex <= t_takeoff")
+        for name in ("n_torque_sat", "n_current_sat"):
+            v = np.asarray(getattr(b, name).data, float)
+            flag("ok_impossible", ~np.ma.getmaskarray(getattr(b, name)) & ~((v >= 0) & (v == np.round(v))),
+                 f"{name} not a count")
+        # the COM is ballistic from take-off to the apex
+        rtol = HOPPER_EXACT_RTOL if m.is_exact else IDENTITY_RTOL
+        apex_x = T[:, 0] + T[:, 2] * T[:, 3] / g
+        apex_y = T[:, 1] + T[:, 3] ** 2 / (2 * g)
+        rel = lambda a, b_, s: np.abs(a - b_) <= rtol * (np.abs(b_) + s)   # noqa: E731
+        sc = p.ell0 + T[:, 3] ** 2 / g
+        good = rel(A[:, 0], apex_x, sc + np.abs(T[:, 0])) & rel(A[:, 1], apex_y, sc) & \
+            rel(A[:, 2], T[:, 2], math.sqrt(g * p.ell0))
+        flag("ok_inconsistent", ok & ~good, "next apex is not the ballistic COM apex of the take-off state")
+        # impact: never gains energy
+        loss = np.asarray(b.impact_loss.data, float)
+        hl = ~np.ma.getmaskarray(b.impact_loss)
+        E = (p.M + p.m) * (0.5 * S[:, 2] ** 2 + g * np.abs(S[:, 1])) + p.M * g * p.ell0
+        flag("ok_impossible", ok & hl & ~(loss >= -1e-9 * E), "the touchdown impact gained energy")
 
 
 def _scalar_vs_row(m, s, u, row):
@@ -450,7 +596,7 @@ def _fuzz_once(m, S, U, rng, scalar_rows, determinism, threads, desc):
     rep = FuzzReport()
     n = len(S)
     rep.rows = n
-    model = "scm" if np.ndim(S) == 1 else "aslip"
+    model = "scm" if np.ndim(S) == 1 else ("hopper" if np.shape(S)[1] == 9 else "aslip")
     n_thr = numba.get_num_threads()
     try:
         _threads(2)
@@ -485,10 +631,7 @@ def _fuzz_once(m, S, U, rng, scalar_rows, determinism, threads, desc):
             if bad.ndim == 2:
                 bad = bad.any(axis=1)
             flag("nan_unmasked", bad, f"{name} not finite and unmasked")
-        if model == "aslip":
-            _aslip_checks(m, S, U, b, ok, flag)
-        else:
-            _scm_checks(m, S, U, b, ok, flag)
+        {"aslip": _aslip_checks, "scm": _scm_checks, "hopper": _hopper_checks}[model](m, S, U, b, ok, flag)
         # batch == scalar on a subset (OK rows first, then the others)
         if scalar_rows:
             rng = rng if rng is not None else np.random.default_rng(0)
@@ -542,7 +685,8 @@ def _culprits(m, S, U):
 
 
 def _opts(m):
-    keys = ("actuation", "saturation", "fast", "track_work", "method", "newton_steps", "sensor_noise", "_method")
+    keys = ("actuation", "saturation", "fast", "track_work", "method", "newton_steps", "sensor_noise", "_method",
+            "hip", "sea", "actuator", "impact", "attitude")
     return ", ".join(f"{k}={getattr(m, k)!r}" for k in keys if hasattr(m, k))
 
 
@@ -567,12 +711,21 @@ def fuzz_config(name, seed, rows, params="wide", **kw) -> FuzzReport:
 
 
 # ================================================================ the property tests
-@pytest.mark.parametrize("name", sorted(CONFIGS))
+@pytest.mark.parametrize("name", sorted(n for n in CONFIGS if CONFIGS[n][0] != "hopper"))
 @given(seed=st.integers(0, 2 ** 63 - 1), defaults=st.booleans())
 @settings(deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))   # a smaller seed is no simpler batch
 def test_fuzz_wide(name, seed, defaults):
     """Wide parameters (or the defaults) and wide / edge rows: no failure of any kind."""
     rep = fuzz_config(name, seed, ROWS, params="default" if defaults else "wide")
+    assert rep.clean, rep.describe()
+
+
+@pytest.mark.parametrize("name", sorted(n for n in CONFIGS if CONFIGS[n][0] == "hopper"))
+@given(seed=st.integers(0, 2 ** 63 - 1), defaults=st.booleans())
+@settings(deadline=None, max_examples=HOPPER_EXAMPLES, phases=(Phase.explicit, Phase.reuse, Phase.generate))
+def test_fuzz_wide_hopper(name, seed, defaults):
+    """The hopper maps (exact and approximate, every option): wide parameters or Table II, wide / edge rows."""
+    rep = fuzz_config(name, seed, HOPPER_ROWS, params="default" if defaults else "wide")
     assert rep.clean, rep.describe()
 
 

@@ -346,3 +346,53 @@ def test_bad_map_options_raise_naming_the_option():
                     dict(method="exact"))):
         with pytest.raises(ParameterError, match=next(iter(kw))):
             cls(**kw)
+
+
+#: apexes and controls of the hopper-tracking study (simulated apexes: body tilted and spinning, leg swinging)
+STUDY_JUMPS = np.array([
+    [5.4608, 1.3005, 1.4933, -0.2036, 0.0479, 1.7035, 0.3187, 0.9001, -0.0045, 1.7153, 0.0066, 0.0178],
+    [21.412, 1.2156, 1.5877, -0.1856, -0.065, 1.6901, 0.721, 0.9004, -0.0136, 1.7335, 0.013, 0.0159],
+    [41.5006, 1.1501, 1.5328, -0.1722, -0.1135, 1.6571, 1.1465, 0.9009, -0.033, 1.7263, -0.0003, 0.0078]])
+
+
+def test_attitude_deflection_predicts_the_simulated_effect_of_the_attitude_torque():
+    """Eq. (21) corrected: the approximate map's take-off change by the stance attitude torque τ_c equals the simulator's.
+
+    The simulator with and without the attitude PD (kp_att = kd_att = 0) has the same flight and touchdown,
+    so the take-off difference is the effect of τ_c alone; the approximate map's deflection (the
+    variational equation along the stance, with the take-off shift) must match it within 3 % (measured
+    ~0.5 %; the constant-coefficient form it replaces, ℓ ≡ ℓ0, was 16 % off on θ and 9 % on θ̇).
+    """
+    A, U = np.ascontiguousarray(STUDY_JUMPS[:, :9]), np.ascontiguousarray(STUDY_JUMPS[:, 9:])
+    p0 = dataclasses.replace(P, kp_att=0.0, kd_att=0.0)
+    sim = HopperExactMap(P).step_batch(A, U)
+    sim0 = HopperExactMap(p0).step_batch(A, U)
+    apx = HopperApproxMap(P).step_batch(A, U)
+    apx0 = HopperApproxMap(P, attitude=False).step_batch(A, U)
+    assert sim.ok.all() and sim0.ok.all() and apx.ok.all() and apx0.ok.all()
+    d_sim = sim.values("takeoff_stance") - sim0.values("takeoff_stance")
+    d_apx = apx.values("takeoff_stance") - apx0.values("takeoff_stance")
+    for j in (0, 3):                                         # θ, θ̇ at take-off
+        assert np.all(np.abs(d_sim[:, j]) > 0.005)           # the torque matters
+        np.testing.assert_allclose(d_apx[:, j], d_sim[:, j], rtol=0.03)
+    dt_sim = sim.values("t_takeoff") - sim0.values("t_takeoff")
+    dt_apx = apx.values("t_takeoff") - apx0.values("t_takeoff")
+    np.testing.assert_allclose(dt_apx, dt_sim, rtol=0.2)    # the take-off shift (sub-ms)
+    # and the next apex's forward speed: the approximate map is as close with the torque as without it
+    e = np.abs(apx.values("apex")[:, 2] - sim.values("apex")[:, 2])
+    e0 = np.abs(apx0.values("apex")[:, 2] - sim0.values("apex")[:, 2])
+    assert np.all(e < e0 + 0.003) and np.all(e < 0.015)
+
+
+def test_approx_scalar_step_leaves_no_state_behind():
+    """The lean scalar path reuses scratch records: a jump reaching the bottom then one failing must equal fresh maps."""
+    S, U = HopperApproxMap().sample_inputs(20, np.random.default_rng(5))
+    m = HopperApproxMap()
+    b = m.step_batch(S, U)
+    for i in list(range(20)) + [3, 0, 7]:
+        one = m.step(S[i], U[i])
+        assert one.status == b.status[i]
+        row = b.row(i)
+        for name, v in row.items():
+            if name != "status" and v is not None:
+                np.testing.assert_array_equal(np.asarray(getattr(one, name), float), np.asarray(v, float))

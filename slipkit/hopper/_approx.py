@@ -31,7 +31,7 @@ def approx_touchdown(a, th, K, impact):
 
     The virtual apex is the body apex whose ballistic fall arrives at the touchdown point with
     the post-impact body velocity (so the active-SLIP kernel starts its stance from that state);
-    code OUTSIDE_VALIDITY if that velocity is not downward.
+    code OUTSIDE_VALIDITY if that velocity is not downward (or its fall height is below round-off).
     """
     M, m, ll, g, ell0 = K[0], K[1], K[4], K[5], K[6]
     mu = m / (M + m)
@@ -69,6 +69,9 @@ def approx_touchdown(a, th, K, impact):
     tv = -vy / g
     yv = ell0 * s + 0.5 * vy * vy / g
     xv = x_foot + ell0 * c - vx * tv
+    if not (yv > ell0 * s):
+        # the post-impact downward speed is below round-off: no virtual apex above the touchdown height
+        return S.OUTSIDE_VALIDITY, tf, x_foot, 0.0, 0.0, vx, thd, ld, loss
     return S.OK, tf, x_foot, xv, yv, vx, thd, ld, loss
 
 
@@ -88,8 +91,9 @@ def attitude_torque(a, th, tf, K):
     return -K[25] * phi_td - K[26] * (L / J)
 
 
-#: RK4 steps of the attitude deflection over the stance (the result changes by < 1e-4 relative beyond 24)
-N_DEFLECT = 24
+#: RK4 steps of the attitude deflection over the stance (on the study's jumps 8 steps are within 2e-6
+#: relative of 96: far below the approximation's own error)
+N_DEFLECT = 8
 
 
 @njit(cache=True, error_model="numpy")
