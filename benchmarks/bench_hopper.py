@@ -4,6 +4,8 @@
 
 Targets (issue 9, this 2-core machine): simulator <= 5 ms per apex-to-apex jump (a solve_ivp
 version ~90 ms), approximate map <= 10 µs, controller on the approximate map <= 2 ms per jump.
+Every timed call is warmed up first (the first call of a kernel loads or compiles it: seconds);
+the "x solve_ivp" column is the ratio measured in the same run, which survives a loaded machine.
 The error column is the max |Δ(COM x, y, ẋ)| of the next apex against the solve_ivp reference
 (tests/reference/hopper_reference.py, rtol 1e-11), on the same successful jumps.
 """
@@ -48,23 +50,25 @@ def main() -> None:
                      f"{e:.1e}"])
     for imp in ("exact", "paper"):
         m = HopperApproxMap(impact=imp)
-        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(200)], repeats=3) / 200
+        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(200)], repeats=7) / 200
         Sb, Ub = np.repeat(S, 25, 0), np.repeat(U, 25, 0)
         tb = best_time(lambda: m.step_batch(Sb, Ub), repeats=3) / len(Sb)
         e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).values("apex")[:, :3] - R)))
         rows.append([f"HopperApproxMap impact={imp} scalar", 200, f"{t1 * 1e6:.1f} µs", f"{t_ivp / t1:,.0f}",
                      f"{e:.1e} (approximation)"])
         rows.append([f"HopperApproxMap impact={imp} batch", len(Sb), f"{tb * 1e6:.2f} µs", f"{t_ivp / tb:,.0f}", ""])
-    ctl = ApexController(HopperApproxMap(impact="exact"))
-    apex = np.array(HopperApex.from_com(0.0, 1.3, 1.5))
-    ctl.control_for(apex, (1.3, 1.5))
-    t0 = time.perf_counter()
-    for _ in range(a.jumps):
-        u = ctl.control_for(apex, (1.3, 1.5))
-        s = ex.step(apex, u)
-        apex = np.array(s.apex)
-    t_ctl = (time.perf_counter() - t0) / a.jumps
-    rows.append(["ApexController on HopperApproxMap, per jump (+ simulator)", a.jumps, f"{t_ctl * 1e3:.1f} ms", "", ""])
+    for solver in ("lm", "nelder-mead"):
+        ctl = ApexController(HopperApproxMap(impact="exact"), solver=solver)
+        apex = np.array(HopperApex.from_com(0.0, 1.3, 1.5))
+        ctl.control_for(apex, (1.3, 1.5))            # warm-up: kernels loaded or compiled outside the timing
+        ts = []
+        for _ in range(a.jumps):
+            t0 = time.perf_counter()
+            u = ctl.control_for(apex, (1.3, 1.5))
+            ts.append(time.perf_counter() - t0)
+            apex = np.array(ex.step(apex, u).apex)
+        rows.append([f"ApexController(solver={solver!r}) on HopperApproxMap, planning per jump (median)", a.jumps,
+                     f"{np.median(ts) * 1e3:.2f} ms", "", ""])
     print(machine())
     print(table(rows, ["method", "jumps", "time per jump", "x solve_ivp", "max |Δ apex| vs reference"]))
     print("targets: simulator <= 5 ms, approximate map <= 10 µs, controller <= 2 ms per jump (issue 9)")

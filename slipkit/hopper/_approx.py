@@ -120,7 +120,7 @@ def attitude_deflection(tau_c, t_end, T, l_to, ld_td, th_td, thd_td, th_to, thd_
     (``N_DEFLECT`` steps) along the base stance reconstructed from its ends: ℓ = ℓ0 + A sin ωt + ct
     (the PFL leg is a spring-mass of ω = √(k/M), A = ℓ̇_TD/ω, c matching the take-off length ℓ_TO
     at T), θ the cubic Hermite of (θ, θ̇) at touchdown and take-off.  Replaces the constant-
-    coefficient form I_s θ̈_φ - I_s(g/ℓ0)θ_φ = -τ_c (ℓ ≡ ℓ0), which was ~14 % low on δθ and
+    coefficient form I_s θ̈_φ - I_s(g/ℓ0)θ_φ = -τ_c (ℓ ≡ ℓ0), which was ~16 % low on δθ and
     ~9 % high on δθ̇ at take-off (docs/decisions.md).
     """
     M, m, Jl, ll, g, ell0, k = K[0], K[1], K[3], K[4], K[5], K[6], K[9]

@@ -324,9 +324,12 @@ class HopperApproxMap(HopperMapBase):
     plastic impact.  Take-off: ẋ_com = (M ẋ_body - m ℓ_l sin θ θ̇)/(M + m) (and ẏ_com), then
     the ballistic COM apex.  Under the exact map's default ``hip="track"`` the leg angle obeys the
     SLIP angle equation except for the share of the constant attitude torque τ_c, which
-    ``attitude=True`` adds at take-off as eq. (21) intends, corrected: θ_φ solves
-    I_s θ̈_φ - I_s (g/ℓ0) θ_φ = -τ_c (docs/decisions.md).  The apex's internal state is not
-    predicted: the nominal one is reported (upright, leg vertical and retracted).
+    ``attitude=True`` adds as eq. (21) intends, corrected: the deflection δθ solves the
+    variational equation (Mℓ² + I_l) δθ̈ = -(Mℓ² + I_l)(2ℓ̇/ℓ) δθ̇ + (Mℓ² + I_l)(g sin θ/ℓ) δθ - τ_c
+    along the active-SLIP stance, and moves the take-off (spring at rest) to first order
+    (:func:`slipkit.hopper._approx.attitude_deflection`, :func:`~slipkit.hopper._approx.takeoff_shift`;
+    docs/decisions.md).  The apex's internal state is not predicted: the nominal one is
+    reported (upright, leg vertical and retracted).
 
     Parameters
     ----------
@@ -337,9 +340,9 @@ class HopperApproxMap(HopperMapBase):
     method : str, optional
         "improved" (default) or "paper" (the angle approximation of Sec. III-A with the corrected δ̃).
     attitude : bool, optional
-        Add θ_φ, the leg-angle deflection by the stance's constant attitude torque (eq. 21
-        corrected; the torque predicted from the apex's body angle and rate, see
-        :func:`slipkit.hopper._approx.attitude_torque`).  False: the plain active-SLIP angle.
+        Add the leg-angle deflection by the stance's constant attitude torque and the take-off
+        shift it causes (eq. 21 corrected; the torque predicted from the apex's body angle and
+        rate, see :func:`slipkit.hopper._approx.attitude_torque`).  False: the plain active-SLIP angle.
     """
 
     map_id = "hopper-approx"
@@ -356,6 +359,30 @@ class HopperApproxMap(HopperMapBase):
         self._method = _choice("method", method, METHODS, "HopperApproxMap")
         p = self.params
         self._PA = (p.M, p.ell0, p.ellk0, p.ellk_min, p.k, p.v_c, p.lc_max, p.lact_max, p.vact_max, p.g)
+
+    def step(self, apex: Any, control: Any) -> HopperStep:  # type: ignore[override]
+        """One jump from ``apex`` under ``control`` = (θ_TD [rad], ℓ_c1 [m], ℓ_c2 [m]) (see :meth:`HopperMapBase.step`).
+
+        Parameters
+        ----------
+        apex : HopperApex or sequence of float
+            The apex: 9 numbers (a :class:`HopperApex`) or the COM's (x, y, ẋ) (upright, leg at rest).
+        control : sequence of float
+            (θ_TD in (0, π), ℓ_c1, ℓ_c2 with |ℓ_c| <= lc_max).
+        """
+        # the lean path: valid float64 rows go straight to the kernel; anything else is validated in full
+        if (type(apex) is np.ndarray and type(control) is np.ndarray and apex.shape == (9,) and control.shape == (3,)
+                and apex.dtype == np.float64 and control.dtype == np.float64 and apex.flags.c_contiguous
+                and control.flags.c_contiguous):
+            t, a, b = control.tolist()
+            lm = self._lm
+            if 0.0 < t < math.pi and -lm <= a <= lm and -lm <= b <= lm and math.isfinite(sum(apex.tolist())):
+                rec, flat, ints = OUTPUTS.scratch()
+                OUTPUTS.reset_scratch(flat)
+                KA.approx_one(apex, control, self._K, self._method, self._impact, self._att, rec,
+                              ASLIP_OUTPUTS.scratch()[0])
+                return OUTPUTS.step_from_scratch(HopperStep, flat, ints)
+        return super().step(apex, control)
 
     def _step(self, S: np.ndarray, U: np.ndarray) -> HopperStep:
         # the lean scalar path: one kernel call on the per-thread scratch records (the hopper's and the
