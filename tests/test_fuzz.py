@@ -434,7 +434,8 @@ def _hopper_checks(m, S, U, b, ok, flag):
         msk = np.ma.getmaskarray(val)
         msk = msk.any(axis=1) if msk.ndim == 2 else msk
         flag("ok_nonfinite", ok & ~fin, f"{name} not finite on an OK row")
-        flag("ok_nonfinite", ok & msk, f"{name} masked on an OK row")
+        if name != "t_bottom":       # defined only if the stance reached its leg-length minimum before take-off
+            flag("ok_nonfinite", ok & msk, f"{name} masked on an OK row")
     A = np.asarray(b.apex.data, float)
     T = np.asarray(b.takeoff.data, float)
     with np.errstate(all="ignore"):
@@ -451,6 +452,8 @@ def _hopper_checks(m, S, U, b, ok, flag):
         flag("ok_impossible", ok & ~(tto > 0), "t_takeoff <= 0")
         ttd = np.asarray(b.t_touchdown.data, float)
         flag("ok_impossible", ok & ~(ttd >= 0), "t_touchdown < 0")
+        tb, hb = _col(b, "t_bottom")
+        flag("ok_impossible", ok & hb & ~((tb >= 0) & (tb <= tto * (1 + 1e-12))), "t_bottom outside [0, t_takeoff]")
         tap = np.asarray(b.t_apex.data, float)
         flag("ok_impossible", ok & ~(tap > tto), "t_apex <= t_takeoff")
         for name in ("n_torque_sat", "n_current_sat"):

@@ -94,6 +94,8 @@ def attitude_torque(a, th, tf, K):
 #: RK4 steps of the attitude deflection over the stance (on the study's jumps 8 steps are within 2e-6
 #: relative of 96: far below the approximation's own error)
 N_DEFLECT = 8
+#: largest take-off shift |dT| / T the first-order correction is trusted with (the study's are ~0.3 %)
+MAX_SHIFT = 0.25
 
 
 @njit(cache=True, error_model="numpy")
@@ -230,6 +232,10 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
         dth, dthd = attitude_deflection(tau_c, T, T, l, ld_td, th, thd_td, tho, thdo, K)
         tb = arec.t_bottom if arec.reached_bottom > 0.5 else T
         dT = takeoff_shift(dth, dthd, T, tb, l, ldo, tho, thdo, lc1, lc2, K)
+        if not (abs(dT) <= MAX_SHIFT * T):
+            # the first-order take-off shift is only valid for a small one (the fuzzer found T + dT <= 0)
+            out.status = S.OUTSIDE_VALIDITY
+            return S.OUTSIDE_VALIDITY
         tho, thdo, l, ldo = (tho + thdo * dT + dth,
                              thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
                              l + ldo * dT,
