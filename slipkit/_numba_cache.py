@@ -18,7 +18,7 @@ from pathlib import Path
 #: the shared machinery's compiled code (every model's kernels call into it, and compiles in
 #: the status codes and the output layouts as constants)
 SHARED_KERNEL_DIRS = ("integrate",)
-SHARED_KERNEL_FILES = ("status.py", "outputs.py")
+SHARED_KERNEL_FILES = ("status.py", "outputs.py", "control/_kernels.py")
 
 
 def kernel_files() -> list[Path]:

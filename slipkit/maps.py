@@ -32,6 +32,7 @@ from .outputs import Step, StepBatch, masked
 from .status import StepStatus
 
 __all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian", "SupportsTracking",
+           "SupportsCompiledPlanning",
            "register_map", "registry", "check_return_map", "masked"]
 
 
@@ -207,6 +208,50 @@ class SupportsTracking(Protocol):
 
     @property
     def tracked_scales(self) -> np.ndarray: ...
+
+
+@runtime_checkable
+class SupportsCompiledPlanning(Protocol):
+    """A map with a compiled planning path: many candidate controls per call, no Python per map call.
+
+    A capability, not a requirement: the controllers of :mod:`slipkit.control` use it
+    when the planning map has it (``isinstance(m, SupportsCompiledPlanning)``) and
+    otherwise fall back to ``step_batch``.  Implemented by the active-SLIP approximate
+    maps (:mod:`slipkit.aslip.maps`); the exact map does not (its cost is the
+    integration, which the generic path already batches).  Conventions: apex states
+    (x, y, ẋ) in world coordinates, a jump lands on (and takes off from) the ground
+    ``ground``; targets (y_des above that ground, ẋ_des); residuals are dimensionless
+    (divided by ``tracked_scales``; eq. 16 is J = 100 |r|), a failed jump's are
+    :data:`slipkit.control._kernels.FAIL_RES`.
+
+    * ``apex_residuals(apex, U, target, ground=0.0, margin=0.0) -> (R, ok)``: eq. (16)
+      residual rows (B, 2) and ok (B,) int for control rows U (B, 3); with ``margin`` a row
+      also fails unless it succeeds landing ``margin`` lower.
+    * ``solve_apex(starts, levels, apex, target, ground, margin, box, n_starts, max_iter, ftol,
+      atol, reach) -> (u, cost, found)``: the shared multi-start projected
+      Levenberg–Marquardt (:func:`slipkit.control._kernels.make_start_solve`) on those
+      residuals, compiled; ``cost`` = Σ r² of ``u``.
+    * ``sequence_residuals(apex, U, horizon, terrain, footholds, j_prev, skip, y_des, w_y, w_xd)
+      -> (R, nfail, ends)``: eq. (19) residual rows (B, 2N + 1) of control sequences
+      (B, 3N) on a :class:`~slipkit.terrain.Piecewise` terrain, the first failing jump per
+      row (N: none) and each row's last apex and last aimed foothold (B, 4).
+    * ``stance_lc2(apex, control, ground, target, n_scan, iters) -> (ℓ_c2, J_before, J_after)``:
+      the in-stance ℓ_c2 update of Sec. VI-A (J in %, never worse than the planned ℓ_c2).
+    """
+
+    def apex_residuals(self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0,
+                       margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def solve_apex(self, starts: np.ndarray, levels: np.ndarray, apex: Any, target: Any, ground: float,
+                   margin: float, box: tuple[np.ndarray, np.ndarray], n_starts: int, max_iter: int, ftol: float,
+                   atol: float, reach: float) -> tuple[np.ndarray, float, bool]: ...
+
+    def sequence_residuals(self, apex: Any, U: np.ndarray, horizon: int, terrain: Any, footholds: np.ndarray,
+                           j_prev: int, skip: bool, y_des: float, w_y: float,
+                           w_xd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def stance_lc2(self, apex: Any, control: Any, ground: float, target: Any, n_scan: int,
+                   iters: int) -> tuple[float, float, float]: ...
 
 
 _REGISTRY: dict[str, type[ReturnMap]] = {}

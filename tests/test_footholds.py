@@ -6,7 +6,7 @@ import pytest
 
 from slipkit import ParameterError, StepStatus
 from slipkit.aslip import AslipApproxMap, AslipExactMap
-from slipkit.aslip import _planning as KP
+from slipkit.control import _kernels as CK
 from slipkit.aslip._layout import OUTPUTS
 from slipkit.control import ApexController, FootholdPlanner, run_footholds, run_jumps
 from slipkit.control.apex import stance_lc2
@@ -30,8 +30,8 @@ def test_foothold_formula_matches_the_exact_map_and_the_compiled_landing(h):
         s = m.step((x, y, dx), (th, 0.01, -0.01), ground=h)
         xf = paper_foothold(x, y, dx, th, h)
         assert s.foot_x == pytest.approx(xf, abs=1e-12)
-        code, hh, xl = KP.landing(x, y, dx, th, 1.0, 9.81, terr.edges, terr.heights)
-        assert code == KP.LAND_OK and hh == h and xl == pytest.approx(xf, abs=1e-12)
+        code, hh, xl = CK.landing(x, y, dx, th, 1.0, 9.81, terr.edges, terr.heights)
+        assert code == CK.LAND_OK and hh == h and xl == pytest.approx(xf, abs=1e-12)
         assert terr.landing(x, y, dx, th, 1.0, 9.81).x_foot == pytest.approx(xf, abs=1e-12)
 
 
@@ -41,10 +41,10 @@ def test_compiled_landing_equals_python_landing_on_rough_terrain():
     for _ in range(300):
         x, y, dx, th = rng.uniform(0, 12), rng.uniform(1.0, 2.5), rng.uniform(0.5, 3.0), rng.uniform(90, 135) * DEG
         py = t.landing(x, y, dx, th, 1.0, 9.81)
-        code, h, xf = KP.landing(x, y, dx, th, 1.0, 9.81, t.edges, t.heights)
-        want = KP.LAND_NOT_CLEAR if not py.clear else (KP.LAND_TRIPPED if py.tripped else KP.LAND_OK)
+        code, h, xf = CK.landing(x, y, dx, th, 1.0, 9.81, t.edges, t.heights)
+        want = CK.LAND_NOT_CLEAR if not py.clear else (CK.LAND_TRIPPED if py.tripped else CK.LAND_OK)
         assert code == want and h == py.h
-        if code != KP.LAND_NOT_CLEAR:
+        if code != CK.LAND_NOT_CLEAR:
             assert xf == pytest.approx(py.x_foot, abs=1e-12)
 
 

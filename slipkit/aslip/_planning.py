@@ -4,8 +4,6 @@ A cost evaluation of a planner must not pay Python overhead per map call, so the
 rollouts that planners need run here, on the approximate maps' kernel
 (:func:`slipkit.aslip._approx.stride_any`), many candidates per call:
 
-* :func:`landing` — the first touchdown of a fall on a piecewise-constant terrain
-  (the same algorithm as :meth:`slipkit.terrain.Piecewise.landing`).
 * :func:`jump` — one jump on ground ``h`` (the flat jump from y - h, heights + h).
 * :func:`foothold_rows` — for a batch of control sequences (B, 3N), the residual
   vectors of eq. (19) over N jumps (one row per candidate): ``d_i`` (distance of the
@@ -15,6 +13,14 @@ rollouts that planners need run here, on the approximate maps' kernel
   Jacobian in one call.
 * :func:`lc2_update` — the in-stance update of VI-A: ℓ_c2 minimising eq. (16) from
   the actual touchdown (scan plus golden section), never worse than the given ℓ_c2.
+* :func:`apex_solve` — the one-jump eq. (16) solve of ``ApexController``'s fast
+  path: the shared multi-start projected Levenberg–Marquardt
+  (:func:`slipkit.control._kernels.make_start_solve`) compiled on :func:`apex_rows`.
+
+The model-independent pieces (the terrain landing, the foothold aim, the optimiser)
+are the shared machinery's (:mod:`slipkit.control._kernels`); this module only
+supplies the active-SLIP rollouts.  The maps expose all of it through
+:class:`slipkit.maps.SupportsCompiledPlanning` (``slipkit.aslip.maps``).
 
 Failed jumps.  From the first failing jump of a candidate on, its d and height
 residuals are ``FAIL_RES`` (10 m) and its speed residual too, so a failing sequence
@@ -27,43 +33,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..control._kernels import FAIL_RES, LAND_NOT_CLEAR, aim, landing, make_box_lm, make_start_solve
 from ._approx import stride_any
 
-FAIL_RES = 10.0
-LAND_OK = 0
-LAND_TRIPPED = 1
-LAND_NOT_CLEAR = 2
 _GR = 0.5 * (math.sqrt(5.0) - 1.0)
-
-
-@njit(cache=True, error_model="numpy")
-def landing(x_a, y_a, dx_a, th, ell0, g, edges, heights):
-    """(code, h, x_foot) of the first touchdown of the fall on terrain (edges, heights).
-
-    LAND_TRIPPED: the foot met a riser; h is the contact height on its face (a valid landing).
-    """
-    c = ell0 * math.cos(th)
-    s = ell0 * math.sin(th)
-    y0 = y_a - s
-    xf0 = x_a - c
-    i0 = np.searchsorted(edges, xf0, side="right")
-    i = i0
-    n = edges.shape[0]
-    t_in = 0.0
-    while True:
-        h = heights[i]
-        if y0 - 0.5 * g * t_in * t_in <= h:
-            if i == i0:
-                return LAND_NOT_CLEAR, h, xf0
-            return LAND_TRIPPED, y0 - 0.5 * g * t_in * t_in, xf0 + dx_a * t_in
-        t = math.sqrt(2.0 * (y0 - h) / g)
-        if i >= n or dx_a <= 0.0:
-            return LAND_OK, h, xf0 + dx_a * t
-        t_out = (edges[i] - xf0) / dx_a
-        if t <= t_out:
-            return LAND_OK, h, xf0 + dx_a * t
-        t_in = t_out
-        i += 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -74,23 +47,6 @@ def jump(x, y, dx, th, l1, l2, h, P, method, only_nl, rec):
     if st != 0:
         return st, 0.0, 0.0, 0.0, rec.foot_x
     return 0, rec.apex[0], rec.apex[1] + h, rec.apex[2], rec.foot_x
-
-
-@njit(cache=True, error_model="numpy")
-def _aim(F, j_prev, xf, skip):
-    """Index of the foothold a foot at xf is scored against: the next one, or (skip) the nearest not yet used."""
-    n = F.shape[0]
-    j = j_prev + 1
-    if j >= n:
-        return n - 1
-    if not skip:
-        return j
-    k = np.searchsorted(F, xf)
-    if k <= j:
-        return j
-    if k >= n:
-        return n - 1
-    return k if abs(F[k] - xf) < abs(F[k - 1] - xf) else k - 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -117,7 +73,7 @@ def foothold_row(x0, y0, dx0, u, N, P, method, only_nl, edges, heights, F, j_pre
                 if st != 0:
                     first_fail = i
                 else:
-                    j = _aim(F, jp, foot, skip)
+                    j = aim(F, jp, foot, skip)
                     jp = j
                     r[i] = foot - F[j]
                     r[N + i] = sw_y * (yn - h - y_des)
@@ -239,3 +195,28 @@ def apex_rows_par(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, 
     """:func:`apex_rows` on all threads."""
     for b in prange(U.shape[0]):
         _apex_row(b, x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
+
+
+@njit(cache=True, error_model="numpy")
+def apex_rows_args(U, args, R, ok):
+    """:func:`apex_rows` in the ``rows(U, args, R, ok)`` form of the shared optimiser (serial).
+
+    ``args`` = (x, y, ẋ, h, margin, P, method, only_nl, y_t, ẋ_t, sy, sẋ, recs): with
+    ``margin`` > 0 a row also fails unless its jump succeeds on the ground ``h - margin``
+    (a bottom-out margin against unexpected drops).
+    """
+    x, y, dx, h, margin, P, method, only_nl, y_t, dx_t, sy, sdx, recs = args
+    for b in range(U.shape[0]):
+        _apex_row(b, x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
+        if margin > 0.0 and ok[b] == 1:
+            st, _, _, _, _ = jump(x, y, dx, U[b, 0], U[b, 1], U[b, 2], h - margin, P, method, only_nl, recs[b])
+            if st != 0:
+                R[b, 0] = FAIL_RES
+                R[b, 1] = FAIL_RES
+                ok[b] = 0
+
+
+#: projected Levenberg–Marquardt on the eq. (16) residuals of one jump (shared algorithm)
+apex_lm = make_box_lm(apex_rows_args)
+#: multi-start solve of eq. (16) for one jump (shared algorithm)
+apex_solve = make_start_solve(apex_rows_args, apex_lm)

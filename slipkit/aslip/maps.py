@@ -18,6 +18,7 @@ from ..params import check_flag, check_int, check_value
 
 from . import _approx as KA
 from . import _kernels as K
+from . import _planning as KP
 from ._layout import ACT_NONE, ACT_PFL, ACT_PFL_ONLY, OUTPUTS, SAT_LIMITS, SAT_NOISY, SAT_NONE
 from .params import AslipParams, SensorNoise
 
@@ -473,7 +474,88 @@ class AslipExactMap(AslipMapBase):
 _METHODS = {"paper": KA.METHOD_PAPER, "improved": KA.METHOD_IMPROVED}
 
 
-class AslipApproxMap(AslipMapBase):
+class _CompiledPlanning:
+    """:class:`slipkit.maps.SupportsCompiledPlanning` on the approximate kernel (:mod:`slipkit.aslip._planning`).
+
+    A subclass sets ``_plan_method()`` -> (method, only_nl).  The scratch records grow
+    with the largest batch seen and are reused (one map is not thread-safe).
+    """
+
+    _P: tuple
+    _recs_buf: Any = None
+
+    def _plan_method(self) -> tuple[int, bool]:
+        raise NotImplementedError
+
+    def _recs(self, B: int) -> np.ndarray:
+        if self._recs_buf is None or len(self._recs_buf) < B:
+            self._recs_buf = OUTPUTS.new(max(B, 32))
+        return self._recs_buf
+
+    def _scales(self) -> tuple[float, float]:
+        sc = self.tracked_scales      # type: ignore[attr-defined]
+        return float(sc[0]), float(sc[1])
+
+    def apex_residuals(self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0,
+                       margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (16) residual rows and ok of control rows U (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
+        U = np.ascontiguousarray(U, dtype=float).reshape(-1, 3)
+        B = U.shape[0]
+        R = np.empty((B, 2))
+        ok = np.empty(B, dtype=np.int64)
+        m, only = self._plan_method()
+        sy, sdx = self._scales()
+        KP.apex_rows_args(U, (float(apex[0]), float(apex[1]), float(apex[2]), float(ground), float(margin), self._P,
+                              m, only, float(target[0]), float(target[1]), sy, sdx, self._recs(B)), R, ok)
+        return R, ok
+
+    def solve_apex(self, starts: np.ndarray, levels: np.ndarray, apex: Any, target: Any, ground: float,
+                   margin: float, box: tuple[np.ndarray, np.ndarray], n_starts: int, max_iter: int, ftol: float,
+                   atol: float, reach: float) -> tuple[np.ndarray, float, bool]:
+        """The compiled multi-start eq. (16) solve (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
+        m, only = self._plan_method()
+        sy, sdx = self._scales()
+        lo, w = box
+        args = (float(apex[0]), float(apex[1]), float(apex[2]), float(ground), float(margin), self._P, m, only,
+                float(target[0]), float(target[1]), sy, sdx, self._recs(starts.shape[0]))
+        u, c, found = KP.apex_solve(starts, levels, int(levels.max()) + 1, lo, w, args, 2, int(n_starts),
+                                    int(max_iter), float(ftol), float(atol), float(reach))
+        return u, float(c), bool(found)
+
+    def sequence_residuals(self, apex: Any, U: np.ndarray, horizon: int, terrain: Any, footholds: np.ndarray,
+                           j_prev: int, skip: bool, y_des: float, w_y: float,
+                           w_xd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Eq. (19) residual rows of control sequences (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
+        N = int(horizon)
+        U = np.ascontiguousarray(np.asarray(U, dtype=float).reshape(-1, 3 * N))
+        B = U.shape[0]
+        R = np.empty((B, 2 * N + 1))
+        nfail = np.empty(B, dtype=np.int64)
+        ends = np.empty((B, 4))
+        m, only = self._plan_method()
+        fn = KP.foothold_rows_par if B >= 64 else KP.foothold_rows
+        fn(float(apex[0]), float(apex[1]), float(apex[2]), U, N, self._P, m, only, terrain.edges, terrain.heights,
+           footholds, int(j_prev), bool(skip), float(y_des), math.sqrt(w_y), math.sqrt(w_xd), self._recs(B), R, nfail,
+           ends)
+        return R, nfail, ends
+
+    def stance_lc2(self, apex: Any, control: Any, ground: float, target: Any, n_scan: int,
+                   iters: int) -> tuple[float, float, float]:
+        """The in-stance ℓ_c2 update (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
+        m, only = self._plan_method()
+        sy, sdx = self._scales()
+        x, y, dx = (float(v) for v in apex)
+        th, l1, l2 = (float(v) for v in control)
+        lo, hi = self.control_bounds()      # type: ignore[attr-defined]
+        rec = self._recs(1)[0]
+        j0 = KP.apex_cost_on(x, y, dx, th, l1, l2, float(ground), self._P, m, only, float(target[0]),
+                             float(target[1]), sy, sdx, rec)
+        best, jb = KP.lc2_update(x, y, dx, th, l1, l2, float(ground), self._P, m, only, float(target[0]),
+                                 float(target[1]), sy, sdx, float(lo[2]), float(hi[2]), int(n_scan), int(iters), rec)
+        return float(best), float(j0), float(jb)
+
+
+class AslipApproxMap(_CompiledPlanning, AslipMapBase):
     """AslipApproxMap — approximate stance map of the active SLIP under PFL (Sec. III-A).
 
     The leg length is the exact closed form (5)/(6) per ℓ_c segment; the angle is
@@ -525,8 +607,11 @@ class AslipApproxMap(AslipMapBase):
     def _one(self, s: tuple, u: tuple, out: np.ndarray, seed: Any) -> None:
         KA.approx_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._m, self._only, out)
 
+    def _plan_method(self) -> tuple[int, bool]:
+        return self._m, self._only
 
-class YuLiCaiMap(AslipMapBase):
+
+class YuLiCaiMap(_CompiledPlanning, AslipMapBase):
     """YuLiCaiMap — Yu, Li & Cai's perturbation stance map of the passive SLIP (ICRA 2012).
 
     The baseline of paper Fig. 10.  Dimensionless (t̄ = t/√(ℓ0/g), k̄ = γ): angular
@@ -551,3 +636,6 @@ class YuLiCaiMap(AslipMapBase):
 
     def _one(self, s: tuple, u: tuple, out: np.ndarray, seed: Any) -> None:
         KA.approx_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, KA.METHOD_YLC, True, out)
+
+    def _plan_method(self) -> tuple[int, bool]:
+        return KA.METHOD_YLC, True

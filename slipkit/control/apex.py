@@ -10,11 +10,14 @@ control box (``control_bounds()``), the tracked next-apex outputs (``tracked``) 
 their scales (``tracked_scales``, which are ℓ0 and ℓ0/τ for eq. 16).
 
 Three inputs for two targets: the minimiser is not unique.  Ties are broken by the
-search itself, made deterministic: a batched coarse scan of the control box picks the
-start (the previous jump's solution, when there is one, is always a candidate: warm
-start), then a bounded Nelder–Mead refines it.  When that plan does not reach the
-target (cost above ``reach_tol``), the search is repeated once from a scan twice as
-fine and the better plan kept (the controls that hold a slow state can lie in a band
+search itself, made deterministic.  Two solvers (``solver``): the default on a map
+with a compiled planning path (:class:`~slipkit.maps.SupportsCompiledPlanning`) is a
+multi-start Levenberg–Marquardt from the cheapest points of a batched scan of the
+control box, one compiled call per plan (≈ 0.3 ms); "nelder-mead" (the default on any
+other map) starts a bounded Nelder–Mead at the cheapest point of the same scan plus
+the previous jump's solution (warm start).  When the plan does not reach the target
+(cost above ``reach_tol``), either search is repeated once from a scan twice as fine
+and the better plan kept (the controls that hold a slow state can lie in a band
 narrower than the coarse grid).
 
 Failed plans.  A planned jump that fails costs F + its distance to the box centre, so
@@ -52,7 +55,8 @@ from scipy import optimize
 
 from ..errors import ParameterError
 from ..params import check_int, check_value
-from ..maps import ReturnMap, StepStatus
+from ..maps import ReturnMap, StepStatus, SupportsCompiledPlanning
+from ._kernels import FAIL_RES
 from ._common import check_count, control_box, check_vector, tracking_map
 
 __all__ = ["ApexController", "AdaptiveApexController", "JumpLog", "run_jumps", "apex_cost", "stance_lc2"]
@@ -103,19 +107,29 @@ class ApexController:
         Nelder–Mead tolerance on the controls.
     reach_tol : float, optional
         Planned cost [%, eq. 16] up to which the target counts as reachable.
-    solver : str, optional
-        "nelder-mead" (default; the controller of issue 7, one map call per evaluation) or
-        "lm": starts in tiers — the warm start alone, then a 5-point scan, the ``n_scan`` scan
-        and the twice-finer scan (each with the warm start), stopping at the first reachable
-        plan — in each tier the cheapest start of each of the three best ℓ_c1 levels in turn
-        (eq. 16 has local minima: the next apex height is U-shaped in ℓ_c1), each refined by box-constrained
-        Levenberg–Marquardt on
-        the two eq. (16) residuals with a forward-difference Jacobian, every cost and Jacobian
-        one batched call — compiled (:mod:`slipkit.aslip._planning`) on the approximate maps,
-        ``step_batch`` on any other map.  Ties (3 inputs, 2 targets) are broken by the damped
-        step from the scanned start, which is deterministic.
+    solver : str or None, optional
+        None (default): "lm" when the planning map has a compiled planning path
+        (:class:`~slipkit.maps.SupportsCompiledPlanning`, the approximate maps), else
+        "nelder-mead".  "nelder-mead": the controller of issue 7 (scan with the warm start,
+        then bounded Nelder–Mead, one map call per evaluation).  "lm": starts in tiers — the
+        ``n_scan`` scan, then (if that plan does not reach the target) the twice-finer scan —
+        in each tier the cheapest start of each ℓ_c1 level in turn, cheapest level first
+        (eq. 16 has local minima: the next apex height is U-shaped in ℓ_c1; three levels
+        were not always enough), each refined by box-constrained Levenberg–Marquardt on the
+        two eq. (16) residuals with a forward-difference Jacobian, stopping at the first
+        reachable plan.  On a map with the
+        compiled path the whole solve is one compiled call
+        (:func:`slipkit.control._kernels.make_start_solve`); on any other map every cost and
+        Jacobian is one ``step_batch``.  Ties (3 inputs, 2 targets: a curve of plans reach the
+        target) are broken by the scan: the plan is the one the damped steps reach from the
+        cheapest scanned start, deterministic.  The previous plan is *not* a start (unlike
+        Nelder–Mead's scan): started there, the plan slides along that curve to the nearest
+        point and keeps it jump after jump, and where on the curve the plan sits decides the
+        executed error (the planning map's error varies along it by ~10x); measured over 400
+        closed-loop jumps (docs/decisions.md), warm-started LM executed J 0.81 % mean vs
+        0.59 % from the scan (Nelder–Mead 0.64 %).
     drop_margin : float, optional
-        Height uncertainty [m] (``solver="lm"`` on an approximate map only; default 0): a
+        Height uncertainty [m] (``solver="lm"`` on a map with the compiled path only; default 0): a
         control counts as failing unless its jump also succeeds when it lands
         ``drop_margin`` lower than planned (a bottom-out margin against unexpected drops,
         beyond the paper); when no scanned control survives the margin, the plan ignores it.
@@ -123,16 +137,20 @@ class ApexController:
 
     def __init__(self, planning_map: ReturnMap, theta_bounds: tuple[float, float] | None = None,
                  n_scan: int = 9, xatol: float = 1e-6, reach_tol: float = REACH_TOL,
-                 solver: str = "nelder-mead", drop_margin: float = 0.0) -> None:
+                 solver: str | None = None, drop_margin: float = 0.0) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
+        self._compiled = isinstance(planning_map, SupportsCompiledPlanning)
+        if solver is None:
+            solver = "lm" if self._compiled else "nelder-mead"
         if not isinstance(solver, str) or solver not in ("nelder-mead", "lm"):
-            raise ParameterError(f"solver = {solver!r}; allowed 'nelder-mead', 'lm'")
+            raise ParameterError(f"solver = {solver!r}; allowed 'nelder-mead', 'lm' (or None: the default)")
         self.solver = solver
         dm = check_vector("drop_margin", drop_margin, 1, "height uncertainty below the planned ground, m")[0]
         if dm < 0.0:
             raise ParameterError(f"drop_margin = {dm:g} m must be >= 0")
-        if dm > 0.0 and (solver != "lm" or not hasattr(planning_map, "_P")):
-            raise ParameterError("drop_margin needs solver='lm' and an approximate planning map (compiled path)")
+        if dm > 0.0 and (solver != "lm" or not self._compiled):
+            raise ParameterError("drop_margin needs solver='lm' and a planning map with a compiled planning path "
+                                 "(slipkit.maps.SupportsCompiledPlanning, e.g. AslipApproxMap)")
         self.drop_margin = float(dm)
         self._robust = False
         lo, hi = control_box(planning_map, theta_bounds)
@@ -150,6 +168,8 @@ class ApexController:
         self.reach_tol = float(reach_tol)
         axes = [np.linspace(a, b, int(n_scan)) for a, b in self.bounds]
         self._grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
+        self._grid_levels = _levels(self._grid)
+        self._n_starts = 2 * int(n_scan)      # every ℓ_c1 level of either scan, until one reaches
         self._n_scan = int(n_scan)
         self._fine: np.ndarray | None = None
         self._last: np.ndarray | None = None
@@ -231,67 +251,53 @@ class ApexController:
     def _resid(self, apex: np.ndarray, tgt: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (16) residual rows (B, 2) [fractions; J = 100 |r|] and ok (B,) of controls U (B, 3)."""
         U = np.ascontiguousarray(U, dtype=float)
-        B = U.shape[0]
-        be = getattr(self, "_be", None)
-        if be is None:
-            from .footholds import _compiled_backend
-            be = self._be = (_compiled_backend(self.planning_map),)
-        if be[0] is not None:
-            from ..aslip import _planning as KP
-            from ..aslip._layout import OUTPUTS
-            method, only, P = be[0]
-            recs = getattr(self, "_recs", None)
-            if recs is None or len(recs) < B:
-                recs = self._recs = OUTPUTS.new(max(B, 8))
-            R = np.empty((B, 2))
-            ok = np.empty(B, dtype=np.int64)
-            fn = KP.apex_rows_par if B >= 64 else KP.apex_rows
-            fn(float(apex[0]), float(apex[1]), float(apex[2]), 0.0, U, P, method, only, float(tgt[0]), float(tgt[1]),
-               float(self.scales[0]), float(self.scales[1]), recs, R, ok)
-            if self.drop_margin > 0.0 and self._robust:
-                # the same controls landing drop_margin lower must not fail either (bottom-out margin)
-                R2 = np.empty((B, 2))
-                ok2 = np.empty(B, dtype=np.int64)
-                fn(float(apex[0]), float(apex[1]), float(apex[2]), -self.drop_margin, U, P, method, only,
-                   float(tgt[0]), float(tgt[1]), float(self.scales[0]), float(self.scales[1]), recs, R2, ok2)
-                R[ok2 == 0] = KP.FAIL_RES
-                ok = ok & ok2
-            return R, ok
-        from ..aslip._planning import FAIL_RES
-        b = self.planning_map.step_batch(np.repeat(apex[None, :], B, axis=0), U)
+        if self._compiled:
+            return self.planning_map.apex_residuals(apex, U, tgt, 0.0, self.drop_margin if self._robust else 0.0)
+        b = self.planning_map.step_batch(np.repeat(apex[None, :], U.shape[0], axis=0), U)
         R = (self.planning_map.tracked(b) - tgt) / self.scales
         ok = np.asarray(b.ok, dtype=np.int64)
         R[ok == 0] = FAIL_RES
         return R, ok
 
-    def _lm_from(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray) -> tuple[np.ndarray, float]:
-        from .footholds import lm_box
-        R, ok = self._resid(apex, tgt, cands)
-        J = np.einsum("ij,ij->i", R, R)
-        if not np.any(ok):
+    def _lm_from(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray, levels: np.ndarray
+                 ) -> tuple[np.ndarray, float]:
+        """The best plan from the starts ``cands`` (see the class docstring, ``solver``) and its cost [%]."""
+        tol = (self.reach_tol / 100.0) ** 2 * 1e-12
+        reach = (self.reach_tol / 100.0) ** 2
+        if self._compiled:
+            u, c, found = self.planning_map.solve_apex(cands, levels, apex, tgt, 0.0,
+                                                       self.drop_margin if self._robust else 0.0,
+                                                       (self._lo, self._hi - self._lo), self._n_starts, 60, 1e-14, tol, reach)
+        else:
+            u, c, found = self._lm_from_py(apex, tgt, cands, levels, tol, reach)
+        if not found:
             # nothing feasible: the control nearest the box centre, as the Nelder–Mead path
             return cands[int(np.argmin(np.linalg.norm(cands - self._centre, axis=1)))].copy(), math.inf
-        J = np.where(ok == 1, J, math.inf)
-        tol = (self.reach_tol / 100.0) ** 2 * 1e-12
-        best, cbest = None, math.inf
-        # three starts in turn (eq. 16 has local minima, e.g. y is U-shaped in ℓ_c1), stopping at the
-        # first reachable plan
-        # diverse starts: the cheapest start of each scanned ℓ_c1 level, cheapest levels first
-        lv = np.round(cands[:, 1], 12)
-        firsts = [int(np.flatnonzero(lv == v)[np.argmin(J[lv == v])]) for v in np.unique(lv)]
-        firsts.sort(key=lambda i: (J[i], i))
-        for b in firsts[:3]:
-            if not math.isfinite(J[b]):
-                break
-            u, c, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], self._lo, self._hi - self._lo,
+        return np.asarray(u, dtype=float), 100.0 * math.sqrt(c) if math.isfinite(c) else math.inf
+
+    def _lm_from_py(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray, levels: np.ndarray, tol: float,
+                    reach: float) -> tuple[np.ndarray, float, bool]:
+        """The algorithm of :func:`slipkit.control._kernels.make_start_solve`, one ``step_batch`` per call."""
+        from .footholds import lm_box
+        R, ok = self._resid(apex, tgt, cands)
+        J = np.where(ok == 1, np.einsum("ij,ij->i", R, R), math.inf)
+        firsts = []
+        for v in range(int(levels.max()) + 1):
+            sel = np.flatnonzero((levels == v) & (ok == 1))
+            if sel.size:
+                firsts.append(int(sel[np.argmin(J[sel])]))
+        firsts.sort(key=lambda i: (J[i], levels[i]))
+        best, cbest = cands[0], math.inf
+        for q, b in enumerate(firsts[:self._n_starts]):
+            u, _, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], self._lo, self._hi - self._lo,
                              float(J[b]), 60, 1e-14, tol)
             R1, ok1 = self._resid(apex, tgt, u[None, :])
-            c = 100.0 * math.sqrt(float(R1[0] @ R1[0])) if ok1[0] else math.inf
-            if best is None or c < cbest:
+            c = float(R1[0] @ R1[0]) if ok1[0] else math.inf
+            if q == 0 or c < cbest:
                 best, cbest = u, c
-            if cbest <= self.reach_tol:
+            if cbest <= reach:
                 break
-        return best, cbest
+        return best, cbest, bool(firsts)
 
     def _control_lm(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
         self._robust = self.drop_margin > 0.0
@@ -299,22 +305,15 @@ class ApexController:
             R, ok = self._resid(apex, tgt, self._grid)
             if not np.any(ok):
                 self._robust = False        # no scanned control survives the margin: plan without it
-        return self._control_lm_tiers(apex, tgt)
-
-    def _control_lm_tiers(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
-        # starts in tiers, stopping at the first reachable plan: the warm start alone, a 5-point scan
-        # (plus the warm start), the n_scan scan, the twice-finer scan; the best plan is kept
-        if getattr(self, "_coarse", None) is None:
-            axes = [np.linspace(a, b, 5) for a, b in self.bounds]
-            self._coarse = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
+        if self._fine is None:
             axes = [np.linspace(a, b, 2 * self._n_scan - 1) for a, b in self.bounds]
             self._fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
-        tiers = [self._coarse, self._grid, self._fine]
-        if self._last is not None:
-            tiers = [self._last[None, :]] + [np.vstack([self._last[None, :], t]) for t in tiers]
+            self._fine_levels = _levels(self._fine)
+        # starts in tiers, stopping at the first reachable plan: the n_scan scan, then the twice-finer
+        # scan; the previous plan is not a start (see the class docstring: the tie-break would stick)
         u, cost = None, math.inf
-        for cands in tiers:
-            ut, ct = self._lm_from(apex, tgt, cands)
+        for cands, levels in ((self._grid, self._grid_levels), (self._fine, self._fine_levels)):
+            ut, ct = self._lm_from(apex, tgt, cands, levels)
             if u is None or ct < cost:
                 u, cost = ut, ct
             if cost <= self.reach_tol:
@@ -358,12 +357,13 @@ class AdaptiveApexController(ApexController):
     reach_tol : float, optional
         Planned cost [%] up to which the commanded target counts as reachable.
     solver : str, optional
-        "nelder-mead" (default) or "lm" (see :class:`ApexController`).
+        "lm", "nelder-mead" or None (default: "lm" on a map with a compiled planning path,
+        else "nelder-mead"; see :class:`ApexController`).
     """
 
     def __init__(self, planning_map: ReturnMap, sigma: tuple[float, ...] | None = None,
                  theta_bounds: tuple[float, float] | None = None, n_scan: int = 9, xatol: float = 1e-6,
-                 reach_tol: float = REACH_TOL, solver: str = "nelder-mead") -> None:
+                 reach_tol: float = REACH_TOL, solver: str | None = None) -> None:
         super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol, solver)
         n_out = len(self.scales)
         if sigma is None:
@@ -466,16 +466,8 @@ def stance_lc2(planning_map: ReturnMap, apex: Any, control: Any, ground: float, 
     yt, dxt = (float(v) for v in target)
     sy, sdx = (float(v) for v in planning_map.tracked_scales)
     lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
-    from .footholds import _compiled_backend
-    be = _compiled_backend(planning_map)
-    if be is not None:
-        from ..aslip import _planning as KP
-        method, only, P = be
-        rec = _scratch_rec()
-        j0 = KP.apex_cost_on(x, y, dx, th, l1, l2, ground, P, method, only, yt, dxt, sy, sdx, rec)
-        best, jb = KP.lc2_update(x, y, dx, th, l1, l2, ground, P, method, only, yt, dxt, sy, sdx, lo[2], hi[2],
-                                 int(n_scan), int(iters), rec)
-        return float(best), float(j0), float(jb)
+    if isinstance(planning_map, SupportsCompiledPlanning):
+        return planning_map.stance_lc2((x, y, dx), (th, l1, l2), float(ground), (yt, dxt), int(n_scan), int(iters))
 
     def cost(v: float) -> float:
         st = planning_map.step((x, y, dx), (th, l1, float(v)), ground=ground)
@@ -499,16 +491,6 @@ def stance_lc2(planning_map: ReturnMap, apex: Any, control: Any, ground: float, 
         if r.fun < jb:
             best, jb = float(r.x), float(r.fun)
     return float(best), float(j0), float(jb)
-
-
-_REC: list = []
-
-
-def _scratch_rec() -> Any:
-    if not _REC:
-        from ..aslip._layout import OUTPUTS
-        _REC.append(OUTPUTS.new(1))
-    return _REC[0][0]
 
 
 def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, target: Any, n: int,
@@ -661,3 +643,10 @@ def _touchdown_cost(planning_map: ReturnMap, apex: Any, u: Any, h: float, target
     st = planning_map.step(tuple(float(v) for v in apex), tuple(float(v) for v in u), ground=h)
     j = 100.0 * math.hypot((st.apex[1] - h - target[0]) / sy, (st.apex[2] - target[1]) / sdx) if st.ok else math.inf
     return float(u[2]), j, j
+
+
+def _levels(cands: np.ndarray) -> np.ndarray:
+    """Start labels for the multi-start solve: the index of each start's ℓ_c1 value (0 if one control)."""
+    if cands.shape[1] < 2:
+        return np.zeros(len(cands), dtype=np.int64)
+    return np.unique(np.round(cands[:, 1], 12), return_inverse=True)[1].astype(np.int64).reshape(-1)

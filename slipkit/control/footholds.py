@@ -27,9 +27,10 @@ divided by 3 on an accepted one, stopping when the relative cost decrease falls 
 plan, or when the shifted plan fails, the two cheapest of that, a greedy sequence
 (each jump the scanned control best for that jump alone) and a scan of constant
 sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times the
-iterations, the better plan kept.  On the approximate maps every cost and Jacobian is one compiled call
-(:mod:`slipkit.aslip._planning`); any other map (the exact one) is rolled out with
-``step_batch(..., ground=)`` per jump for all candidates at once.
+iterations, the better plan kept.  On a map with a compiled planning path
+(:class:`~slipkit.maps.SupportsCompiledPlanning`: the approximate maps) every cost and
+Jacobian is one compiled call (``sequence_residuals``); any other map (the exact one) is
+rolled out with ``step_batch(..., ground=)`` per jump for all candidates at once.
 """
 from __future__ import annotations
 
@@ -41,27 +42,12 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..maps import ReturnMap, StepStatus
+from ..maps import ReturnMap, StepStatus, SupportsCompiledPlanning
 from ..terrain import Piecewise, check_terrain, flat
 from ._common import check_count, control_box, check_series, check_vector, tracking_map
+from ._kernels import FAIL_RES, FD_STEP, aim
 
 __all__ = ["FootholdPlanner", "FootholdLog", "run_footholds"]
-
-#: the compiled path runs its batch on all threads from this many candidates on
-PARALLEL_FROM = 64
-_FD = 1e-6
-
-
-def _compiled_backend(m: Any) -> tuple | None:
-    """(method, only_nl, P) when ``m`` is an approximate map the compiled rollout can run, else None."""
-    from ..aslip import _approx as KA
-    from ..aslip.maps import AslipApproxMap, YuLiCaiMap
-    if isinstance(m, AslipApproxMap):
-        return m._m, m._only, m._P
-    if isinstance(m, YuLiCaiMap):
-        return KA.METHOD_YLC, True, m._P
-    return None
-
 
 def _check_weight(name: str, w: Any) -> float:
     v = check_vector(name, w, 1, "eq. (19) weight")[0]
@@ -118,11 +104,7 @@ class FootholdPlanner:
         self._W = self._HI - self._LO
         p = planning_map.params
         self._ell0, self._g = float(p.ell0), float(p.g)
-        self._backend = _compiled_backend(planning_map)
-        if self._backend is not None:
-            from ..aslip._layout import OUTPUTS
-            self._recs = OUTPUTS.new(1 + 3 * N)
-            self._recs_scan = None
+        self._compiled = isinstance(planning_map, SupportsCompiledPlanning)
         self._warm: np.ndarray | None = None
         self.last_cost: float | None = None
         self.last_iterations = 0
@@ -147,30 +129,20 @@ class FootholdPlanner:
         N = self.horizon if horizon is None else int(horizon)
         U = np.ascontiguousarray(np.asarray(U, dtype=float).reshape(-1, 3 * N))
         B = U.shape[0]
+        x0, y0, dx0 = (float(v) for v in state)
+        if self._compiled:
+            R, nfail, XE = self.planning_map.sequence_residuals((x0, y0, dx0), U, N, terrain, footholds, int(j_prev),
+                                                                self.skip, float(y_des), self.w_y, self.w_xd)
+            self.last_ends = XE
+            return R, nfail
         R = np.empty((B, 2 * N + 1))
         nfail = np.empty(B, dtype=np.int64)
         XE = np.empty((B, 4))
         self.last_ends = XE
-        x0, y0, dx0 = (float(v) for v in state)
         sw_y, sw_xd = math.sqrt(self.w_y), math.sqrt(self.w_xd)
-        if self._backend is not None:
-            from ..aslip import _planning as KP
-            method, only, P = self._backend
-            recs = self._recs if B <= len(self._recs) else self._grow(B)
-            fn = KP.foothold_rows_par if B >= PARALLEL_FROM else KP.foothold_rows
-            fn(x0, y0, dx0, U, N, P, method, only, terrain.edges, terrain.heights, footholds, int(j_prev),
-               self.skip, float(y_des), sw_y, sw_xd, recs, R, nfail, XE)
-            return R, nfail
         return self._residuals_py(x0, y0, dx0, U, N, footholds, j_prev, y_des, terrain, R, nfail, XE, sw_y, sw_xd)
 
-    def _grow(self, B: int) -> np.ndarray:
-        from ..aslip._layout import OUTPUTS
-        if self._recs_scan is None or len(self._recs_scan) < B:
-            self._recs_scan = OUTPUTS.new(B)
-        return self._recs_scan
-
     def _residuals_py(self, x0, y0, dx0, U, N, F, j_prev, y_des, terrain, R, nfail, XE, sw_y, sw_xd):
-        from ..aslip._planning import FAIL_RES
         B = U.shape[0]
         S = np.tile([x0, y0, dx0], (B, 1))
         alive = np.ones(B, dtype=bool)
@@ -197,7 +169,7 @@ class FootholdPlanner:
                         alive[b] = False
                         nfail[b] = i
                         continue
-                    j = _aim_py(F, jp[b], ft[k], self.skip)
+                    j = int(aim(F, int(jp[b]), float(ft[k]), self.skip))
                     jp[b] = j
                     R[b, i] = ft[k] - F[j]
                     R[b, N + i] = sw_y * (ap[k, 1] - hs[b] - y_des)
@@ -319,7 +291,7 @@ def lm_box(resid: Any, u0: np.ndarray, LO: np.ndarray, W: np.ndarray, c0: float,
     while it < max_iter and cost >= atol:
         it += 1
         Z = np.repeat(z[None, :], n + 1, axis=0)
-        h = np.where(z + _FD <= 1.0, _FD, -_FD)
+        h = np.where(z + FD_STEP <= 1.0, FD_STEP, -FD_STEP)
         Z[1 + idx, idx] += h
         R, nfs = resid(LO + Z * W)
         r, nf = R[0], nfs[0]
@@ -353,21 +325,6 @@ def lm_box(resid: Any, u0: np.ndarray, LO: np.ndarray, W: np.ndarray, c0: float,
         if not accepted or rel < ftol or cost < atol:
             break
     return LO + z * W, cost, it
-
-
-def _aim_py(F: np.ndarray, j_prev: int, xf: float, skip: bool) -> int:
-    n = F.shape[0]
-    j = j_prev + 1
-    if j >= n:
-        return n - 1
-    if not skip:
-        return j
-    k = int(np.searchsorted(F, xf))
-    if k <= j:
-        return j
-    if k >= n:
-        return n - 1
-    return k if abs(F[k] - xf) < abs(F[k - 1] - xf) else k - 1
 
 
 @dataclass
@@ -445,7 +402,7 @@ def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, fo
         status.append(s.status)
         if not s.ok:
             break
-        j = _aim_py(F, jp, s.foot_x, planner.skip)
+        j = int(aim(F, jp, float(s.foot_x), planner.skip))
         jp = j
         foot.append(s.foot_x)
         aimed.append(j)

@@ -1,0 +1,285 @@
+"""Compiled planning machinery shared by every model (private; issue 8).
+
+Model-independent pieces of the planning path, compiled once, used by the
+controllers of :mod:`slipkit.control` and by the models' compiled planning
+rollouts (a model package imports these; nothing here imports a model):
+
+* :data:`FAIL_RES` — the residual a failed planned jump gets (10 m, or 10 in the
+  dimensionless eq. 16 residuals), so a failing candidate costs more than any
+  feasible one a planner sees;
+* :func:`aim` — which desired foothold a foot at x_f is scored against (eq. 19);
+* :func:`landing` — the first touchdown of a ballistic fall on a piecewise-constant
+  terrain (the algorithm of :meth:`slipkit.terrain.Piecewise.landing`);
+* :func:`make_box_lm` and :func:`make_start_solve` — factories that compile, for a
+  model's residual-rows kernel ``rows(U, args, R, ok)``, the projected
+  Levenberg–Marquardt of :func:`slipkit.control.footholds.lm_box` and a multi-start
+  solve on top of it (the pattern of :func:`slipkit.integrate.roots.make_illinois`).
+  ``rows`` fills the residual rows ``R`` (B, m) and a failure code per row ``ok``
+  (B,) for control rows ``U`` (B, n); rows whose code differs from the base row's
+  give no slope.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["FAIL_RES", "FD_STEP", "LAND_OK", "LAND_TRIPPED", "LAND_NOT_CLEAR", "aim", "landing", "make_box_lm",
+           "make_start_solve"]
+
+#: residual of a failed planned jump (and of every later jump of its sequence)
+FAIL_RES = 10.0
+#: forward-difference step of the Jacobians, as a fraction of the control box
+FD_STEP = 1e-6
+LAND_OK = 0
+LAND_TRIPPED = 1
+LAND_NOT_CLEAR = 2
+
+
+@njit(cache=True, error_model="numpy")
+def aim(F, j_prev, xf, skip):
+    """Index of the desired foothold (in increasing ``F``) a foot at ``xf`` is scored against.
+
+    Without ``skip``: the one after ``j_prev``; with ``skip``: the nearest one after
+    ``j_prev`` (footholds may be skipped, never revisited).  The last foothold once
+    they run out.
+    """
+    n = F.shape[0]
+    j = j_prev + 1
+    if j >= n:
+        return n - 1
+    if not skip:
+        return j
+    k = np.searchsorted(F, xf)
+    if k <= j:
+        return j
+    if k >= n:
+        return n - 1
+    return k if abs(F[k] - xf) < abs(F[k - 1] - xf) else k - 1
+
+
+@njit(cache=True, error_model="numpy")
+def landing(x_a, y_a, dx_a, th, ell0, g, edges, heights):
+    """(code, h, x_foot) of the first touchdown of the fall from apex (x_a, y_a, ẋ_a) with leg angle θ_TD.
+
+    ``code``: LAND_OK; LAND_TRIPPED (the foot met a riser; ``h`` is the contact height
+    on its face, a valid landing); LAND_NOT_CLEAR (the foot starts below the ground).
+    """
+    c = ell0 * math.cos(th)
+    s = ell0 * math.sin(th)
+    y0 = y_a - s
+    xf0 = x_a - c
+    i0 = np.searchsorted(edges, xf0, side="right")
+    i = i0
+    n = edges.shape[0]
+    t_in = 0.0
+    while True:
+        h = heights[i]
+        if y0 - 0.5 * g * t_in * t_in <= h:
+            if i == i0:
+                return LAND_NOT_CLEAR, h, xf0
+            return LAND_TRIPPED, y0 - 0.5 * g * t_in * t_in, xf0 + dx_a * t_in
+        t = math.sqrt(2.0 * (y0 - h) / g)
+        if i >= n or dx_a <= 0.0:
+            return LAND_OK, h, xf0 + dx_a * t
+        t_out = (edges[i] - xf0) / dx_a
+        if t <= t_out:
+            return LAND_OK, h, xf0 + dx_a * t
+        t_in = t_out
+        i += 1
+
+
+@njit(cache=True, error_model="numpy")
+def _spd_solve(M, b, out):
+    """Solve M x = b for a symmetric positive-definite M (Cholesky) into ``out``; False if M is not SPD."""
+    n = b.shape[0]
+    L = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            s = M[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            if i == j:
+                if not s > 0.0:
+                    return False
+                L[i, i] = math.sqrt(s)
+            else:
+                L[i, j] = s / L[j, j]
+    y = np.empty(n)
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * y[k]
+        y[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * out[k]
+        out[i] = s / L[i, i]
+    return True
+
+
+def make_box_lm(rows):
+    """Compile the projected Levenberg–Marquardt of ``lm_box`` for the residual kernel ``rows``.
+
+    The returned ``lm(u0, LO, W, args, m, c0, max_iter, ftol, atol) -> (u, cost, iterations)``
+    minimises Σ r² (``m`` residuals) over the box [LO, LO + W] scaled to the unit cube,
+    from ``u0`` whose cost is ``c0``: forward-difference Jacobian (step :data:`FD_STEP`
+    of the box, pointing inwards at the upper face), Marquardt's diagonal damping floored
+    at 1e-3 of its largest entry, damping x4 on a rejected step and /3 on an accepted one;
+    stops when the relative decrease falls below ``ftol``, the cost below ``atol`` or after
+    ``max_iter`` iterations.  The same algorithm as
+    :func:`slipkit.control.footholds.lm_box` (which calls ``rows`` from Python).
+    """
+    @njit(cache=True, error_model="numpy")
+    def lm(u0, LO, W, args, m, c0, max_iter, ftol, atol):
+        n = LO.shape[0]
+        z = np.empty(n)
+        for k in range(n):
+            z[k] = min(1.0, max(0.0, (u0[k] - LO[k]) / W[k]))
+        cost = c0
+        lam = 1e-4
+        it = 0
+        U = np.empty((n + 1, n))
+        R = np.empty((n + 1, m))
+        ok = np.empty(n + 1, dtype=np.int64)
+        Ut = np.empty((1, n))
+        Rt = np.empty((1, m))
+        okt = np.empty(1, dtype=np.int64)
+        h = np.empty(n)
+        Jm = np.empty((m, n))
+        g = np.empty(n)
+        A = np.empty((n, n))
+        M = np.empty((n, n))
+        D = np.empty(n)
+        dz = np.empty(n)
+        zn = np.empty(n)
+        while it < max_iter and cost >= atol:
+            it += 1
+            for k in range(n):
+                h[k] = FD_STEP if z[k] + FD_STEP <= 1.0 else -FD_STEP
+            for i in range(n + 1):
+                for k in range(n):
+                    U[i, k] = LO[k] + z[k] * W[k]
+            for k in range(n):
+                U[1 + k, k] = LO[k] + (z[k] + h[k]) * W[k]
+            rows(U, args, R, ok)
+            cost = 0.0
+            for j in range(m):
+                cost += R[0, j] * R[0, j]
+            for k in range(n):
+                same = ok[1 + k] == ok[0]
+                for j in range(m):
+                    Jm[j, k] = (R[1 + k, j] - R[0, j]) / h[k] if same else 0.0
+            dmax = 0.0
+            for a in range(n):
+                s = 0.0
+                for j in range(m):
+                    s += Jm[j, a] * R[0, j]
+                g[a] = s
+                for b in range(n):
+                    s = 0.0
+                    for j in range(m):
+                        s += Jm[j, a] * Jm[j, b]
+                    A[a, b] = s
+                dmax = max(dmax, A[a, a])
+            floor = 1e-3 * max(dmax, 1e-300)
+            for a in range(n):
+                D[a] = max(A[a, a], floor)
+            accepted = False
+            rel = 0.0
+            while lam < 1e10:
+                for a in range(n):
+                    for b in range(n):
+                        M[a, b] = A[a, b]
+                    M[a, a] += lam * D[a]
+                    g[a] = -g[a]
+                good = _spd_solve(M, g, dz)
+                for a in range(n):
+                    g[a] = -g[a]
+                if not good:
+                    lam *= 4.0
+                    continue
+                for k in range(n):
+                    zn[k] = min(1.0, max(0.0, z[k] + dz[k]))
+                    Ut[0, k] = LO[k] + zn[k] * W[k]
+                rows(Ut, args, Rt, okt)
+                cn = 0.0
+                for j in range(m):
+                    cn += Rt[0, j] * Rt[0, j]
+                if cn < cost:
+                    accepted = True
+                    rel = (cost - cn) / max(cost, 1e-300)
+                    for k in range(n):
+                        z[k] = zn[k]
+                    cost = cn
+                    lam = max(lam / 3.0, 1e-12)
+                    break
+                lam *= 4.0
+            if not accepted or rel < ftol or cost < atol:
+                break
+        u = np.empty(n)
+        for k in range(n):
+            u[k] = LO[k] + z[k] * W[k]
+        return u, cost, it
+    return lm
+
+
+def make_start_solve(rows, lm):
+    """Compile a multi-start solve over candidate starts for ``rows`` and its ``lm`` (:func:`make_box_lm`).
+
+    The returned ``solve(starts, levels, n_levels, LO, W, args, m, n_starts, max_iter, ftol, atol, reach)
+    -> (u, cost, found)`` evaluates every start (one ``rows`` call), takes the cheapest
+    feasible start of each level (``levels[b]`` in [0, n_levels): a label of the
+    starts, e.g. one per value of a control the cost is multimodal in), orders the
+    levels by that cost (ties: the lower start index) and refines the starts of the
+    ``n_starts`` cheapest levels in turn with ``lm``, stopping at the first plan with
+    cost <= ``reach``; returns the best plan (its cost re-evaluated; ``inf`` if it
+    fails).  ``found`` is False when no start is feasible (then ``u`` is the first start
+    and the caller decides).
+    """
+    @njit(cache=True, error_model="numpy")
+    def solve(starts, levels, n_levels, LO, W, args, m, n_starts, max_iter, ftol, atol, reach):
+        B, n = starts.shape
+        R = np.empty((B, m))
+        ok = np.empty(B, dtype=np.int64)
+        rows(starts, args, R, ok)
+        bestJ = np.full(n_levels, np.inf)
+        bestI = np.full(n_levels, -1)
+        for b in range(B):
+            if ok[b] == 1:
+                s = 0.0
+                for j in range(m):
+                    s += R[b, j] * R[b, j]
+                lv = levels[b]
+                if s < bestJ[lv]:
+                    bestJ[lv] = s
+                    bestI[lv] = b
+        order = np.argsort(bestJ, kind="mergesort")
+        u_best = starts[0].copy()
+        c_best = np.inf
+        found = False
+        Ut = np.empty((1, n))
+        Rt = np.empty((1, m))
+        okt = np.empty(1, dtype=np.int64)
+        for q in range(min(n_starts, n_levels)):
+            lv = order[q]
+            if bestI[lv] < 0:
+                break
+            found = True
+            u, _, _ = lm(starts[bestI[lv]], LO, W, args, m, bestJ[lv], max_iter, ftol, atol)
+            for k in range(n):
+                Ut[0, k] = u[k]
+            rows(Ut, args, Rt, okt)
+            c = np.inf
+            if okt[0] == 1:
+                c = 0.0
+                for j in range(m):
+                    c += Rt[0, j] * Rt[0, j]
+            if c < c_best or q == 0:
+                u_best, c_best = u, c
+            if c_best <= reach:
+                break
+        return u_best, c_best, found
+    return solve
