@@ -235,6 +235,10 @@ class SupportsCompiledPlanning(Protocol):
       -> (R, nfail, ends)``: eq. (19) residual rows (B, 2N + 1) of control sequences
       (B, 3N) on a :class:`~slipkit.terrain.Piecewise` terrain, the first failing jump per
       row (N: none) and each row's last apex and last aimed foothold (B, 4).
+    * ``solve_sequence(u0, c0, apex, horizon, terrain, footholds, j_prev, skip, y_des, w_y, w_xd, box,
+      max_iter, ftol, atol) -> (u, cost, iterations)``: the shared projected
+      Levenberg–Marquardt (:func:`slipkit.control._kernels.make_box_lm`) on those residuals,
+      compiled, from ``u0`` of cost ``c0``.
     * ``stance_lc2(apex, control, ground, target, n_scan, iters) -> (ℓ_c2, J_before, J_after)``:
       the in-stance ℓ_c2 update of Sec. VI-A (J in %, never worse than the planned ℓ_c2).
     """
@@ -249,6 +253,11 @@ class SupportsCompiledPlanning(Protocol):
     def sequence_residuals(self, apex: Any, U: np.ndarray, horizon: int, terrain: Any, footholds: np.ndarray,
                            j_prev: int, skip: bool, y_des: float, w_y: float,
                            w_xd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def solve_sequence(self, u0: np.ndarray, c0: float, apex: Any, horizon: int, terrain: Any,
+                       footholds: np.ndarray, j_prev: int, skip: bool, y_des: float, w_y: float, w_xd: float,
+                       box: tuple[np.ndarray, np.ndarray], max_iter: int, ftol: float,
+                       atol: float) -> tuple[np.ndarray, float, int]: ...
 
     def stance_lc2(self, apex: Any, control: Any, ground: float, target: Any, n_scan: int,
                    iters: int) -> tuple[float, float, float]: ...

@@ -220,3 +220,17 @@ def apex_rows_args(U, args, R, ok):
 apex_lm = make_box_lm(apex_rows_args)
 #: multi-start solve of eq. (16) for one jump (shared algorithm)
 apex_solve = make_start_solve(apex_rows_args, apex_lm)
+
+
+@njit(cache=True, error_model="numpy")
+def foothold_rows_args(U, args, R, nfail):
+    """:func:`foothold_rows` in the ``rows(U, args, R, ok)`` form of the shared optimiser (the failure
+    pattern is the first failing jump).  ``args`` = (x0, y0, ẋ0, N, P, method, only_nl, edges, heights, F,
+    j_prev, skip, y_des, √w_y, √w_ẋ, recs, XE)."""
+    x0, y0, dx0, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd, recs, XE = args
+    foothold_rows(x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
+                  recs, R, nfail, XE)
+
+
+#: projected Levenberg–Marquardt on the eq. (19) residuals of a control sequence (shared algorithm)
+foothold_lm = make_box_lm(foothold_rows_args)

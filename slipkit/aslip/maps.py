@@ -539,6 +539,21 @@ class _CompiledPlanning:
            ends)
         return R, nfail, ends
 
+    def solve_sequence(self, u0: np.ndarray, c0: float, apex: Any, horizon: int, terrain: Any,
+                       footholds: np.ndarray, j_prev: int, skip: bool, y_des: float, w_y: float, w_xd: float,
+                       box: tuple[np.ndarray, np.ndarray], max_iter: int, ftol: float,
+                       atol: float) -> tuple[np.ndarray, float, int]:
+        """The compiled eq. (19) least squares (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
+        N = int(horizon)
+        m, only = self._plan_method()
+        lo, w = box
+        args = (float(apex[0]), float(apex[1]), float(apex[2]), N, self._P, m, only, terrain.edges, terrain.heights,
+                footholds, int(j_prev), bool(skip), float(y_des), math.sqrt(w_y), math.sqrt(w_xd),
+                self._recs(3 * N + 1), np.empty((3 * N + 1, 4)))
+        u, c, it = KP.foothold_lm(np.ascontiguousarray(u0, dtype=float), lo, w, args, 2 * N + 1, float(c0),
+                                  int(max_iter), float(ftol), float(atol))
+        return u, float(c), int(it)
+
     def stance_lc2(self, apex: Any, control: Any, ground: float, target: Any, n_scan: int,
                    iters: int) -> tuple[float, float, float]:
         """The in-stance ℓ_c2 update (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""

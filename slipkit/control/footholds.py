@@ -28,8 +28,9 @@ plan, or when the shifted plan fails, the two cheapest of that, a greedy sequenc
 (each jump the scanned control best for that jump alone) and a scan of constant
 sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times the
 iterations, the better plan kept.  On a map with a compiled planning path
-(:class:`~slipkit.maps.SupportsCompiledPlanning`: the approximate maps) every cost and
-Jacobian is one compiled call (``sequence_residuals``); any other map (the exact one) is
+(:class:`~slipkit.maps.SupportsCompiledPlanning`: the approximate maps) the whole least
+squares is one compiled call (``solve_sequence``, the same algorithm as :func:`lm_box`);
+any other map (the exact one) is
 rolled out with ``step_batch(..., ground=)`` per jump for all candidates at once.
 """
 from __future__ import annotations
@@ -248,6 +249,12 @@ class FootholdPlanner:
         return np.concatenate(seq)
 
     def _lm(self, st, u0, r0, c0, nf0, F, jp, y_des, terrain, max_iter):
+        if self._compiled:
+            u, cost, it = self.planning_map.solve_sequence(u0, float(c0), st, self.horizon, terrain, F, jp, self.skip,
+                                                           y_des, self.w_y, self.w_xd, (self._LO, self._W), max_iter,
+                                                           self.ftol, self.atol)
+            self.last_iterations = it
+            return u, cost
         u, cost, it = lm_box(lambda U: self.residuals(st, U, F, jp, y_des, terrain), u0, self._LO, self._W,
                              float(c0), max_iter, self.ftol, self.atol)
         self.last_iterations = it
