@@ -4,8 +4,10 @@
 
 Medians on this machine, planning on the improved approximate map, plant = exact map
 with saturation.  Targets (issue 8): ApexController.control_for <= 1 ms per jump at
-equal or better J than the Nelder-Mead controller of today; in-stance ℓ_c2 update <=
-0.2 ms; foothold planner N = 6 <= 20 ms per jump (paper: 0.05 s).
+equal or better J than the Nelder-Mead controller of issue 7 (J = executed eq. 16 over
+the same closed-loop runs); in-stance ℓ_c2 update <= 0.2 ms; foothold planner N = 6 <=
+20 ms per jump (paper: 0.05 s).  Ratios: to the Nelder-Mead controller and to the
+issue's ~32 ms AdaptiveApexController.control_for.
 """
 from __future__ import annotations
 
@@ -20,11 +22,13 @@ from _common import machine, table
 from slipkit.aslip import AslipApproxMap, AslipExactMap
 from slipkit.aslip import _planning as KP
 from slipkit.aslip._layout import OUTPUTS
-from slipkit.control import ApexController, FootholdPlanner, run_footholds, run_jumps
+from slipkit.control import AdaptiveApexController, ApexController, FootholdPlanner, run_footholds, run_jumps
 from slipkit.control.apex import stance_lc2
 from slipkit.terrain import flat, step
 
 DEG = math.pi / 180
+#: AdaptiveApexController.control_for when issue 8 was filed (~210 one-row step_batch calls) [ms]
+BASELINE_MS = 32.0
 
 
 def footholds(start, n, rng, lo=0.3, hi=1.0):
@@ -38,34 +42,44 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--jumps", type=int, default=40)
     ap.add_argument("--horizons", default="1,2,3,4,5,6")
+    ap.add_argument("--runs", type=int, default=50, help="random closed-loop runs (8 jumps each) for the controllers")
     a = ap.parse_args()
     pm = AslipApproxMap(method="improved")
     plant = AslipExactMap(saturation=True)
     print(machine())
     rows = []
-    # 1. the one-step controller: today's Nelder-Mead and the batched Levenberg-Marquardt path
-    cases = ((1.4, 1.5), (1.8, 2.2), (1.2, 0.9), (2.2, 2.8), (1.1, 0.6), (2.4, 0.7), (1.6, 1.2), (2.0, 2.0))
+    # 1. the one-step controllers: Nelder-Mead (issue 7) and the default compiled LM path, over the same
+    # closed-loop runs: 8 fixed cases plus a.runs random (y, xdot) in Table I's box, each 8 jumps from its target
+    rng = np.random.default_rng(11)
+    cases = [(1.4, 1.5), (1.8, 2.2), (1.2, 0.9), (2.2, 2.8), (1.1, 0.6), (2.4, 0.7), (1.6, 1.2), (2.0, 2.0)]
+    cases += [(rng.uniform(1.1, 2.4), rng.uniform(0.6, 2.8)) for _ in range(a.runs)]
     res = {}
-    for solver in ("nelder-mead", "lm"):
-        ts, Js, Cs = [], [], []
-        for y, dx in cases:
-            ctl = ApexController(pm, solver=solver)
-            inner = ctl.control_for
+    for cls in (ApexController, AdaptiveApexController):
+        for solver in ("nelder-mead", None):
+            ts, Js, Cs = [], [], []
+            for y, dx in cases:
+                ctl = cls(pm, solver=solver)
+                inner = ctl.control_for
 
-            def timed(*args, _inner=inner):
-                t0 = time.perf_counter()
-                out = _inner(*args)
-                ts.append(time.perf_counter() - t0)
-                return out
-            ctl.control_for = timed
-            log = run_jumps(plant, ctl, (0.0, y, dx), (y, dx), 8)
-            Js += list(log.planned_cost)
-            Cs += list(log.cost)
-        res[solver] = np.median(ts)
-        rows.append([f"ApexController(solver={solver!r}).control_for", f"{1e3 * np.median(ts):.2f} ms",
-                     f"planned J median {np.median(Js):.2g} % (max {np.max(Js):.2g}); executed J mean "
-                     f"{np.mean(Cs):.2f} % (max {np.max(Cs):.2f})", "<= 1 ms at equal or better planned J"])
-    rows.append(["  ratio Nelder-Mead / LM", f"{res['nelder-mead'] / res['lm']:.0f}x", "", ""])
+                def timed(*args, _inner=inner):
+                    t0 = time.perf_counter()
+                    out = _inner(*args)
+                    ts.append(time.perf_counter() - t0)
+                    return out
+                ctl.control_for = timed
+                log = run_jumps(plant, ctl, (0.0, y, dx), (y, dx), 8)
+                Js += list(log.planned_cost)
+                Cs += list(log.cost)
+            name = ctl.solver
+            res[(cls.__name__, name)] = (np.median(ts), np.mean(Cs))
+            rows.append([f"{cls.__name__}(solver={name!r}).control_for", f"{1e3 * np.median(ts):.2f} ms",
+                         f"executed J mean {np.mean(Cs):.3f} % median {np.median(Cs):.3f} % over {len(Cs)} jumps "
+                         f"({len(cases)} runs); planned J max {np.max(Js):.2g} %", "<= 1 ms at equal or better J"])
+        t_nm, j_nm = res[(cls.__name__, "nelder-mead")]
+        t_lm, j_lm = res[(cls.__name__, "lm")]
+        rows.append([f"  {cls.__name__}: default vs Nelder-Mead", f"{t_nm / t_lm:.0f}x faster",
+                     f"J {j_lm:.3f} % vs {j_nm:.3f} % ({'equal or better' if j_lm <= j_nm else 'WORSE'}); "
+                     f"{BASELINE_MS / (1e3 * t_lm):.0f}x faster than the issue's ~{BASELINE_MS:.0f} ms", ""])
     # 2. in-stance update, compiled
     rng = np.random.default_rng(0)
     tt = []
@@ -78,7 +92,8 @@ def main() -> None:
         t0 = time.perf_counter()
         stance_lc2(pm, apx, u, h, (apx[1], apx[2]))
         tt.append(time.perf_counter() - t0)
-    rows.append(["in-stance ℓ_c2 update (stance_lc2, compiled)", f"{1e3 * np.median(tt):.3f} ms", "11-point scan + 24 golden",
+    rows.append(["in-stance ℓ_c2 update (stance_lc2, compiled)", f"{1e3 * np.median(tt):.3f} ms",
+                 f"11-point scan + 24 golden; {BASELINE_MS / (1e3 * np.median(tt)):.0f}x under the ~32 ms baseline",
                  "<= 0.2 ms"])
     # one approximate jump in the compiled path
     m, only, P = pm._m, pm._only, pm._P
@@ -102,7 +117,8 @@ def main() -> None:
             tc.append(time.perf_counter() - t0)
         rows.append([f"FootholdPlanner N = {N} per jump", f"{1e3 * np.median(lg.plan_time):.2f} ms",
                      f"mean error {100 * np.mean(lg.error):.2f} cm over {len(lg.error)} jumps; cost+Jacobian call "
-                     f"{1e6 * np.median(tc):.0f} µs", "<= 20 ms at N = 6"])
+                     f"{1e6 * np.median(tc):.0f} µs; {BASELINE_MS / (1e3 * np.median(lg.plan_time)):.1f}x the ~32 ms "
+                     "one-step baseline", "<= 20 ms at N = 6"])
     print(table(rows, ["what", "median", "notes", "target"]))
 
 

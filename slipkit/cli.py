@@ -27,10 +27,14 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("study_id")
     run.add_argument("--out", default="results", help="output folder (default: results)")
     run.add_argument("--quick", action="store_true", help="smaller sample sizes")
+    run.add_argument("--paper-size", action="store_true",
+                     help="the paper's sample sizes where full mode is smaller (e.g. 10,000 foothold jumps per map and N)")
     rep = sub.add_parser("reproduce", help="run every study and write report.md")
     rep.add_argument("--out", default="results", help="output folder (default: results)")
     rep.add_argument("--quick", action="store_true", help="smaller sample sizes (under 2 minutes)")
     rep.add_argument("--only", nargs="*", default=None, help="run only these study ids")
+    rep.add_argument("--paper-size", action="store_true",
+                     help="the paper's sample sizes where full mode is smaller (much longer than 15 minutes)")
     return ap
 
 
@@ -70,7 +74,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         err = _out_error(args.out)
         if err:
             return _fail(err)
-        res, folder = run_study(args.study_id, args.out, args.quick)
+        if args.quick and args.paper_size:
+            return _fail("--quick and --paper-size exclude each other")
+        res, folder = run_study(args.study_id, args.out, args.quick, args.paper_size)
         print(f"{args.study_id}: {res.elapsed_s:.2f} s -> {folder}")
         w = max([len(c.quantity) for c in res.comparisons] + [8])
         for c in res.comparisons:
@@ -87,7 +93,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         err = _out_error(args.out)
         if err:
             return _fail(err)
-        report = reproduce(args.out, quick=args.quick, only=args.only)
+        if args.quick and args.paper_size:
+            return _fail("--quick and --paper-size exclude each other")
+        report = reproduce(args.out, quick=args.quick, only=args.only, paper_size=args.paper_size)
         print(f"report: {report}")
         return 0
     return 2  # pragma: no cover

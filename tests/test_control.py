@@ -116,7 +116,7 @@ def test_apex_controller_plans_through_the_protocol_only(planner):
     wrapped = _ProtocolOnly(planner)
     u = ApexController(wrapped).control_for(START, (1.45, 2.1))
     assert wrapped.calls > 10                                   # the scan, then one call per Nelder–Mead point
-    np.testing.assert_array_equal(u, ApexController(planner).control_for(START, (1.45, 2.1)))
+    np.testing.assert_array_equal(u, ApexController(planner, solver="nelder-mead").control_for(START, (1.45, 2.1)))
 
 
 def test_deadbeat_controller_plans_through_the_protocol_only():

@@ -6,10 +6,10 @@ import pytest
 
 from slipkit import ParameterError, StepStatus
 from slipkit.aslip import AslipApproxMap, AslipExactMap
-from slipkit.control import _kernels as CK
-from slipkit.aslip._layout import OUTPUTS
 from slipkit.control import ApexController, FootholdPlanner, run_footholds, run_jumps
+from slipkit.control import _kernels as CK
 from slipkit.control.apex import stance_lc2
+from slipkit.maps import SupportsCompiledPlanning
 from slipkit.terrain import flat, rough, step
 
 DEG = math.pi / 180
@@ -69,7 +69,7 @@ def test_compiled_residuals_equal_the_generic_rollout():
     N = 3
     comp = FootholdPlanner(pm, horizon=N, skip=True)
     gen = FootholdPlanner(pm, horizon=N, skip=True)
-    gen._backend = None                        # force the step_batch rollout
+    gen._compiled = False                      # force the step_batch rollout
     rng = np.random.default_rng(0)
     U = np.stack([rng.uniform(97, 104, (200, N)) * DEG, rng.uniform(-0.03, 0.03, (200, N)),
                   rng.uniform(-0.03, 0.03, (200, N))], axis=-1).reshape(200, 3 * N)
@@ -90,6 +90,11 @@ def test_compiled_residuals_equal_the_generic_rollout():
     np.testing.assert_allclose(Rc[ok, :N], feet - F[jj], atol=1e-12)
     np.testing.assert_allclose(Rc[ok, N:2 * N], math.sqrt(0.8) * (ap[:, 1] - hs - 1.4), atol=1e-12)
     assert Rc[ok, 2 * N] == pytest.approx(ap[-1, 2] - ap[-2, 2], abs=1e-12)
+    # the compiled least squares (solve_sequence) is lm_box's algorithm: the same plan from the same start
+    uc = comp.plan((0.0, 1.5, 1.4), F, -1, 1.4, terr)
+    ug = gen.plan((0.0, 1.5, 1.4), F, -1, 1.4, terr)
+    np.testing.assert_allclose(uc, ug, atol=1e-7)
+    assert comp.last_cost == pytest.approx(gen.last_cost, rel=1e-5, abs=1e-12)
 
 
 @pytest.mark.parametrize("N", [1, 3])
@@ -133,11 +138,13 @@ def test_stance_update_never_makes_the_planned_cost_worse():
     # direct, compiled and generic paths, random touchdowns
     rng = np.random.default_rng(4)
 
-    class Proxy:                                   # not an AslipApproxMap: the generic path
+    class Proxy:                                   # no compiled planning path: the generic path
         def __init__(self, m):
             self._m = m
 
         def __getattr__(self, k):
+            if k in ("apex_residuals", "solve_apex", "sequence_residuals", "solve_sequence", "stance_lc2"):
+                raise AttributeError(k)
             return getattr(self._m, k)
     improved = 0
     for _ in range(25):
@@ -145,6 +152,7 @@ def test_stance_update_never_makes_the_planned_cost_worse():
         u = (rng.uniform(95, 115) * DEG, rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05))
         h = rng.uniform(-0.5, 0.3)
         tgt = (a[1], a[2])
+        assert isinstance(pm, SupportsCompiledPlanning) and not isinstance(Proxy(pm), SupportsCompiledPlanning)
         for mm in (pm, Proxy(pm)):
             l2, j0, j1 = stance_lc2(mm, a, u, h, tgt)
             assert j1 <= j0
@@ -209,8 +217,9 @@ def test_bad_terrain_and_planner_arguments_raise_naming_them():
 def test_lm_apex_controller_plans_at_least_as_well_as_nelder_mead():
     pm = AslipApproxMap(method="improved")
     for y, dx, ty, tdx in ((1.4, 1.5, 1.45, 1.6), (1.8, 2.2, 1.7, 2.0), (1.2, 0.9, 1.25, 1.0)):
-        nm = ApexController(pm)
-        lm = ApexController(pm, solver="lm")
+        nm = ApexController(pm, solver="nelder-mead")
+        lm = ApexController(pm)                       # the default on a map with the compiled path
+        assert lm.solver == "lm"
         u_nm = nm.control_for((0.0, y, dx), (ty, tdx))
         u_lm = lm.control_for((0.0, y, dx), (ty, tdx))
         assert lm.last_reachable and lm.last_cost <= max(nm.last_cost, 1e-8)
@@ -219,6 +228,24 @@ def test_lm_apex_controller_plans_at_least_as_well_as_nelder_mead():
         assert np.all(u_lm >= lm._lo) and np.all(u_lm <= lm._hi) and u_nm.shape == u_lm.shape
     with pytest.raises(ParameterError, match="solver"):
         ApexController(pm, solver="bfgs")
+    # a map without the compiled path keeps Nelder–Mead as the default
+    assert ApexController(AslipExactMap()).solver == "nelder-mead"
+
+
+def test_compiled_apex_solve_is_the_generic_lm_algorithm():
+    """ApexController(solver="lm"): one compiled call on the approximate map, the same plan through step_batch."""
+    pm = AslipApproxMap(method="improved")
+    for y, dx, ty, tdx in ((1.4, 1.5, 1.45, 1.6), (2.1, 0.8, 2.0, 1.0), (1.3, 2.6, 1.35, 2.4), (1.5, 1.5, 3.0, 0.5)):
+        comp = ApexController(pm, solver="lm")
+        gen = ApexController(pm, solver="lm")
+        gen._compiled = False                      # force the step_batch path
+        uc = comp.control_for((0.0, y, dx), (ty, tdx))
+        ug = gen.control_for((0.0, y, dx), (ty, tdx))
+        # rounding (Cholesky vs LAPACK) moves the end point along the curve of exact plans by up to ~1e-4
+        np.testing.assert_allclose(uc, ug, atol=1e-3)
+        assert comp.last_reachable == gen.last_reachable
+        assert comp.last_cost == pytest.approx(gen.last_cost, rel=1e-6, abs=1e-9)
+    assert not comp.last_reachable                 # the last target is out of reach of one jump
 
 
 def test_drop_margin_survives_the_fig19_drop():
@@ -231,7 +258,9 @@ def test_drop_margin_survives_the_fig19_drop():
     assert runs[0.0].status[0] == StepStatus.SPRING_BOTTOM_OUT          # PAPER-NOTES' prediction
     assert all(s == StepStatus.OK for s in runs[0.6].status) and runs[0.6].cost[-1] < 1.0
     with pytest.raises(ParameterError, match="drop_margin"):
-        ApexController(pm, drop_margin=0.5)                              # needs solver="lm"
+        ApexController(pm, solver="nelder-mead", drop_margin=0.5)        # needs solver="lm"
+    with pytest.raises(ParameterError, match="drop_margin"):
+        ApexController(AslipExactMap(), solver="lm", drop_margin=0.5)    # and the compiled path
     with pytest.raises(ParameterError, match="drop_margin"):
         ApexController(pm, solver="lm", drop_margin=-0.1)
 
@@ -239,7 +268,7 @@ def test_drop_margin_survives_the_fig19_drop():
 def test_exact_map_planner_runs_through_the_generic_path():
     plant = AslipExactMap(saturation=True)
     pl = FootholdPlanner(AslipExactMap(saturation=True, track_work=False), horizon=2)
-    assert pl._backend is None
+    assert not pl._compiled and not isinstance(pl.planning_map, SupportsCompiledPlanning)
     F = 0.55 + np.cumsum(np.full(10, 0.7))
     log = run_footholds(plant, pl, (0.0, 1.4, 1.2), F, 1.4, 3)
     assert len(log.error) == 3 and np.all(log.error[1:] < 0.05)

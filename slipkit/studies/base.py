@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import inspect
 import platform
 import time
 from dataclasses import dataclass, field
@@ -20,6 +21,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .._version import __version__
+from ..errors import ParameterError
 
 __all__ = ["Comparison", "StudyResult", "Study", "register", "studies", "get_study", "run_study", "jsonable"]
 
@@ -194,7 +196,13 @@ def get_study(study_id: str) -> Study:
     return all_[study_id]
 
 
-def run_study(study_id: str, out: Path | str, quick: bool = False) -> tuple[StudyResult, Path]:
+def takes_paper_size(st: Study) -> bool:
+    """Whether the study's ``run`` takes ``paper_size`` (a larger, paper-sized full mode)."""
+    return "paper_size" in inspect.signature(st.run).parameters
+
+
+def run_study(study_id: str, out: Path | str, quick: bool = False,
+              paper_size: bool = False) -> tuple[StudyResult, Path]:
     """Run one study, write its data and figure under ``out/<id>/``; return (result, folder).
 
     Parameters
@@ -205,10 +213,16 @@ def run_study(study_id: str, out: Path | str, quick: bool = False) -> tuple[Stud
         Output folder.
     quick : bool
         Smaller sample sizes (tests and CI).
+    paper_size : bool
+        The paper's full sample sizes where the default full mode is smaller to keep
+        ``slipkit reproduce`` within its time budget (passed to studies whose ``run``
+        takes ``paper_size``; the others ignore it).  Not with ``quick``.
     """
     st = get_study(study_id)
+    if quick and paper_size:
+        raise ParameterError("quick and paper_size exclude each other")
     t0 = time.perf_counter()
-    res = st.run(quick)
+    res = st.run(quick, paper_size=True) if paper_size and takes_paper_size(st) else st.run(quick)
     res.elapsed_s = time.perf_counter() - t0
     res.config.setdefault("quick", quick)
     folder = Path(out) / study_id

@@ -21,7 +21,7 @@ def _bar(i: int, n: int, label: str, stream: TextIO, t0: float) -> None:
 
 
 def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = None,
-              stream: TextIO | None = None) -> Path:
+              stream: TextIO | None = None, paper_size: bool = False) -> Path:
     """Run every registered study (or ``only`` those) and write ``out/report.md``.
 
     Parameters
@@ -34,6 +34,9 @@ def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = Non
         Study ids to run (at least one; an unknown id raises ``ParameterError``).
     stream : file, optional
         Where the progress bar goes (default stderr).
+    paper_size : bool
+        The paper's sample sizes in the studies that shrink them to fit the time budget
+        (:func:`~slipkit.studies.base.run_study`); much longer.
     """
     stream = sys.stderr if stream is None else stream
     known = studies()
@@ -47,13 +50,13 @@ def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = Non
     out.mkdir(parents=True, exist_ok=True)
     todo = [s for s in known.values() if only is None or s.study_id in only]
     lines = [f"# slipkit {__version__} — paper reproduction report", "",
-             f"Settings: {'quick (reduced sample sizes)' if quick else 'full (paper sample sizes)'}.", "",
+             f"Settings: {'quick (reduced sample sizes)' if quick else 'full, paper sample sizes' if paper_size else 'full (paper sample sizes where they fit the time budget; --paper-size for all)'}.", "",
              "Each section: the figure, the paper's numbers next to ours, and the decisions that matter.",
              "Data (CSV/JSON with parameters, seed and version) sits next to each figure.", ""]
     t0 = time.perf_counter()
     for i, st in enumerate(todo):
         _bar(i, len(todo), st.study_id, stream, t0)
-        res, folder = run_study(st.study_id, out, quick)
+        res, folder = run_study(st.study_id, out, quick, paper_size)
         rel = folder.relative_to(out)
         lines += [f"## {st.study_id} — {st.title}", "", f"Reproduces: {st.source}. Run time {res.elapsed_s:.2f} s.", "",
                   f"![{st.study_id}]({rel.as_posix()}/figure.png)", ""]

@@ -80,21 +80,27 @@ def _plot(res: StudyResult):
 
 @register("aslip-foothold-horizon", "Foothold planning: error and planning time vs horizon",
           "seeds/001 Sec. V-C, eq. (19), Figs. 16-17", _plot)
-def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
+def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> StudyResult:
     from ...control import FootholdPlanner
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
     horizons = (1, 2, 3, 4, 5, 6)
-    # full mode: 1,000 jumps per N on the improved map, 300 on the paper map (its long-horizon plans are 10x
-    # slower: its compounding errors make the least squares work harder); not the paper's 10,000 (time budget)
-    n_jumps = {"improved": 20, "paper": 20} if quick else {"improved": 1000, "paper": 300}
-    exact_cfg = {2: 4} if quick else {1: 30, 2: 30}
+    # full mode: 2,000 jumps per N on the improved map, 500 on the paper map (its long-horizon plans are ~3x
+    # slower: its compounding errors make the least squares work harder); the paper's 10,000 per (map, N) with
+    # paper_size (`--paper-size`): measured ~0.3 s per jump over the 12 (map, N) runs on this 2-core machine
+    # (loaded), i.e. ~1 h, far over the 15-minute budget of `slipkit reproduce`
+    if paper_size:
+        n_jumps = {"improved": 10000, "paper": 10000}
+        exact_cfg = {1: 500, 2: 500}
+    else:
+        n_jumps = {"improved": 20, "paper": 20} if quick else {"improved": 2000, "paper": 500}
+        exact_cfg = {2: 4} if quick else {1: 30, 2: 30}
     seg = 100
     res = StudyResult("aslip-foothold-horizon", params=params_dict(p), seed=SEED,
                       config=dict(terrain="flat", spacing_ell0=[0.3, 1.0], start=list(START), y_des=Y_DES,
                                   w_y=0.8, w_xd=1.0, skip=False, horizons=list(horizons),
                                   jumps_per_N=n_jumps, jumps_exact_planner=exact_cfg,
-                                  segment=seg, plant="exact map with actuator saturation",
+                                  segment=seg, plant="exact map with actuator saturation", paper_size=paper_size,
                                   first_foothold="where the start apex lands with θ_TD = 100°"))
     rows = dict(map=[], N=[], jumps=[], mean_error_cm=[], median_error_cm=[], mean_plan_time_s=[],
                 median_plan_time_s=[], failed_segments=[])
@@ -132,14 +138,16 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
     im6, pa6 = summary[("improved", 6)], summary[("paper", 6)]
     res.compare("mean foothold error, numeric (exact-map) planner, N = 2 [cm]", "3.64 (10,000 jumps)",
                 f"{100 * np.mean(ex2[0]):.2f} over {len(ex2[0])} jumps" if ex2 is not None and len(ex2[0]) else "n/a",
-                "the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
-                "time budget; it plans on the plant's own model, so its error is the horizon's alone")
+                "the exact-map planner is rolled out through step_batch (not compiled; the integration dominates): "
+                "only a few jumps fit the time budget (--paper-size: 500); it plans on the plant's own model, so its error is the horizon's alone")
     res.compare("mean foothold error, approximate planner, N = 6 [cm]", "0.45 (10,000 jumps)",
                 f"improved {100 * np.mean(im6[0]):.3f}, paper {100 * np.mean(pa6[0]):.2f} "
                 f"over {len(im6[0])} / {len(pa6[0])} jumps",
-                f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole `slipkit reproduce` "
-                "must stay under 15 min; "
-                "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)")
+                (f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N (the paper's size, --paper-size); "
+                 if paper_size else f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole "
+                 "`slipkit reproduce` must stay under 15 min (`slipkit study run aslip-foothold-horizon --paper-size` "
+                 "runs the paper's 10,000 per map and N, ~1 h); ")
+                + "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)")
     best = min(((N, float(np.mean(summary[("improved", N)][0]))) for N in horizons if len(summary[("improved", N)][0])),
                key=lambda v: v[1])
     res.compare("error vs horizon, improved map", "decreases with N (Figs. 16-17)",
@@ -161,8 +169,11 @@ def aslip_foothold_horizon(quick: bool = False) -> StudyResult:
         "w_y = 0.8, w_ẋ = 1 (Fig. 21's), no skipping (each jump aims at the next foothold); the first desired "
         "foothold is where the start apex lands with θ_TD = 100°, then spacings U(0.3, 1.0) ℓ0.",
         "Runs are 100-jump segments with fresh footholds; a failed jump ends its segment and is counted by status; "
-        "full mode: 1,000 jumps per N on the improved map, 300 on the paper map, 30 for the exact-map planner "
-        "(N = 1, 2), not the paper's 10,000 (time budget).",
+        f"This run: {n_jumps['improved']:,} jumps per N on the improved map, {n_jumps['paper']:,} on the paper map, "
+        + ", ".join(f"{n} for the exact-map planner at N = {N}" for N, n in exact_cfg.items())
+        + (" (the paper's 10,000 per approximate map and N: --paper-size)." if paper_size else
+           "; full mode is smaller than the paper's 10,000 per (map, N) to keep `slipkit reproduce` under 15 min, "
+           "`--paper-size` runs the paper's 10,000 (about 1 h on this machine)."),
         "Optimiser: projected Levenberg–Marquardt on eq. (19) with a forward-difference Jacobian, receding "
         "horizon, shifted warm start; cold starts from a greedy sequence and a constant-control scan.",
     ]
