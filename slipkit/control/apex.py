@@ -318,10 +318,41 @@ class ApexController:
                 u, cost = ut, ct
             if cost <= self.reach_tol:
                 break
+        if math.isfinite(cost) and cost > self.reach_tol:
+            u, cost = self._polish(apex, tgt, u, cost)
         self._last = u
         self.last_cost = cost
         self.last_reachable = bool(cost <= self.reach_tol)
         return u
+
+    def _polish(self, apex: np.ndarray, tgt: np.ndarray, u0: np.ndarray, c0: float) -> tuple[np.ndarray, float]:
+        """Bounded Nelder–Mead from the best LM plan ``u0`` (cost ``c0`` [%]) when no start reached the target.
+
+        The LM stops at the edge of the failure region: a step into it is rejected and a
+        finite-difference perturbation across it gets no slope, so where the plans that
+        reach the target lie along a narrow feasible corridor (a drop margin, the
+        bottom-out bound), every damped step leaves it and the LM stalls far from the
+        target.  Nelder–Mead on the same cost with failures penalised as in the
+        Nelder–Mead solver (``FAIL_COST`` + distance to the box centre) slides along that
+        edge.  One compiled residual call per evaluation (≈ 10 µs); the better plan is kept,
+        so the planned cost never gets worse.  Only the unreachable jumps pay it.
+        """
+        fail = max(FAIL_COST, 2.0 * c0)
+        lo, hi, centre = self._lo, self._hi, self._centre
+        U1 = np.empty((1, len(self.bounds)))
+
+        def f(u: np.ndarray) -> float:
+            np.clip(u, lo, hi, out=U1[0])
+            R, ok = self._resid(apex, tgt, U1)
+            if ok[0]:
+                return 100.0 * math.sqrt(float(R[0] @ R[0]))
+            return float(fail + np.linalg.norm(U1[0] - centre))
+        r = optimize.minimize(f, np.asarray(u0, dtype=float), method="Nelder-Mead", bounds=self.bounds,
+                              options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600))
+        u = np.clip(r.x, lo, hi)
+        R, ok = self._resid(apex, tgt, u[None, :])
+        c = 100.0 * math.sqrt(float(R[0] @ R[0])) if ok[0] else math.inf
+        return (u, c) if c < c0 else (np.asarray(u0, dtype=float), c0)
 
     def observe(self, state: Any, control: Any, next_state: Any) -> None:
         """Feedback after a jump (unused by the plain controller).
