@@ -6,7 +6,7 @@ import pytest
 
 from slipkit import ParameterError, StepStatus
 from slipkit.aslip import AslipApproxMap, AslipExactMap
-from slipkit.control import ApexController, FootholdPlanner, run_footholds, run_jumps
+from slipkit.control import AdaptiveApexController, ApexController, FootholdPlanner, run_footholds, run_jumps
 from slipkit.control import _kernels as CK
 from slipkit.control.apex import stance_lc2
 from slipkit.maps import SupportsCompiledPlanning
@@ -230,6 +230,23 @@ def test_lm_apex_controller_plans_at_least_as_well_as_nelder_mead():
         ApexController(pm, solver="bfgs")
     # a map without the compiled path keeps Nelder–Mead as the default
     assert ApexController(AslipExactMap()).solver == "nelder-mead"
+
+
+def test_warm_start_keeps_the_operating_point_on_the_curve_of_exact_plans():
+    """warm_start: the next plan reaches the target at least as near the previous plan as the scan's plan does."""
+    pm = AslipApproxMap(method="improved")
+    assert AdaptiveApexController(pm).warm_start and not ApexController(pm).warm_start
+    warm, scan = ApexController(pm, warm_start=True), ApexController(pm)
+    w = warm._hi - warm._lo
+    u1 = warm.control_for((0.0, 1.2, 1.0), (1.2, 1.0))
+    for dy in (0.01, -0.02, 0.03):                  # nearby states: the plan moves along the curve
+        u2 = warm.control_for((0.0, 1.2 + dy, 1.0), (1.2, 1.0))
+        us = scan.control_for((0.0, 1.2 + dy, 1.0), (1.2, 1.0))
+        assert warm.last_reachable and scan.last_reachable
+        assert np.max(np.abs(u2 - u1) / w) <= np.max(np.abs(us - u1) / w) + 1e-9
+        u1 = u2
+    with pytest.raises(ParameterError, match="warm_start"):
+        ApexController(pm, warm_start="yes")
 
 
 def test_compiled_apex_solve_is_the_generic_lm_algorithm():

@@ -121,13 +121,22 @@ class ApexController:
         compiled path the whole solve is one compiled call
         (:func:`slipkit.control._kernels.make_start_solve`); on any other map every cost and
         Jacobian is one ``step_batch``.  Ties (3 inputs, 2 targets: a curve of plans reach the
-        target) are broken by the scan: the plan is the one the damped steps reach from the
-        cheapest scanned start, deterministic.  The previous plan is *not* a start (unlike
-        Nelder–Mead's scan): started there, the plan slides along that curve to the nearest
-        point and keeps it jump after jump, and where on the curve the plan sits decides the
-        executed error (the planning map's error varies along it by ~10x); measured over 400
-        closed-loop jumps (docs/decisions.md), warm-started LM executed J 0.81 % mean vs
-        0.59 % from the scan (Nelder–Mead 0.64 %).
+        target) are broken by the start (see ``warm_start``).  When no start reaches the
+        target, the best plan is polished by a bounded Nelder–Mead on the same compiled cost
+        (the LM stalls at the edge of a failure region, see :meth:`_polish`).
+    warm_start : bool or None, optional
+        ``solver="lm"`` only: whether the previous jump's plan is the first start (alone; the
+        scan tiers follow if it does not reach the target).  From it the damped steps reach
+        the nearest plan on the curve of plans that reach the target, so the operating
+        point stays put from jump to jump; from the scan it is wherever the cheapest
+        scanned start leads.  None (default): False here, True in
+        :class:`AdaptiveApexController`.  Why (docs/decisions.md): without feedback the
+        executed error is the planning map's error at the chosen point, which varies along
+        the curve by ~10x, and a warm start keeps whatever point the first jump found
+        (measured over bench_planning's 464 closed-loop jumps: executed J 0.66 % warm vs
+        0.59 % scan); the adaptive update (eqs. 17-18) learns the map's bias *at the
+        operating point*, which is worth most when the point does not move (0.12 % warm vs
+        0.22 % scan).
     drop_margin : float, optional
         Height uncertainty [m] (``solver="lm"`` on a map with the compiled path only; default 0): a
         control counts as failing unless its jump also succeeds when it lands
@@ -135,10 +144,18 @@ class ApexController:
         beyond the paper); when no scanned control survives the margin, the plan ignores it.
     """
 
+    #: ``warm_start=None`` means this (see ``warm_start``)
+    _WARM_START = False
+
     def __init__(self, planning_map: ReturnMap, theta_bounds: tuple[float, float] | None = None,
                  n_scan: int = 9, xatol: float = 1e-6, reach_tol: float = REACH_TOL,
-                 solver: str | None = None, drop_margin: float = 0.0) -> None:
+                 solver: str | None = None, drop_margin: float = 0.0, warm_start: bool | None = None) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
+        if warm_start is None:
+            warm_start = self._WARM_START
+        if not isinstance(warm_start, (bool, np.bool_)):
+            raise ParameterError(f"warm_start = {warm_start!r}; allowed True, False or None (the class default)")
+        self.warm_start = bool(warm_start)
         self._compiled = isinstance(planning_map, SupportsCompiledPlanning)
         if solver is None:
             solver = "lm" if self._compiled else "nelder-mead"
@@ -309,10 +326,15 @@ class ApexController:
             axes = [np.linspace(a, b, 2 * self._n_scan - 1) for a, b in self.bounds]
             self._fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
             self._fine_levels = _levels(self._fine)
-        # starts in tiers, stopping at the first reachable plan: the n_scan scan, then the twice-finer
-        # scan; the previous plan is not a start (see the class docstring: the tie-break would stick)
+        # starts in tiers, stopping at the first reachable plan: the previous plan alone (warm_start),
+        # the n_scan scan, then the twice-finer scan (see the class docstring, warm_start)
+        tiers = [(self._grid, self._grid_levels), (self._fine, self._fine_levels)]
+        # only a reachable previous plan is an operating point (an unreachable one is a transient the
+        # adaptation did not learn at: anti-windup)
+        if self.warm_start and self._last is not None and self.last_reachable:
+            tiers.insert(0, (self._last[None, :], np.zeros(1, dtype=np.int64)))
         u, cost = None, math.inf
-        for cands, levels in ((self._grid, self._grid_levels), (self._fine, self._fine_levels)):
+        for cands, levels in tiers:
             ut, ct = self._lm_from(apex, tgt, cands, levels)
             if u is None or ct < cost:
                 u, cost = ut, ct
@@ -390,12 +412,19 @@ class AdaptiveApexController(ApexController):
     solver : str, optional
         "lm", "nelder-mead" or None (default: "lm" on a map with a compiled planning path,
         else "nelder-mead"; see :class:`ApexController`).
+    warm_start : bool or None, optional
+        ``solver="lm"``: start from the previous plan first; None (default) is True here:
+        the adapted target corrects the planning map's bias at the operating point the
+        update was learned at, so the plan should not wander along the curve of
+        equivalent plans (see :class:`ApexController`).
     """
+
+    _WARM_START = True
 
     def __init__(self, planning_map: ReturnMap, sigma: tuple[float, ...] | None = None,
                  theta_bounds: tuple[float, float] | None = None, n_scan: int = 9, xatol: float = 1e-6,
-                 reach_tol: float = REACH_TOL, solver: str | None = None) -> None:
-        super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol, solver)
+                 reach_tol: float = REACH_TOL, solver: str | None = None, warm_start: bool | None = None) -> None:
+        super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol, solver, warm_start=warm_start)
         n_out = len(self.scales)
         if sigma is None:
             sigma = (0.8,) * n_out        # the paper's σ1 = σ2 = 0.8
