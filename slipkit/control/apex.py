@@ -13,7 +13,9 @@ Three inputs for two targets: the minimiser is not unique.  Ties are broken by t
 search itself, made deterministic.  Two solvers (``solver``): the default on a map
 with a compiled planning path (:class:`~slipkit.maps.SupportsCompiledPlanning`) is a
 multi-start Levenberg–Marquardt from the cheapest points of a batched scan of the
-control box, one compiled call per plan (≈ 0.3 ms); "nelder-mead" (the default on any
+control box, one compiled call per plan (≈ 0.3 ms), in the adaptive controller first from
+the previous reachable plan (``warm_start``: the operating point the adaptation learned
+at stays put), polished by Nelder–Mead when no start reaches; "nelder-mead" (the default on any
 other map) starts a bounded Nelder–Mead at the cheapest point of the same scan plus
 the previous jump's solution (warm start).  When the plan does not reach the target
 (cost above ``reach_tol``), either search is repeated once from a scan twice as fine
