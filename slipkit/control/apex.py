@@ -127,10 +127,12 @@ class ApexController:
         target, the best plan is polished by a bounded Nelder–Mead on the same compiled cost
         (the LM stalls at the edge of a failure region, see :meth:`_polish`).
     warm_start : bool or None, optional
-        ``solver="lm"`` only: whether the previous jump's plan is the first start (alone; the
-        scan tiers follow if it does not reach the target).  From it the damped steps reach
-        the nearest plan on the curve of plans that reach the target, so the operating
-        point stays put from jump to jump; from the scan it is wherever the cheapest
+        ``solver="lm"`` only: whether the previous jump's plan, if it was reachable, is the
+        first start (alone, the scan tiers follow if it does not reach the target), refined
+        with ℓ_c1 held at its value: (θ_TD, ℓ_c2) for the two targets is locally unique, so
+        the operating point on the curve of plans that reach the target stays put from jump
+        to jump (a free warm start drifts along the curve as the commanded target moves,
+        and the adaptation then oscillates); from the scan it is wherever the cheapest
         scanned start leads.  None (default): False here, True in
         :class:`AdaptiveApexController`.  Why (docs/decisions.md): without feedback the
         executed error is the planning map's error at the chosen point, which varies along
@@ -278,24 +280,25 @@ class ApexController:
         R[ok == 0] = FAIL_RES
         return R, ok
 
-    def _lm_from(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray, levels: np.ndarray
-                 ) -> tuple[np.ndarray, float]:
+    def _lm_from(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray, levels: np.ndarray,
+                 box: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, float]:
         """The best plan from the starts ``cands`` (see the class docstring, ``solver``) and its cost [%]."""
         tol = (self.reach_tol / 100.0) ** 2 * 1e-12
         reach = (self.reach_tol / 100.0) ** 2
         if self._compiled:
             u, c, found = self.planning_map.solve_apex(cands, levels, apex, tgt, 0.0,
                                                        self.drop_margin if self._robust else 0.0,
-                                                       (self._lo, self._hi - self._lo), self._n_starts, 60, 1e-14, tol, reach)
+                                                       box or (self._lo, self._hi - self._lo), self._n_starts, 60, 1e-14,
+                                                       tol, reach)
         else:
-            u, c, found = self._lm_from_py(apex, tgt, cands, levels, tol, reach)
+            u, c, found = self._lm_from_py(apex, tgt, cands, levels, tol, reach, box)
         if not found:
             # nothing feasible: the control nearest the box centre, as the Nelder–Mead path
             return cands[int(np.argmin(np.linalg.norm(cands - self._centre, axis=1)))].copy(), math.inf
         return np.asarray(u, dtype=float), 100.0 * math.sqrt(c) if math.isfinite(c) else math.inf
 
     def _lm_from_py(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray, levels: np.ndarray, tol: float,
-                    reach: float) -> tuple[np.ndarray, float, bool]:
+                    reach: float, box: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, float, bool]:
         """The algorithm of :func:`slipkit.control._kernels.make_start_solve`, one ``step_batch`` per call."""
         from .footholds import lm_box
         R, ok = self._resid(apex, tgt, cands)
@@ -308,7 +311,8 @@ class ApexController:
         firsts.sort(key=lambda i: (J[i], levels[i]))
         best, cbest = cands[0], math.inf
         for q, b in enumerate(firsts[:self._n_starts]):
-            u, _, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], self._lo, self._hi - self._lo,
+            lo_b, w_b = box or (self._lo, self._hi - self._lo)
+            u, _, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], lo_b, w_b,
                              float(J[b]), 60, 1e-14, tol)
             R1, ok1 = self._resid(apex, tgt, u[None, :])
             c = float(R1[0] @ R1[0]) if ok1[0] else math.inf
@@ -336,8 +340,16 @@ class ApexController:
         if self.warm_start and self._last is not None and self.last_reachable:
             tiers.insert(0, (self._last[None, :], np.zeros(1, dtype=np.int64)))
         u, cost = None, math.inf
-        for cands, levels in tiers:
-            ut, ct = self._lm_from(apex, tgt, cands, levels)
+        for k, (cands, levels) in enumerate(tiers):
+            box = None
+            if k == 0 and len(tiers) == 3 and len(self.bounds) == 3:
+                # the warm tier holds ℓ_c1 at the previous plan's value: with (θ_TD, ℓ_c2) for the two
+                # targets the plan is locally unique, so the point on the curve of exact plans stays put
+                # (a free warm start drifts along it as the commanded target moves)
+                lo_b, w_b = self._lo.copy(), self._hi - self._lo
+                lo_b[1], w_b[1] = float(cands[0, 1]), 1e-12
+                box = (lo_b, w_b)
+            ut, ct = self._lm_from(apex, tgt, cands, levels, box)
             if u is None or ct < cost:
                 u, cost = ut, ct
             if cost <= self.reach_tol:
