@@ -155,7 +155,7 @@ def _model_of(st: Study) -> str | None:
 
 
 def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = None,
-              stream: TextIO | None = None, animations: bool = True) -> Path:
+              stream: TextIO | None = None, animations: bool = True, paper_size: bool = False) -> Path:
     """Run every registered study (or ``only`` those); write ``out/report.md`` and ``out/report.html``.
 
     Parameters
@@ -170,6 +170,9 @@ def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = Non
         Where the progress bar goes (default stderr); nothing is written when it is not a terminal.
     animations : bool, optional
         Also animate each model whose studies ran (``out/animations/<name>.gif``), embedded in the report.
+    paper_size : bool, optional
+        The paper's sample sizes in the studies that shrink them to fit the time budget
+        (:func:`~slipkit.studies.base.run_study`); much longer.
 
     Returns
     -------
@@ -198,13 +201,14 @@ def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = Non
         models = list(dict.fromkeys(m for m in map(_model_of, todo) if m is not None))
         anims = [a for m in models for a in report_animations(m)]
     report = Report(f"slipkit {__version__} — paper reproduction report",
-                    "quick (reduced sample sizes)" if quick else "full (paper sample sizes)")
+                    "quick (reduced sample sizes)" if quick else "full, paper sample sizes" if paper_size
+                    else "full (paper sample sizes where they fit the time budget; --paper-size for all)")
     t0 = time.perf_counter()
     # disable=None: tqdm stays quiet when the stream is not a terminal
     with tqdm(total=len(todo) + len(anims), file=stream, disable=None, unit="step", dynamic_ncols=True) as bar:
         for st in todo:
             bar.set_postfix_str(st.study_id)
-            res, folder = run_study(st.study_id, out, quick)
+            res, folder = run_study(st.study_id, out, quick, paper_size)
             report.entries.append(ReportEntry(st, res, folder.relative_to(out)))
             bar.update()
         for name, caption, make in anims:
