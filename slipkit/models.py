@@ -12,10 +12,12 @@ is a new folder with a ``model.py``: no shared file changes.
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-__all__ = ["ModelSpec", "discover", "model_specs", "declared_kernel_files"]
+__all__ = ["ModelSpec", "ModelInputs", "discover", "model_specs", "declared_kernel_files"]
 
 _ROOT = Path(__file__).resolve().parent
 
@@ -38,6 +40,9 @@ class ModelSpec:
         Files (relative to the package folder) with numba kernels; they key the numba cache.
     order : int
         Position in listings and the report (lower first; ties by name).
+    inputs : str
+        ``"module:NAME"`` of the model's :class:`ModelInputs` (the records its maps take), read
+        by generic tools such as :mod:`slipkit.sweep`; empty if the model declares none.
     """
 
     name: str
@@ -46,6 +51,7 @@ class ModelSpec:
     studies: tuple[str, ...] = ()
     kernels: tuple[str, ...] = ()
     order: int = 100
+    inputs: str = ""
 
     @property
     def package(self) -> str:
@@ -63,10 +69,46 @@ class ModelSpec:
             out.append(getattr(importlib.import_module(f"{self.package}.{mod}"), cls))
         return out
 
+    def model_inputs(self) -> ModelInputs | None:
+        """Import and return the declared :class:`ModelInputs` (None if the model declares none)."""
+        if not self.inputs:
+            return None
+        mod, _, name = self.inputs.partition(":")
+        obj = getattr(importlib.import_module(f"{self.package}.{mod}"), name)
+        if not isinstance(obj, ModelInputs):
+            raise TypeError(f"{self.package}.{mod}:{name} is {type(obj).__name__}, not ModelInputs")
+        return obj
+
     def import_studies(self) -> None:
         """Import the modules that register the model's studies."""
         for mod in self.studies:
             importlib.import_module(f"{self.package}.{mod}")
+
+
+@dataclass(frozen=True)
+class ModelInputs:
+    """The records a model's maps take, for tools that build inputs generically (sweeps).
+
+    Parameters
+    ----------
+    params : type
+        The model's parameter dataclass (``ScmParams``, ...).
+    state, control : type
+        The NamedTuples of an apex state and a control; their ``_fields`` name the columns of
+        ``step_batch``'s state and control arrays, in order.
+    defaults : mapping
+        Default of a state/control field (keys ``"state.NAME"`` / ``"control.NAME"``): a number,
+        or ``"params.NAME"`` for that model parameter.  Fields without one must be given.
+    scalar : bool
+        The maps take one-dimensional arrays (one state field and one control field), as
+        SLIP-SCM's ``step_batch(y, theta2)``.
+    """
+
+    params: type
+    state: type
+    control: type
+    defaults: Mapping[str, Any] = field(default_factory=dict)
+    scalar: bool = False
 
 
 def declared_kernel_files() -> list[Path]:

@@ -5,6 +5,12 @@ Scans the source with ``ast`` (imports inside functions count too): every module
 contract, terrain, integrators, control, analysis, studies registry, plotting, CLI —
 must not import ``slipkit.<model>`` (absolute or relative).  The top-level
 ``slipkit/__init__.py`` is the public catalogue and may re-export model names.
+
+Above the models sit the *front-ends* that exist per model by nature: the Gymnasium
+environments (``slipkit/envs``: an SLIP-SCM env, an active-SLIP env) and the animations
+(``slipkit/animate.py``: a scene per model).  They may import models; nothing imports them
+(checked below).  Everything generic — the sweep included, which reads each model's declared
+``inputs=`` — stays model-free.
 """
 import ast
 from pathlib import Path
@@ -14,6 +20,7 @@ from slipkit.models import model_specs
 ROOT = Path(__file__).resolve().parent.parent / "slipkit"
 MODELS = {spec.package.rsplit(".", 1)[-1] for spec in model_specs()}
 CATALOGUE = {ROOT / "__init__.py"}
+FRONT_ENDS = {"envs", "animate.py"}       # first path part under slipkit/
 
 
 def _module_parts(path: Path) -> list[str]:
@@ -46,7 +53,7 @@ def _shared_files() -> list[Path]:
     files = []
     for p in sorted(ROOT.rglob("*.py")):
         rel = p.relative_to(ROOT)
-        if rel.parts[0] in MODELS or p in CATALOGUE:
+        if rel.parts[0] in MODELS or p in CATALOGUE or rel.parts[0] in FRONT_ENDS:
             continue
         files.append(p)
     return files
@@ -70,3 +77,19 @@ def test_shared_machinery_imports_no_model_package():
             if len(parts) >= 2 and parts[0] == "slipkit" and parts[1] in MODELS:
                 bad.append(f"{p.relative_to(ROOT.parent)}:{line} imports {mod}")
     assert not bad, "shared machinery must not import a model package:\n" + "\n".join(bad)
+
+
+def test_nothing_below_the_front_ends_imports_them():
+    bad = []
+    for p in sorted(ROOT.rglob("*.py")):
+        rel = p.relative_to(ROOT)
+        if rel.parts[0] in FRONT_ENDS or p == ROOT / "cli.py":
+            continue
+        for line, mod in _imported(p):
+            parts = mod.split(".")
+            if len(parts) >= 2 and parts[0] == "slipkit" and (parts[1] in {"envs", "animate"}):
+                # the report embeds one animation per model: a lazy call from the study runner
+                if p == ROOT / "studies" / "report.py" and parts[1] == "animate":
+                    continue
+                bad.append(f"{rel}:{line} imports {mod}")
+    assert not bad, "\n".join(bad)

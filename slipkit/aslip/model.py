@@ -7,5 +7,6 @@ MODEL = ModelSpec(
     maps=("maps:AslipExactMap", "maps:AslipApproxMap", "maps:YuLiCaiMap"),
     studies=("studies",),
     order=1,
+    inputs="inputs:INPUTS",
     kernels=("_layout.py", "_closed.py", "_fields.py", "_kernels.py", "_approx.py", "_planning.py"),
 )

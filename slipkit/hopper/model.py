@@ -7,5 +7,6 @@ MODEL = ModelSpec(
     maps=("maps:HopperExactMap", "maps:HopperApproxMap"),
     studies=("studies",),
     order=2,
+    inputs="inputs:INPUTS",
     kernels=("_generated.py", "_layout.py", "_fields.py", "_kernels.py", "_approx.py"),
 )

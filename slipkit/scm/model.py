@@ -7,5 +7,6 @@ MODEL = ModelSpec(
     maps=("maps:ScmExactMap", "maps:ScmApproxMap"),
     studies=("studies",),
     order=0,
+    inputs="inputs:INPUTS",
     kernels=("_layout.py", "_kernels.py"),
 )

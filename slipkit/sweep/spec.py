@@ -88,26 +88,23 @@ class MapInputs:
 
 
 def _inputs(model: str) -> MapInputs | None:
-    """The input description of model ``model`` (None if the sweep does not know it)."""
-    if model == "aslip":
-        from ..aslip.params import ActiveApex, AslipControl, AslipParams
-        return MapInputs("aslip", AslipParams, ActiveApex._fields, AslipControl._fields,
-                         {"state.x": 0.0, "control.lc1": 0.0, "control.lc2": 0.0},
-                         lambda m, S, U: m.step_batch(S, U), lambda m, S, U: m._validate_batch(S, U))
-    if model == "scm":
-        from ..scm.params import ScmApex, ScmControl, ScmParams
-        return MapInputs("scm", ScmParams, ScmApex._fields, ScmControl._fields, {},
+    """The input description of model ``model`` from its declaration (None if it declares none).
+
+    The records come from the model's ``model.py`` (``inputs=``, a
+    :class:`~slipkit.models.ModelInputs`), so a new model is swept without a change here.
+    """
+    from ..models import model_specs
+    spec = next((sp for sp in model_specs() if sp.name == model), None)
+    decl = spec.model_inputs() if spec is not None else None
+    if decl is None:
+        return None
+    fields = getattr(decl.state, "_fields"), getattr(decl.control, "_fields")
+    if decl.scalar:
+        return MapInputs(model, decl.params, *fields, dict(decl.defaults),
                          lambda m, S, U: m.step_batch(S[:, 0], U[:, 0]),
                          lambda m, S, U: m._validate_batch(S[:, 0], U[:, 0]))
-    if model == "hopper":
-        from ..hopper.params import HopperApex, HopperControl, HopperParams
-        d = {f"state.{k}": v for k, v in HopperApex._field_defaults.items()}
-        d["state.x"] = 0.0
-        d["state.ell"] = "params.ell0"
-        d.update({"control.lc1": 0.0, "control.lc2": 0.0})
-        return MapInputs("hopper", HopperParams, HopperApex._fields, HopperControl._fields, d,
-                         lambda m, S, U: m.step_batch(S, U), lambda m, S, U: m._validate_batch(S, U))
-    return None
+    return MapInputs(model, decl.params, *fields, dict(decl.defaults),
+                     lambda m, S, U: m.step_batch(S, U), lambda m, S, U: m._validate_batch(S, U))
 
 
 def _model_of(cls: type) -> str:
