@@ -194,9 +194,15 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     code, tf, x_foot, xv, yv, vx, thd_td, ld_td, loss = approx_touchdown(a, th, K, impact)
     out.n_torque_sat = 0.0
     out.n_current_sat = 0.0
+    out.n_lact_over = 0.0
+    out.n_vact_over = 0.0
     if code == S.APEX_BELOW_TOUCHDOWN:
         out.status = code
         return code
+    if not (abs(a[3]) < K[27]):
+        # the body is already tipped at the apex (K[27] = phi_max), as the exact map
+        out.status = S.BODY_TIPPED
+        return S.BODY_TIPPED
     out.impact_loss = loss
     out.t_touchdown = tf
     out.theta_touchdown = th
@@ -211,6 +217,10 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     if code != S.OK:
         out.status = code
         return code
+    if not (vx > 0.0):
+        # the body moves backward (or not forward) after touchdown: a reversal, as the exact map reports it
+        out.status = S.NEGATIVE_FORWARD_SPEED
+        return S.NEGATIVE_FORWARD_SPEED
     arec.reached_bottom = 0.0          # pfl_stride sets it only when the stance reaches its bottom
     st = pfl_stride(xv, yv, vx, th, lc1, lc2, PA, method, False, arec)
     if arec.reached_bottom > 0.5:

@@ -32,7 +32,7 @@ RUNTIME = ("theta_td", "lc1", "lc2", "lc_target", "lc_rate", "pre_bottom", "foot
            "n_tsat", "n_isat", "opt_hip", "opt_sea", "opt_act", "t_td", "t_bottom", "reached", "t_to",
            "theta_bottom", "l_nl_td", "impact_loss", "theta_td_act", "stop",
            "td0", "td1", "td2", "td3", "td4", "td5", "to0", "to1", "to2", "to3", "to4", "to5",
-           "com0", "com1", "com2", "com3", "t_stance_max", "tau_c")
+           "com0", "com1", "com2", "com3", "t_stance_max", "tau_c", "lsat_on", "vsat_on", "n_lsat", "n_vsat")
 
 SYSTEM = HybridSystem(
     "hopper", state=tuple(f"z{i}" for i in range(10)), n_err=10,
@@ -50,7 +50,9 @@ SYSTEM = HybridSystem(
                         Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
                         Guard("torque_sat", 0, SWITCH, "|τ_hip| = τ_max (kink; counted)"),
                         Guard("current_sat", 0, SWITCH, "|u| = u_max (kink; counted)"),
-                        Guard("ramp_end", +1, SWITCH, "ℓ_c reaches its target")),
+                        Guard("ramp_end", +1, SWITCH, "ℓ_c reaches its target"),
+                        Guard("lact_limit", 0, SWITCH, "|ℓ_act| = lact_max (counted, not enforced)"),
+                        Guard("vact_limit", 0, SWITCH, "|ℓ̇_act| = vact_max (counted, not enforced)")),
              "foot pinned; PFL on the SEA; ℓ_c schedule; hip torque"),
         Mode("up", (Guard("scuff", -1, TERMINAL, "foot height = -1e-9 m after take-off"),
                     Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
@@ -70,6 +72,10 @@ I_TO = _SL["to0"]
 I_COM = _SL["com0"]
 I_TSMAX = _SL["t_stance_max"]
 I_TAUC = _SL["tau_c"]
+I_LSON = _SL["lsat_on"]
+I_VSON = _SL["vsat_on"]
+I_NLS = _SL["n_lsat"]
+I_NVS = _SL["n_vsat"]
 
 DOWN = 0
 STANCE = 1
@@ -87,6 +93,9 @@ G_ST_TIPPED = 5
 G_ST_TSAT = 6
 G_ST_ISAT = 7
 G_RAMP = 8
+G_ST_LACT = 9
+G_ST_VACT = 10
+N_GUARDS_MAX = 11
 G_SCUFF = 0
 # reset stop codes (negative: the driver returns R_STOPPED with them)
 STOP_APEX = -1
@@ -96,6 +105,7 @@ STOP_NO_LIFTOFF = -4
 STOP_NO_APEX = -5
 STOP_NONFINITE = -6
 STOP_UNLOADED = -7
+STOP_REVERSED = -8
 SCUFF_TOL = 1e-9
 #: smoothing speed of sign(ℓ̇_act) in eq. (20): tanh(v / SIGN_V)
 SIGN_V = 0.01
@@ -184,7 +194,7 @@ def stance_accel(q, qd, tau, F, P, qdd):
 
 @njit(cache=True, error_model="numpy")
 def _stance(z, p, qdd, aux):
-    """Stance accelerations into qdd (θ̈, ℓ̈, φ̈) and aux = (F_s, τ_u, τ, u_u, u, ℓ̈_act, ė, ℓ_act_eff)."""
+    """Stance accelerations into qdd (θ̈, ℓ̈, φ̈) and aux = (F_s, τ_u, τ, u_u, u, ℓ̈_act, ė, ℓ_act_eff, ℓ̇_act_eff)."""
     P = p[I_P0:I_P0 + 6]
     M, m, Jl, ll, g = p[I_M], p[I_m], p[I_Jl], p[I_ll], p[I_g]
     k, ell0 = p[I_k], p[I_ell0]
@@ -214,8 +224,12 @@ def _stance(z, p, qdd, aux):
     u = 0.0
     ladd = 0.0
     e = 0.0
+    lnld = (M / k) * (g * c * thd - ld * thd * thd - 2.0 * l * thd * thdd)
+    vact = 0.0
+    if act == ACT_IDEAL:
+        vact = lnld + p[I_LCR]
     if act == ACT_PID:
-        lnld = (M / k) * (g * c * thd - ld * thd * thd - 2.0 * l * thd * thdd)
+        vact = lad
         e = lnl + lc - la
         ed = lnld + p[I_LCR] - lad
         w = p[I_wact]
@@ -235,6 +249,7 @@ def _stance(z, p, qdd, aux):
     aux[5] = ladd
     aux[6] = e
     aux[7] = la
+    aux[8] = vact
 
 
 @njit(cache=True, error_model="numpy")
@@ -242,7 +257,7 @@ def rhs(t, z, p, out):
     mode = p[0]
     if mode == STANCE:
         qdd = np.empty(3)
-        aux = np.empty(8)
+        aux = np.empty(9)
         _stance(z, p, qdd, aux)
         out[0] = z[3]
         out[1] = z[4]
@@ -281,7 +296,7 @@ def guards(t, z, p, out):
     mode = p[0]
     if mode == STANCE:
         qdd = np.empty(3)
-        aux = np.empty(8)
+        aux = np.empty(9)
         _stance(z, p, qdd, aux)
         th, l = z[0], z[1]
         out[G_BOTTOM] = z[4] if p[I_PRE] > 0.5 else 1.0
@@ -296,6 +311,8 @@ def guards(t, z, p, out):
         out[G_ST_ISAT] = abs(aux[3]) - p[I_umax] if int(p[I_OACT]) == ACT_PID else -1.0
         r = p[I_LCR]
         out[G_RAMP] = (z[9] - p[I_LCT]) * (1.0 if r > 0.0 else -1.0) if r != 0.0 else -1.0
+        out[G_ST_LACT] = abs(aux[7]) - p[I_lactmax]
+        out[G_ST_VACT] = abs(aux[8]) - p[I_vactmax]
     else:
         tu = -p[I_kpf] * (p[I_THTD] - z[3]) + p[I_kdf] * z[8]
         fy = z[1] - z[4] * math.sin(z[3])
@@ -385,14 +402,36 @@ def set_ramp(p, lc_now, target):
 
 @njit(cache=True, error_model="numpy")
 def init_sat_flags(z, p):
-    """Saturation flags from the actual values at a mode start (a kink already passed is not counted)."""
-    out = np.empty(9)
+    """Saturation flags from the actual values at a mode start (a kink already passed is not counted).
+
+    At the stance start the actuator-limit flags (|ℓ_act| > lact_max, |ℓ̇_act| > vact_max) count as an
+    entry when already beyond: the actuator exists in stance only.
+    """
+    out = np.empty(N_GUARDS_MAX)
     guards(0.0, z, p, out)
     if p[0] == STANCE:
         p[I_TSON] = 1.0 if out[G_ST_TSAT] > 0.0 else 0.0
         p[I_ISON] = 1.0 if out[G_ST_ISAT] > 0.0 else 0.0
+        p[I_LSON] = 0.0
+        p[I_VSON] = 0.0
+        refresh_sat_flags(z, p)
     else:
         p[I_TSON] = 1.0 if out[G_FL_TSAT] > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def refresh_sat_flags(z, p):
+    """Stance: re-read the limit flags after a reset that moves a limited value discontinuously (the ℓ_c rate
+    enters the current command and the ideal actuator's speed); a value that jumped beyond its limit counts
+    as an entry."""
+    out = np.empty(N_GUARDS_MAX)
+    guards(0.0, z, p, out)
+    for g, on, n in ((G_ST_TSAT, I_TSON, I_NTS), (G_ST_ISAT, I_ISON, I_NIS), (G_ST_LACT, I_LSON, I_NLS),
+                     (G_ST_VACT, I_VSON, I_NVS)):
+        beyond = out[g] > 0.0
+        if beyond and p[on] < 0.5:
+            p[n] += 1.0
+        p[on] = 1.0 if beyond else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -433,7 +472,7 @@ def touchdown(t, z, p):
         p[I_THBOT] = th
         set_ramp(p, 0.0, p[I_LC2])
     qdd = np.empty(3)
-    aux = np.empty(8)
+    aux = np.empty(9)
     _stance(z, p, qdd, aux)
     z[7] = (M / k) * (g * math.cos(th) * thd - ld * thd * thd - 2.0 * l * thd * qdd[0])
     if int(p[I_OACT]) != ACT_PID:
@@ -441,6 +480,10 @@ def touchdown(t, z, p):
     rx, ry = grf(z, p, qdd)
     if not (ry > 0.0):
         return STOP_UNLOADED
+    if not (ld * math.cos(th) - l * thd * math.sin(th) > 0.0):
+        # the hip already moves backward (or not forward) after the impact: the stance reversal guard
+        # (forward speed falling through 0) cannot fire, so this is the reversal (NEGATIVE_FORWARD_SPEED)
+        return STOP_REVERSED
     p[1] = t + p[I_TSMAX]
     init_sat_flags(z, p)
     return 0
@@ -500,6 +543,7 @@ def reset(ev, t, z, p):
             p[I_TBOT] = t
             p[I_THBOT] = z[0]
             set_ramp(p, z[9], p[I_LC2])
+            refresh_sat_flags(z, p)
             return 0
         if ev == G_TAKEOFF:
             return takeoff(t, z, p)
@@ -512,6 +556,13 @@ def reset(ev, t, z, p):
         if ev == G_RAMP:
             z[9] = p[I_LCT]
             p[I_LCR] = 0.0
+            refresh_sat_flags(z, p)
+            return 0
+        if ev == G_ST_LACT:
+            _count_sat(p, I_LSON, I_NLS, 0.0)
+            return 0
+        if ev == G_ST_VACT:
+            _count_sat(p, I_VSON, I_NVS, 0.0)
             return 0
         return 0
     # UP
@@ -522,9 +573,10 @@ def reset(ev, t, z, p):
 
 
 # ------------------------------------------------------------------ observation (trajectories)
-#: observed quantities: t, COM x, y, ẋ, ẏ, body x, y, φ, φ̇, θ, θ̇, ℓ, ℓ̇, ℓ_act, ℓ_c, F_s, τ, u, R_x, R_y, mode
+#: observed quantities: t, COM x, y, ẋ, ẏ, body x, y, φ, φ̇, θ, θ̇, ℓ, ℓ̇, ℓ_act, ℓ_c, F_s, τ, u, R_x, R_y, mode, ℓ_nl,
+#: ℓ̇_act (the actuator's in stance, 0 in flight)
 OBS = ("t", "x", "y", "dx", "dy", "xb", "yb", "phi", "dphi", "theta", "dtheta", "ell", "dell", "ell_act",
-       "ell_c", "F_s", "tau", "u", "R_x", "R_y", "mode", "ell_nl")
+       "ell_c", "F_s", "tau", "u", "R_x", "R_y", "mode", "ell_nl", "dell_act")
 N_OBS = len(OBS)
 
 
@@ -537,7 +589,7 @@ def observe(kind, t, z, p, row):
     row[20] = p[0]
     if p[0] == STANCE:
         qdd = np.empty(3)
-        aux = np.empty(8)
+        aux = np.empty(9)
         _stance(z, p, qdd, aux)
         th, l, phi, thd, ld, phid = z[0], z[1], z[2], z[3], z[4], z[5]
         c = math.cos(th)
@@ -562,6 +614,7 @@ def observe(kind, t, z, p, row):
         row[18] = rx
         row[19] = ry
         row[21] = (p[I_M] / p[I_k]) * (p[I_g] * s - l * thd * thd)
+        row[22] = aux[8]
     else:
         zf = z
         qdd = np.empty(5)

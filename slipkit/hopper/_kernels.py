@@ -73,6 +73,8 @@ def _status(code, ev, mode):
             return S.LIFTOFF_VELOCITY_NONPOSITIVE
         if ev == H.STOP_UNLOADED:
             return S.LEG_FORCE_NONPOSITIVE
+        if ev == H.STOP_REVERSED:
+            return S.NEGATIVE_FORWARD_SPEED
         return S.NONFINITE
     # terminal guards
     if mode == H.STANCE:
@@ -107,9 +109,15 @@ def stride(a, th_td, lc1, lc2, K, hip, sea, act, rtol, atol, out, rec, segs, cnt
     apex_to_flight(a, K, z)
     out.n_torque_sat = 0.0
     out.n_current_sat = 0.0
+    out.n_lact_over = 0.0
+    out.n_vact_over = 0.0
     if not (z[1] - z[4] * math.sin(z[3]) > 0.0):
         out.status = S.APEX_BELOW_TOUCHDOWN
         return S.APEX_BELOW_TOUCHDOWN
+    if not (abs(a[3]) < p[H.I_phimax]):
+        # the body is already tipped at the apex (the tipped guards detect |φ| rising through φ_max only)
+        out.status = S.BODY_TIPPED
+        return S.BODY_TIPPED
     W = np.empty((WS_ROWS_, 10))
     Gw = np.empty((3, G_COLS))
     H.init_sat_flags(z, p)
@@ -118,6 +126,8 @@ def stride(a, th_td, lc1, lc2, K, hip, sea, act, rtol, atol, out, rec, segs, cnt
     st = _status(code, ev, mode)
     out.n_torque_sat = p[H.I_NTS]
     out.n_current_sat = p[H.I_NIS]
+    out.n_lact_over = p[H.I_NLS]
+    out.n_vact_over = p[H.I_NVS]
     touched = mode != H.DOWN or (code == R_STOPPED and ev == H.STOP_TENSION)
     if code == R_STOPPED and ev == H.STOP_TENSION:
         touched = True

@@ -41,6 +41,23 @@ HopperStep.__module__ = HopperStepBatch.__module__ = __name__
 
 _NOMINAL_TAIL = None
 
+#: accepted range of each HopperApex field: (low, high, low open, high open, unit); ``ell``'s upper bound is
+#: ELL_MAX_REL ℓ0.  Finite and physical, no tighter: a tipped body (|φ| >= phi_max) is the BODY_TIPPED status and a
+#: backward apex speed NEGATIVE_FORWARD_SPEED, not input errors (as the active-SLIP maps take any ẋ)
+APEX_RANGES = {"x": (-1e9, 1e9, False, False, "m"), "y": (-1e5, 1e5, False, False, "m"),
+               "dx": (-1e3, 1e3, False, False, "m/s"), "phi": (-math.pi, math.pi, False, False, "rad"),
+               "dphi": (-1e4, 1e4, False, False, "rad/s"), "theta": (0.0, math.pi, True, True, "rad"),
+               "dtheta": (-1e4, 1e4, False, False, "rad/s"), "ell": (0.0, None, True, False, "m"),
+               "dell": (-1e3, 1e3, False, False, "m/s")}
+ELL_MAX_REL = 10.0
+
+
+def _apex_ok(a: list, lhi: float) -> bool:
+    """Cheap check of one apex row (9 floats) against APEX_RANGES (NaN fails every comparison)."""
+    x, y, dx, ph, dph, th, dth, ell, dell = a
+    return (abs(x) <= 1e9 and abs(y) <= 1e5 and abs(dx) <= 1e3 and abs(ph) <= math.pi and abs(dph) <= 1e4
+            and 0.0 < th < math.pi and abs(dth) <= 1e4 and 0.0 < ell <= lhi and abs(dell) <= 1e3)
+
 
 def _choice(name: str, value: Any, table: dict, who: str) -> int:
     if not isinstance(value, str) or value not in table:
@@ -59,6 +76,12 @@ class HopperMapBase(ReturnMap):
         self.params = params
         self._K = params._kernel_args()
         self._lm = params.lc_max
+        self._lhi = ELL_MAX_REL * params.ell0
+        lo = [APEX_RANGES[f][0] for f in APEX_FIELDS]
+        hi = [APEX_RANGES[f][1] if APEX_RANGES[f][1] is not None else self._lhi for f in APEX_FIELDS]
+        lo = [np.nextafter(v, np.inf) if APEX_RANGES[f][2] else v for v, f in zip(lo, APEX_FIELDS)]
+        hi = [np.nextafter(v, -np.inf) if APEX_RANGES[f][3] else v for v, f in zip(hi, APEX_FIELDS)]
+        self._alo, self._ahi = np.array(lo), np.array(hi)
 
     # -- validation
     def _states(self, name: str, a: Any) -> np.ndarray:
@@ -71,15 +94,27 @@ class HopperMapBase(ReturnMap):
             raise ParameterError(f"{name} has shape {np.shape(a)}; expected (N, 9) HopperApex rows, (N, 3) COM "
                                  "(x, y, xdot) rows, or one of them")
         arr = np.asarray(arr, dtype=np.float64)
-        if not np.isfinite(arr).all():
-            i = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
-            raise ParameterError(f"{name}[{i}] = {arr[i]} is not finite")
         if arr.shape[1] == 3:
             full = np.empty((arr.shape[0], 9))
             full[:, :3] = arr
             full[:, 3:] = np.array(HopperApex.from_com(0.0, 0.0, 0.0, self.params.ell0)[3:])
             arr = full
+        self._check_apex_rows(name, arr)
         return np.ascontiguousarray(arr)
+
+    def _check_apex_rows(self, name: str, arr: np.ndarray) -> None:
+        """ParameterError naming the first HopperApex field outside APEX_RANGES (NaN and inf included)."""
+        inside = (arr >= self._alo) & (arr <= self._ahi)          # False for NaN
+        if inside.all():
+            return
+        i, j = (int(v[0]) for v in np.nonzero(~inside))
+        f = APEX_FIELDS[j]
+        lo, hi, lo_open, hi_open, unit = APEX_RANGES[f]
+        if hi is None:
+            hi = self._lhi
+        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+        raise ParameterError(f"{name}.{f}[{i}] = {float(arr[i, j])!r} {unit} is outside {rng} (HopperApex: a finite, "
+                             f"physical state{'; ell <= %g ell0' % ELL_MAX_REL if f == 'ell' else ''})")
 
     def _controls(self, name: str, u: Any, n: int) -> np.ndarray:
         U = np.asarray(u)
@@ -122,12 +157,12 @@ class HopperMapBase(ReturnMap):
             lm = self._lm
             if states.shape[0] == 1:
                 t, a, b = controls[0].tolist()
-                if 0.0 < t < math.pi and -lm <= a <= lm and -lm <= b <= lm and math.isfinite(sum(states[0].tolist())):
+                if 0.0 < t < math.pi and -lm <= a <= lm and -lm <= b <= lm and _apex_ok(states[0].tolist(), self._lhi):
                     return states, controls
-            else:
+            elif states.shape[0] > 1:
                 th = controls[:, 0]
                 lc = controls[:, 1:]
-                if (np.isfinite(states).all() and th.min() > 0.0 and th.max() < math.pi
+                if (((states >= self._alo) & (states <= self._ahi)).all() and th.min() > 0.0 and th.max() < math.pi
                         and -lm <= lc.min() and lc.max() <= lm):
                     return states, controls
         S = self._states("apex", states)
@@ -378,7 +413,7 @@ class HopperApproxMap(HopperMapBase):
                 and control.flags.c_contiguous):
             t, a, b = control.tolist()
             lm = self._lm
-            if 0.0 < t < math.pi and -lm <= a <= lm and -lm <= b <= lm and math.isfinite(sum(apex.tolist())):
+            if 0.0 < t < math.pi and -lm <= a <= lm and -lm <= b <= lm and _apex_ok(apex.tolist(), self._lhi):
                 rec, flat, ints = OUTPUTS.scratch()
                 OUTPUTS.reset_scratch(flat)
                 KA.approx_one(apex, control, self._K, self._method, self._impact, self._att, rec,

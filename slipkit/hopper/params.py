@@ -19,6 +19,12 @@ class HopperApex(NamedTuple):
     internal state at that instant.  Angles in the paper frame: θ from +x, counter-
     clockwise, the foot→hip direction (π/2: leg vertical below the hip); φ the body
     angle, counter-clockwise, 0 = upright.
+
+    The maps accept finite, physical fields: ``|x| <= 1e9`` m, ``|y| <= 1e5`` m, ``|dx| <= 1e3`` m/s,
+    ``|phi| <= π``, ``|dphi|, |dtheta| <= 1e4`` rad/s, θ in (0, π), ℓ in (0, 10 ℓ0], ``|dell| <= 1e3`` m/s
+    (else :class:`~slipkit.errors.ParameterError` naming the field).  A body already tipped
+    (``|phi| >= phi_max``) is the BODY_TIPPED status, an apex not moving forward (``dx <= 0``)
+    NEGATIVE_FORWARD_SPEED (at touchdown), as the active-SLIP maps.
     """
 
     x: float               #: COM forward position [m]
@@ -97,9 +103,9 @@ class HopperParams:
     lc_max: float = param(0.05, unit="m", range=(0.0, 10.0), closed="[]", source="Table II (|ℓ_c| bound)",
                           why="0 (no ℓ_c control) to 10 m")
     lact_max: float = param(0.1, unit="m", range=(1e-6, 100.0), closed="[]", source="Table II (|ℓ_act| range)",
-                            why="reported (counted), not enforced: see docs/decisions.md")
+                            why="not enforced; entries beyond it counted (n_lact_over): docs/decisions.md")
     vact_max: float = param(1.0, unit="m/s", range=(1e-6, 1e3), closed="[]", source="Table II (|v_act| bound)",
-                            why="reported (counted), not enforced: see docs/decisions.md")
+                            why="not enforced; entries beyond it counted (n_vact_over): docs/decisions.md")
     u_max: float = param(20.0, unit="A", range=(1e-3, 1e4), closed="[]", source="Table II (|u_curr| limit)",
                          why="enforced (saturation, counted)")
     tau_max: float = param(50.0, unit="N m", range=(1e-3, 1e6), closed="[]", source="Table II (|τ_hip| limit)",
