@@ -47,6 +47,63 @@ def targets(rng: np.random.Generator, n_jumps: int, every: int = 10) -> np.ndarr
 SOLVER = "lm"
 
 
+class SimulatorReference:
+    """The floor: the approximate map's plan, refined on the simulator, never worse than that plan on the simulator.
+
+    Each jump: plan with ``ApexController(HopperApproxMap(impact="exact"), solver="lm")`` (u_a), then refine
+    on the simulator itself — box-constrained Levenberg–Marquardt of :class:`~slipkit.control.ApexController`
+    on :class:`~slipkit.hopper.HopperExactMap` (``step_batch``, one simulated jump per residual), started at
+    u_a; if that does not reach the target (planned cost > ``reach_tol``), once more from u_a, the previous
+    jump's control and a 3^3 scan of the box (three diverse starts).  Of u_a and the refined plans the one
+    with the smallest eq. (16) cost *on the simulator* is returned, so on the simulator the reference is at
+    least as good as the approximate-map plan it starts from (docs/decisions.md: the earlier 5^3 scan +
+    Nelder–Mead on the simulator got stuck, up to 0.10 m off, often with ℓ_c1 at its bound).
+
+    ``last_source`` is "refined" or "approx" (which plan was returned); ``n_refined`` counts the former.
+
+    Parameters
+    ----------
+    p : HopperParams
+        Parameters (of the plant and both planning maps).
+    """
+
+    def __init__(self, p: HopperParams) -> None:
+        from ...control import ApexController
+        self.approx = ApexController(HopperApproxMap(p, impact="exact"), solver="lm")
+        self.sim = ApexController(HopperExactMap(p), solver="lm", n_scan=3)
+        self._grid = self.sim._grid                 # the 3^3 scan of the box
+        self.last_source = ""
+        self.n_refined = 0
+        self._prev: np.ndarray | None = None
+
+    def control_for(self, state, target) -> np.ndarray:
+        """The control for ``state`` toward ``target`` = (y, ẋ) (see the class docstring)."""
+        apex = np.ascontiguousarray(state, dtype=float)
+        tgt = np.asarray(target, dtype=float)
+        sim = self.sim
+        ua = np.asarray(self.approx.control_for(apex, target), dtype=float)
+        R, ok = sim._resid(apex, tgt, ua[None, :])
+        best, cbest, src = ua, (100.0 * math.sqrt(float(R[0] @ R[0])) if ok[0] else math.inf), "approx"
+        starts = [ua[None, :]]
+        if cbest > sim.reach_tol:
+            extra = [ua[None, :], self._grid] + ([self._prev[None, :]] if self._prev is not None else [])
+            starts.append(np.vstack(extra))
+        for cands in starts:
+            if cbest <= sim.reach_tol:
+                break
+            u, c = sim._lm_from(apex, tgt, cands)
+            if c < cbest:
+                best, cbest, src = u, c, "refined"
+        self.last_source = src
+        self.n_refined += src == "refined"
+        self._prev = best
+        self.last_cost = cbest
+        return best
+
+    def observe(self, state, control, next_state) -> None:
+        """Unused (the plan is made on the simulator itself)."""
+
+
 def _controllers(p: HopperParams, quick: bool, solver: str = SOLVER):
     from ...control import AdaptiveApexController, ApexController
     out = {
@@ -55,10 +112,8 @@ def _controllers(p: HopperParams, quick: bool, solver: str = SOLVER):
         "approx, paper impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="paper"), solver=solver),
         "approx, exact impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="exact"), solver=solver),
     }
-    if not quick:
-        # the floor: planning on the simulator itself (Nelder-Mead from a 5^3 scan: one simulated jump per evaluation)
-        out["reference (plans on the simulator)"] = lambda: ApexController(HopperExactMap(p), n_scan=5,
-                                                                           solver="nelder-mead")
+    # the floor: the approximate plan refined on the simulator itself (SimulatorReference)
+    out["reference (plans on the simulator)"] = lambda: SimulatorReference(p)
     return out
 
 
@@ -83,6 +138,7 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
     ctl = make_ctl()
     apexes, controls, tgt, status = [apex], [], [], []
     t_plan, t_sim = [], []
+    counts = np.zeros(4)            # n_torque_sat, n_current_sat, n_lact_over, n_vact_over summed over the jumps
     failed = None
     for k in range(0, len(tg), every):
         target = tuple(tg[k])
@@ -95,6 +151,7 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
             t_plan.append(t1 - t0)
             t_sim.append(t2 - t1)
             status.append(s.status.name)
+            counts += (s.n_torque_sat, s.n_current_sat, s.n_lact_over, s.n_vact_over)
             if not s.ok:
                 failed = s.status.name
                 break
@@ -108,20 +165,62 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
     n = len(controls)
     return dict(apex=np.array(apexes), controls=np.array(controls).reshape(-1, 3), target=np.array(tgt).reshape(-1, 2),
                 failed=failed, n=n, t_plan=float(np.median(t_plan)), t_sim=float(np.median(t_sim)),
-                t_plan_mean=float(np.mean(t_plan)), t_sim_mean=float(np.mean(t_sim)))
+                t_plan_mean=float(np.mean(t_plan)), t_sim_mean=float(np.mean(t_sim)), counts=counts,
+                n_refined=int(getattr(ctl, "n_refined", 0)))
 
 
-def _demands(plant: HopperExactMap, apex: np.ndarray, controls: np.ndarray) -> tuple[float, float, float]:
-    """Max ``|φ|`` [rad], max ``|τ_hip|`` [N m], max ``|R_x|/R_y`` over the jumps (from their trajectories)."""
-    phi = tau = fr = 0.0
+DEMANDS = ("max_phi", "max_tau", "max_tau_stance", "max_tau_flight", "max_friction", "max_lact", "max_vact")
+
+
+def _demands(plant: HopperExactMap, apex: np.ndarray, controls: np.ndarray) -> dict:
+    """Maxima over the jumps, from their trajectories (300 samples per jump, so peaks to within the sampling).
+
+    ``max_phi`` [rad], ``max_tau`` [N m] and its stance and flight parts (the flight's is the hip PD swinging
+    the leg to θ_TD, the stance's the tracking + attitude torque), ``max_friction`` |R_x|/R_y in stance,
+    ``max_lact`` [m] and ``max_vact`` [m/s] of the actuator in stance (Table II's 0.1 m, 1 m/s: not enforced).
+    """
+    out = dict.fromkeys(DEMANDS, 0.0)
     for a, u in zip(apex[:-1], controls):
         tr = trajectory(plant, a, u, n=300)
         st = tr.mode == 1
-        phi = max(phi, float(np.max(np.abs(tr.phi))))
-        tau = max(tau, float(np.max(np.abs(tr.tau))))
+        out["max_phi"] = max(out["max_phi"], float(np.max(np.abs(tr.phi))))
+        out["max_tau"] = max(out["max_tau"], float(np.max(np.abs(tr.tau))))
+        out["max_tau_flight"] = max(out["max_tau_flight"], float(np.max(np.abs(tr.tau[~st]), initial=0.0)))
         if st.any():
-            fr = max(fr, float(np.max(np.abs(tr.R_x[st]) / np.maximum(tr.R_y[st], 1e-9))))
-    return phi, tau, fr
+            out["max_tau_stance"] = max(out["max_tau_stance"], float(np.max(np.abs(tr.tau[st]))))
+            out["max_friction"] = max(out["max_friction"],
+                                      float(np.max(np.abs(tr.R_x[st]) / np.maximum(tr.R_y[st], 1e-9))))
+            out["max_lact"] = max(out["max_lact"], float(np.max(np.abs(tr.ell_act[st]))))
+            out["max_vact"] = max(out["max_vact"], float(np.max(np.abs(tr.dell_act[st]))))
+    return out
+
+
+def _approx_com(amap: HopperApproxMap, a: np.ndarray, u: np.ndarray, t: np.ndarray) -> tuple:
+    """The approximate map's COM (x, y, ẋ) at times ``t`` from the apex ``a``: ballistic fall, the approximate
+    stance (body as the active SLIP, the leg's COM on the pinned leg), ballistic rise from its take-off."""
+    p = amap.params
+    st = amap.step(a, u)
+    x, y, dx = (np.full(t.shape, np.nan) for _ in range(3))
+    if not st.ok:
+        return x, y, dx
+    ttd, T = st.t_touchdown, st.t_takeoff
+    f = t < ttd
+    x[f], y[f], dx[f] = a[0] + a[2] * t[f], a[1] - 0.5 * p.g * t[f] ** 2, a[2]
+    s_ = (t >= ttd) & (t < ttd + T)
+    if s_.any():
+        ap = approx_stance(amap, a, u, t[s_] - ttd)
+        th, ell, dth, dell = ap["theta"], ap["ell"], ap["dtheta"], ap["dell"]
+        c, sn = np.cos(th), np.sin(th)
+        mu = p.m / (p.M + p.m)
+        xf = st.foot_x
+        x[s_] = xf + (1 - mu) * ell * c + mu * p.ell_l * c
+        y[s_] = (1 - mu) * ell * sn + mu * p.ell_l * sn
+        dx[s_] = (1 - mu) * (dell * c - ell * dth * sn) - mu * p.ell_l * dth * sn
+    r = t >= ttd + T
+    x0, y0, vx0, vy0 = st.takeoff
+    tr = t[r] - ttd - T
+    x[r], y[r], dx[r] = x0 + vx0 * tr, y0 + vy0 * tr - 0.5 * p.g * tr ** 2, vx0
+    return x, y, dx
 
 
 def _plot(res: StudyResult):
@@ -147,27 +246,41 @@ def _plot(res: StudyResult):
     ax.set_xlabel("t from touchdown [s]")
     ax = axs[1, 0]
     ax.plot(s["t"], s["tau"], "k-")
-    ax.set_title("Fig. 24(b): hip torque [N m]", fontsize=9)
+    ax.set_title("Fig. 24(b): stance hip torque [N m]", fontsize=9)
     ax = axs[1, 1]
     ax.plot(s["t"], s["ell_act"], "k-", label="ℓ_act")
     ax.plot(s["t"], s["ell_ref"], "r--", label="ℓ_nl + ℓ_c")
+    ax.plot(s["t"], s["ell_nl"], "g-.", label="ℓ_nl")
     ax.plot(s["t"], s["ell_c"], "b:", label="ℓ_c")
     ax.legend(fontsize=7)
     ax.set_title("Fig. 25: SEA [m]", fontsize=9)
     ax = axs[1, 2]
     ax.plot(s["t"], s["u"], "k-")
     ax.set_title("Fig. 25: current u [A]", fontsize=9)
+    jm = res.tables["jumps"]
     ax = axs[2, 0]
-    ax.plot(s["xb_sim"], s["yb_sim"], "k-", label="simulated")
-    ax.plot(s["xb_approx"], s["yb_approx"], "r--", label="approx")
+    ax.plot(jm["x_sim"], jm["y_sim"], "k-", label="simulated")
+    ax.plot(jm["x_approx"], jm["y_approx"], "r--", label="approx")
     ax.legend(fontsize=7)
-    ax.set_title("Fig. 26(a): body path in stance [m]", fontsize=9)
+    ax.set_title("Fig. 26(a): COM path over 3 jumps [m]", fontsize=9)
     ax = axs[2, 1]
-    ax.plot(s["t"], s["dx_sim"], "k-", label="simulated")
-    ax.plot(s["t"], s["dx_approx"], "r--", label="approx")
-    ax.set_title("Fig. 26(b): body forward speed in stance [m/s]", fontsize=9)
+    ax.plot(jm["t"], jm["dx_sim"], "k-", label="simulated")
+    ax.plot(jm["t"], jm["dx_approx"], "r--", label="approx (per jump, from the simulated apex)")
+    ax.legend(fontsize=7)
+    ax.set_xlabel("t [s]")
+    ax.set_title("Fig. 26(b): COM forward speed over 3 jumps [m/s]", fontsize=9)
     axs[2, 2].axis("off")
     return fig
+
+
+def _g(v: float) -> str:
+    """Two decimals, or two significant digits below 0.01 (the reference's errors are micrometres)."""
+    return f"{v:.2f}" if abs(v) >= 0.01 or v == 0.0 else f"{v:.1e}"
+
+
+COLUMNS = ("controller", "seed", "jumps", "failed", "mean_dy", "max_dy", "mean_ddx", "max_ddx", "mean_dy_settled",
+           "mean_ddx_settled", "mean_J", "t_plan_ms", "t_sim_ms") + DEMANDS + (
+           "mean_phi_apex", "n_torque_sat", "n_current_sat", "n_lact_over", "n_vact_over", "n_refined")
 
 
 @register("hopper-tracking", "Planar hopper: apex tracking with the active-SLIP strategy",
@@ -180,11 +293,10 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
     res = StudyResult("hopper-tracking", params=dataclasses.asdict(p) | {"gamma": p.gamma}, seed=SEED,
                       config=dict(jumps=n_jumps, seeds=seeds, every=10, start=START, y_box=Y_BOX, dx_box=DX_BOX,
                                   plant="HopperExactMap(hip='track', sea='printed', actuator='pid')"))
-    rows: dict[str, list] = {k: [] for k in ("controller", "seed", "jumps", "failed", "mean_dy", "max_dy", "mean_ddx",
-                                             "max_ddx", "mean_dy_settled", "mean_ddx_settled", "mean_J", "t_plan_ms", "t_sim_ms", "max_phi", "max_tau",
-                                             "max_friction")}
+    rows: dict[str, list] = {k: [] for k in COLUMNS}
     fig23 = None
-    for name, make in _controllers(p, quick).items():
+    ctls = _controllers(p, quick)
+    for name, make in ctls.items():
         for sd in seeds:
             tg = targets(np.random.default_rng(sd), n_jumps)
             r = run_tracking(plant, make, tg)
@@ -192,38 +304,48 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
             # settled: without the first jump after each target change (one jump may not reach a moved target)
             settled = d[np.arange(len(d)) % 10 != 0] if len(d) > 1 else d
             J = 100 * np.hypot(d[:, 0] / p.ell0, d[:, 1] / p.ell0)
-            phi, tau, fr = _demands(plant, r["apex"], r["controls"]) if (not quick or name.startswith("approx, e")) \
-                else (math.nan, math.nan, math.nan)
-            for k, v in (("controller", name), ("seed", sd), ("jumps", r["n"]), ("failed", r["failed"] or ""),
-                         ("mean_dy", d[:, 0].mean()), ("max_dy", d[:, 0].max()), ("mean_ddx", d[:, 1].mean()),
-                         ("max_ddx", d[:, 1].max()), ("mean_dy_settled", settled[:, 0].mean()),
-                         ("mean_ddx_settled", settled[:, 1].mean()), ("mean_J", J.mean()), ("t_plan_ms", 1e3 * r["t_plan"]),
-                         ("t_sim_ms", 1e3 * r["t_sim"]), ("max_phi", phi), ("max_tau", tau), ("max_friction", fr)):
-                rows[k].append(v)
+            dem = _demands(plant, r["apex"], r["controls"]) if (not quick or name.startswith("approx, e")) \
+                else dict.fromkeys(DEMANDS, math.nan)
+            vals = dict(controller=name, seed=sd, jumps=r["n"], failed=r["failed"] or "", mean_dy=d[:, 0].mean(),
+                        max_dy=d[:, 0].max(), mean_ddx=d[:, 1].mean(), max_ddx=d[:, 1].max(),
+                        mean_dy_settled=settled[:, 0].mean(), mean_ddx_settled=settled[:, 1].mean(), mean_J=J.mean(),
+                        t_plan_ms=1e3 * r["t_plan"], t_sim_ms=1e3 * r["t_sim"], mean_phi_apex=r["apex"][1:, 3].mean(),
+                        n_torque_sat=r["counts"][0], n_current_sat=r["counts"][1], n_lact_over=r["counts"][2],
+                        n_vact_over=r["counts"][3], n_refined=r["n_refined"]) | dem
+            for k in COLUMNS:
+                rows[k].append(vals[k])
             if fig23 is None and name.startswith("approx, exact"):
                 fig23 = dict(jump=np.arange(1, r["n"] + 1), y=r["apex"][1:, 1], dx=r["apex"][1:, 2],
                              target_y=r["target"][:, 0], target_dx=r["target"][:, 1])
                 r_fig = r
     res.tables["summary"] = {k: np.array(v) for k, v in rows.items()}
     res.tables["fig23"] = fig23
-    # Figs. 24-26: one jump of the exact-impact run, simulated vs approximate
+    # Figs. 24-25: one jump of the exact-impact run, simulated vs approximate
+    amap = HopperApproxMap(p, impact="exact")
     a, u = r_fig["apex"][2], r_fig["controls"][2]
     tr = trajectory(plant, a, u, n=1500)
     st = tr.mode == 1
     t_td = tr.step.t_touchdown
     ts = tr.t[st] - t_td
-    ap = approx_stance(HopperApproxMap(p, impact="exact"), a, u, ts)
-    foot = tr.step.foot_x
-    th_a = ap["theta"] + 0.0
+    ap = approx_stance(amap, a, u, ts)
     res.tables["stance"] = dict(
-        t=ts, theta_sim=tr.theta[st], dtheta_sim=tr.dtheta[st], theta_approx=th_a, dtheta_approx=ap["dtheta"],
-        tau=tr.tau[st], ell_act=tr.ell_act[st], ell_ref=tr.ell_nl[st] + tr.ell_c[st], ell_c=tr.ell_c[st], u=tr.u[st],
-        xb_sim=tr.xb[st], yb_sim=tr.yb[st], xb_approx=foot + ap["ell"] * np.cos(th_a),
-        yb_approx=ap["ell"] * np.sin(th_a),
-        dx_sim=np.gradient(tr.xb[st], ts),
-        dx_approx=ap["dell"] * np.cos(th_a) - ap["ell"] * ap["dtheta"] * np.sin(th_a))
+        t=ts, theta_sim=tr.theta[st], dtheta_sim=tr.dtheta[st], theta_approx=ap["theta"], dtheta_approx=ap["dtheta"],
+        tau=tr.tau[st], ell_act=tr.ell_act[st], ell_nl=tr.ell_nl[st], ell_ref=tr.ell_nl[st] + tr.ell_c[st],
+        ell_c=tr.ell_c[st], u=tr.u[st])
+    # Fig. 26: the COM over three jumps (2-4) of that run, simulated vs the approximate map from each simulated apex
+    cols: dict[str, list] = {k: [] for k in ("t", "x_sim", "y_sim", "dx_sim", "x_approx", "y_approx", "dx_approx")}
+    t0 = 0.0
+    for i in range(2, 5):
+        a, u = r_fig["apex"][i], r_fig["controls"][i]
+        tr = trajectory(plant, a, u, n=400)
+        xa, ya, dxa = _approx_com(amap, a, u, tr.t)
+        for k, v in (("t", t0 + tr.t), ("x_sim", tr.x), ("y_sim", tr.y), ("dx_sim", tr.dx), ("x_approx", xa),
+                     ("y_approx", ya), ("dx_approx", dxa)):
+            cols[k].append(v)
+        t0 += tr.t[-1]
+    res.tables["jumps"] = {k: np.concatenate(v) for k, v in cols.items()}
     sm = res.tables["summary"]
-    for name in _controllers(p, quick):
+    for name in ctls:
         sel = sm["controller"] == name
         failed = [f for f in sm["failed"][sel] if f]
         done = int(sm["jumps"][sel].sum())
@@ -232,31 +354,58 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
                   holds=done == n_jumps * len(seeds) and not failed, criterion="every jump done, no failure",
                   why_not=f"failed jump(s): {failed}",
                   note="" if n_jumps == 100 else f"{n_jumps} jumps per seed here (quick)")
-        dy, ddx = 1e3 * sm["mean_dy"][sel].mean(), 1e3 * sm["mean_ddx"][sel].mean()
-        dy_w, ddx_w = 1e3 * sm["mean_dy"][sel].max(), 1e3 * sm["mean_ddx"][sel].max()   # worst seed
-        met = ("met" if dy_w <= 1.0 and ddx_w <= 10.0 else "missed") + f" on every seed (worst seed {dy_w:.2f} mm, {ddx_w:.1f} mm/s)"
+        dys, ddxs = 1e3 * sm["mean_dy"][sel], 1e3 * sm["mean_ddx"][sel]
+        dy, ddx = dys.mean(), ddxs.mean()
+        miss = (dys > 1.0) | (ddxs > 10.0)
+        per_seed = "; per seed " + " / ".join(f"{_g(a)} mm, {_g(b)} mm/s" for a, b in zip(dys, ddxs))
+        if not miss.any():
+            met = f"met on every seed ({len(dys)})"
+        else:
+            w = int(np.argmax(np.maximum(dys / 1.0, ddxs / 10.0)))
+            met = (f"missed on {int(miss.sum())} of {len(dys)} seed(s) (worst seed {int(sm['seed'][sel][w])}: "
+                   f"{dys[w]:.2f} mm, {ddxs[w]:.1f} mm/s)")
         res.figure_only(f"{name}: mean |Δy| [mm], mean |Δẋ| [mm/s] (max)",
-                        f"{dy:.2f} ({1e3 * sm['max_dy'][sel].max():.1f}), {ddx:.1f} ({1e3 * sm['max_ddx'][sel].max():.0f})",
-                        f"issue 9 target (≤ 1 mm, ≤ 10 mm/s, for the exact impact) {met}", paper="Fig. 23")
+                        f"{_g(dy)} ({_g(1e3 * sm['max_dy'][sel].max())}), {_g(ddx)} ({_g(1e3 * sm['max_ddx'][sel].max())})",
+                        f"issue 9 target (≤ 1 mm, ≤ 10 mm/s per seed, for the exact impact) {met}{per_seed}",
+                        paper="Fig. 23")
         res.ours_only(f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
                       f"{1e3 * sm['mean_dy_settled'][sel].mean():.2f}, {1e3 * sm['mean_ddx_settled'][sel].mean():.1f}",
                       paper="—")
         if np.isfinite(sm["max_phi"][sel]).all():
-            res.ours_only(f"{name}: max |φ| [deg], max |τ_hip| [N m], max friction demand |R_x|/R_y",
-                          f"{math.degrees(sm['max_phi'][sel].max()):.1f}, {sm['max_tau'][sel].max():.1f}, "
-                          f"{sm['max_friction'][sel].max():.2f}", paper="not given")
+            res.ours_only(f"{name}: max |φ| [deg], mean apex φ [deg] (steady lean), max |τ_hip| stance / flight "
+                          "[N m], max friction demand |R_x|/R_y",
+                          f"{math.degrees(sm['max_phi'][sel].max()):.1f}, "
+                          f"{math.degrees(sm['mean_phi_apex'][sel].mean()):+.1f}, "
+                          f"{sm['max_tau_stance'][sel].max():.1f} / {sm['max_tau_flight'][sel].max():.1f}, "
+                          f"{sm['max_friction'][sel].max():.2f}", paper="not given",
+                          note="the flight maximum is the hip PD swinging the leg to θ_TD (limit 50 N m)")
+            res.ours_only(f"{name}: actuator max |ℓ_act| [m], max |ℓ̇_act| [m/s]; entries beyond Table II's 0.1 m, "
+                          "1 m/s (counted, not enforced); current-limit entries",
+                          f"{sm['max_lact'][sel].max():.3f}, {sm['max_vact'][sel].max():.2f}; "
+                          f"{int(sm['n_lact_over'][sel].sum())}, {int(sm['n_vact_over'][sel].sum())}; "
+                          f"{int(sm['n_current_sat'][sel].sum())}", paper="Table II limits")
+        if name.startswith("reference"):
+            res.ours_only(f"{name}: jumps whose simulator-refined plan beat the approximate plan",
+                          f"{int(sm['n_refined'][sel].sum())}/{done}", paper="—")
         tp, ts_ = np.median(sm["t_plan_ms"][sel]), np.median(sm["t_sim_ms"][sel])
         res.ours_only(f"{name}: planning / simulation time per jump [ms] (median; kernels warmed up)",
                       f"{tp:.2f} / {ts_:.2f}",
                       "issue 9 target (controller ≤ 2 ms, simulator ≤ 5 ms) "
-                      + ("met" if tp <= 2.0 and ts_ <= 5.0 else "missed"))
+                      + ("met" if tp <= 2.0 and ts_ <= 5.0 else "missed")
+                      + (" (the reference plans on the simulator: not a controller target)"
+                         if name.startswith("reference") else ""))
     res.decisions += [
         "Targets: start (1.3 m, 1.5 m/s); every 10 jumps the previous target moves by U(±0.1 m), U(±0.3 m/s), "
         f"clipped to y ∈ {Y_BOX} m, ẋ ∈ {DX_BOX} m/s (the paper gives no box); errors against the target in force.",
         "Plant: HopperExactMap defaults (hip 'track' + constant attitude torque, eq. 20 as printed, PID current loop, "
-        "current and torque limits enforced and counted); planners: ApexController on HopperApproxMap (improved "
-        f"angle method, solver={SOLVER!r}) with the paper's or the exact impact, with and without the V-B update "
-        "(σ = 0.8), and a reference that plans on the simulator itself (5^3 scan + Nelder-Mead).",
+        "current and torque limits enforced and counted, ℓ_act/v_act limits counted); planners: ApexController on "
+        f"HopperApproxMap (improved angle method, solver={SOLVER!r}) with the paper's or the exact impact, with and "
+        "without the V-B update (σ = 0.8), and a reference (the floor) that refines the exact-impact plan on the "
+        "simulator itself (LM on HopperExactMap from that plan, then from a 3^3 scan; the better plan on the "
+        "simulator is kept).",
+        "Body attitude: the stance attitude torque is a PD on the touchdown body angle and rate without an integral "
+        "term, so the body settles at a steady lean where it balances the tracking torque's reaction (the mean apex "
+        "φ in the table); docs/decisions.md.",
         "Times: per-jump medians (planning = control_for, simulation = one HopperExactMap.step), after a warm-up "
         "jump outside the timing (the first call loads or compiles the numba kernels); the machine is shared, "
         "so the medians are the figures to compare.",
