@@ -30,11 +30,16 @@ def main() -> None:
     ap.add_argument("--n-ivp", type=int, default=10)
     ap.add_argument("--jumps", type=int, default=20)
     a = ap.parse_args()
+    if a.n < 1 or a.n_ivp < 1 or a.jumps < 1:
+        ap.error("--n, --n-ivp and --jumps must be >= 1")
     rng = np.random.default_rng(0)
     ex = HopperExactMap()
     S, U = ex.sample_inputs(a.n, rng)
     b = ex.step_batch(S, U)
     ok = np.flatnonzero(b.ok)[: a.n_ivp]
+    if len(ok) == 0:
+        raise SystemExit(f"none of the {a.n} sampled jumps succeeded: use a larger --n")
+    n1, n2 = min(50, a.n), min(200, a.n)          # scalar calls timed (the sample has --n rows)
     ref = Ref()
     t0 = time.perf_counter()
     R = np.array([ref.jump(tuple(S[i, :3]), *U[i])[1] for i in ok])
@@ -42,19 +47,19 @@ def main() -> None:
     rows = [["solve_ivp reference (Python, rtol 1e-11)", len(ok), f"{t_ivp * 1e3:.1f} ms", "1", "-"]]
     for rtol in (1e-8, 1e-10):
         m = HopperExactMap(rtol=rtol)
-        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(50)], repeats=3) / 50
+        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(n1)], repeats=3) / n1
         tb = best_time(lambda: m.step_batch(S, U), repeats=3) / a.n
         e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).values("apex")[:, :3] - R)))
-        rows.append([f"HopperExactMap rtol {rtol:g} scalar", 50, f"{t1 * 1e3:.2f} ms", f"{t_ivp / t1:.0f}", f"{e:.1e}"])
+        rows.append([f"HopperExactMap rtol {rtol:g} scalar", n1, f"{t1 * 1e3:.2f} ms", f"{t_ivp / t1:.0f}", f"{e:.1e}"])
         rows.append([f"HopperExactMap rtol {rtol:g} batch (2 cores)", a.n, f"{tb * 1e3:.2f} ms", f"{t_ivp / tb:.0f}",
                      f"{e:.1e}"])
     for imp in ("exact", "paper"):
         m = HopperApproxMap(impact=imp)
-        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(200)], repeats=7) / 200
+        t1 = best_time(lambda: [m.step(S[i], U[i]) for i in range(n2)], repeats=7) / n2
         Sb, Ub = np.repeat(S, 25, 0), np.repeat(U, 25, 0)
         tb = best_time(lambda: m.step_batch(Sb, Ub), repeats=3) / len(Sb)
         e = float(np.max(np.abs(m.step_batch(S[ok], U[ok]).values("apex")[:, :3] - R)))
-        rows.append([f"HopperApproxMap impact={imp} scalar", 200, f"{t1 * 1e6:.1f} µs", f"{t_ivp / t1:,.0f}",
+        rows.append([f"HopperApproxMap impact={imp} scalar", n2, f"{t1 * 1e6:.1f} µs", f"{t_ivp / t1:,.0f}",
                      f"{e:.1e} (approximation)"])
         rows.append([f"HopperApproxMap impact={imp} batch", len(Sb), f"{tb * 1e6:.2f} µs", f"{t_ivp / tb:,.0f}", ""])
     for solver in ("lm", "nelder-mead"):

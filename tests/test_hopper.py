@@ -312,7 +312,9 @@ def test_apex_controller_on_the_approximate_map_runs_the_hopper():
     assert all(s is StepStatus.OK for s in log.status)
     assert log.apex.shape == (5, 9)
     err = np.abs(log.apex[1:, 1:3] - np.array([1.3, 1.5]))
-    assert err[-1, 0] < 0.02 and err[-1, 1] < 0.1
+    # after the first jump (from the upright apex, before the body settles at its lean) the error is the
+    # approximate map's own: measured <= 1.1 mm, 10 mm/s here; the study's worst over 300 jumps 3.1 mm, 13 mm/s
+    assert np.all(err[1:, 0] < 0.005) and np.all(err[1:, 1] < 0.02)
 
 
 def test_compiled_stance_conserves_energy_with_the_actuator_frozen_and_no_hip_torque():
@@ -396,3 +398,117 @@ def test_approx_scalar_step_leaves_no_state_behind():
         for name, v in row.items():
             if name != "status" and v is not None:
                 np.testing.assert_array_equal(np.asarray(getattr(one, name), float), np.asarray(v, float))
+
+
+# ---------------------------------------------------------------- review findings (issue 9, second pass)
+#: the COM height at which the upright hopper with its leg vertical at ℓ0 touches down
+Y_TD_VERTICAL = P.ell0 - P.m / (P.M + P.m) * (P.ell0 - P.ell_l)
+
+
+@pytest.mark.parametrize("cls", [HopperExactMap, HopperApproxMap])
+def test_an_apex_already_tipped_is_body_tipped(cls):
+    m = cls(hip="none") if cls is HopperExactMap else cls()
+    tipped = HopperApex(0.0, 1.3, 1.5, 1.2, 0.0, math.pi / 2, 0.0, 0.9, 0.0)      # φ = 1.2 > φ_max = 1.047
+    assert m.step(tipped, (1.745, 0.02, 0.0)).status is StepStatus.BODY_TIPPED
+    assert m.step(tipped._replace(phi=-1.2), (1.745, 0.02, 0.0)).status is StepStatus.BODY_TIPPED
+    b = m.step_batch(np.array([tipped, tipped._replace(phi=0.0)]), np.array([1.745, 0.02, 0.0]))
+    assert b.status[0] == StepStatus.BODY_TIPPED and b.status[1] != StepStatus.BODY_TIPPED
+
+
+@pytest.mark.parametrize("cls", [HopperExactMap, HopperApproxMap])
+def test_an_apex_not_moving_forward_is_one_typed_status(cls):
+    """Backward or zero forward speed: NEGATIVE_FORWARD_SPEED in both maps (as the active-SLIP maps)."""
+    m = cls()
+    u = (math.radians(100), 0.02, 0.0)
+    for v in (-1.5, -0.2, 0.0):
+        s = m.step((0.0, 1.3, v), u)
+        assert s.status is StepStatus.NEGATIVE_FORWARD_SPEED, (v, s.status)
+        assert math.isfinite(s.t_touchdown)
+    assert m.step((0.0, 1.3, 1.5), u).ok
+
+
+@pytest.mark.parametrize("field, value", [("ell", 0.0), ("ell", -0.5), ("ell", 11.0), ("theta", 0.0),
+                                          ("theta", math.pi), ("phi", 4.0), ("dphi", math.nan), ("dell", math.inf),
+                                          ("dtheta", 2e4), ("x", math.nan), ("dx", 2e3)])
+@pytest.mark.parametrize("cls", [HopperExactMap, HopperApproxMap])
+def test_bad_apex_fields_raise_naming_the_field(cls, field, value):
+    m = cls()
+    a = HopperApex.from_com(0.0, 1.3, 1.5)._replace(**{field: value})
+    u = (math.radians(100), 0.02, 0.0)
+    for call in (lambda: m.step(a, u), lambda: m.step(np.array(a), np.array(u)),
+                 lambda: m.step_batch(np.array([HopperApex.from_com(0.0, 1.3, 1.5), a]), np.array([u, u]))):
+        with pytest.raises(ParameterError, match=rf"apex\.{field}\["):
+            call()
+
+
+def test_a_leg_standing_on_its_spring_is_no_liftoff(exact):
+    """Just above touchdown, leg vertical, nearly at rest: the spring never reaches its rest length (ℓ_nl ≈ Mg/k)."""
+    s = exact.step((0.0, Y_TD_VERTICAL + 0.01, 0.01), (math.pi / 2, 0.0, 0.0))
+    assert s.status is StepStatus.NO_LIFTOFF
+    assert math.isfinite(s.t_touchdown)
+
+
+def test_current_and_actuator_limits_are_counted():
+    u0 = (math.radians(100), 0.02, 0.0)
+    assert HopperExactMap().step((0.0, 1.3, 1.5), u0).n_current_sat == 0
+    low = HopperExactMap(dataclasses.replace(P, u_max=5.0)).step((0.0, 1.3, 1.5), u0)
+    assert low.ok and low.n_current_sat >= 1
+    u = (math.radians(100), 0.05, -0.05)
+    s = HopperExactMap().step((0.0, 1.3, 1.5), u)
+    assert s.ok and s.n_lact_over == 0 and s.n_vact_over == 0
+    tight = HopperExactMap(dataclasses.replace(P, lact_max=0.05, vact_max=0.3))
+    st = tight.step((0.0, 1.3, 1.5), u)
+    assert st.ok and st.n_lact_over >= 1 and st.n_vact_over >= 1
+    # not enforced: the jump is the same as without the limits
+    assert st.apex.dx == pytest.approx(s.apex.dx, abs=1e-9)
+    # the counts agree with the sampled actuator: beyond the limits exactly when counted
+    tr = trajectory(tight, (0.0, 1.3, 1.5), u, n=3000)
+    stn = tr.mode == 1
+    assert np.max(np.abs(tr.ell_act[stn])) > 0.05 and np.max(np.abs(tr.dell_act[stn])) > 0.3
+    assert np.max(np.abs(tr.ell_act[stn])) < 0.1 and s.n_lact_over == 0
+    assert HopperApproxMap().step((0.0, 1.3, 1.5), u).n_lact_over == 0
+
+
+def test_ramped_pfl_stance_follows_the_closed_form_eq5():
+    """Ideal PFL with the ℓ_c ramps: e = ℓ - ℓ0 - ℓ_c obeys ë = -ω² e (ℓ̈_c = 0 between the kinks) and ė jumps by
+    minus the change of the ramp rate at each kink — eq. (5) piecewise, against the simulated leg length."""
+    m = HopperExactMap(actuator="ideal")
+    apex, u = (0.0, 1.3, 1.4), (math.radians(100), 0.02, -0.03)
+    s = m.step(apex, u)
+    assert s.ok
+    w = math.sqrt(P.k / P.M)
+    vc = P.v_c
+    _, l0, _, _, ld0, _ = s.touchdown
+    tb = s.t_bottom
+    t1 = u[1] / vc                              # end of the first ramp (0 -> ℓ_c1)
+    assert t1 < tb
+    lc_b = u[1]
+    t2 = tb + abs(u[2] - lc_b) / vc             # end of the second ramp (ℓ_c1 -> ℓ_c2)
+    assert t2 < s.t_takeoff
+    r2 = math.copysign(vc, u[2] - lc_b)
+    # kinks (time, ramp rate after it)
+    kinks = [(0.0, vc), (t1, 0.0), (tb, r2), (t2, 0.0)]
+
+    def closed(t):
+        e, ed = l0 - P.ell0, ld0 - vc
+        lc = 0.0
+        for (ta, ra), nxt in zip(kinks, kinks[1:] + [(math.inf, 0.0)]):
+            tb_ = min(nxt[0], t)
+            dt = tb_ - ta
+            e, ed = e * math.cos(w * dt) + ed / w * math.sin(w * dt), -e * w * math.sin(w * dt) + ed * math.cos(w * dt)
+            lc += ra * dt
+            if t <= nxt[0]:
+                return P.ell0 + lc + e, ed + ra
+            ed -= nxt[1] - ra                       # ė = ℓ̇ - ℓ̇_c: the rate change moves ė
+        raise AssertionError
+
+    # the bottom (ℓ̇ = 0) where the closed form has it, and the leg length along the stance
+    assert closed(tb)[1] == pytest.approx(0.0, abs=1e-8)
+    tr = trajectory(m, apex, u, n=2000)
+    st = tr.mode == 1
+    ts = tr.t[st] - s.t_touchdown
+    ell = np.array([closed(t)[0] for t in ts])
+    assert np.max(np.abs(ell - tr.ell[st])) < 1e-7
+    l_to = closed(s.t_takeoff)
+    assert s.takeoff_stance[1] == pytest.approx(l_to[0], abs=1e-8)
+    assert s.takeoff_stance[4] == pytest.approx(l_to[1], abs=1e-7)
