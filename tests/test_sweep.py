@@ -235,6 +235,97 @@ def test_unreachable_scheduler_fails_fast_naming_it(tmp_path):
     assert time.perf_counter() - t0 < 15
 
 
+class _FakeServer:
+    """A TCP server on a free local port that is not a Dask scheduler: ``reply`` bytes to every connection
+    (None: read and never answer, like a web server waiting for a request line)."""
+
+    def __init__(self, reply: bytes | None) -> None:
+        import threading
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen()
+        self.addr = f"tcp://127.0.0.1:{self.sock.getsockname()[1]}"
+        self.reply, self.conns = reply, []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        while True:
+            try:
+                c, _ = self.sock.accept()
+            except OSError:
+                return
+            self.conns.append(c)
+            if self.reply is not None:
+                c.sendall(self.reply)
+
+    def __enter__(self) -> "_FakeServer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for c in self.conns:
+            c.close()
+        self.sock.close()
+
+
+@pytest.mark.parametrize("reply, why", [
+    (None, "accepted the connection but gave no Dask handshake"),
+    (b"HTTP/1.0 400 Bad request\r\nContent-Type: text/html\r\n\r\n<html>nope</html>" * 4, "Dask"),
+])
+def test_a_port_that_is_not_a_dask_scheduler_fails_fast(tmp_path, reply, why):
+    with _FakeServer(reply) as srv:
+        t0 = time.perf_counter()
+        with pytest.raises(SweepError, match="cannot reach the Dask scheduler at") as e:
+            sweep.run(parse_spec(SPEC), tmp_path, scheduler=srv.addr, connect_timeout=1.0)
+        assert time.perf_counter() - t0 < 6
+    assert srv.addr in str(e.value) and why in str(e.value), str(e.value)
+
+
+@pytest.mark.parametrize("addr", ["foo://bar", "tcp://:::", "not an address"])
+def test_malformed_scheduler_address_no_hang_no_traceback(tmp_path, addr):
+    """One line naming the address, no traceback, and no half-made Client timing out at exit."""
+    code = ("import sys, time; from slipkit import sweep; from slipkit.sweep import SweepError, parse_spec\n"
+            f"spec = parse_spec({SPEC!r})\n"
+            "t0 = time.perf_counter()\n"
+            "try:\n"
+            f"    sweep.run(spec, {str(tmp_path / 'o')!r}, scheduler={addr!r}, connect_timeout=1.0)\n"
+            "except SweepError as e:\n"
+            "    print('ERR', e, flush=True)\n"
+            "print('T', time.perf_counter() - t0, flush=True)\n"
+            "sys.stderr.flush()\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert f"ERR cannot reach the Dask scheduler at {addr!r}" in r.stdout, r.stdout + r.stderr
+    assert float(r.stdout.split("T ")[-1]) < 4
+    assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr, r.stderr
+
+
+def test_local_cluster_leaves_port_8787_alone(tmp_path):
+    """dashboard_address=None alone still binds :8787 (and warns when busy): the HTTP server gets a free port."""
+    import warnings
+
+    from slipkit.sweep.runner import _connect
+    busy = socket.socket()
+    try:
+        busy.bind(("127.0.0.1", 8787))
+        busy.listen()
+    except OSError:                           # already busy: all the better for the check
+        pass
+    try:
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            client, cluster, _ = _connect(None, 1, True, 5.0)
+            try:
+                http = cluster.scheduler.http_server
+                assert http.port != 8787 and http.address == "127.0.0.1"
+            finally:
+                client.close()
+                cluster.close()
+        assert not [x for x in w if "already in use" in str(x.message)], [str(x.message) for x in w]
+    finally:
+        busy.close()
+
+
 def test_existing_scheduler(tmp_path, serial):
     from distributed import LocalCluster
     _, ref = serial

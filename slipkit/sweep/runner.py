@@ -209,11 +209,72 @@ def _bar(total: int, initial: int, progress: bool | None) -> Any:
                 smoothing=0.1, dynamic_ncols=True)
 
 
+def _probe(scheduler: str, timeout: float) -> dict:
+    """The ``identity`` of the Dask scheduler at ``scheduler``, asked within ``timeout`` seconds in all.
+
+    ``Client(address, timeout=...)`` bounds the TCP connect but not Dask's handshake
+    (``distributed.comm.core.connect`` awaits ``comm.read()`` unbounded), so a port
+    that accepts and never answers (a web server) hangs it, and a port that answers
+    garbage gets a frame length read as a size (a MemoryError).  This asks the
+    scheduler for its identity on a comm of its own, on an event loop in a daemon
+    thread, under one overall deadline: every failure becomes a :class:`SweepError`
+    naming the address, before any Client exists (so no Client is left half made to
+    time out again at exit).
+    """
+    import asyncio
+
+    async def ask() -> Any:
+        from distributed.comm import connect
+        comm = await connect(scheduler, timeout=timeout)    # TCP connect (retried) bounded by timeout
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    box: dict[str, Any] = {}
+    # the TCP phase of connect() ends by ``timeout``, so the outer deadline firing means a silent handshake
+    handshake = min(2.0, max(0.5, timeout / 2))
+
+    def target() -> None:
+        try:
+            box["ok"] = asyncio.run(asyncio.wait_for(ask(), timeout + handshake))
+        except BaseException as e:  # noqa: BLE001 - any failure of the probe is reported as unreachable
+            box["err"] = e
+
+    th = threading.Thread(target=target, name="slipkit-scheduler-probe", daemon=True)
+    th.start()
+    th.join(timeout + handshake + 2.0)
+
+    def fail(why: str) -> SweepError:
+        return SweepError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s ({why})")
+
+    if th.is_alive():
+        raise fail("no answer")
+    if "err" in box:
+        e = box["err"]
+        if isinstance(e, (asyncio.TimeoutError, TimeoutError)):
+            raise fail("it accepted the connection but gave no Dask handshake: is it a Dask scheduler?")
+        if isinstance(e, MemoryError):
+            raise fail("it answered, but not in Dask's protocol: is it a Dask scheduler?")
+        msg = str(e).splitlines()[0] if str(e) else ""
+        raise fail(f"{type(e).__name__}: {msg}" if msg else type(e).__name__)
+    info = box.get("ok")
+    kind = info.get("type") if isinstance(info, dict) else None
+    if not isinstance(kind, str) or "Scheduler" not in kind:
+        raise SweepError(f"the process at {scheduler!r} is not a Dask scheduler (it answered as "
+                         f"{kind or type(info).__name__!r}); give the scheduler's address (tcp://host:8786)")
+    return info
+
+
 def _connect(scheduler: str | None, workers: int | None, in_process: bool, timeout: float) -> tuple[Any, Any, int]:
     """(client, cluster or None, worker threads) for an existing scheduler or a new LocalCluster."""
     import dask
     from distributed import Client, LocalCluster
     if scheduler is not None:
+        if not isinstance(scheduler, str) or not scheduler.strip():
+            raise SweepError(f"scheduler {scheduler!r}: give an address such as tcp://host:8786")
+        _probe(scheduler, timeout)
         try:
             with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
                 client = Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
@@ -223,7 +284,10 @@ def _connect(scheduler: str | None, workers: int | None, in_process: bool, timeo
         nthreads = sum(client.nthreads().values()) or 1
         return client, None, nthreads
     n = workers or max(1, os.cpu_count() or 1)
+    # dashboard_address=None turns the dashboard off, but the scheduler's HTTP server (health routes) still
+    # binds its default :8787 and warns when that port is busy; a free localhost port avoids both
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=not in_process, dashboard_address=None,
+                           scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                            silence_logs=40)
     client = Client(cluster, set_as_default=False)
     return client, cluster, n
