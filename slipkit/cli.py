@@ -169,6 +169,8 @@ def _sweep(args: argparse.Namespace) -> int:
     try:
         res = run(spec, args.out, scheduler=args.scheduler, workers=args.workers, serial=args.serial,
                   in_process=args.in_process)
+    except SpecError as e:                   # a bad row found by the up-front check of every row
+        return _fail(str(e))
     except SweepError as e:
         print(f"slipkit: {e}", file=sys.stderr)
         return 1

@@ -21,6 +21,7 @@ pytest.importorskip("tqdm")
 from slipkit import sweep
 from slipkit.aslip import AslipExactMap, AslipParams
 from slipkit.cli import main
+from slipkit.errors import ParameterError
 from slipkit.scm import ScmExactMap
 from slipkit.sweep import SpecError, SweepError, parse_spec
 from slipkit.sweep.store import MANIFEST, Store
@@ -70,7 +71,13 @@ def serial(tmp_path_factory):
     ('map = "aslip-exact"\nchunk_rows = "big"', "chunk_rows"),
     ('map = "aslip-exact"\nchunk_rows = 0', "chunk_rows"),
     ('map = "aslip-exact"\n[params]\nspring = 3.0', "params.spring"),
-    ('map = "aslip-exact"\n[params]\nM = -1.0\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8', "params"),
+    ('map = "aslip-exact"\n[params]\nM = -1.0\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8', "params.M"),
+    ('map = "aslip-exact"\n[options]\nactuation = "pfl"\n[params]\nM = "heavy"\n[state]\ny=1.2\ndx=1.0\n'
+     '[control]\ntheta_td=1.8', "params.M"),
+    ('map = "aslip-exact"\n[options]\ntrack_work = true\nactuation = 3\n[state]\ny=1.2\ndx=1.0\n'
+     '[control]\ntheta_td=1.8', "options.actuation"),
+    ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
+     'M = { values = [-3.0, 80.0] }', "axes.params.M"),
     ('map = "aslip-exact"\n[options]\nwarp = true', "options.warp"),
     ('map = "aslip-exact"\n[state]\nz = 1.0', "state.z"),
     ('map = "aslip-exact"\n[state]\ny = "high"', "state.y"),
@@ -89,7 +96,7 @@ def serial(tmp_path_factory):
     (('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
       'M = { values = [80.0, -3.0] }'), "axes.params.M"),
     ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[options]\nactuation = "magic"',
-     "options"),
+     "options.actuation"),
     ('map = = 1', "(toml)"),
 ])
 def test_malformed_spec_names_the_key(text, key):
@@ -97,6 +104,40 @@ def test_malformed_spec_names_the_key(text, key):
         parse_spec(text)
     assert e.value.key == key, str(e.value)
     assert key in str(e.value)
+
+
+@pytest.mark.parametrize("text, key, row", [
+    # the 212th draw of N(1.9, 0.6) is 3.29 rad > pi: found before chunk 0 runs, with its global row
+    ('map = "aslip-exact"\nsamples = 20000\nchunk_rows = 4096\n[state]\ny = 1.3\ndx = 1.5\n'
+     '[axes.control]\ntheta_td = { normal = [1.9, 0.6] }', "axes.control.theta_td", 211),
+    # the same draws behind a grid axis: row = grid index * samples + sample
+    ('map = "aslip-exact"\nsamples = 300\nchunk_rows = 100\n[state]\ndx = 1.5\n[axes.state]\n'
+     'y = { values = [1.2, 1.3] }\n[axes.control]\ntheta_td = { normal = [1.9, 0.6] }', "axes.control.theta_td", 211),
+    # a model parameter drawn negative in sample 3 (chunk 1): refused before chunk 0 is written
+    ('map = "aslip-exact"\nchunk_rows = 3\nsamples = 5\nseed = 1\n[axes.state]\ny = { values = [1.2, 1.3] }\n'
+     'dx = { values = [1.0] }\n[axes.control]\ntheta_td = { values = [1.9] }\n[axes.params]\n'
+     'k = { normal = [16000.0, 50000.0] }', "axes.params.k", 3),
+])
+def test_every_row_is_checked_before_any_chunk(tmp_path, text, key, row):
+    sp = parse_spec(text)                     # the extremes pass: only a full pass over the rows finds it
+    with pytest.raises(SpecError) as e:
+        sweep.run(sp, tmp_path / "o", serial=True)
+    assert e.value.key == key and f"row {row}" in str(e.value), str(e.value)
+    assert not (tmp_path / "o").exists() or not list((tmp_path / "o").glob("chunk-*")), "a chunk was written"
+    cols = sp.rows(row, row + 1)              # the row named is bad, every row before it is good
+    if key == "axes.params.k":
+        with pytest.raises(ParameterError):
+            sp.make_map({"k": float(cols[key[5:]][0])})
+        for v in sp.rows(0, row)[key[5:]]:
+            sp.make_map({"k": float(v)})
+    else:
+        m = sp.make_map({})
+        with pytest.raises(ParameterError):
+            sp.inputs.check(m, *sp.input_arrays(cols, m.params, 1))
+        sp.inputs.check(m, *sp.input_arrays(sp.rows(0, row), m.params, row))
+    spec = tmp_path / "s.toml"
+    spec.write_text(text)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "cli"), "--serial"]) == 2
 
 
 def test_cli_malformed_spec_exit_2(tmp_path, capsys):

@@ -300,6 +300,8 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
 
     Finished chunks (listed in the manifest, or complete chunk files) are never
     recomputed; a folder holding another spec's sweep raises :class:`SweepError`.
+    Every row's inputs are checked first (:meth:`SweepSpec.check_rows`): a bad
+    row raises :class:`~slipkit.sweep.SpecError` before anything is computed or written.
 
     Parameters
     ----------
@@ -324,6 +326,7 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
     """
     if not isinstance(spec, SweepSpec):
         raise TypeError(f"spec must be a SweepSpec (slipkit.sweep.load_spec), got {type(spec).__name__}")
+    spec.check_rows()                  # every row's inputs, before any chunk (SpecError naming the axis and row)
     store = Store(out, spec, empty_schema(spec))
     done = store.done
     todo = [i for i in range(len(spec.chunks)) if i not in done]

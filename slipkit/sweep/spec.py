@@ -26,7 +26,11 @@ Chunks never straddle two model-parameter grid points, so a chunk is one
 its own parameters and a chunk calls ``step_batch`` once per distinct set
 (slower; prefer parameter grids).
 
-Every malformed spec raises :class:`SpecError` naming the key.
+Every malformed spec raises :class:`SpecError` naming the key.  Parsing checks
+the extremes of each axis; :meth:`SweepSpec.check_rows` (which
+:func:`slipkit.sweep.run` calls before the first chunk) checks every row, so a
+random draw outside the map's range (``normal`` draws are unbounded) is reported
+with its axis and global row before anything is computed.
 """
 from __future__ import annotations
 
@@ -391,15 +395,37 @@ class SweepSpec:
         def overrides(extra: dict) -> dict:
             return {**{a.name: float(a.values[0]) for a in self.axes if a.target == "params"}, **extra}
 
-        def build(key: str, ov: dict) -> Any:
-            try:
-                return self.make_map(ov)
-            except ParameterError as e:
-                raise SpecError(key, str(e)) from None
-            except TypeError as e:
-                raise SpecError(key, f"invalid for {self.map_cls.__name__}: {e}") from None
+        def why(e: Exception, cls: type) -> str:
+            return str(e) if isinstance(e, ParameterError) else f"invalid for {cls.__name__}: {e}"
 
-        base = build("options" if self.options else "params", overrides({}))
+        def fails(make: Callable[[], Any]) -> bool:
+            try:
+                make()
+            except (ParameterError, TypeError):
+                return True
+            return False
+
+        def build(key: str | None, ov: dict) -> Any:
+            """The map of ``ov``; on a bad value, SpecError naming ``key``, or (key None) the entry that
+            fails on its own: params.NAME, axes.params.NAME (first values), options.NAME."""
+            pcls = self.inputs.params_cls
+            try:
+                params = self.params_for(ov)
+            except (ParameterError, TypeError) as e:
+                if key is None:
+                    entries = [(f"params.{k}", {k: v}) for k, v in self.fixed_params.items()] + \
+                              [(f"axes.params.{k}", {k: v}) for k, v in ov.items()]
+                    key = next((k for k, one in entries if fails(lambda one=one: pcls(**one))), "params")
+                raise SpecError(key, why(e, pcls)) from None
+            try:
+                return self.map_cls(params=params, **self.options)
+            except (ParameterError, TypeError) as e:
+                if key is None:
+                    key = next((f"options.{k}" for k, v in self.options.items()
+                                if fails(lambda k=k, v=v: self.map_cls(params=params, **{k: v}))), "options")
+                raise SpecError(key, why(e, self.map_cls)) from None
+
+        base = build(None, overrides({}))
         for a in self.axes:
             if a.target == "params" and a.bounds() is not None:
                 for v in a.bounds():
@@ -443,6 +469,86 @@ class SweepSpec:
             if a.target != "params" and a.bounds() is not None:
                 for v in a.bounds():
                     check(f"axes.{a.key}", {**first, a.key: v})
+
+    def check_rows(self, block: int = DRAW_BLOCK) -> None:
+        """Run the map's input checks on every row of the sweep, before any stride is computed.
+
+        The spec checks only the extremes of each axis (``normal`` draws are
+        unbounded, and a combination may fail where each extreme passes), so
+        :func:`slipkit.sweep.run` calls this once, on the client, before the
+        first chunk: the rows are generated block by block (they are a pure
+        function of the spec) and checked as ``step_batch`` would check them.
+        A bad row raises :class:`SpecError` naming the axis at fault and the
+        row's global index.  Random model-parameter axes are checked draw by
+        draw (every sample index; the first bad draw is reported).  Costs about
+        a second per few million rows (no stride is computed).
+        """
+        from ..errors import ParameterError as PE
+        pcls = self.inputs.params_cls
+        first_params = {a.name: float(a.values[0]) for a in self.axes if a.target == "params"}
+        def bad_param(name: str, v: float) -> Exception | None:
+            try:
+                pcls(**{**self.fixed_params, **first_params, name: float(v)})
+            except (PE, TypeError) as e:
+                return e
+            return None
+
+        for k, a in enumerate(self.random):
+            if a.target != "params":
+                continue
+            for j0 in range(0, self.samples, block):
+                j = np.arange(j0, min(j0 + block, self.samples), dtype=np.int64)
+                d = a.draw(self.seed, k, j)
+                # a parameter's check is a range: if the smallest and largest draws pass, every draw does
+                if bad_param(a.name, d.min()) is None and bad_param(a.name, d.max()) is None:
+                    continue
+                for jb in range(len(j)):              # the first bad draw in sample order (row = sample index)
+                    e = bad_param(a.name, d[jb])
+                    if e is not None:
+                        raise SpecError(f"axes.{a.key}", f"row {int(j[jb])} (sample {int(j[jb])}, a {a.kind} "
+                                                         f"draw): {e}")
+        maps: dict[tuple, Any] = {}
+        pkeys = list(self.param_grid)
+        first = {k: self._first(k) for k in self.columns if not k.startswith("params.")}
+
+        def fails(m: Any, vals: dict, n: int) -> PE | None:
+            S, U = self.input_arrays(vals, m.params, n)
+            try:
+                self.inputs.check(m, S, U)
+            except PE as e:
+                return e
+            return None
+
+        for b0 in range(0, self.n_rows, self.block):
+            for start in range(b0, b0 + self.block, block):
+                stop = min(start + block, b0 + self.block)
+                cols = self.rows(start, stop)
+                key = tuple(float(cols[a.key][0]) for a in pkeys)
+                m = maps.get(key)
+                if m is None:
+                    if len(maps) > 64:
+                        maps.clear()
+                    m = maps[key] = self.make_map({**first_params, **dict(zip((a.name for a in pkeys), key))})
+                if fails(m, cols, stop - start) is None:
+                    continue
+                lo, hi = 0, stop - start                  # the first bad row: rows[:hi] fail, rows[:lo] pass
+                while hi - lo > 1:
+                    mid = (lo + hi) // 2
+                    if fails(m, {c: v[:mid] for c, v in cols.items()}, mid) is None:
+                        lo = mid
+                    else:
+                        hi = mid
+                i = hi - 1
+                row = {c: v[i:i + 1] for c, v in cols.items()}
+                e = fails(m, row, 1)
+                msg = re.sub(r"\s?\[0\]", "", str(e), count=1)
+                at = f"axes.{self.axes[0].key}" if self.axes else "state"
+                for a in self.axes:
+                    if a.target != "params" and fails(m, {**row, a.key: np.array([first[a.key]])}, 1) is None:
+                        at = f"axes.{a.key}"
+                        break
+                draw = next((f", a {a.kind} draw" for a in self.axes if f"axes.{a.key}" == at and not a.is_grid), "")
+                raise SpecError(at, f"row {start + i}{draw}: {msg}")
 
     def input_arrays(self, cols: dict, params: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
         """(S, U) row arrays of the state and control columns ``cols`` (arrays or scalars)."""
