@@ -414,6 +414,15 @@ def test_sigkill_of_the_client_then_resume(tmp_path, serial):
     assert t["row"].to_pylist() == list(range(4000)) and bits(t) == bits(ref)
 
 
+def _is_dask_worker(p) -> bool:
+    """A Dask worker process: spawned by a nanny (``spawn_main``), not multiprocessing's resource tracker."""
+    try:
+        cmd = " ".join(p.cmdline())
+        return "spawn_main" in cmd and "resource_tracker" not in cmd
+    except Exception:  # noqa: BLE001 - the process is gone
+        return False
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not os.environ.get("SLIPKIT_TEST_WORKER_KILL"), reason="~30 s (worker processes start and load "
                     "the kernels); set SLIPKIT_TEST_WORKER_KILL=1 to run it")
@@ -430,8 +439,10 @@ def test_sigkill_of_a_worker_process_and_of_the_client(tmp_path, serial):
     try:
         _wait_chunks(proc, out, 2)
         kids = psutil.Process(proc.pid).children(recursive=True)
-        workers = [k for k in kids if "python" in k.name().lower()]
-        assert workers, kids
+        # the client's children: multiprocessing's resource tracker (a python process too, listed first) and
+        # the worker processes its in-process nannies spawned
+        workers = [k for k in kids if _is_dask_worker(k)]
+        assert workers, [(k.pid, k.ppid(), " ".join(k.cmdline())[:100]) for k in kids]
         os.kill(workers[0].pid, signal.SIGKILL)
         _wait_chunks(proc, out, 40)
         kids = psutil.Process(proc.pid).children(recursive=True)
