@@ -26,7 +26,7 @@ first jump that fails raises :class:`~slipkit.errors.ParameterError`.
 Frames: SCM and active-SLIP trajectories are sampled with the same number of
 frames in descent, stance and ascent, so the short stance plays in slow motion
 (the caption says so); the hopper's frames are uniform in time.  Defaults keep a
-GIF at a few hundred kB (low fps, small dpi).
+GIF at a few hundred kB (12 fps, 320 x 240 px frames: about 350-390 kB for three jumps).
 """
 from __future__ import annotations
 
@@ -80,6 +80,30 @@ def _vec(name: str, value: Any, size: int, what: str) -> tuple[float, ...]:
     return check_vector(name, value, size, what)
 
 
+def _show(u: Any, deg: bool) -> str:
+    """A control tuple as the user gave it: the angle (first entry) in degrees when ``deg``, else radians."""
+    u = tuple(float(v) for v in np.ravel(u))
+    ang = f"{math.degrees(u[0]):g}°" if deg else f"{u[0]:g} rad"
+    return ang if len(u) == 1 else "(" + ", ".join([ang] + [f"{v:g} m" for v in u[1:]]) + ")"
+
+
+def _in_box(m: Any, u: tuple, names: tuple[str, ...], deg: bool) -> None:
+    """ParameterError unless the control ``u`` [rad, m] is inside the map's planning box ``control_bounds()``."""
+    lo, hi = m.control_bounds()
+    for i, (v, a, b) in enumerate(zip(u, lo, hi)):
+        if a - 1e-12 <= v <= b + 1e-12:
+            continue
+        if i == 0:
+            rng = (f"[{math.degrees(a):g}°, {math.degrees(b):g}°]" if deg else
+                   f"[{a:g}, {b:g}] rad ([{math.degrees(a):g}°, {math.degrees(b):g}°])")
+            val = f"{math.degrees(v):g}°" if deg else f"{v:g} rad"
+        else:
+            rng, val = f"[{a:g}, {b:g}] m", f"{v:g} m"
+        raise ParameterError(f"control[{i}] ({names[i]}) = {val} is outside {rng}, the range of "
+                             f"{type(m).__name__}.control_bounds()" + ("; angles in degrees" if deg and i == 0 else
+                                                                    "; pass radians" if i == 0 else ""))
+
+
 def _frame_rows(n_samples: int, per_jump: int) -> np.ndarray:
     return np.unique(np.linspace(0, n_samples - 1, per_jump).round().astype(int))
 
@@ -89,19 +113,24 @@ def _concat(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     return {k: np.concatenate([p[k][1 if j else 0:] for j, p in enumerate(parts)]) for k in parts[0]}
 
 
-def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int) -> Scene:
+def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int, deg: bool = False) -> Scene:
     from .scm import ScmExactMap, ScmParams
     from .scm.trajectory import trajectory
     p = ScmParams()
     y = 0.6 if start is None else _vec("start", start, 1, "apex height y [m] (scm)")[0]
-    th2 = math.radians(24.0) if control is None else _vec("control", control, 1, "crank target θ2 [rad] (scm)")[0]
+    unit = "deg" if deg else "rad"
+    th2 = math.radians(24.0) if control is None else _vec("control", control, 1, f"crank target θ2 [{unit}] (scm)")[0]
+    if control is not None and deg:
+        th2 = math.radians(th2)
     m = ScmExactMap(p)
+    if control is not None:
+        _in_box(m, (th2,), ("θ2",), deg)
     parts, t_off, stopped, done = [], 0.0, None, 0
     for j in range(jumps):
         st = m.step(y, th2)
         if not st.ok:
             if j == 0:
-                raise ParameterError(f"start = {y!r} m, control = {th2!r} rad: the first stride fails "
+                raise ParameterError(f"start = {y!r} m, control = {_show((th2,), deg)}: the first stride fails "
                                      f"({st.status.name}: {st.status.message})")
             stopped = st.status
             break
@@ -115,6 +144,17 @@ def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int) -> Scene:
     return Scene("scm", d.pop("t"), d, dict(l0=p.l0, l1=p.l1, l2=p.l2, theta2=th2,
                                             title=f"SLIP-SCM, θ2 = {math.degrees(th2):.0f}° (stance slowed)"),
                  done, stopped)
+
+
+_NAMES3 = ("θ_TD", "ℓ_c1", "ℓ_c2")
+
+
+def _control3(control: Any, deg: bool) -> tuple | None:
+    """(θ_TD [rad], ℓ_c1, ℓ_c2) from ``control`` (θ_TD in degrees when ``deg``), or None."""
+    if control is None:
+        return None
+    u = _vec("control", control, 3, f"(θ_TD [{'deg' if deg else 'rad'}], ℓ_c1 [m], ℓ_c2 [m])")
+    return (math.radians(u[0]), u[1], u[2]) if deg else u
 
 
 def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int, terrain: Any = None):
@@ -140,27 +180,30 @@ def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int
     return np.array(A).reshape(-1, len(start)), np.array(U).reshape(-1, 3), np.zeros(len(A)), stopped
 
 
-def _first_fail(start: Any, control: Any, stopped: StepStatus | None) -> ParameterError:
-    what = f"control = {tuple(control)!r}" if control is not None else "the planned control"
+def _first_fail(start: Any, control: Any, stopped: StepStatus | None, deg: bool = False) -> ParameterError:
+    what = f"control = {_show(control, deg)}" if control is not None else "the planned control"
     st = stopped if stopped is not None else StepStatus.NOT_COMPUTED
     return ParameterError(f"start = {tuple(start)!r}, {what}: the first jump fails ({st.name}: {st.message})")
 
 
-def _aslip_scene(model: str, start: Any, control: Any, jumps: int, per_jump: int, seed: int) -> Scene:
+def _aslip_scene(model: str, start: Any, control: Any, jumps: int, per_jump: int, seed: int,
+                 deg: bool = False) -> Scene:
     from .aslip import AslipApproxMap, AslipExactMap, AslipParams
     from .aslip.trajectory import trajectory
     p = AslipParams()
     dflt = (0.0, 1.4, 2.0) if model == "aslip" else (0.0, 1.4, 1.5)
     s0 = dflt if start is None else _vec("start", start, 3, "apex (x [m], y [m], ẋ [m/s])")
-    u0 = None if control is None else _vec("control", control, 3, "(θ_TD [rad], ℓ_c1 [m], ℓ_c2 [m])")
+    u0 = _control3(control, deg)
     terr = None
     if model == "terrain":
         from .terrain import rough
         terr = rough(2.5 * jumps + 3.0, seed=seed, width=(0.8, 2.0), heights=(-0.15, 0.2), start=1.0)
     plant = AslipExactMap(p, saturation=True)
+    if u0 is not None:
+        _in_box(plant, u0, _NAMES3, deg)
     A, U, H, stopped = _aslip_runs(plant, AslipApproxMap(p, method="improved"), s0, u0, jumps, terr)
     if len(A) == 0:
-        raise _first_fail(s0, u0, stopped)
+        raise _first_fail(s0, u0, stopped, deg)
     parts, t_off = [], 0.0
     for a, u, h in zip(A, U, H):
         tr = trajectory(plant, (a[0], a[1] - h, a[2]), tuple(u), n=120)
@@ -177,18 +220,20 @@ def _aslip_scene(model: str, start: Any, control: Any, jumps: int, per_jump: int
                  len(A), stopped)
 
 
-def _hopper_scene(start: Any, control: Any, jumps: int, per_jump: int) -> Scene:
+def _hopper_scene(start: Any, control: Any, jumps: int, per_jump: int, deg: bool = False) -> Scene:
     from .hopper import HopperApproxMap, HopperExactMap, HopperParams
     from .hopper.params import HopperApex
     from .hopper.trajectory import trajectory
     p = HopperParams()
     c = (0.0, 1.3, 1.5) if start is None else _vec("start", start, 3, "COM apex (x [m], y [m], ẋ [m/s])")
     s0 = np.array(HopperApex.from_com(c[0], c[1], c[2], p.ell0))
-    u0 = None if control is None else _vec("control", control, 3, "(θ_TD [rad], ℓ_c1 [m], ℓ_c2 [m])")
+    u0 = _control3(control, deg)
     plant = HopperExactMap(p)
+    if u0 is not None:
+        _in_box(plant, u0, _NAMES3, deg)
     A, U, _, stopped = _aslip_runs(plant, HopperApproxMap(p, impact="exact"), tuple(s0), u0, jumps)
     if len(A) == 0:
-        raise _first_fail(c, u0, stopped)
+        raise _first_fail(c, u0, stopped, deg)
     parts, t_off = [], 0.0
     for a, u in zip(A, U):
         tr = trajectory(plant, a, tuple(u), n=400)
@@ -204,7 +249,7 @@ def _hopper_scene(start: Any, control: Any, jumps: int, per_jump: int) -> Scene:
 
 
 def scene(model: str, start: Any = None, control: Any = None, jumps: int | None = None, frames_per_jump: int = 36,
-          seed: int = 0) -> Scene:
+          seed: int | None = None, degrees: bool = False) -> Scene:
     """The frames of an animation, without drawing them (see :func:`animate` for the arguments).
 
     Parameters
@@ -212,27 +257,35 @@ def scene(model: str, start: Any = None, control: Any = None, jumps: int | None 
     model : str
         One of :data:`MODELS`.
     start, control : sequence of float, optional
-        Start apex and control (per model, see the module table); None: the defaults.
+        Start apex and control (per model, see the module table); None: the defaults.  A
+        control must lie in the map's planning box (``control_bounds()``).
     jumps : int, optional
         Jumps (strides) to run, 1-50 (default 1 for ``scm``, 3 otherwise).
     frames_per_jump : int, optional
         Frames drawn per jump, 4-400.
     seed : int, optional
-        Seed of the rough terrain (``terrain`` only).
+        Seed of the rough terrain, ``terrain`` only (default 0); any other model refuses it.
+    degrees : bool, optional
+        The control's angle (θ2, θ_TD) is in degrees, and messages report it in degrees (the CLI).
     """
     if not isinstance(model, str) or model not in MODELS:
         raise ParameterError(f"model = {model!r} is not an animated model; choose one of {', '.join(MODELS)}")
     jumps = (1 if model == "scm" else 3) if jumps is None else check_int("jumps", jumps, 1, 50, "animate")
     per = check_int("frames_per_jump", frames_per_jump, 4, 400, "animate")
-    seed = check_int("seed", seed, 0, 2 ** 32 - 1, "animate (terrain)")
+    if seed is not None and model != "terrain":
+        raise ParameterError(f"seed = {seed!r}: only the terrain animation is seeded (its rough terrain); model "
+                             f"{model!r} is deterministic, so leave seed out")
+    seed = check_int("seed", 0 if seed is None else seed, 0, 2 ** 32 - 1, "animate (terrain)")
+    if not isinstance(degrees, bool):
+        raise ParameterError(f"degrees = {degrees!r} must be True or False")
     if model == "scm":
-        return _scm_scene(start, control, jumps, per)
+        return _scm_scene(start, control, jumps, per, degrees)
     if model == "hopper":
-        return _hopper_scene(start, control, jumps, per)
+        return _hopper_scene(start, control, jumps, per, degrees)
     if model == "terrain" and control is not None:
         raise ParameterError("control: the terrain animation plans every jump on the terrain (apex controller); "
                              "use model 'aslip' for a fixed control")
-    return _aslip_scene(model, start, control, jumps, per, seed)
+    return _aslip_scene(model, start, control, jumps, per, seed, degrees)
 
 
 def _check_out(out: Path | str) -> Path:
@@ -242,11 +295,23 @@ def _check_out(out: Path | str) -> Path:
         raise ParameterError(f"out = {str(out)!r}: the file must end in {' or '.join(_SUFFIXES)} (GIF or MP4)")
     if suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ParameterError(f"out = {str(out)!r}: writing MP4 needs ffmpeg on PATH; write a .gif instead")
+    parent = path.parent
+    if not parent.is_dir():
+        what = "is not a folder" if parent.exists() else "does not exist"
+        raise ParameterError(f"out = {str(out)!r}: the folder {str(parent)!r} {what}; create it first")
+    if path.is_dir():
+        raise ParameterError(f"out = {str(out)!r} is a folder; give a file name ending in .gif or .mp4")
     return path
 
 
+#: default resolution of the 4 x 3 inch frames: 320 x 240 px, readable at the report's width; a 3-jump GIF is
+#: about 350-390 kB (60 dpi: 240 x 180 px, 270-300 kB, blurry when the report scales it up)
+DEFAULT_DPI = 80
+
+
 def animate(model: str, out: Path | str, start: Any = None, control: Any = None, jumps: int | None = None,
-            fps: int = 12, dpi: int = 60, frames_per_jump: int = 36, seed: int = 0) -> AnimationResult:
+            fps: int = 12, dpi: int = DEFAULT_DPI, frames_per_jump: int = 36, seed: int | None = None,
+            degrees: bool = False) -> AnimationResult:
     """Animate a run of ``model`` into ``out`` (``.gif`` through Pillow, ``.mp4`` through ffmpeg).
 
     Parameters
@@ -254,22 +319,26 @@ def animate(model: str, out: Path | str, start: Any = None, control: Any = None,
     model : str
         ``"scm"``, ``"aslip"``, ``"hopper"`` or ``"terrain"`` (:data:`MODELS`).
     out : path
-        The file to write; its extension picks the format.
+        The file to write; its extension picks the format.  Its folder must exist.
     start : sequence of float, optional
         ``scm``: apex height y [m]; ``aslip`` / ``terrain``: apex (x, y, ẋ); ``hopper``: COM apex (x, y, ẋ).
     control : sequence of float, optional
         ``scm``: θ2 [rad]; ``aslip`` / ``hopper``: (θ_TD [rad], ℓ_c1 [m], ℓ_c2 [m]) for every jump
-        (None: planned by the apex controller).  ``terrain`` always plans.
+        (None: planned by the apex controller).  ``terrain`` always plans.  It must lie in the
+        map's planning box ``control_bounds()`` (scm: θ2 in [15°, 45°]; aslip: θ_TD in [90°, 135°];
+        hopper: θ_TD in [90°, 125°]; ``|ℓ_c| <= lc_max``).
     jumps : int, optional
         Jumps (strides) to run, 1-50 (default 1 for ``scm``, 3 otherwise).
     fps : int, optional
         Frames per second of the file, 1-50.
     dpi : int, optional
-        Resolution of the 4 x 3 inch frames, 20-300 (60: 240 x 180 px).
+        Resolution of the 4 x 3 inch frames, 20-300 (default 80: 320 x 240 px).
     frames_per_jump : int, optional
         Frames per jump, 4-400.
     seed : int, optional
-        Seed of the rough terrain (``terrain`` only).
+        Seed of the rough terrain, ``terrain`` only (default 0); other models refuse it.
+    degrees : bool, optional
+        ``control``'s angle is in degrees (and errors report degrees), as on the command line.
 
     Returns
     -------
@@ -284,7 +353,7 @@ def animate(model: str, out: Path | str, start: Any = None, control: Any = None,
     path = _check_out(out)
     fps = check_int("fps", fps, 1, 50, "animate")
     dpi = check_int("dpi", dpi, 20, 300, "animate")
-    sc = scene(model, start, control, jumps, frames_per_jump, seed)
+    sc = scene(model, start, control, jumps, frames_per_jump, seed, degrees)
     from .plotting.animation import write_animation
     write_animation(sc, path, fps=fps, dpi=dpi)
     return AnimationResult(path, sc.n, sc.jumps, sc.stopped)
@@ -302,7 +371,7 @@ def report_animations(model_name: str) -> list[tuple[str, str, Callable[[Path, b
         def make(path: Path, quick: bool) -> Path:
             path.parent.mkdir(parents=True, exist_ok=True)
             per = 16 if quick else 30
-            return animate(name, path, jumps=quick_jumps if quick else jumps, fps=10, dpi=50 if quick else 60,
+            return animate(name, path, jumps=quick_jumps if quick else jumps, fps=10, dpi=70 if quick else DEFAULT_DPI,
                            frames_per_jump=per).path
         return make
     slow = "descent, stance and ascent get the same number of frames (the short stance plays slowed)"

@@ -30,7 +30,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--quick", action="store_true", help="smaller sample sizes")
     run.add_argument("--paper-size", action="store_true",
                      help="the paper's sample sizes where full mode is smaller (e.g. 10,000 foothold jumps per map and N)")
-    rep = sub.add_parser("reproduce", help="run every study and write report.md")
+    rep = sub.add_parser("reproduce", help="run every study and write report.md and report.html",
+                         description="Run every study and write OUT/report.md and OUT/report.html (the same "
+                                     "report in one self-contained file: figures and animations embedded).")
     rep.add_argument("--out", default="results", help="output folder (default: results)")
     rep.add_argument("--quick", action="store_true", help="smaller sample sizes (under 2 minutes)")
     rep.add_argument("--only", nargs="*", default=None, help="run only these study ids")
@@ -53,30 +55,28 @@ def _animate_parser(sub) -> None:
                         description="Animate a run of MODEL into FILE (.gif through Pillow; .mp4 needs ffmpeg). "
                                     "Angles on the command line are in degrees.")
     an.add_argument("model", metavar="MODEL", help=f"one of: {', '.join(MODELS)}")
-    an.add_argument("--out", required=True, metavar="FILE", help="output file, .gif or .mp4")
+    an.add_argument("--out", required=True, metavar="FILE", help="output file, .gif or .mp4, in an existing folder")
     an.add_argument("--start", nargs="+", type=float, default=None, metavar="V",
                     help="start apex: scm: y [m]; aslip, terrain: x y xdot [m, m, m/s]; hopper: COM x y xdot")
     an.add_argument("--control", nargs="+", type=float, default=None, metavar="V",
-                    help="fixed control of every jump: scm: theta2 [deg]; aslip, hopper: theta_TD [deg] l_c1 l_c2 "
-                         "[m] (default: planned by the apex controller)")
+                    help="fixed control of every jump, inside the map's planning box: scm: theta2 [deg] in [15, "
+                         "45]; aslip, hopper: theta_TD [deg] in [90, 135] (hopper [90, 125]), l_c1 l_c2 [m] "
+                         "(default: planned by the apex controller)")
     an.add_argument("--jumps", type=int, default=None, help="jumps (strides) to run, 1-50 (default 1 for scm, else 3)")
     an.add_argument("--fps", type=int, default=12, help="frames per second (default 12)")
-    an.add_argument("--dpi", type=int, default=60, help="resolution of the 4 x 3 inch frames (default 60)")
+    an.add_argument("--dpi", type=int, default=None,
+                    help="resolution of the 4 x 3 inch frames (default 80: 320 x 240 px)")
     an.add_argument("--frames-per-jump", type=int, default=36, help="frames per jump (default 36)")
-    an.add_argument("--seed", type=int, default=0, help="seed of the rough terrain (terrain only)")
+    an.add_argument("--seed", type=int, default=None, help="seed of the rough terrain (terrain only; default 0)")
 
 
 def _animate(args) -> int:
-    import math
-
-    from .animate import animate
+    from .animate import DEFAULT_DPI, animate
     from .errors import ParameterError
-    control = None
-    if args.control is not None:
-        control = [math.radians(args.control[0])] + list(args.control[1:])     # degrees on the command line
-    try:
-        r = animate(args.model, args.out, start=args.start, control=control, jumps=args.jumps, fps=args.fps,
-                    dpi=args.dpi, frames_per_jump=args.frames_per_jump, seed=args.seed)
+    try:                                     # degrees on the command line, and in the messages
+        r = animate(args.model, args.out, start=args.start, control=args.control, jumps=args.jumps, fps=args.fps,
+                    dpi=DEFAULT_DPI if args.dpi is None else args.dpi, frames_per_jump=args.frames_per_jump,
+                    seed=args.seed, degrees=True)
     except ParameterError as e:
         return _fail(str(e))
     stop = f"; stopped early: {r.stopped.name}" if r.stopped is not None else ""
@@ -147,6 +147,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _fail("--quick and --paper-size exclude each other")
         report = reproduce(args.out, quick=args.quick, only=args.only, paper_size=args.paper_size)
         print(f"report: {report}")
+        html = report.with_suffix(".html")
+        if html.exists():
+            print(f"report: {html}")
         return 0
     return 2  # pragma: no cover
 

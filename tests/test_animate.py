@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from PIL import Image
 
@@ -74,3 +75,62 @@ def test_cli_animate(tmp_path, capsys):
     assert "model = 'walker'" in capsys.readouterr().err
     assert main(["animate", "aslip", "--out", str(tmp_path / "a.gif"), "--control", "103", "0.02"]) == 2
     assert "control" in capsys.readouterr().err
+
+
+def test_cli_reports_degrees_and_checks_the_planning_box(tmp_path, capsys):
+    out = str(tmp_path / "a.gif")
+    assert main(["animate", "scm", "--out", out, "--control", "90"]) == 2
+    err = capsys.readouterr().err
+    assert "θ2) = 90°" in err and "[15°, 45°]" in err and "rad" not in err, err
+    # 1.8 given in degrees (radians by mistake): refused up front, naming the range, before any jump runs
+    assert main(["animate", "aslip", "--out", out, "--control", "1.8", "0", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "θ_TD) = 1.8°" in err and "[90°, 135°]" in err, err
+    assert main(["animate", "hopper", "--out", out, "--control", "130", "0", "0"]) == 2
+    assert "[90°, 125°]" in capsys.readouterr().err
+    assert main(["animate", "aslip", "--out", out, "--control", "100", "0.2", "0"]) == 2
+    assert "control[1] (ℓ_c1) = 0.2 m is outside [-0.05, 0.05] m" in capsys.readouterr().err
+    # a first jump that fails: the control is shown in degrees too
+    assert main(["animate", "aslip", "--out", out, "--control", "110", "0.02", "-0.01", "--jumps", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "control = (110°, 0.02 m, -0.01 m): the first jump fails" in err, err
+    assert not (tmp_path / "a.gif").exists()
+
+
+def test_library_controls_are_radians_and_checked_against_the_box(tmp_path):
+    with pytest.raises(ParameterError, match=r"control\[0\] \(θ2\) = 1.5708 rad is outside \[0.261799, 0.785398\] "
+                                             r"rad \(\[15°, 45°\]\)"):
+        animate("scm", tmp_path / "a.gif", control=math.radians(90))
+    with pytest.raises(ParameterError, match=r"θ_TD\) = 0.5° is outside \[90°, 135°\]"):
+        scene("aslip", control=(0.5, 0.0, 0.0), degrees=True)
+    sc = scene("aslip", control=(103.0, 0.02, -0.01), jumps=1, frames_per_jump=4, degrees=True)
+    ref = scene("aslip", control=(math.radians(103.0), 0.02, -0.01), jumps=1, frames_per_jump=4)
+    assert np.array_equal(sc.data["y"], ref.data["y"])
+
+
+def test_seed_only_where_it_is_used(tmp_path, capsys):
+    for model in ("scm", "aslip", "hopper"):
+        with pytest.raises(ParameterError, match=f"seed = 3: only the terrain animation is seeded.*'{model}'"):
+            scene(model, seed=3)
+    assert main(["animate", "scm", "--out", str(tmp_path / "a.gif"), "--seed", "0"]) == 2
+    assert "seed" in capsys.readouterr().err
+    a = scene("terrain", seed=3, jumps=1, frames_per_jump=4)
+    b = scene("terrain", seed=4, jumps=1, frames_per_jump=4)
+    assert not np.array_equal(a.info["terrain"].heights, b.info["terrain"].heights)
+
+
+def test_out_folder_must_exist(tmp_path, capsys):
+    out = tmp_path / "no" / "such" / "a.gif"
+    with pytest.raises(ParameterError, match=r"folder .*such' does not exist; create it first"):
+        animate("scm", out)
+    assert main(["animate", "scm", "--out", str(out)]) == 2
+    assert "does not exist" in capsys.readouterr().err and not (tmp_path / "no").exists()
+    (tmp_path / "f").write_text("")
+    with pytest.raises(ParameterError, match="is not a folder"):
+        animate("scm", tmp_path / "f" / "a.gif")
+
+
+def test_default_frames_are_320_by_240(tmp_path):
+    r = animate("scm", tmp_path / "a.gif", frames_per_jump=4)
+    with Image.open(r.path) as im:
+        assert im.size == (320, 240)

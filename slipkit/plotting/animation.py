@@ -177,7 +177,7 @@ def draw_frame(ax: Any, sc: Any, i: int) -> None:
     ax.set_title(f"{sc.info['title']}   t = {sc.t[i]:4.2f} s", fontsize=7)
 
 
-def write_animation(sc: Any, path: Path | str, fps: int = 12, dpi: int = 60) -> Path:
+def write_animation(sc: Any, path: Path | str, fps: int = 12, dpi: int = 80) -> Path:
     """Write scene ``sc`` to ``path``: GIF through Pillow, MP4 through ffmpeg (by the extension).
 
     Parameters
