@@ -147,8 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _fail("--quick and --paper-size exclude each other")
         report = reproduce(args.out, quick=args.quick, only=args.only, paper_size=args.paper_size)
         print(f"report: {report}")
-        html = report.with_suffix(".html")
-        if html.exists():
+        html = Path(report).with_suffix(".html")
+        if html.is_file():
             print(f"report: {html}")
         return 0
     return 2  # pragma: no cover

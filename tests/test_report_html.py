@@ -55,8 +55,15 @@ class _Page(HTMLParser):
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
+    import contextlib
+    import io
     out = tmp_path_factory.mktemp("report")
-    assert main(["reproduce", "--out", str(out), "--quick", "--only", *STUDIES]) == 0
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["reproduce", "--out", str(out), "--quick", "--only", *STUDIES]) == 0
+    # the command names both files it wrote
+    assert f"report: {out / 'report.md'}" in printed.getvalue() and f"report: {out / 'report.html'}" in \
+        printed.getvalue(), printed.getvalue()
     return out
 
 
