@@ -199,6 +199,21 @@ def test_bad_arguments_name_themselves():
         E.SlipScmEnv().reset(options={"strat": 0.6})
     with pytest.raises(ParameterError, match="render_mode"):
         E.SlipScmEnv(render_mode="human")
+    with pytest.raises(ParameterError, match="offsets = 'abc' is not a sequence of real numbers"):
+        E.ActiveSlipTerrainEnv(offsets="abc")
+    with pytest.raises(ParameterError, match="offsets"):
+        E.ActiveSlipTerrainEnv(offsets=[[0.0, "x"]])
+    with pytest.raises(ParameterError, match="offsets"):
+        E.ActiveSlipTerrainEnv(offsets=[True, False])
+    for bad in (True, np.bool_(True), "50", 0, -1.0, np.inf):
+        with pytest.raises(ParameterError, match="terrain_length"):
+            E.ActiveSlipTerrainEnv(terrain_length=bad)
+        with pytest.raises(ParameterError, match="terrain_bound"):
+            E.ActiveSlipTerrainEnv(terrain_bound=bad)
+    # NumPy scalars are numbers like any other
+    env = E.ActiveSlipTerrainEnv(terrain_length=np.int64(50), terrain_bound=np.float32(0.5),
+                                 offsets=np.array([0, 1], dtype=np.int32))
+    assert env.terrain_length == 50.0 and env.terrain_bound == 0.5 and env.offsets.tolist() == [0.0, 1.0]
 
 
 # -- terrain -----------------------------------------------------------------------------------------------------
@@ -288,6 +303,10 @@ def test_vector_env_via_make_vec_and_its_errors():
     vec.reset(seed=0)
     with pytest.raises(ParameterError, match=r"\(3, 3\)"):
         vec.step(np.zeros((2, 3)))
+    with pytest.raises(ParameterError, match="render_mode = 'rgb_array': ActiveSlipVectorEnv does not render"):
+        gym.make_vec("slipkit/ActiveSlip-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                     render_mode="rgb_array")
+    assert E.ActiveSlipVectorEnv(2, render_mode=None).num_envs == 2
     rej = E.ActiveSlipVectorEnv(2, action_mode="reject")
     rej.reset(seed=0)
     with pytest.raises(ParameterError, match=r"actions\[1\] lc1 = 0\.2 is outside"):

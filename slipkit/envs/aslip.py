@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -165,6 +166,13 @@ class ActiveSlipEnv(StrideEnv):
         ax.axhline(0.0, color="0.3", lw=1.0)
 
 
+def _positive(name: str, v: Any, what: str) -> float:
+    """``v`` as a float if it is a real number (Python or NumPy scalar, not a bool) in (0, inf), else ParameterError."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not 0.0 < float(v) < math.inf:
+        raise ParameterError(f"{name} = {v!r} must be {what}")
+    return float(v)
+
+
 class ActiveSlipTerrainEnv(ActiveSlipEnv):
     """ActiveSlipTerrainEnv — the active SLIP over piecewise-constant terrain, with the terrain ahead observed.
 
@@ -223,19 +231,25 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
         self.map = aslip_map(params)
         p = self.map.params
         self.terrain = check_terrain("terrain", terrain)
-        off = np.linspace(0.0, 2.0 * p.ell0, 9) if offsets is None else np.asarray(offsets, dtype=float).reshape(-1)
+        if offsets is None:
+            off = np.linspace(0.0, 2.0 * p.ell0, 9)
+        else:
+            try:
+                if isinstance(offsets, (str, bytes)) or np.asarray(offsets).dtype == bool:
+                    raise TypeError
+                off = np.asarray(offsets, dtype=float).reshape(-1)
+            except (TypeError, ValueError):
+                raise ParameterError(f"offsets = {offsets!r} is not a sequence of real numbers: give one or more "
+                                     "finite, non-decreasing offsets >= 0 (m)") from None
         if off.size < 1 or not np.isfinite(off).all() or (off < 0).any() or (np.diff(off) < 0).any():
             raise ParameterError(f"offsets = {offsets!r} must be one or more finite, non-decreasing offsets >= 0 (m)")
         self.offsets = off
-        tb = p.ell0 if terrain_bound is None else terrain_bound
-        if not (isinstance(tb, (int, float)) and not isinstance(tb, bool) and 0.0 < tb < math.inf):
-            raise ParameterError(f"terrain_bound = {terrain_bound!r} must be a positive finite height (m)")
-        self.terrain_bound = float(tb)
+        self.terrain_bound = _positive("terrain_bound", p.ell0 if terrain_bound is None else terrain_bound,
+                                       "a positive finite height (m)")
         ms = max_steps if isinstance(max_steps, int) and max_steps > 0 else 1
-        tl = (3.0 * ms + 10.0) * p.ell0 if terrain_length is None else terrain_length
-        if not (isinstance(tl, (int, float)) and not isinstance(tl, bool) and 0.0 < tl < math.inf):
-            raise ParameterError(f"terrain_length = {terrain_length!r} must be a positive finite length (m)")
-        self.terrain_length = float(tl)
+        self.terrain_length = _positive("terrain_length",
+                                        (3.0 * ms + 10.0) * p.ell0 if terrain_length is None else terrain_length,
+                                        "a positive finite length (m)")
         k = off.size
         self._init_aslip(max_steps, target_every, action_mode, fail_cost, start_range, target_range, render_mode,
                          (np.full(k, -self.terrain_bound), np.full(k, self.terrain_bound)))

@@ -46,14 +46,22 @@ class ActiveSlipVectorEnv(VectorEnv):
         Number of hoppers.
     params, max_steps, target_every, action_mode, fail_cost, start_range, target_range : see ActiveSlipEnv
         As :class:`~slipkit.envs.ActiveSlipEnv`.
+    render_mode : None
+        Rendering is not supported here (``metadata["render_modes"]`` is empty): anything but
+        None raises :class:`~slipkit.errors.ParameterError`.  Render single rows with
+        ``ActiveSlipEnv(render_mode="rgb_array")`` (or ``vectorization_mode="sync"``).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int, params: Any = None, max_steps: int = 200, target_every: int | None = 25,
                  action_mode: str = "clip", fail_cost: float = FAIL_COST, start_range: Any = None,
-                 target_range: Any = None) -> None:
+                 target_range: Any = None, render_mode: str | None = None) -> None:
         n = check_int("num_envs", num_envs, 1, 10 ** 8, "ActiveSlipVectorEnv")
+        if render_mode is not None:
+            raise ParameterError(f"render_mode = {render_mode!r}: ActiveSlipVectorEnv does not render (its strides "
+                                 "come from step_batch, without trajectories); leave render_mode None, or render "
+                                 "with ActiveSlipEnv(render_mode='rgb_array') / vectorization_mode='sync'")
         self.env = ActiveSlipEnv(params, max_steps, target_every, action_mode, fail_cost, start_range, target_range)
         e = self.env
         self.map = e.map
