@@ -460,3 +460,15 @@ def test_sigkill_of_a_worker_process_and_of_the_client(tmp_path, serial):
     assert res.skipped == n
     t = sweep.load(out, verify=True)
     assert t["row"].to_pylist() == list(range(4000)) and bits(t) == bits(ref)
+
+
+def test_readme_sweep_block_is_the_example_file():
+    """The spec shown in the README is examples/sweep-aslip.toml, character for character, and it parses."""
+    import re
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"<!-- sweep-example: examples/sweep-aslip.toml -->\s*```toml\n(.*?)```", text, re.DOTALL)
+    assert block, "README: the sweep example block is missing"
+    example = (ROOT / "examples" / "sweep-aslip.toml").read_text()
+    assert block.group(1) == example.rstrip("\n") + "\n"
+    sp = parse_spec(block.group(1))
+    assert sp.n_rows == 106_641 and sp.n_rows >= 10 ** 5
