@@ -21,6 +21,14 @@ _NAMES = np.array([OUT_OF_BOUNDS] + [StepStatus(c).name if c in StepStatus._valu
                                      for c in range(max(int(s) for s in StepStatus) + 1)], dtype=object)
 
 
+def _uniform_rows(rngs: list, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Row ``r`` of the result is ``rngs[rows[r]].uniform(lo, hi)``, bit for bit (one ``random`` call per row)."""
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    k = lo.size
+    u = np.array([rngs[i].random(k) for i in rows]).reshape(len(rows), k)
+    return lo + (hi - lo) * u
+
+
 class ActiveSlipVectorEnv(VectorEnv):
     """``num_envs`` copies of :class:`~slipkit.envs.ActiveSlipEnv` stepped by one ``step_batch`` call.
 
@@ -102,9 +110,12 @@ class ActiveSlipVectorEnv(VectorEnv):
         for i in rows:
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i], _ = seeding.np_random(seeds[i])
-            d = self._rngs[i].uniform(lo, hi)
-            self._state[i] = d[:2]
-            self._target[i] = d[2:]
+        if rows.size:
+            # lo + (hi - lo) * random() is what Generator.uniform(lo, hi) computes, draw for draw and bit for bit
+            # (the row-by-row test against the single env checks it), at a tenth of its per-call cost
+            d = _uniform_rows(self._rngs, rows, lo, hi)
+            self._state[rows] = d[:, :2]
+            self._target[rows] = d[:, 2:]
         if start is not None:
             self._state[rows] = start
         if target is not None:
@@ -199,8 +210,9 @@ class ActiveSlipVectorEnv(VectorEnv):
             self._state[okrows] = nxt[ok]
             if self.target_every is not None:
                 lo, hi = self.env._target_lo, self.env._target_hi
-                for i in K[ok & ~tr & (steps % self.target_every == 0)]:
-                    self._target[i] = self._rngs[i].uniform(lo, hi)
+                due = K[ok & ~tr & (steps % self.target_every == 0)]
+                if due.size:
+                    self._target[due] = _uniform_rows(self._rngs, due, lo, hi)
             stepped = ~R
             st = np.full(n, None, dtype=object)
             st[K] = _NAMES[codes + 1]
