@@ -23,6 +23,7 @@ sys.path.insert(0, str(ROOT))  # the checked-out slipkit, also without an editab
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # docs/_ext helpers
 
 import slipkit  # noqa: E402
+from _ext.gif_scraper import gif_scraper  # noqa: E402
 
 project = "slipkit"
 author = "the slipkit developers"
@@ -88,7 +89,7 @@ sphinx_gallery_conf = {
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib",),
+    "image_scrapers": ("matplotlib", gif_scraper),  # gif_scraper: the GIF an example writes (docs/_ext)
     "abort_on_example_error": True,
     "show_memory": False,
     "min_reported_time": 1,
@@ -100,8 +101,36 @@ html_title = f"slipkit {release}"
 html_static_path: list[str] = []
 nitpicky = False
 
-# names in an __all__ that are not slipkit's to document (slipkit.plotting re-exports matplotlib.pyplot)
-autosummary_context = {"skip_data": ["plt"]}
+
+
+def _reexported() -> dict[str, tuple[str, list[str]]]:
+    """For each module of the API index, the names its nearest listed parent package re-exports.
+
+    ``slipkit.sweep`` re-exports ``run`` from ``slipkit.sweep.runner``: documented on both pages
+    it would be two descriptions of one object (a warning, an error under ``-W``), so the
+    submodule's page links to the package's entry instead (``_templates/autosummary/module.rst``).
+    """
+    import importlib
+    import re
+
+    text = (Path(__file__).resolve().parent / "api" / "index.rst").read_text()
+    listed = re.findall(r"^ {3}(slipkit[\w.]*)\s*$", text, re.M)
+    out: dict[str, tuple[str, list[str]]] = {}
+    for mod in listed:
+        parents = [p for p in listed if mod.startswith(p + ".")]
+        if not parents:
+            continue
+        parent = max(parents, key=len)
+        m, pm = importlib.import_module(mod), importlib.import_module(parent)
+        names = [n for n in getattr(m, "__all__", ()) if n in getattr(pm, "__all__", ())
+                 and getattr(pm, n) is getattr(m, n)]
+        if names:
+            out[mod] = (parent, names)
+    return out
+
+
+# skip_data: names in an __all__ that are not slipkit's to document (slipkit.plotting re-exports matplotlib.pyplot)
+autosummary_context = {"skip_data": ["plt"], "reexported": _reexported()}
 
 
 def _drop_type_docstrings(app, what, name, obj, options, lines):
