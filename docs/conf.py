@@ -23,7 +23,6 @@ sys.path.insert(0, str(ROOT))  # the checked-out slipkit, also without an editab
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # docs/_ext helpers
 
 import slipkit  # noqa: E402
-from _ext.gif_scraper import gif_scraper  # noqa: E402
 
 project = "slipkit"
 author = "the slipkit developers"
@@ -40,6 +39,7 @@ extensions = [
     "myst_parser",
     "sphinx_gallery.gen_gallery",
     "_ext.registry_tables",
+    "_ext.report_summary",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
@@ -89,7 +89,7 @@ sphinx_gallery_conf = {
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib", gif_scraper),  # gif_scraper: the GIF an example writes (docs/_ext)
+    "image_scrapers": ("matplotlib", "_ext.gif_scraper.gif_scraper"),  # and the GIFs an example writes (docs/_ext)
     "abort_on_example_error": True,
     "show_memory": False,
     "min_reported_time": 1,

@@ -2,17 +2,17 @@
 
 Models:
 
-============  ==========================================================================  ==================
+============  ==========================================================================  ====================
 ``model``     what is shown                                                               default run
-============  ==========================================================================  ==================
+============  ==========================================================================  ====================
 ``scm``       SLIP-SCM strides: body, slider-crank (arm and rod), spring, ground          y = 0.6 m, θ2 = 24°
-``aslip``     active-SLIP jumps: body, series actuator (ℓ_act), spring (coloured by        (0, 1.4, 2.0),
-              its force), foot, footholds                                                  apex controller
+``aslip``     active-SLIP jumps: body, series actuator (ℓ_act), spring (coloured by       (0, 1.4, 2.0),
+              its force), foot, footholds                                                 apex controller
 ``hopper``    the planar hopper: body (attitude φ), leg with its mass, actuator, spring   (0, 1.3, 1.5),
-                                                                                           apex controller
-``terrain``   active-SLIP jumps over seeded rough terrain (the plant lands where the     (0, 1.4, 1.5),
-              fall meets the ground; ``slipkit.control.run_jumps`` with ``terrain=``)    apex controller
-============  ==========================================================================  ==================
+                                                                                          apex controller
+``terrain``   active-SLIP jumps over seeded rough terrain (the plant lands where the      (0, 1.4, 1.5),
+              fall meets the ground; ``slipkit.control.run_jumps`` with ``terrain=``)     apex controller
+============  ==========================================================================  ====================
 
 Every frame is drawn from the trajectory API (``slipkit.scm.trajectory``,
 ``slipkit.aslip.trajectory``, ``slipkit.hopper.trajectory``): the samples of the

@@ -3,13 +3,13 @@
 One environment step is one stride on a model's *exact* return map.  Importing this module
 registers the ids with Gymnasium:
 
-=============================  =========================  ======================================
-id                             class                      action / observation
-=============================  =========================  ======================================
-``slipkit/SlipScm-v0``         :class:`SlipScmEnv`        θ2 / (y, y*)
-``slipkit/ActiveSlip-v0``      :class:`ActiveSlipEnv`     (θ_TD, ℓ_c1, ℓ_c2) / (y, ẋ, y_des, ẋ_des)
-``slipkit/ActiveSlipTerrain-v0`` :class:`ActiveSlipTerrainEnv`  as ActiveSlip + terrain ahead
-=============================  =========================  ======================================
+================================  ================================  ==========================================
+id                                class                             action / observation
+================================  ================================  ==========================================
+``slipkit/SlipScm-v0``            :class:`SlipScmEnv`               θ2 / (y, y*)
+``slipkit/ActiveSlip-v0``         :class:`ActiveSlipEnv`            (θ_TD, ℓ_c1, ℓ_c2) / (y, ẋ, y_des, ẋ_des)
+``slipkit/ActiveSlipTerrain-v0``  :class:`ActiveSlipTerrainEnv`     as ActiveSlip + terrain ahead
+================================  ================================  ==========================================
 
 :class:`ActiveSlipVectorEnv` (``gymnasium.make_vec("slipkit/ActiveSlip-v0", n,
 vectorization_mode="vector_entry_point")``) steps many hoppers with one compiled

@@ -46,16 +46,21 @@ def _scaled(r: Any, p: AslipParams) -> Any:
 class ActiveSlipEnv(StrideEnv):
     """ActiveSlipEnv — the active SLIP on flat ground; one step is one jump of :class:`~slipkit.aslip.AslipExactMap`.
 
-    Action       | idx | symbol | meaning                                   | unit | range
-    θ_TD         | 0   | θ_TD   | touchdown angle from +x (> 90°: foot ahead) | rad  | [90°, 135°]
-    ℓ_c1         | 1   | ℓ_c1   | actuator target before the bottom          | m    | [-lc_max, lc_max]
-    ℓ_c2         | 2   | ℓ_c2   | actuator target after the bottom           | m    | [-lc_max, lc_max]
+    Action space::
+
+        Action       | idx | symbol | meaning                                   | unit | range
+        θ_TD         | 0   | θ_TD   | touchdown angle from +x (> 90°: foot ahead) | rad  | [90°, 135°]
+        ℓ_c1         | 1   | ℓ_c1   | actuator target before the bottom          | m    | [-lc_max, lc_max]
+        ℓ_c2         | 2   | ℓ_c2   | actuator target after the bottom           | m    | [-lc_max, lc_max]
+
     (the box is the map's ``control_bounds()``, :class:`~slipkit.maps.SupportsTracking`)
 
-    Observation  | idx | meaning                 | unit | range
-    y            | 0   | apex height             | m    | [0, 5 ℓ0]
-    ẋ            | 1   | apex forward speed      | m/s  | [0, 10 ℓ0/τ]
-    y_des, ẋ_des | 2-3 | target apex             | m, m/s | as y, ẋ
+    Observation space::
+
+        Observation  | idx | meaning                 | unit | range
+        y            | 0   | apex height             | m    | [0, 5 ℓ0]
+        ẋ            | 1   | apex forward speed      | m/s  | [0, 10 ℓ0/τ]
+        y_des, ẋ_des | 2-3 | target apex             | m, m/s | as y, ẋ
 
     Rewards: ``-J``, J = 100 sqrt(((y_{n+1} - y_des)/ℓ0)² + (τ (ẋ_{n+1} - ẋ_des)/ℓ0)²) [%]
     (eq. 16, τ = 1 s); a failed jump (or a next apex outside the observation box) ends the
@@ -182,12 +187,14 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
     (``ground=``).  A fall that cannot place the leg ends with ``APEX_BELOW_TOUCHDOWN``.
     ``info["ground"]`` is the touchdown height, ``info["tripped"]`` whether the foot met a riser.
 
-    Observation  | idx     | meaning                                                      | unit
-    y            | 0       | apex height above the ground of the last touchdown (h_last)  | m
-    ẋ            | 1       | apex forward speed                                           | m/s
-    y_des, ẋ_des | 2-3     | target: apex height above the ground of the jump, speed      | m, m/s
-    terrain      | 4..4+K  | h(x + d_k) - h_last at the offsets d_k ahead of the apex x,  | m
-                 |         | clipped to ±``terrain_bound``                                 |
+    Observation space::
+
+        Observation  | idx     | meaning                                                      | unit
+        y            | 0       | apex height above the ground of the last touchdown (h_last)  | m
+        ẋ            | 1       | apex forward speed                                           | m/s
+        y_des, ẋ_des | 2-3     | target: apex height above the ground of the jump, speed      | m, m/s
+        terrain      | 4..4+K  | h(x + d_k) - h_last at the offsets d_k ahead of the apex x,  | m
+                     |         | clipped to ±``terrain_bound``                                 |
 
     Before the first jump h_last is the ground under the start apex.  The reward is
     eq. (16) with y measured above the ground of the jump (as ``run_jumps``).

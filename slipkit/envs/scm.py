@@ -20,14 +20,18 @@ Y_BOX = (0.0, 5.0)
 class SlipScmEnv(StrideEnv):
     """SlipScmEnv — the vertical SLIP-SCM hopper; one step is one apex-to-apex stride of :class:`~slipkit.scm.ScmExactMap`.
 
-    Action       | idx | symbol | meaning                          | unit | range
-    θ2           | 0   | θ2     | crank target of the stride (eq. 5) | rad  | [15°, 45°] (``control_bounds()``)
+    Action space::
 
-    Observation  | idx | meaning                       | unit | range
-    y            | 0   | apex height                   | m    | [0, 5 l_rest]
-    y*           | 1   | target apex height            | m    | [0, 5 l_rest]
+        Action       | idx | symbol | meaning                          | unit | range
+        θ2           | 0   | θ2     | crank target of the stride (eq. 5) | rad  | [15°, 45°] (``control_bounds()``)
 
-    Rewards: ``-J`` with J = 100 |y_{n+1} - y*| / l_rest [%] (eq. 16 of seeds/001 on the one
+    Observation space::
+
+        Observation  | idx | meaning                       | unit | range
+        y            | 0   | apex height                   | m    | [0, 5 l_rest]
+        y*           | 1   | target apex height            | m    | [0, 5 l_rest]
+
+    Rewards: ``-J`` with J = 100 abs(y_{n+1} - y*) / l_rest [%] (eq. 16 of seeds/001 on the one
     tracked output and the map's scale, l_rest = 0.4 m); a failed stride (or a next apex
     outside the observation box) ends the episode with ``-fail_cost * (max_steps - strides
     before it)``.
