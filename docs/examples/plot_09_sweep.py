@@ -69,9 +69,10 @@ apex_y = t["apex.y"].to_numpy(zero_copy_only=False).astype(float).reshape(status
 ok = status == int(StepStatus.OK)
 print({StepStatus(int(c)).name: int((status == c).sum()) for c in np.unique(status)})
 
+dy = np.where(ok, apex_y - y[:, None], np.nan)
+lim = np.nanmax(np.abs(dy))
 fig, ax = plt.subplots(figsize=(6, 4))
-im = ax.pcolormesh(theta, y, np.where(ok, apex_y - y[:, None], np.nan), cmap="RdBu_r", vmin=-0.4, vmax=0.4,
-                   shading="nearest")
+im = ax.pcolormesh(theta, y, dy, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="nearest")
 ax.contourf(theta, y, (~ok).astype(float), levels=[0.5, 1.5], colors="0.8")
 fig.colorbar(im, ax=ax, label="next apex height − apex height [m]")
 ax.set_xlabel("touchdown angle θ_TD [deg]")
