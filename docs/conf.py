@@ -102,7 +102,6 @@ html_static_path: list[str] = []
 nitpicky = False
 
 
-
 def _reexported() -> dict[str, tuple[str, list[str]]]:
     """For each module of the API index, the names its nearest listed parent package re-exports.
 
@@ -122,8 +121,9 @@ def _reexported() -> dict[str, tuple[str, list[str]]]:
             continue
         parent = max(parents, key=len)
         m, pm = importlib.import_module(mod), importlib.import_module(parent)
-        names = [n for n in getattr(m, "__all__", ()) if n in getattr(pm, "__all__", ())
-                 and getattr(pm, n) is getattr(m, n)]
+        names = [
+            n for n in getattr(m, "__all__", ()) if n in getattr(pm, "__all__", ()) and getattr(pm, n) is getattr(m, n)
+        ]
         if names:
             out[mod] = (parent, names)
     return out

@@ -74,8 +74,9 @@ class ReportSummary(SphinxDirective):
         folder = self.config.slipkit_docs_report.strip()
         if not folder:
             node = nodes.container()
-            self.state.nested_parse(StringList(HOWTO.splitlines(), source="<slipkit-report-summary>"),
-                                    self.content_offset, node)
+            self.state.nested_parse(
+                StringList(HOWTO.splitlines(), source="<slipkit-report-summary>"), self.content_offset, node
+            )
             return node.children
         return self._from_folder(Path(folder).expanduser())
 
@@ -95,25 +96,38 @@ class ReportSummary(SphinxDirective):
                 continue
             meta = json.loads(path.read_text())
             self.env.note_dependency(str(path.resolve()))
-            settings.add("quick (reduced sample sizes)" if meta.get("config", {}).get("quick") else
-                         "full (paper sample sizes)")
+            settings.add(
+                "quick (reduced sample sizes)" if meta.get("config", {}).get("quick") else "full (paper sample sizes)"
+            )
             versions.add(str(meta.get("slipkit_version", "?")))
             for rec in meta.get("comparisons", []):
-                c = Comparison(rec["quantity"], rec["paper"], rec["ours"], rec.get("note", ""),
-                               verdict=rec["verdict"], criterion=rec.get("criterion", ""))
+                c = Comparison(
+                    rec["quantity"],
+                    rec["paper"],
+                    rec["ours"],
+                    rec.get("note", ""),
+                    verdict=rec["verdict"],
+                    criterion=rec.get("criterion", ""),
+                )
                 counts[c.verdict] += 1
                 rows.append([sid, c.quantity, c.paper, c.ours, MARKS[c.verdict], reason(c)])
         if not rows:
             raise ExtensionError(f"{ENV}={str(folder)!r}: no <study id>/result.json in it (run slipkit reproduce)")
-        intro = nodes.paragraph(text=(
-            f"Generated when this page was built from the result.json files of a slipkit reproduce run: "
-            f"settings {' and '.join(sorted(settings))}; slipkit {', '.join(sorted(versions))}. "
-            f"{counts_text(counts)}."))
+        intro = nodes.paragraph(
+            text=(
+                f"Generated when this page was built from the result.json files of a slipkit reproduce run: "
+                f"settings {' and '.join(sorted(settings))}; slipkit {', '.join(sorted(versions))}. "
+                f"{counts_text(counts)}."
+            )
+        )
         out: list[nodes.Node] = [intro]
         if missing:
             out.append(nodes.paragraph(text="Not in that folder (not run): " + ", ".join(missing) + "."))
-        out.append(_table(["study", "quantity", "paper", "ours", "verdict", "criterion / reason"], rows,
-                          [12, 22, 14, 16, 9, 27]))
+        out.append(
+            _table(
+                ["study", "quantity", "paper", "ours", "verdict", "criterion / reason"], rows, [12, 22, 14, 16, 9, 27]
+            )
+        )
         return out
 
 

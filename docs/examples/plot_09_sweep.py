@@ -49,8 +49,14 @@ print(spec.n_rows, "rows in", len(spec.chunks), "chunks")
 tmp = Path(tempfile.mkdtemp())
 first = sweep.run(spec, tmp / "dask", in_process=True, workers=1, max_chunks=1)
 second = sweep.run(spec, tmp / "dask", in_process=True, workers=1)
-print("first run computed chunks", first.computed, "; the rerun skipped", second.skipped,
-      "and computed", sorted(second.computed))
+print(
+    "first run computed chunks",
+    first.computed,
+    "; the rerun skipped",
+    second.skipped,
+    "and computed",
+    sorted(second.computed),
+)
 
 # %%
 # The reference: the same spec serially, without Dask.  The resumed table equals it exactly.
