@@ -17,6 +17,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
+# the sweep example starts an in-process Dask cluster: keep its INFO log lines out of the build output
+os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the checked-out slipkit, also without an editable install
