@@ -17,6 +17,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
+# the sweep example starts an in-process Dask cluster: keep its INFO log lines out of the build output
+os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the checked-out slipkit, also without an editable install
@@ -39,6 +41,7 @@ extensions = [
     "myst_parser",
     "sphinx_gallery.gen_gallery",
     "_ext.registry_tables",
+    "_ext.report_summary",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
@@ -88,7 +91,7 @@ sphinx_gallery_conf = {
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib",),
+    "image_scrapers": ("matplotlib", "_ext.gif_scraper.gif_scraper"),  # and the GIFs an example writes (docs/_ext)
     "abort_on_example_error": True,
     "show_memory": False,
     "min_reported_time": 1,
@@ -100,8 +103,36 @@ html_title = f"slipkit {release}"
 html_static_path: list[str] = []
 nitpicky = False
 
-# names in an __all__ that are not slipkit's to document (slipkit.plotting re-exports matplotlib.pyplot)
-autosummary_context = {"skip_data": ["plt"]}
+
+def _reexported() -> dict[str, tuple[str, list[str]]]:
+    """For each module of the API index, the names its nearest listed parent package re-exports.
+
+    ``slipkit.sweep`` re-exports ``run`` from ``slipkit.sweep.runner``: documented on both pages
+    it would be two descriptions of one object (a warning, an error under ``-W``), so the
+    submodule's page links to the package's entry instead (``_templates/autosummary/module.rst``).
+    """
+    import importlib
+    import re
+
+    text = (Path(__file__).resolve().parent / "api" / "index.rst").read_text()
+    listed = re.findall(r"^ {3}(slipkit[\w.]*)\s*$", text, re.M)
+    out: dict[str, tuple[str, list[str]]] = {}
+    for mod in listed:
+        parents = [p for p in listed if mod.startswith(p + ".")]
+        if not parents:
+            continue
+        parent = max(parents, key=len)
+        m, pm = importlib.import_module(mod), importlib.import_module(parent)
+        names = [
+            n for n in getattr(m, "__all__", ()) if n in getattr(pm, "__all__", ()) and getattr(pm, n) is getattr(m, n)
+        ]
+        if names:
+            out[mod] = (parent, names)
+    return out
+
+
+# skip_data: names in an __all__ that are not slipkit's to document (slipkit.plotting re-exports matplotlib.pyplot)
+autosummary_context = {"skip_data": ["plt"], "reexported": _reexported()}
 
 
 def _drop_type_docstrings(app, what, name, obj, options, lines):
