@@ -12,6 +12,18 @@ fields.  From that one table come
   batch result class (plain arrays plus ``ok`` first; masked arrays are built on
   demand, per field, when an attribute is read).
 
+A model writes its two result classes as class statements and lets the spec fill
+them in, so that type checkers see real classes (fields read as ``Any``)::
+
+    @OUTPUTS.step_type
+    class ScmStep(Step):
+        '''One SLIP-SCM stride.'''
+
+    @OUTPUTS.batch_type
+    class ScmStepBatch(StepBatch):
+        '''A batch of SLIP-SCM strides.'''
+        __slots__ = ()
+
 Every output row starts as ``StepStatus.NOT_COMPUTED`` (:meth:`OutputSpec.new`),
 so a row that a kernel did not finish can never read as OK.
 """
@@ -20,7 +32,8 @@ from __future__ import annotations
 import dataclasses
 import threading
 from dataclasses import dataclass
-from typing import Any, ClassVar, Iterable, NamedTuple, Sequence
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -32,6 +45,11 @@ __all__ = ["Out", "OutputSpec", "Step", "StepBatch", "masked", "statuses_except"
 N_CODES = 256
 _STATUS = {int(s): s for s in StepStatus}
 _NUMERICAL_UNDEFINED = (StepStatus.NOT_COMPUTED, StepStatus.NONFINITE)
+#: a kernel's execution plan of one (status, disabled options, flags) key (see :meth:`OutputSpec._plan`)
+_Plan = tuple[dict[str, Any], tuple[tuple[str, int], ...], tuple[tuple[str, int], ...],
+              tuple[tuple[str, int, int, Any], ...]]
+_StepT = TypeVar("_StepT", bound="Step")
+_BatchT = TypeVar("_BatchT", bound="StepBatch")
 
 
 def statuses_except(*codes: StepStatus) -> frozenset[StepStatus]:
@@ -66,7 +84,7 @@ class Out(NamedTuple):
 
     name: str
     doc: str
-    when: frozenset = frozenset()
+    when: frozenset[StepStatus] = frozenset()
     size: int = 1
     kind: str = "f"
     requires: str | None = None
@@ -96,6 +114,11 @@ class Step:
     """Result of one stride.  Model classes are generated from their :class:`OutputSpec`."""
 
     status: StepStatus
+
+    if TYPE_CHECKING:
+        # the model's fields are generated from its OutputSpec: to a type checker they read as Any
+        # (at run time they are dataclass fields and a missing name raises AttributeError as usual)
+        def __getattr__(self, name: str) -> Any: ...
 
     @property
     def ok(self) -> bool:
@@ -236,20 +259,22 @@ class OutputSpec:
                               + [(f.name, np.float64, (f.size,)) if f.size > 1 else (f.name, np.float64)
                                  for f in self.fields])
         self.names = tuple(f.name for f in self.fields if not f.hidden)
-        self._lut = {}
+        self._lut: dict[str, np.ndarray] = {}
         for f in self.fields:
             lut = np.zeros(N_CODES, dtype=bool)
             for s in f.when:
                 lut[int(s)] = True
             self._lut[f.name] = lut
         # flat float64 offsets of each field (the record viewed as float64; status is column 0)
-        self._offset = {f.name: self.dtype.fields[f.name][1] // 8 for f in self.fields}
-        self._plans: dict[tuple[int, frozenset, tuple], list] = {}
+        offsets = self.dtype.fields
+        assert offsets is not None                      # a structured dtype
+        self._offset = {f.name: offsets[f.name][1] // 8 for f in self.fields}
+        self._plans: dict[tuple[int, frozenset[str], tuple[bool, ...]], _Plan] = {}
         self._flag_offsets = tuple(self._offset[f.name] for f in self.fields if f.kind == "b")
         self._blank_flat = self.new(1).view(np.float64).copy()
         self._local = threading.local()
-        self.step_cls: type = Step
-        self.batch_cls: type = StepBatch
+        self.step_cls: type[Step] = Step
+        self.batch_cls: type[StepBatch] = StepBatch
 
     # -- kernel side -----------------------------------------------------------
     def new(self, n: int) -> np.ndarray:
@@ -270,30 +295,68 @@ class OutputSpec:
             d = d & (data[f.requires] > 0.5)
         return d
 
-    def step_class(self, name: str, doc: str) -> type:
-        """The scalar result dataclass: ``status`` plus every public field (``None`` where undefined)."""
-        flds = [(f.name, Any, dataclasses.field(default=None)) for f in self.fields if not f.hidden]
-        cls = dataclasses.make_dataclass(name, flds, bases=(Step,), frozen=True)
-        cls.__doc__ = doc + "\n\nAttributes\n----------\n" + "\n".join(
+    def _attributes_doc(self) -> str:
+        return "\n\nAttributes\n----------\n" + "\n".join(
             f"{f.name}\n    {f.doc}" for f in self.fields if not f.hidden)
+
+    def step_type(self, cls: type[_StepT]) -> type[_StepT]:
+        """Class decorator: make ``cls`` (a bare subclass of :class:`Step`) the scalar result dataclass.
+
+        Adds every public field (``None`` where undefined) to ``cls`` as a frozen dataclass field,
+        appends the fields' table to its docstring and sets ``__module__ = "slipkit"``.
+
+        Parameters
+        ----------
+        cls : type
+            A class statement deriving from :class:`Step`, with a docstring and no fields of its own.
+        """
+        if not issubclass(cls, Step) or cls.__dict__.get("__annotations__"):
+            raise TypeError(f"{self.model}: {cls.__name__} must be a bare subclass of Step")
+        cls.__annotations__ = {f.name: Any for f in self.fields if not f.hidden}
+        for f in self.fields:
+            if not f.hidden:
+                setattr(cls, f.name, dataclasses.field(default=None))
+        cls = dataclass(frozen=True)(cls)
+        cls.__doc__ = (cls.__doc__ or "") + self._attributes_doc()
         cls.__module__ = "slipkit"
         self.step_cls = cls
         return cls
 
-    def batch_class(self, name: str, doc: str) -> type:
-        """The batch result class (a :class:`StepBatch` bound to this spec)."""
-        cls = type(name, (StepBatch,), {"spec": self, "__slots__": (), "__doc__": doc + "  Every field is a "
-                                        "masked array, (N,) or (N, n).\n\nAttributes\n----------\n" + "\n".join(
-                                            f"{f.name}\n    {f.doc}" for f in self.fields if not f.hidden)})
+    def batch_type(self, cls: type[_BatchT]) -> type[_BatchT]:
+        """Class decorator: bind ``cls`` (a bare subclass of :class:`StepBatch`) to this spec.
+
+        Parameters
+        ----------
+        cls : type
+            A class statement deriving from :class:`StepBatch`, with a docstring and
+            ``__slots__ = ()`` (batches carry no per-instance dict).
+        """
+        if not issubclass(cls, StepBatch) or cls.__dict__.get("__slots__") != ():
+            raise TypeError(f"{self.model}: {cls.__name__} must subclass StepBatch and set __slots__ = ()")
+        cls.spec = self
+        cls.__doc__ = ((cls.__doc__ or "") + "  Every field is a masked array, (N,) or (N, n)."
+                       + self._attributes_doc())
+        cls.__module__ = "slipkit"
         self.batch_cls = cls
         return cls
 
-    def _plan(self, code: int, disabled: frozenset, flags: tuple) -> tuple:
+    def step_class(self, name: str, doc: str) -> type[Step]:
+        """The scalar result dataclass built from a name (prefer the class decorator :meth:`step_type`,
+        which type checkers understand)."""
+        return self.step_type(type(name, (Step,), {"__doc__": doc}))
+
+    def batch_class(self, name: str, doc: str) -> type[StepBatch]:
+        """The batch result class built from a name (prefer the class decorator :meth:`batch_type`)."""
+        return self.batch_type(type(name, (StepBatch,), {"__slots__": (), "__doc__": doc}))
+
+    def _plan(self, code: int, disabled: frozenset[str], flags: tuple[bool, ...]) -> _Plan:
         key = (code, disabled, flags)
         plan = self._plans.get(key)
         if plan is None:
             fl = dict(zip([f.name for f in self.fields if f.kind == "b"], flags))
-            floats, bools, vecs = [], [], []
+            floats: list[tuple[str, int]] = []
+            bools: list[tuple[str, int]] = []
+            vecs: list[tuple[str, int, int, Any]] = []
             for f in self.fields:
                 if f.hidden or not self._lut[f.name][code]:
                     continue
@@ -308,7 +371,7 @@ class OutputSpec:
                     bools.append((f.name, off))
                 else:
                     floats.append((f.name, off))
-            base = dict.fromkeys(self.names)
+            base: dict[str, Any] = dict.fromkeys(self.names)
             base["status"] = _STATUS[code]
             plan = self._plans[key] = (base, tuple(floats), tuple(bools), tuple(vecs))
         return plan
@@ -329,16 +392,16 @@ class OutputSpec:
         """Zero a scratch record (status NOT_COMPUTED)."""
         flat[:] = self._blank_flat
 
-    def step_from_scratch(self, cls: type, flat: np.ndarray, ints: np.ndarray,
-                          disabled: frozenset = frozenset()) -> Step:
+    def step_from_scratch(self, cls: type[_StepT], flat: np.ndarray, ints: np.ndarray,
+                          disabled: frozenset[str] = frozenset()) -> _StepT:
         """The scalar result held in a scratch record (see :meth:`scratch`)."""
         return self._step(cls, int(ints[0]), flat.tolist(), disabled)
 
-    def make_step(self, cls: type, rec: np.ndarray, disabled: frozenset = frozenset()) -> Step:
+    def make_step(self, cls: type[_StepT], rec: np.ndarray, disabled: frozenset[str] = frozenset()) -> _StepT:
         """The scalar result of the one-record array ``rec``."""
         return self._step(cls, int(rec.view(np.int64)[0]), rec.view(np.float64).tolist(), disabled)
 
-    def _step(self, cls: type, code: int, vals: list, disabled: frozenset) -> Step:
+    def _step(self, cls: type[_StepT], code: int, vals: list[Any], disabled: frozenset[str]) -> _StepT:
         fo = self._flag_offsets
         flags = (vals[fo[0]] > 0.5,) if len(fo) == 1 else tuple(vals[o] > 0.5 for o in fo)
         base, floats, bools, vecs = self._plan(code, disabled, flags)
@@ -349,11 +412,11 @@ class OutputSpec:
             d[name] = vals[off] > 0.5
         for name, a, b, rec in vecs:
             d[name] = rec(vals[a:b]) if rec is tuple else rec(*vals[a:b])
-        obj = object.__new__(cls)
+        obj: _StepT = object.__new__(cls)
         obj.__dict__.update(d)
         return obj
 
-    def make_batch(self, cls: type, data: np.ndarray, disabled: frozenset = frozenset()) -> StepBatch:
+    def make_batch(self, cls: type[_BatchT], data: np.ndarray, disabled: frozenset[str] = frozenset()) -> _BatchT:
         """The batch result of the records ``data``."""
         return cls(data, disabled)
 

@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from ..errors import ParameterError, ParameterTypeError
 from ..maps import ReturnMap
+from ..outputs import Step, StepBatch
 from ..params import check_flag, check_int, check_value
 from . import _kernels as K
 from ._layout import OUTPUTS
@@ -20,9 +21,18 @@ RTOL = 1e-12
 ATOL = 1e-14
 
 
-ScmStep = OUTPUTS.step_class(
-    "ScmStep", "One SLIP-SCM stride.  Times: ``t_touchdown`` from the apex, the others from touchdown.")
-ScmStepBatch = OUTPUTS.batch_class("ScmStepBatch", "A batch of SLIP-SCM strides.")
+@OUTPUTS.step_type
+class ScmStep(Step):
+    """One SLIP-SCM stride.  Times: ``t_touchdown`` from the apex, the others from touchdown."""
+
+
+@OUTPUTS.batch_type
+class ScmStepBatch(StepBatch):
+    """A batch of SLIP-SCM strides."""
+
+    __slots__ = ()
+
+
 ScmStep.__module__ = ScmStepBatch.__module__ = __name__
 #: batches smaller than this run the serial kernel
 SERIAL_BELOW = 64
@@ -48,6 +58,8 @@ class _ScmMap(ReturnMap):
 
     _method: int
     _newton: int
+    rtol: float
+    atol: float
 
     def __init__(self, params: ScmParams | None = None) -> None:
         if params is None:
@@ -137,7 +149,7 @@ class _ScmMap(ReturnMap):
             max_steps *= 2                          # overflow: a longer record, the same run again
         return OUTPUTS.make_step(ScmStep, out), (rec, segs, cnt)
 
-    def step(self, y_apex: Any, theta2: Any) -> ScmStep:  # type: ignore[override]
+    def step(self, y_apex: Any, theta2: Any) -> ScmStep:
         """One stride from apex height ``y_apex`` [m] with crank target ``theta2`` [rad].
 
         Parameters
@@ -150,7 +162,7 @@ class _ScmMap(ReturnMap):
         """
         return self._step(self._y(y_apex), self._theta2(theta2))
 
-    def step_batch(self, y_apex: Any, theta2: Any) -> ScmStepBatch:  # type: ignore[override]
+    def step_batch(self, y_apex: Any, theta2: Any) -> ScmStepBatch:
         """Strides for arrays ``y_apex`` and ``theta2`` (broadcast if one is scalar).
 
         Parameters
@@ -160,7 +172,7 @@ class _ScmMap(ReturnMap):
         theta2 : array_like
             Crank targets [rad].
         """
-        return super().step_batch(y_apex, theta2)
+        return cast(ScmStepBatch, super().step_batch(y_apex, theta2))
 
     def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Planning box of θ2: the paper's validated range [15°, 45°]."""
