@@ -15,7 +15,6 @@ import argparse
 import time
 
 import numpy as np
-
 from _common import best_time, machine, table
 from reference.aslip_reference import reference_jump
 

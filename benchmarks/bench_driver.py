@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-
 from _common import best_time, machine, table
 from minimal_slip import jumps
 

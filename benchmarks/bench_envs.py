@@ -24,7 +24,6 @@ import math
 import time
 
 import numpy as np
-
 from _common import machine, table
 
 from slipkit.aslip.symmetry import symmetric_touchdown_angle

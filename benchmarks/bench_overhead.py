@@ -14,7 +14,6 @@ import math
 import time
 
 import numpy as np
-
 from _common import machine, table
 
 from slipkit.aslip import AslipApproxMap, AslipExactMap, AslipParams

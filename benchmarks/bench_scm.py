@@ -17,7 +17,6 @@ import tempfile
 import time
 
 import numpy as np
-
 from _common import best_time, machine, table
 from reference.scm_reference import reference_stride
 

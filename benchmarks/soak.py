@@ -35,9 +35,8 @@ import tracemalloc
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine, table  # noqa: E402
-
 import numpy as np  # noqa: E402
+from _common import machine, table  # noqa: E402
 from scipy.optimize import least_squares  # noqa: E402
 
 from slipkit.analysis import map_jacobian  # noqa: E402

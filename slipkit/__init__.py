@@ -28,9 +28,9 @@ from ._numba_cache import configure as _configure_numba_cache
 _configure_numba_cache()          # before any kernel module is imported (see slipkit/_numba_cache.py)
 
 from ._version import __version__  # noqa: E402
+from .aslip import AslipApproxMap, AslipExactMap, AslipParams  # noqa: E402
 from .errors import ParameterError, ParameterTypeError  # noqa: E402
 from .maps import StepStatus  # noqa: E402
-from .aslip import AslipApproxMap, AslipExactMap, AslipParams  # noqa: E402
 from .scm import ScmApproxMap, ScmExactMap, ScmParams  # noqa: E402
 
 __all__ = ["__version__", "ParameterError", "ParameterTypeError", "StepStatus", "ScmParams", "ScmExactMap", "ScmApproxMap",

@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 from hypothesis import assume, event, given
 from hypothesis import strategies as st
-
 from reference.aslip_reference import reference_jump
+from strategies import aslip_case
+
 from slipkit import ParameterError, StepStatus
 from slipkit.aslip import AslipApproxMap, AslipExactMap, AslipParams, YuLiCaiMap, trajectory
 from slipkit.maps import check_return_map
-from strategies import aslip_case
 
 DEG = math.pi / 180
 # issue #3: <= 1e-7 relative in the next apex against solve_ivp (rtol 1e-12)

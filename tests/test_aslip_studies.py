@@ -5,8 +5,17 @@ import numpy as np
 import pytest
 
 from slipkit.aslip import AslipExactMap, AslipParams
-from slipkit.aslip.studies import (aslip_cot, aslip_energy, aslip_errors, aslip_feasibility, aslip_leglength,
-                                   aslip_noise, aslip_reachable, aslip_timing, cost_of_transport)
+from slipkit.aslip.studies import (
+    aslip_cot,
+    aslip_energy,
+    aslip_errors,
+    aslip_feasibility,
+    aslip_leglength,
+    aslip_noise,
+    aslip_reachable,
+    aslip_timing,
+    cost_of_transport,
+)
 from slipkit.aslip.symmetry import symmetric_touchdown_angle
 
 
@@ -108,8 +117,8 @@ def test_symmetric_angle_gives_a_vertical_leg_at_the_bottom():
 
 
 def test_adaptive_apex_control_converges_on_the_papers_three_cases():
-    from slipkit.control import AdaptiveApexController, ApexController, run_jumps
     from slipkit.aslip import AslipApproxMap
+    from slipkit.control import AdaptiveApexController, ApexController, run_jumps
     p = AslipParams()
     plant = AslipExactMap(p)
     for y, dx in ((2.4, 2.8), (1.8, 1.6), (1.3, 0.8)):

@@ -12,16 +12,18 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
-import slipkit.envs as E
 from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import slipkit.envs as E
 from slipkit.aslip import AslipExactMap
 from slipkit.aslip.symmetry import symmetric_touchdown_angle
 from slipkit.control import apex_cost
 from slipkit.errors import ParameterError
 from slipkit.status import StepStatus
-from slipkit.terrain import Piecewise, step as step_terrain
+from slipkit.terrain import Piecewise
+from slipkit.terrain import step as step_terrain
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the one warning check_env gives for our physical-unit action boxes (documented: wrap with RescaleAction)

@@ -5,9 +5,20 @@ import numpy as np
 import pytest
 from numba import njit
 
-from slipkit.integrate import WS_ROWS, make_integrator
-from slipkit.integrate.hybrid import (END, R_MAX_RESTARTS, R_STOPPED, R_TERMINAL, RESTART, SWITCH, TERMINAL, Guard,
-                                      HybridSystem, Mode, make_driver, make_sampler)
+from slipkit.integrate import make_integrator
+from slipkit.integrate.hybrid import (
+    END,
+    R_MAX_RESTARTS,
+    R_STOPPED,
+    RESTART,
+    SWITCH,
+    TERMINAL,
+    Guard,
+    HybridSystem,
+    Mode,
+    make_driver,
+    make_sampler,
+)
 
 W0 = 3.0          # harmonic oscillator y'' = -W0² y, y(0) = 1, y'(0) = 0: y = cos(W0 t)
 
@@ -89,7 +100,7 @@ def _guards(t, y, p, out):
     if int(p[0]) == 0:
         out[1] = y[0]
         out[2] = y[0] - 2.0          # never reached unless kicked
-    
+
 
 @njit(cache=True)
 def _reset(ev, t, y, p):

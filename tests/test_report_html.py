@@ -94,7 +94,7 @@ def test_summary_lists_every_comparison_with_the_verdict_of_result_json(report):
     # the Markdown carries the same summary rows and the same sections
     assert md.count("| [scm-") == len(want)
     for s, q, _, ours, _ in want:
-        assert q in md and ours in md
+        assert q in md and ours in md and f"## {s}" in md
     assert md.index("## Summary") < md.index("## scm-stride") and "![scm](animations/scm.gif)" in md
 
 

@@ -3,14 +3,14 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, event, given
+from hypothesis import event, given
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
-
 from reference.scm_reference import reference_stride
+from scipy.integrate import solve_ivp
+from strategies import scm_params
+
 from slipkit import ParameterError, StepStatus
 from slipkit.scm import ScmApproxMap, ScmExactMap, ScmParams, trajectory
-from strategies import scm_params
 
 DEG = math.pi / 180
 # the exact map must match the solve_ivp reference (rtol 1e-12) to 1e-8 m (issue #2);

@@ -13,12 +13,12 @@ import math
 
 import numpy as np
 import pytest
+from strategies import SCM_TYPICAL
 
 from slipkit.aslip import AslipParams, SensorNoise
 from slipkit.errors import ParameterError, ParameterTypeError
 from slipkit.params import check_flag, check_int, check_ranges, check_value, param_table
 from slipkit.scm import ScmParams
-from strategies import SCM_TYPICAL
 
 RECORDS = (ScmParams, AslipParams, SensorNoise)
 

@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
 from ..integrate.roots import closest, make_illinois
@@ -375,7 +374,7 @@ def validity(out, st, x_a, y_a, dx_a, P):
     times the jump's energy scale (apex energy plus the largest spring energy the
     actuator range can store).
     """
-    M, ell0, k, lc_max, lact_max, g = P[0], P[1], P[4], P[6], P[7], P[9]
+    M, k, lc_max, lact_max, g = P[0], P[4], P[6], P[7], P[9]
     if out.reached_bottom > 0.5 and not (math.isfinite(out.t_bottom) and math.isfinite(out.theta_bottom)):
         out.reached_bottom = 0.0         # the bottom fields are not defined: never leave NaN unmasked
         return S.OUTSIDE_VALIDITY

@@ -41,9 +41,19 @@ import math
 import numpy as np
 from numba import njit
 
-from ..integrate.hybrid import END, NUMERIC, RESTART, SWITCH, TERMINAL, Guard, HybridSystem, Mode, make_driver, \
-    make_sampler
-from ._closed import l_nl, plan_segment, schedule_next, seg_eval
+from ..integrate.hybrid import (
+    END,
+    NUMERIC,
+    RESTART,
+    SWITCH,
+    TERMINAL,
+    Guard,
+    HybridSystem,
+    Mode,
+    make_driver,
+    make_sampler,
+)
+from ._closed import plan_segment, schedule_next, seg_eval
 from ._layout import ACT_NONE, ACT_PFL, ACT_PFL_ONLY, SAT_LIMITS, SAT_NOISY
 
 P_NAMES = ("M", "ell0", "ellk0", "ellk_min", "k", "v_c", "lc_max", "lact_max", "vact_max", "g")
@@ -444,8 +454,7 @@ def rhs_full(t, z, p, out):
 def _sat_guards(la, v, cmd, p, out, o):
     lmax = p[U_LAMAX]
     vmax = p[U_VAMAX]
-    hv = _HYST * vmax
-    hl = _HYST * lmax
+    hv = _HYST * vmax                     # position limits need none: ℓ_act is clamped on entering a hold
     reg = int(p[U_REGIME])
     a = -1.0
     b = -1.0

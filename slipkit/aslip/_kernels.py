@@ -24,8 +24,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..integrate.hybrid import (R_MAX_RESTARTS, R_MAX_STEPS, R_STOPPED, R_TERMINAL, R_UNDERFLOW, append_segment)
 from ..integrate import WS_ROWS
+from ..integrate.hybrid import R_MAX_RESTARTS, R_MAX_STEPS, R_STOPPED, R_TERMINAL, R_UNDERFLOW, append_segment
 from ..status import StepStatus as S
 from . import _fields as H
 from ._closed import begin_stride, l_nl, seg_eval, takeoff_to_apex

@@ -9,8 +9,19 @@ from gymnasium import spaces
 
 from ..errors import ParameterError
 from ..status import StepStatus
-from ._common import (OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE, check_env_args, check_options, check_ranges,
-                      check_render_mode, clip_or_reject, cost, fail_reward, figure_to_rgb, new_figure)
+from ._common import (
+    OUT_OF_BOUNDS,
+    OUT_OF_BOUNDS_CODE,
+    check_env_args,
+    check_options,
+    check_ranges,
+    check_render_mode,
+    clip_or_reject,
+    cost,
+    fail_reward,
+    figure_to_rgb,
+    new_figure,
+)
 
 __all__ = ["StrideEnv"]
 

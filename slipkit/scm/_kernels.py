@@ -29,11 +29,22 @@ import numpy as np
 from numba import njit, prange
 
 from ..integrate import WS_ROWS
-from ..integrate.hybrid import (NUMERIC, R_MAX_RESTARTS, R_MAX_STEPS, R_STOPPED, R_TERMINAL, TERMINAL, Guard,
-                                HybridSystem, Mode, append_segment, make_driver, make_sampler)
+from ..integrate.hybrid import (
+    NUMERIC,
+    R_MAX_RESTARTS,
+    R_MAX_STEPS,
+    R_STOPPED,
+    R_TERMINAL,
+    TERMINAL,
+    Guard,
+    HybridSystem,
+    Mode,
+    append_segment,
+    make_driver,
+    make_sampler,
+)
 from ..integrate.roots import closest, make_illinois
 from ..status import StepStatus as S
-from ._layout import OUTPUTS
 
 # methods
 EXACT_AUTO = 0      # closed form when l1 == l2 and not resonant, else integrate phase 1

@@ -107,7 +107,7 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
 
     # ---- the law, as functions of (t, z, mode)
     def lnl(z):
-        l, ld, th, thd = z[0], z[1], z[2], z[3]
+        l, th, thd = z[0], z[2], z[3]
         return M / k * (g * math.sin(th) - l * thd * thd)
 
     def lnl_dot(z):

@@ -115,9 +115,7 @@ class Ref:
             uu = -(self.m_eff * (a + self.f * sg) + self.b * lad) / self.kappa
             u = min(max(uu, -self.u_max), self.u_max)
             ladd = (-self.b * lad - self.kappa * u) / self.m_eff - self.f * sg
-        ax_b = (ldd - l * thd * thd) * c - (l * thdd + 2 * ld * thd) * s
         ay_b = (ldd - l * thd * thd) * s + (l * thdd + 2 * ld * thd) * c
-        ax_l = ll * (-thd * thd * c - thdd * s)
         ay_l = ll * (-thd * thd * s + thdd * c)
         Ry = M * ay_b + m * ay_l + (M + m) * g
         return dict(thdd=thdd, ldd=ldd, phidd=phidd, ladd=ladd, e=e, la=la, tu=tu, uu=uu, Ry=Ry)

@@ -12,13 +12,16 @@ from scipy.integrate import solve_ivp
 RTOL = 1e-12
 ATOL = 1e-14
 
+#: default rest crank angle θ1 [rad] (the paper's 45°)
+THETA1 = math.radians(45.0)
+
 
 def r_of(theta, l1, l2):
     return l1 * math.cos(theta) + l2 * math.cos(math.asin((l1 / l2) * math.sin(theta)))
 
 
 def reference_stride(y_apex, theta2, k=2500.0, d=10.0, m=3.0, l0=0.2, l1=0.1, l2=0.1, g=9.81,
-                     theta1=math.radians(45.0), omega=74.32, rtol=RTOL, atol=ATOL):
+                     theta1=THETA1, omega=74.32, rtol=RTOL, atol=ATOL):
     """Return dict(status, apex, v_liftoff, y_liftoff, t_bottom, t_liftoff), dict(status) for a failure
     before lift-off (LEG_FORCE_NONPOSITIVE, SPRING_BOTTOM_OUT), or None without a lift-off."""
     y_td = l0 + r_of(theta1, l1, l2)

@@ -24,6 +24,8 @@ module                id                      reproduces (seeds/001)
 
 A module ``a_b`` registers the id ``aslip-a-b``.
 """
+# the import order is the studies' registration order (the report and `slipkit study list` follow it)
+# isort: off
 from .helpers import (DEG, SEED, cost_of_transport, errors_by_gamma, fig6_params, lnl_demand, params_dict,
                       percentage_errors, sample_jumps)
 from .leglength import aslip_leglength
@@ -39,6 +41,7 @@ from .foothold_horizon import aslip_foothold_horizon
 from .terrain_recovery import aslip_terrain_recovery
 from .rough_terrain import aslip_rough_terrain
 from .footholds import aslip_footholds
+# isort: on
 
 __all__ = ["aslip_leglength", "aslip_reachable", "aslip_energy", "aslip_feasibility", "aslip_errors", "aslip_noise",
            "aslip_cot", "aslip_timing", "aslip_adaptive", "aslip_foothold_horizon", "aslip_terrain_recovery",

@@ -10,8 +10,8 @@ from ...studies.base import StudyResult, register
 from ...terrain import rough
 from ..maps import AslipApproxMap, AslipExactMap
 from ..params import AslipParams
-from .helpers import SEED, params_dict
 from .foothold_horizon import desired_footholds
+from .helpers import SEED, params_dict
 
 START = (0.0, 1.4, 1.2)
 Y_DES = 1.4
