@@ -26,8 +26,9 @@ def best_time(fn, repeats: int = 5) -> float:
 def machine() -> str:
     import numba
     import scipy
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-            f"numpy {np.__version__}, scipy {scipy.__version__}, numba {numba.__version__}")
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+            f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+            f"numba {numba.__version__}")
 
 
 def table(rows: list[list[str]], header: list[str]) -> str:

@@ -26,7 +26,8 @@ from slipkit.scm import ScmApproxMap, ScmExactMap, ScmParams
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=10_000)
-    ap.add_argument("--n-ivp", type=int, default=200, help="strides timed with solve_ivp (per-stride time is extrapolated)")
+    ap.add_argument("--n-ivp", type=int, default=200,
+                    help="strides timed with solve_ivp (per-stride time is extrapolated)")
     a = ap.parse_args()
     rng = np.random.default_rng(0)
     y = rng.uniform(0.4, 0.8, a.n)
@@ -39,8 +40,8 @@ def main() -> None:
     ivp = np.array([reference_stride(y[i], th[i], rtol=1e-10, atol=1e-12)["apex"] for i in idx])
     t_ivp = (time.perf_counter() - t0) / a.n_ivp
     err_ivp = np.max(np.abs(ivp - ref))
-    rows.append(["solve_ivp DOP853 rtol 1e-10 (Python loop)", a.n_ivp, f"{t_ivp * a.n_ivp:.3f} s", f"{t_ivp * 1e6:.1f} µs",
-                 f"{1 / t_ivp:,.0f}", "1", f"{err_ivp:.1e}"])
+    rows.append(["solve_ivp DOP853 rtol 1e-10 (Python loop)", a.n_ivp, f"{t_ivp * a.n_ivp:.3f} s",
+                 f"{t_ivp * 1e6:.1f} µs", f"{1 / t_ivp:,.0f}", "1", f"{err_ivp:.1e}"])
     p = ScmParams()
     for label, mp in (("ScmExactMap (closed form, l1 = l2)", ScmExactMap(p)),
                       ("ScmExactMap (compiled DOP853 phase 1)", ScmExactMap(p, numeric=True)),
@@ -56,7 +57,8 @@ def main() -> None:
     rows.append(["ScmExactMap.step (scalar, Python call)", 1000, f"{t1 * 1e3:.2f} ms", f"{t1 * 1e6:.2f} µs",
                  f"{1 / t1:,.0f}", f"{t_ivp / t1:,.0f}", ""])
     print("SLIP-SCM maps —", machine())
-    print(table(rows, ["method", "strides", "time", "per stride", "strides/s", "x solve_ivp", "max |Δapex| vs rtol-1e-13 ref [m]"]))
+    print(table(rows, ["method", "strides", "time", "per stride", "strides/s", "x solve_ivp",
+                       "max |Δapex| vs rtol-1e-13 ref [m]"]))
     # scm-accuracy study: compile (fresh cache) and warm run, in subprocesses
     code = ("import time; t=time.perf_counter(); from slipkit.scm.studies import scm_accuracy; import slipkit.scm as s;"
             "s.ScmExactMap().step_batch([0.6],[0.4]); s.ScmApproxMap().step_batch([0.6],[0.4]);"

@@ -162,8 +162,9 @@ def soak_aslip(hops: int, window: int, saturation: bool) -> tuple[Soak, str]:
     zs = np.array([1.3, 2.0])
     u_s, A, B, lo, hi = aslip_fixed_point(plant, zs)
     Bp = np.linalg.pinv(B)
-    info = (f"fixed point z* = (y, ẋ) = ({zs[0]:g} m, {zs[1]:g} m/s), u* = (θ_TD {math.degrees(u_s[0]):.4f}°, ℓ_c1 {u_s[1]:.6f} m, "
-            f"ℓ_c2 {u_s[2]:.6f} m); open-loop eig(A) = {', '.join(f'{e:.4f}' for e in np.linalg.eigvals(A))}; "
+    info = (f"fixed point z* = (y, ẋ) = ({zs[0]:g} m, {zs[1]:g} m/s), "
+            f"u* = (θ_TD {math.degrees(u_s[0]):.4f}°, ℓ_c1 {u_s[1]:.6f} m, ℓ_c2 {u_s[2]:.6f} m); "
+            f"open-loop eig(A) = {', '.join(f'{e:.4f}' for e in np.linalg.eigvals(A))}; "
             f"gain B⁺ = {np.array2string(Bp, precision=4, separator=', ').replace(chr(10), '')}")
     s = Soak(f"active SLIP, linearised dead-beat on AslipExactMap({'saturation=True' if saturation else ''})",
              hops, window)

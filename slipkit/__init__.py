@@ -33,5 +33,5 @@ from .errors import ParameterError, ParameterTypeError  # noqa: E402
 from .maps import StepStatus  # noqa: E402
 from .scm import ScmApproxMap, ScmExactMap, ScmParams  # noqa: E402
 
-__all__ = ["__version__", "ParameterError", "ParameterTypeError", "StepStatus", "ScmParams", "ScmExactMap", "ScmApproxMap",
-           "AslipParams", "AslipExactMap", "AslipApproxMap"]
+__all__ = ["__version__", "ParameterError", "ParameterTypeError", "StepStatus",
+           "ScmParams", "ScmExactMap", "ScmApproxMap", "AslipParams", "AslipExactMap", "AslipApproxMap"]

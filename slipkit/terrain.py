@@ -89,7 +89,8 @@ class Piecewise:
             raise ParameterError(f"heights has {h.size} entries; it needs len(edges) + 1 = {e.size + 1}")
         if e.size > 1 and not np.all(np.diff(e) > 0.0):
             i = int(np.flatnonzero(~(np.diff(e) > 0.0))[0])
-            raise ParameterError(f"edges must increase strictly: edges[{i}] = {e[i]:g} >= edges[{i + 1}] = {e[i + 1]:g}")
+            raise ParameterError(f"edges must increase strictly: "
+                                 f"edges[{i}] = {e[i]:g} >= edges[{i + 1}] = {e[i + 1]:g}")
         self.edges = e
         self.heights = h
         self.edges.flags.writeable = False
@@ -156,7 +157,10 @@ class Piecewise:
 
 
 def check_terrain(name: str, terrain: Any, allow_none: bool = True) -> Piecewise | None:
-    """``terrain`` if it is a :class:`Piecewise` (or None when allowed), else :class:`ParameterError` naming ``name``."""
+    """``terrain`` if it is a :class:`Piecewise` (or None when allowed).
+
+    Anything else raises :class:`ParameterError` naming ``name``.
+    """
     if terrain is None and allow_none:
         return None
     if not isinstance(terrain, Piecewise):

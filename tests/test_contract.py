@@ -67,7 +67,8 @@ def test_result_json_is_strict_json_with_nan_as_null(tmp_path):
     from slipkit.studies import StudyResult
     res = StudyResult("nan-test", params=dict(k=float("nan"), g=np.float64(np.inf), ok=1.5),
                       config=dict(bounds=(0.0, -math.inf)), seed=3,
-                      extras=dict(arr=np.array([1.0, np.nan, -np.inf]), nested={"a": [np.nan, {"b": np.float32("nan")}]},
+                      extras=dict(arr=np.array([1.0, np.nan, -np.inf]),
+                                  nested={"a": [np.nan, {"b": np.float32("nan")}]},
                                   masked=np.ma.MaskedArray([1.0, 2.0], mask=[False, True]),
                                   by_key={np.int64(20): np.nan, 200: 0.5}, count=np.int64(4), flag=np.bool_(True)))
     res.ours_only("q", float("nan"), note=np.nan, paper="paper")

@@ -149,8 +149,9 @@ def test_rows_equal_the_maps_own_results(tmp_path):
 
 
 def test_random_parameter_axes_and_scm(tmp_path):
-    text = 'map = "scm-exact"\nsamples = 40\nchunk_rows = 16\n[axes.state]\ny = { linspace = [0.45, 0.7, 3] }\n' \
-           '[axes.control]\ntheta2 = { uniform = [15, 45], deg = true }\n[axes.params]\nk = { uniform = [2000, 3000] }\n'
+    text = ('map = "scm-exact"\nsamples = 40\nchunk_rows = 16\n[axes.state]\ny = { linspace = [0.45, 0.7, 3] }\n'
+            '[axes.control]\ntheta2 = { uniform = [15, 45], deg = true }\n'
+            '[axes.params]\nk = { uniform = [2000, 3000] }\n')
     sp = parse_spec(text)
     sweep.run(sp, tmp_path / "a", serial=True)
     sweep.run(sp, tmp_path / "b", in_process=True, workers=2)
@@ -179,7 +180,8 @@ def test_dask_partial_resume_bit_for_bit(tmp_path, serial):
         p = out / name
         assert (p.stat().st_ino, p.stat().st_mtime_ns) == st
     m = json.loads((out / MANIFEST).read_text())
-    assert {m["done"][str(i)]["run"] for i in range(5)} == {1} and {m["done"][str(i)]["run"] for i in range(5, 40)} == {2}
+    assert {m["done"][str(i)]["run"] for i in range(5)} == {1}
+    assert {m["done"][str(i)]["run"] for i in range(5, 40)} == {2}
     full = sweep.load(out, verify=True)
     assert full.num_rows == sp.n_rows == 4000
     assert bits(full) == bits(ref)

@@ -76,7 +76,8 @@ def scalar_fixed_points(map_: ReturnMap, control: Any, lo: float, hi: float, n: 
     return out
 
 
-def find_fixed_point(map_: ReturnMap, control: Any, guess: Any, bracket: tuple[float, float] | None = None) -> FixedPoint:
+def find_fixed_point(map_: ReturnMap, control: Any, guess: Any,
+                     bracket: tuple[float, float] | None = None) -> FixedPoint:
     """Fixed point of ``map_`` under ``control`` near ``guess``.
 
     Scalar maps use a bracketed search (``bracket`` or a window around

@@ -112,7 +112,8 @@ class StrideEnv(gym.Env):
         arr = np.asarray(value, dtype=float).reshape(-1) if np.asarray(value).dtype.kind in "fiu" else None
         m = len(self._tracked_names)
         if arr is None or arr.shape != (m,):
-            raise ParameterError(f"options[{name!r}] = {value!r} must be {m} real numbers ({', '.join(self._tracked_names)})")
+            raise ParameterError(f"options[{name!r}] = {value!r} must be {m} real numbers "
+                                 f"({', '.join(self._tracked_names)})")
         inside = (arr >= self._box_lo) & (arr <= self._box_hi)
         if not inside.all():
             j = int(np.flatnonzero(~inside)[0])
@@ -190,7 +191,10 @@ class StrideEnv(gym.Env):
         return self._obs(), float(reward), terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
-        """The last stride drawn with matplotlib's Agg canvas, an (H, W, 3) uint8 array (``render_mode="rgb_array"``)."""
+        """The last stride drawn with matplotlib's Agg canvas, an (H, W, 3) uint8 array.
+
+        Needs ``render_mode="rgb_array"``.
+        """
         if self.render_mode is None:
             gym.logger.warn("render() called with render_mode=None; make the environment with render_mode='rgb_array'")
             return None

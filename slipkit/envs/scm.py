@@ -18,7 +18,9 @@ Y_BOX = (0.0, 5.0)
 
 
 class SlipScmEnv(StrideEnv):
-    """SlipScmEnv — the vertical SLIP-SCM hopper; one step is one apex-to-apex stride of :class:`~slipkit.scm.ScmExactMap`.
+    """SlipScmEnv — the vertical SLIP-SCM hopper; one step is one apex-to-apex stride.
+
+    The stride is one step of :class:`~slipkit.scm.ScmExactMap`.
 
     Action       | idx | symbol | meaning                          | unit | range
     θ2           | 0   | θ2     | crank target of the stride (eq. 5) | rad  | [15°, 45°] (``control_bounds()``)

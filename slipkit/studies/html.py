@@ -104,8 +104,8 @@ def render_html(report: "Report", out: Path | str) -> str:
     counts = report.counts()
     b.append('<p class="counts">' + "".join(f'<span class="badge {_CLASS[v]}">{_e(MARKS[v])}: {counts[v]}</span>'
                                            for v in Verdict) + "</p>")
-    rows = [[f'<td class="study"><a href="#{_e(e.anchor)}">{_e(e.study.study_id)}</a></td>', td(c.quantity), td(c.paper),
-             td(c.ours), _verdict_cell(c.verdict), td(reason(c))] for e, c in report.summary()]
+    rows = [[f'<td class="study"><a href="#{_e(e.anchor)}">{_e(e.study.study_id)}</a></td>', td(c.quantity),
+             td(c.paper), td(c.ours), _verdict_cell(c.verdict), td(reason(c))] for e, c in report.summary()]
     b += ['<div id="summary-table">'] + _table(["study", "quantity", "paper", "ours", "verdict", "criterion / reason"],
                                                 rows) + ["</div>"]
     if report.animations:

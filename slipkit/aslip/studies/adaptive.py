@@ -42,8 +42,8 @@ def _plot_adaptive(res: StudyResult):
     return fig
 
 
-@register("aslip-adaptive", "Adaptive apex control on flat terrain", "seeds/001 Sec. V-A/B, eqs. (16)-(18), Figs. 14-15",
-          _plot_adaptive)
+@register("aslip-adaptive", "Adaptive apex control on flat terrain",
+          "seeds/001 Sec. V-A/B, eqs. (16)-(18), Figs. 14-15", _plot_adaptive)
 def aslip_adaptive(quick: bool = False) -> StudyResult:
     from ...control import AdaptiveApexController, run_jumps
     p = AslipParams()

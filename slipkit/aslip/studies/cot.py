@@ -34,8 +34,8 @@ def _plot_cot(res: StudyResult):
     return fig
 
 
-@register("aslip-cot", "Cost of transport of PFL and of the two-element strategy", "seeds/001 Sec. IV-D, eq. (15), Fig. 13",
-          _plot_cot)
+@register("aslip-cot", "Cost of transport of PFL and of the two-element strategy",
+          "seeds/001 Sec. IV-D, eq. (15), Fig. 13", _plot_cot)
 def aslip_cot(quick: bool = False) -> StudyResult:
     p = AslipParams()
     ny, nx = (8, 8) if quick else (31, 31)

@@ -57,14 +57,16 @@ def aslip_errors(quick: bool = False) -> StudyResult:
         for kind in ("sym", "nonsym"):
             Up, Uy = U.copy(), U.copy()
             if kind == "sym":
-                th_p = symmetric_touchdown_angle(AslipExactMap(p, actuation="pfl_only"), S, 85 * DEG, 150 * DEG, iters=40)
+                th_p = symmetric_touchdown_angle(AslipExactMap(p, actuation="pfl_only"), S, 85 * DEG, 150 * DEG,
+                                                 iters=40)
                 th_y = symmetric_touchdown_angle(AslipExactMap(p, actuation="none"), S, 85 * DEG, 150 * DEG, iters=40)
                 keep = ~(np.ma.getmaskarray(th_p) | np.ma.getmaskarray(th_y))
                 Up, Uy, Ss = Up[keep], Uy[keep], S[keep]
                 Up[:, 0], Uy[:, 0] = th_p.data[keep], th_y.data[keep]
             else:
                 Ss = S
-            ylc = percentage_errors(AslipExactMap(p, actuation="none").step_batch(Ss, Uy), YuLiCaiMap(p).step_batch(Ss, Uy))
+            ylc = percentage_errors(AslipExactMap(p, actuation="none").step_batch(Ss, Uy),
+                                    YuLiCaiMap(p).step_batch(Ss, Uy))
             approx = AslipApproxMap(p, actuation="pfl_only").step_batch(Ss, Up)
             pfl = percentage_errors(AslipExactMap(p, actuation="pfl_only").step_batch(Ss, Up), approx)
             pfl_sat = percentage_errors(AslipExactMap(psat, actuation="pfl_only", saturation=True).step_batch(Ss, Up),
@@ -73,7 +75,8 @@ def aslip_errors(quick: bool = False) -> StudyResult:
                 f10.setdefault(f"ylc_{kind}_{j}", []).append(ylc["mean"][j])
                 f10.setdefault(f"pfl_{kind}_{j}", []).append(pfl["mean"][j])
                 f10.setdefault(f"pflsat_{kind}_{j}", []).append(pfl_sat["mean"][j])
-            res.extras.setdefault("fig10_counts", {})[f"{gm}_{kind}"] = dict(ylc=ylc["n_compared"], pfl=pfl["n_compared"])
+            counts = dict(ylc=ylc["n_compared"], pfl=pfl["n_compared"])
+            res.extras.setdefault("fig10_counts", {})[f"{gm}_{kind}"] = counts
     res.tables["fig10"] = {k: np.asarray(v, float) for k, v in f10.items()}
     t0 = time.perf_counter()
     unsat = errors_by_gamma(g11, n11, rng, saturation=False)
@@ -95,21 +98,25 @@ def aslip_errors(quick: bool = False) -> StudyResult:
     for gi, gm in ((i20, g11[i20]), (i200, g11[i200])):
         pm = unsat["paper"][gi]["mean"]
         im = unsat["improved"][gi]["mean"]
-        res.figure_only(f"mean PE_x, PE_y, PE_ẋ [%] at γ = {gm}, paper method", f"{pm[0]:.2f}, {pm[1]:.2f}, {pm[2]:.2f}",
+        res.figure_only(f"mean PE_x, PE_y, PE_ẋ [%] at γ = {gm}, paper method",
+                        f"{pm[0]:.2f}, {pm[1]:.2f}, {pm[2]:.2f}",
                         "PAPER-NOTES (corrected δ̃): 5.8, 1.9, 15 (γ=20); 1.7, 0.2, 4 (γ=200)", paper="Fig. 11 (bars)")
         res.ours_only(f"mean PE_x, PE_y, PE_ẋ [%] at γ = {gm}, improved", f"{im[0]:.2f}, {im[1]:.2f}, {im[2]:.2f}",
                       f"{pm[0] / im[0]:.1f}x, {pm[1] / im[1]:.1f}x, {pm[2] / im[2]:.1f}x smaller", paper="—")
         ps = sat["paper"][gi]["mean"]
         res.figure_only(f"… with Table I saturation in the exact map, γ = {gm}, paper / improved",
-                        f"{ps[0]:.2f}, {ps[1]:.2f}, {ps[2]:.2f} / " + ", ".join(f"{v:.2f}" for v in sat['improved'][gi]['mean']),
+                        f"{ps[0]:.2f}, {ps[1]:.2f}, {ps[2]:.2f} / "
+                        + ", ".join(f"{v:.2f}" for v in sat["improved"][gi]["mean"]),
                         "the caption saturates the actuator in the exact stance", paper="Fig. 11 caption")
     ex20 = unsat["paper"][i20]["exact_status"]
     n_tot = sum(ex20.values())
     res.ours_only(f"failed jumps at γ = {g11[i20]} (exact map)",
-                  f"{1 - ex20.get('OK', 0) / n_tot:.2f} of {n_tot}: " + ", ".join(f"{k} {v}" for k, v in ex20.items() if k != "OK"),
+                  f"{1 - ex20.get('OK', 0) / n_tot:.2f} of {n_tot}: "
+                  + ", ".join(f"{k} {v}" for k, v in ex20.items() if k != "OK"),
                   "counted by type, never dropped silently")
     res.ours_only("stances where exact and approximate statuses disagree (γ = 20, paper / improved)",
-                  f"{unsat['paper'][i20]['n_status_disagree']} / {unsat['improved'][i20]['n_status_disagree']}", paper="—")
+                  f"{unsat['paper'][i20]['n_status_disagree']} / {unsat['improved'][i20]['n_status_disagree']}",
+                  paper="—")
     for kind in ("sym", "nonsym"):
         for gi in (0, len(g10) - 1):
             ylc_v = [f10[f"ylc_{kind}_{j}"][gi] for j in range(3)]
@@ -121,7 +128,8 @@ def aslip_errors(quick: bool = False) -> StudyResult:
                       ", ".join(f"{a:.2f}/{b:.2f}" for a, b in zip(ylc_v, pfl_v)), holds=not worse,
                       criterion="PFL's mean below Yu–Li–Cai's for each of PE_x, PE_y, PE_ẋ",
                       why_not=f"PFL's {', '.join(worse)} is not below Yu–Li–Cai's here",
-                      note="PFL vs an exact map saturating at 0.05 ℓ0, 0.5 ℓ0/τ: " + ", ".join(f"{c:.2f}" for c in sat_v))
+                      note="PFL vs an exact map saturating at 0.05 ℓ0, 0.5 ℓ0/τ: "
+                      + ", ".join(f"{c:.2f}" for c in sat_v))
     res.decisions += [
         "PE (eq. 13) per jump, then mean and std over the jumps where both maps succeed; failures are counted by "
         "type and the jumps where only one map fails are counted separately (result.json).",

@@ -1,4 +1,7 @@
-"""Analysis helpers shared by the active-SLIP studies: sampling, percentage errors, actuator demand, cost of transport."""
+"""Analysis helpers shared by the active-SLIP studies.
+
+Sampling, percentage errors, actuator demand, cost of transport.
+"""
 from __future__ import annotations
 
 import dataclasses

@@ -32,8 +32,8 @@ def _plot_leglength(res: StudyResult):
     return fig
 
 
-@register("aslip-leglength", "Closed-form leg length under PFL vs integration", "seeds/001 Sec. III-A, eqs. (5)-(6), Figs. 4-5",
-          _plot_leglength)
+@register("aslip-leglength", "Closed-form leg length under PFL vs integration",
+          "seeds/001 Sec. III-A, eqs. (5)-(6), Figs. 4-5", _plot_leglength)
 def aslip_leglength(quick: bool = False) -> StudyResult:
     gammas = [10, 20, 50, 100, 200] if not quick else [20, 200]
     n = 40 if quick else 300

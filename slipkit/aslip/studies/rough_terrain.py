@@ -113,7 +113,8 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
               note=f"height estimates off by U(±{EST_ERROR}) m per block")
     jp, ju = float(np.mean(means["plain"])), float(np.mean(means["update"]))
     res.check("mean J (eq. 16) per jump [%]: without → with the ℓ_c2 update", "significantly smaller with it",
-              f"{jp:.2f} → {ju:.2f} over {len(seeds)} terrain(s) ({len(means['plain'])} / {len(means['update'])} jumps)",
+              f"{jp:.2f} → {ju:.2f} over {len(seeds)} terrain(s) "
+              f"({len(means['plain'])} / {len(means['update'])} jumps)",
               holds=ju <= 0.75 * jp, criterion="at least 25 % smaller with the update",
               why_not="the update gains less on this terrain",
               note=f"failed runs without / with: {dict(fails['plain']) or 'none'} / {dict(fails['update']) or 'none'}")

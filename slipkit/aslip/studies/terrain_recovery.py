@@ -142,9 +142,9 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
                   (f"within 1 % after {k} jumps" if k else "not within 1 %")
                   + (f"; stopped at jump {n + 1}: {log.status[-1].name}" if n < MAX_JUMPS else ""),
                   holds=k is not None and k <= 5, criterion="eq. (16) <= 1 % within 5 jumps",
-                  why_not="PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it lands 0.6 m "
-                    "lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)" if margin == 0.0 else
-                  "a landing 0.6 m lower still fails",
+                  why_not="PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it "
+                  "lands 0.6 m lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)"
+                  if margin == 0.0 else "a landing 0.6 m lower still fails",
                   note="" if margin == 0.0 else "every planned control must also survive landing 0.6 m lower (used "
                   "here only: applied to every jump it also restricts steady tracking)")
     res.decisions += [

@@ -24,7 +24,8 @@ def _plot_timing(res: StudyResult):
     return fig
 
 
-@register("aslip-timing", "Per-stance time: approximate vs exact vs solve_ivp", "seeds/001 Sec. V (timing)", _plot_timing)
+@register("aslip-timing", "Per-stance time: approximate vs exact vs solve_ivp", "seeds/001 Sec. V (timing)",
+          _plot_timing)
 def aslip_timing(quick: bool = False) -> StudyResult:
     rng = np.random.default_rng(SEED)
     n = 2000 if quick else 60000
@@ -54,7 +55,8 @@ def aslip_timing(quick: bool = False) -> StudyResult:
     ivp_t = (time.perf_counter() - t0) / n_ivp
     rows.append(("solve_ivp DOP853 rtol 1e-10 (Python)", ivp_t))
     res = StudyResult("aslip-timing", seed=SEED, params=params_dict(p), config=dict(n=n, n_solve_ivp=n_ivp, cores=2))
-    res.tables["timing"] = dict(method=np.array([r[0] for r in rows]), seconds_per_stance=np.array([r[1] for r in rows]))
+    res.tables["timing"] = dict(method=np.array([r[0] for r in rows]),
+                                seconds_per_stance=np.array([r[1] for r in rows]))
     d = dict(rows)
     ta, te = d["approximate, paper (batch)"], d["exact, compiled (batch)"]
     other = "another machine and language: only 'at least as fast' is tested"

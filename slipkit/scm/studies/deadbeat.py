@@ -21,10 +21,12 @@ def _plot_deadbeat(res: StudyResult):
     t = res.tables["tracking"]
     n = np.arange(1, len(t["target"]) + 1)
     ax[0].plot(n, t["target"], "k-", lw=2, label="reference y*")
-    for key, lab in (("plan_approx", r"dead-beat on $\hat{f}$ (approximate)"), ("plan_exact", "dead-beat on $f$ (exact)"),
+    for key, lab in (("plan_approx", r"dead-beat on $\hat{f}$ (approximate)"),
+                     ("plan_exact", "dead-beat on $f$ (exact)"),
                      ("adaptive", r"adaptive bias-corrected, on $\hat{f}$")):
         ax[0].plot(n, t[key], ".", ms=4, label=lab)
-        ax[1].semilogy(n, np.maximum(100 * np.abs(t[key] - t["target"]) / t["target"], 1e-14), ".-", ms=3, lw=0.6, label=lab)
+        ax[1].semilogy(n, np.maximum(100 * np.abs(t[key] - t["target"]) / t["target"], 1e-14), ".-", ms=3, lw=0.6,
+                       label=lab)
     ax[1].axhline(9.5e-3, color="r", ls=":", label="paper: 9.5e-3 %")
     ax[0].set_ylabel("apex [m]")
     ax[1].set_ylabel("tracking error [%]")
