@@ -322,6 +322,7 @@ def param_table(cls: type) -> str:
         md = f.metadata
         if "range" not in md:
             continue
+        lo, hi = md["range"]
         rows.append(f"{f.name} | {_fmt_num(f.default)} | {md['unit'] or '-'} | "
-                    f"{_fmt_range(*md['range'], md.get('closed', '()'))} | {md['source']} | {md.get('why', '')}")
+                    f"{_fmt_range(lo, hi, md.get('closed', '()'))} | {md['source']} | {md.get('why', '')}")
     return "\n".join(rows)

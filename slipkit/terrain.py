@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -154,6 +154,14 @@ class Piecewise:
     def ground_for(self, x_a: float, y_a: float, dx_a: float, theta_td: float, ell0: float, g: float) -> float:
         """Height [m] of the ground the fall lands on (:meth:`landing`'s ``h``)."""
         return self.landing(x_a, y_a, dx_a, theta_td, ell0, g).h
+
+
+@overload
+def check_terrain(name: str, terrain: Any, allow_none: Literal[False]) -> Piecewise: ...
+
+
+@overload
+def check_terrain(name: str, terrain: Any, allow_none: bool = True) -> Piecewise | None: ...
 
 
 def check_terrain(name: str, terrain: Any, allow_none: bool = True) -> Piecewise | None:

@@ -103,7 +103,7 @@ def find_fixed_point(map_: ReturnMap, control: Any, guess: Any,
             return FixedPoint(state=None, control=control, residual=np.inf, converged=False)
         return min(fps, key=lambda f: abs(f.state - float(g)))
 
-    def resid(s):
+    def resid(s: np.ndarray) -> np.ndarray:
         st = map_.step(s, control)
         return (np.asarray(st.state, dtype=float) - s) if st.ok else np.full_like(s, 1e3)
     r = optimize.root(resid, g, method="hybr", options=dict(xtol=1e-12))
@@ -135,14 +135,14 @@ def map_jacobian(map_: ReturnMap, state: Any, control: Any = None) -> tuple[np.n
     scalar_x = np.ndim(state) == 0
     scalar_u = np.ndim(control) == 0
 
-    def P(xv, uv):
+    def P(xv: np.ndarray, uv: np.ndarray) -> np.ndarray:
         st = map_.step(float(xv[0]) if scalar_x else xv, float(uv[0]) if scalar_u else uv)
         if not st.ok:
             raise ValueError(f"stride fails during differentiation: {st.status.name}")
         return np.atleast_1d(np.asarray(st.state, dtype=float))
 
-    def jac(vec, other, wrt_state):
-        cols = []
+    def jac(vec: np.ndarray, other: np.ndarray, wrt_state: bool) -> np.ndarray:
+        cols: list[np.ndarray] = []
         for j in range(vec.size):
             h = central_step(vec[j])
             e = np.zeros_like(vec)

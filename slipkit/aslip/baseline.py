@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -63,12 +64,13 @@ class BaselineJump:
         return self.status == StepStatus.OK
 
 
-def _result(status, apex=None, t_touchdown=math.nan, t_bottom=math.nan, t_takeoff=math.nan) -> BaselineJump:
+def _result(status: StepStatus, apex: Any = None, t_touchdown: float = math.nan, t_bottom: float = math.nan,
+            t_takeoff: float = math.nan) -> BaselineJump:
     a = np.full(3, np.nan) if apex is None else np.asarray(apex, float)
     return BaselineJump(StepStatus(status), a, t_touchdown, t_bottom, t_takeoff)
 
 
-def solve_ivp_jump(apex, control, params: AslipParams | None = None, actuation: str = "pfl",
+def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, actuation: str = "pfl",
                    rtol: float = 1e-10, atol: float = 1e-12, method: str = "DOP853") -> BaselineJump:
     """One apex-to-apex jump of the active SLIP with plain ``solve_ivp`` (the timing baseline).
 
@@ -119,36 +121,37 @@ def solve_ivp_jump(apex, control, params: AslipParams | None = None, actuation: 
     ld0 = (xr * vx + y_td * vy) / ell0
     thd0 = (xr * vy - y_td * vx) / ell0 ** 2
 
-    def l_nl(l, th, thd):
+    def l_nl(l: float, th: float, thd: float) -> float:
         return M / k * (g * math.sin(th) - l * thd * thd)
 
-    def l_act(t, z, c0, u, t0):
+    def l_act(t: float, z: np.ndarray, c0: float, u: float, t0: float) -> float:
         if actuation == "none":
             return 0.0
         return l_nl(z[0], z[2], z[3]) + c0 + u * (t - t0)
 
-    def rhs(t, z, c0, u, t0):
+    def rhs(t: float, z: np.ndarray, c0: float, u: float, t0: float) -> list[float]:
         l, ld, th, thd = z
         la = l_act(t, z, c0, u, t0)
         return [ld, -k / M * (l - ell0 - la) - g * math.sin(th) + l * thd * thd,
                 thd, -2.0 * ld * thd / l - g * math.cos(th) / l]
 
-    def takeoff(t, z, *seg):
+    def takeoff(t: float, z: np.ndarray, *seg: float) -> float:
         return z[0] - ell0 - l_act(t, z, *seg)
 
-    def reverse(t, z, *seg):
+    def reverse(t: float, z: np.ndarray, *seg: float) -> float:
         return z[1] * math.cos(z[2]) - z[0] * z[3] * math.sin(z[2])
 
-    def bottom_out(t, z, *seg):
+    def bottom_out(t: float, z: np.ndarray, *seg: float) -> float:
         return z[0] - ell0 - l_act(t, z, *seg) - (p.ellk_min - p.ellk0)
 
-    def ground(t, z, *seg):
+    def ground(t: float, z: np.ndarray, *seg: float) -> float:
         return z[0] * math.sin(z[2])
 
-    def bottom(t, z, *seg):
+    def bottom(t: float, z: np.ndarray, *seg: float) -> float:
         return z[1]
 
-    for ev, d in ((takeoff, 1), (reverse, -1), (bottom_out, -1), (ground, -1), (bottom, 1)):
+    directions: list[tuple[Any, int]] = [(takeoff, 1), (reverse, -1), (bottom_out, -1), (ground, -1), (bottom, 1)]
+    for ev, d in directions:                   # solve_ivp reads these attributes of an event function
         ev.terminal, ev.direction = True, d
 
     la0 = 0.0 if actuation == "none" else l_nl(ell0, th_td, thd0)

@@ -149,7 +149,7 @@ class AslipParams:
 
 _K_RANGE = next(f.metadata["range"] for f in dataclasses.fields(AslipParams) if f.name == "k")
 
-AslipParams.__doc__ += ("\n\nParameters\n----------\n" + param_table(AslipParams) +
+AslipParams.__doc__ = (AslipParams.__doc__ or "") + ("\n\nParameters\n----------\n" + param_table(AslipParams) +
                         f"\ngamma (derived, k ell0 / (M g)) | 20 | - | [{GAMMA_RANGE[0]:g}, {GAMMA_RANGE[1]:g}] | "
                         "eq. 12 | the paper studies [10, 200]; see GAMMA_RANGE")
 
@@ -184,4 +184,4 @@ class SensorNoise:
         return np.array([self.sigma_theta, self.sigma_thetadot, self.sigma_ell, self.period])
 
 
-SensorNoise.__doc__ += "\n\nParameters\n----------\n" + param_table(SensorNoise)
+SensorNoise.__doc__ = (SensorNoise.__doc__ or "") + "\n\nParameters\n----------\n" + param_table(SensorNoise)

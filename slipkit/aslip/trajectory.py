@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +31,7 @@ class AslipTrajectory:
     step: AslipStep          #: the jump's events and next apex
 
 
-def trajectory(map_: AslipExactMap | AslipApproxMap, apex, control, n: int = 200) -> AslipTrajectory:
+def trajectory(map_: AslipExactMap | AslipApproxMap, apex: Any, control: Any, n: int = 200) -> AslipTrajectory:
     """Sample one jump of ``map_`` (exact, or an approximate PFL map).
 
     For the exact map the samples come from the run of the step itself: its dense
@@ -57,7 +58,7 @@ def trajectory(map_: AslipExactMap | AslipApproxMap, apex, control, n: int = 200
         raise ValueError("trajectory() needs an AslipExactMap or an AslipApproxMap")
     n = check_int("n", n, 2, 10 ** 7, "trajectory samples per phase")
     p = map_.params
-    if map_.is_exact:
+    if isinstance(map_, AslipExactMap):
         st, (sampler, rec, segs, cnt) = map_.record(apex, control)
     else:
         st = map_.step(apex, control)
@@ -70,7 +71,7 @@ def trajectory(map_: AslipExactMap | AslipApproxMap, apex, control, n: int = 200
     # touchdown clock: descent [-t_td, 0), stance [0, t_to], ascent (t_to, t_to + ẏ_to/g]
     tc = np.concatenate([np.linspace(-t_td, 0.0, n, endpoint=False), np.linspace(0.0, t_to, n),
                          t_to + np.linspace(0.0, dy_to / g, n + 1)[1:]])
-    if map_.is_exact:
+    if isinstance(map_, AslipExactMap):
         obs = sampler(tc, rec, segs, cnt, np.zeros((tc.size, 7)))
         xs, ys, ell, theta, l_act, l_c = (obs[:, i].copy() for i in range(6))
         phase = np.concatenate([np.zeros(n, int), np.ones(n, int), np.full(n, 2)])

@@ -116,7 +116,7 @@ def clip_or_reject_rows(actions: np.ndarray, lo: np.ndarray, hi: np.ndarray, nam
         i, j = (int(v[0]) for v in np.nonzero(~np.isfinite(actions)))
         raise ParameterError(f"actions[{i}] {names[j]} = {actions[i, j]} is not finite")
     out = (actions < lo) | (actions > hi)
-    rows = out.any(axis=1)
+    rows = np.asarray(out.any(axis=1))
     if not rows.any():
         return actions, rows
     if mode == "reject":

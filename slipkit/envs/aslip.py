@@ -120,8 +120,10 @@ class ActiveSlipEnv(StrideEnv):
         self._x = 0.0
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
-        s = self.map.step((0.0, float(self._state[0]), float(self._state[1])), (float(u[0]), float(u[1]), float(u[2])))
-        draw = {"x": self._x, "y_world": float(self._state[0]), "ground": 0.0}
+        st = self._current_state
+        y, dx = float(st[0]), float(st[1])
+        s = self.map.step((0.0, y, dx), (float(u[0]), float(u[1]), float(u[2])))
+        draw = {"x": self._x, "y_world": y, "ground": 0.0}
         if not s.ok:
             return s.status, None, {"draw": draw}
         return s.status, np.array([s.apex[1], s.apex[2]]), {"dx_world": s.apex[0], "draw": draw}
@@ -133,9 +135,9 @@ class ActiveSlipEnv(StrideEnv):
         ax = fig.add_subplot(111)
         p = self.map.params
         if self._last is None:
-            ax.plot([self._x], [self._state[0] + self._ground], "o", color="C0")
+            ax.plot([self._x], [self._current_state[0] + self._ground], "o", color="C0")
             x0, x1 = self._x - 0.5 * p.ell0, self._x + 2.0 * p.ell0
-            title = f"apex ({self._state[0]:.3f} m, {self._state[1]:.3f} m/s)"
+            title = f"apex ({self._current_state[0]:.3f} m, {self._current_state[1]:.3f} m/s)"
         else:
             L = self._last
             xw, hg = L["x"], L["ground"]
@@ -247,8 +249,9 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
         if self.terrain is None:
             # drawn even when options give a terrain, so the random stream does not depend on the options
             sd = int(self.np_random.integers(2 ** 32))
-            self._terrain = rough(self.terrain_length, seed=sd, width=tuple(p.ell0 * w for w in TERRAIN_WIDTHS),
-                                  heights=tuple(p.ell0 * h for h in TERRAIN_HEIGHTS), start=p.ell0)
+            (w0, w1), (h0, h1) = TERRAIN_WIDTHS, TERRAIN_HEIGHTS
+            self._terrain = rough(self.terrain_length, seed=sd, width=(p.ell0 * w0, p.ell0 * w1),
+                                  heights=(p.ell0 * h0, p.ell0 * h1), start=p.ell0)
         else:
             self._terrain = self.terrain
         if "terrain" in options:
@@ -261,8 +264,8 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
         p = self.map.params
-        y = float(self._state[0]) + self._ground            # world apex height
-        dx = float(self._state[1])
+        y = float(self._current_state[0]) + self._ground    # world apex height
+        dx = float(self._current_state[1])
         land = self._terrain.landing(self._x, y, dx, float(u[0]), p.ell0, p.g)
         if not land.clear:
             return StepStatus.APEX_BELOW_TOUCHDOWN, None, {"info": {"ground": float(land.h), "tripped": False},

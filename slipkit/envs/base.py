@@ -49,7 +49,7 @@ class StrideEnv(gym.Env):
     * after a failure the observation is the one before the stride (there is no next apex).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 2}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 2}   # gymnasium: an attribute
     #: keys ``reset(options=...)`` accepts
     reset_options: ClassVar[tuple[str, ...]] = ("start", "target")
 
@@ -90,6 +90,13 @@ class StrideEnv(gym.Env):
         self._steps = 0
         self._done = True
         self._last: dict[str, Any] | None = None
+
+    @property
+    def _current_state(self) -> np.ndarray:
+        """The current apex state (None only before the first reset)."""
+        if self._state is None:
+            raise gym.error.ResetNeeded("the environment has no state yet: call reset() first")
+        return self._state
 
     # -- hooks -------------------------------------------------------------------
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
@@ -149,7 +156,7 @@ class StrideEnv(gym.Env):
         return self._obs(), {"steps": 0}
 
     def _obs(self) -> np.ndarray:
-        return np.concatenate([self._state, self._target, self._extra_obs()])
+        return np.concatenate([self._current_state, self._target, self._extra_obs()])
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One stride under ``action`` (clipped to the action space or rejected, per ``action_mode``).
@@ -162,7 +169,7 @@ class StrideEnv(gym.Env):
         if self._done:
             raise gym.error.ResetNeeded("the episode has ended (or never started): call reset() first")
         u, clipped = clip_or_reject(action, self._act_lo, self._act_hi, self._action_names, self.action_mode)
-        start = self._state.copy()
+        start = self._current_state.copy()
         status, nxt, pending = self._stride(u)
         before = self._steps
         self._steps += 1

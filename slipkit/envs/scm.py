@@ -79,15 +79,15 @@ class SlipScmEnv(StrideEnv):
                     start_range, target_range, max_steps, target_every, action_mode, fail_cost, render_mode)
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
-        s = self.map.step(float(self._state[0]), float(u[0]))
+        s = self.map.step(float(self._current_state[0]), float(u[0]))
         return s.status, (np.array([s.apex]) if s.ok else None), {}
 
     def _draw(self, fig: Any) -> None:
         ax = fig.add_subplot(111)
         p = self.map.params
         if self._last is None:
-            ax.plot([0.0], [self._state[0]], "o", color="C0")
-            ax.set_title(f"SLIP-SCM apex {self._state[0]:.3f} m, target {self._target[0]:.3f} m", fontsize=9)
+            ax.plot([0.0], [self._current_state[0]], "o", color="C0")
+            ax.set_title(f"SLIP-SCM apex {self._current_state[0]:.3f} m, target {self._target[0]:.3f} m", fontsize=9)
         else:
             L = self._last
             y0, th = float(L["start"][0]), float(L["control"][0])

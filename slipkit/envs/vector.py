@@ -1,7 +1,7 @@
 """``ActiveSlipVectorEnv``: many active-SLIP hoppers at once, one ``step_batch`` of the exact map per step."""
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 from gymnasium.utils import seeding
@@ -48,7 +48,8 @@ class ActiveSlipVectorEnv(VectorEnv):
         As :class:`~slipkit.envs.ActiveSlipEnv`.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    # an instance attribute in gymnasium (VectorEnv declares it so): a class-level default here
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int, params: Any = None, max_steps: int = 200, target_every: int | None = 25,
                  action_mode: str = "clip", fail_cost: float = FAIL_COST, start_range: Any = None,

@@ -134,4 +134,4 @@ class ScmParams:
         return (self.k, self.d, self.m, self.l0, self.l1, self.l2, self.g, self.theta1, self.omega)
 
 
-ScmParams.__doc__ += "\n\nParameters\n----------\n" + param_table(ScmParams)
+ScmParams.__doc__ = (ScmParams.__doc__ or "") + "\n\nParameters\n----------\n" + param_table(ScmParams)

@@ -100,26 +100,32 @@ def _records(spec: SweepSpec, cols: dict[str, np.ndarray], n: int) -> tuple[np.n
     pkeys = [a for a in spec.axes if a.target == "params"]
     if not spec.random_params:
         m = _map(spec, {a.name: float(cols[a.key][0]) for a in pkeys})       # constant within a chunk
-        S, U = spec.input_arrays(cols, m.params, n)
+        S1, U1 = spec.input_arrays(cols, m.params, n)
         with _KERNEL_LOCK:
-            batch = spec.inputs.call(m, S, U)
-        return S, U, batch.data, type(batch).spec, batch.disabled
+            batch = spec.inputs.call(m, S1, U1)
+        return S1, U1, batch.data, type(batch).spec, batch.disabled
     P = np.column_stack([cols[a.key] for a in pkeys])
     uniq, inv = np.unique(P, axis=0, return_inverse=True)
     inv = inv.reshape(-1)
-    S = U = data = ospec = disabled = None
+    # allocated on the first parameter group (its widths and record dtype)
+    S: np.ndarray | None = None
+    U: np.ndarray | None = None
+    data: np.ndarray | None = None
+    ospec: Any = None
+    disabled: frozenset = frozenset()
     for g in range(len(uniq)):
         rows = np.flatnonzero(inv == g)
         m = _map(spec, {a.name: float(v) for a, v in zip(pkeys, uniq[g])})
         Sg, Ug = spec.input_arrays({k: v[rows] for k, v in cols.items()}, m.params, len(rows))
         with _KERNEL_LOCK:
             batch = spec.inputs.call(m, Sg, Ug)
-        if data is None:
+        if S is None or U is None or data is None:
             S = np.empty((n, Sg.shape[1]))
             U = np.empty((n, Ug.shape[1]))
             data = np.empty(n, dtype=batch.data.dtype)
             ospec, disabled = type(batch).spec, batch.disabled
         S[rows], U[rows], data[rows] = Sg, Ug, batch.data
+    assert S is not None and U is not None and data is not None, "a chunk has at least one row"
     return S, U, data, ospec, disabled
 
 
@@ -184,7 +190,8 @@ def _task(raw: dict, spec_hash: str, i: int, numba_threads: int | None) -> Any:
     """The Dask task: chunk ``i`` of the spec ``raw`` (the spec is rebuilt once per worker process)."""
     if numba_threads:
         import numba
-        numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
+        # numba.config sets its attributes at import from the environment: unknown to a type checker
+        numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
     return chunk_table(_spec(raw, spec_hash), i)
 
 

@@ -272,7 +272,8 @@ class SweepSpec:
         if not isinstance(mid, str) or mid not in reg:
             raise SpecError("map", f"{mid!r} is not a registered map; known: {', '.join(sorted(reg))}")
         self.map_id = mid
-        self.map_cls = reg[mid]
+        # a ReturnMap subclass; every registered map's constructor takes params= and its options (as keywords)
+        self.map_cls: type[Any] = reg[mid]
         inputs = _inputs(_model_of(self.map_cls))
         if inputs is None:  # pragma: no cover - every model of the library has an input description
             raise SpecError("map", f"{mid!r} has no sweep input description")
@@ -404,8 +405,9 @@ class SweepSpec:
 
         base = build("options" if self.options else "params", overrides({}))
         for a in self.axes:
-            if a.target == "params" and a.bounds() is not None:
-                for v in a.bounds():
+            b = a.bounds()
+            if a.target == "params" and b is not None:
+                for v in b:
                     build(f"axes.{a.key}", overrides({a.name: v}))
         if self.param_grid:
             for combo in itertools.islice(itertools.product(*[a.values for a in self.param_grid]), 256):
@@ -429,8 +431,9 @@ class SweepSpec:
         if e is not None:
             # blame the axis whose own value, once replaced, makes the row pass; else the fixed values
             for a in self.axes:
-                if a.target != "params" and a.bounds() is not None and any(
-                        error({**first, a.key: v}) is None for v in (*a.bounds(), float(np.median(a.values)))):
+                b = a.bounds()
+                if a.target != "params" and b is not None and any(
+                        error({**first, a.key: v}) is None for v in (*b, float(np.median(a.values)))):
                     raise SpecError(f"axes.{a.key}", str(e))
             # else the field the map's message starts with (theta_td[0] = ..., apex.y[0] = ..., y_apex[0] = ...)
             lead = re.match(r"[\w.]+", str(e))
@@ -443,8 +446,9 @@ class SweepSpec:
                     raise SpecError(k, str(e))
             raise SpecError("state" if "state" in self.raw else "control", str(e))
         for a in self.axes:
-            if a.target != "params" and a.bounds() is not None:
-                for v in a.bounds():
+            b = a.bounds()
+            if a.target != "params" and b is not None:
+                for v in b:
                     check(f"axes.{a.key}", {**first, a.key: v})
 
     def input_arrays(self, cols: dict, params: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
