@@ -118,7 +118,8 @@ def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int) -> Scene:
                  done, stopped)
 
 
-def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int, terrain: Any = None):
+def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int,
+                terrain: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepStatus | None]:
     """(apexes, controls, grounds, stopped) of up to ``jumps`` jumps: planned (``control`` None) or fixed."""
     from .control import ApexController, run_jumps
     if control is None:
@@ -127,9 +128,11 @@ def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int
         log = run_jumps(plant, ApexController(planner), start, target, jumps, **kw)
         n = len(log.cost)
         grounds = log.ground[:n] if terrain is not None else np.zeros(n)
-        stopped = None if n == jumps else log.status[-1]
-        return log.apex[:n], log.controls[:n], grounds, stopped
-    apex, A, U, stopped = np.array(start, dtype=float), [], [], None
+        return log.apex[:n], log.controls[:n], grounds, (None if n == jumps else log.status[-1])
+    apex = np.array(start, dtype=float)
+    A: list[np.ndarray] = []
+    U: list[np.ndarray] = []
+    stopped: StepStatus | None = None
     for _ in range(jumps):
         s = plant.step(apex, control)
         if not s.ok:

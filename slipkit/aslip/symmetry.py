@@ -35,7 +35,7 @@ def symmetric_touchdown_angle(map_: AslipMapBase, apex: np.ndarray, lo: float = 
     S = np.asarray(apex, dtype=float).reshape(-1, 3)
     n = S.shape[0]
 
-    def g(th, rows):
+    def g(th: np.ndarray, rows: np.ndarray) -> np.ndarray:
         b = map_.step_batch(S[rows], np.column_stack([th, np.zeros(len(rows)), np.zeros(len(rows))]))
         tb = b.theta_bottom
         return np.where(np.ma.getmaskarray(tb), np.inf, tb.filled(0.0) - math.pi / 2)  # no bottom: leg too steep

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 __all__ = ["figure", "save_figure", "plt"]
 
 
-def figure(nrows: int = 1, ncols: int = 1, width: float = 6.4, height: float = 4.0, **kw: Any):
+def figure(nrows: int = 1, ncols: int = 1, width: float = 6.4, height: float = 4.0, **kw: Any) -> tuple[Any, Any]:
     """A figure and its axes with slipkit's defaults."""
     fig, ax = plt.subplots(nrows, ncols, figsize=(width, height), constrained_layout=True, **kw)
     return fig, ax

@@ -83,12 +83,13 @@ def aslip_adaptive(quick: bool = False) -> StudyResult:
                   f"{held.sum()} of {ny * nx} states held within 1 %",
                   holds=not why, criterion=f"every run completes 9 jumps and max J after 9 <= {FIG14_J9:g} % "
                   f"+ {FIG14_BAND:.0%} (read off Fig. 14)", why_not="; ".join(why))
-    for y, dx in ((2.4, 2.8), (1.8, 1.6), (1.3, 0.8)):
-        log = run_jumps(plant, AdaptiveApexController(AslipApproxMap(p, method="improved")), (0.0, y, dx), (y, dx), 9)
-        res.tables[f"fig15_{y}_{dx}"] = dict(jump=np.arange(1, len(log.cost) + 1), J=log.cost,
-                                             dy=log.apex[1:, 1] - y, ddx=log.apex[1:, 2] - dx)
+    for yc, dxc in ((2.4, 2.8), (1.8, 1.6), (1.3, 0.8)):
+        log = run_jumps(plant, AdaptiveApexController(AslipApproxMap(p, method="improved")), (0.0, yc, dxc),
+                        (yc, dxc), 9)
+        res.tables[f"fig15_{yc}_{dxc}"] = dict(jump=np.arange(1, len(log.cost) + 1), J=log.cost,
+                                               dy=log.apex[1:, 1] - yc, ddx=log.apex[1:, 2] - dxc)
         done = len(log.cost) == 9
-        res.check(f"Fig. 15 case {{{y}, {dx}}}: J after jumps 1, 9 [%] (improved planner)", "errors converge to zero",
+        res.check(f"Fig. 15 case {{{yc}, {dxc}}}: J after jumps 1, 9 [%] (improved planner)", "errors converge to zero",
                   f"{log.cost[0]:.3g}, {log.cost[-1]:.2g}" if done else f"stopped: {log.status[-1].name}",
                   holds=bool(done and log.cost[-1] < FIG15_J9 and log.cost[-1] < log.cost[0]),
                   criterion=f"9 jumps done, J after 9 < {FIG15_J9:g} % and below J after 1",

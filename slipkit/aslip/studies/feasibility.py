@@ -45,7 +45,7 @@ def aslip_feasibility(quick: bool = False) -> StudyResult:
                       config=dict(gammas=gammas, grid=[ny, nx], allocations=allocs, samples_per_stance=40))
     res.extras["grid_shape"] = [ny, nx]
     min_g = {k: np.full(ny * nx, np.inf) for k in allocs}
-    frac = {k: [] for k in allocs}
+    frac: dict[str, list[float]] = {k: [] for k in allocs}
     for gm in sorted(gammas, reverse=True):
         p = AslipParams.from_gamma(gm)
         m = AslipExactMap(p, actuation="pfl_only")

@@ -59,7 +59,10 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
                                   terrain_widths=list(WIDTHS), terrains=len(seeds),
                                   planner="FootholdPlanner(improved approximate map), knows the terrain",
                                   plant="exact map with actuator saturation"))
-    errs, fails, skipped, times = [], Counter(), 0, []
+    errs: list[np.ndarray] = []
+    times: list[float] = []
+    fails: Counter[str] = Counter()
+    skipped = 0
     for k, sd in enumerate(seeds):
         rng = np.random.default_rng(sd)
         terr = rough(1.3 * n_steps + 10, seed=sd, width=WIDTHS, heights=HEIGHTS, start=1.5)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any
 
 import numpy as np
 
@@ -38,7 +39,9 @@ def fig6_params() -> AslipParams:
     return AslipParams(M=10.0, k=1962.0)
 
 
-def sample_jumps(n: int, rng: np.random.Generator, y=(1.0, 1.8), dx=(0.5, 3.0), th=(90.0, 135.0), lc=0.05):
+def sample_jumps(n: int, rng: np.random.Generator, y: tuple[float, float] = (1.0, 1.8),
+                 dx: tuple[float, float] = (0.5, 3.0), th: tuple[float, float] = (90.0, 135.0),
+                 lc: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
     """n random apex states (x = 0, y, ẋ) and controls (θ_TD, ℓ_c1, ℓ_c2), uniform in the given ranges.
 
     Parameters
@@ -109,7 +112,7 @@ def lnl_demand(m: AslipExactMap, S: np.ndarray, U: np.ndarray, n: int = 40) -> t
 
 def errors_by_gamma(gammas, n: int, rng: np.random.Generator, saturation: bool) -> dict:
     """Fig. 11: PE of both approximate methods against the exact map for each γ."""
-    out = {m: [] for m in ("paper", "improved")}
+    out: dict[str, list[dict[str, Any]]] = {m: [] for m in ("paper", "improved")}
     for gm in gammas:
         p = AslipParams.from_gamma(gm)
         S, U = sample_jumps(n, rng)
@@ -119,7 +122,7 @@ def errors_by_gamma(gammas, n: int, rng: np.random.Generator, saturation: bool) 
     return out
 
 
-def cost_of_transport(p: AslipParams, S: np.ndarray, b) -> np.ndarray:
+def cost_of_transport(p: AslipParams, S: np.ndarray, b: Any) -> np.ma.MaskedArray:
     """cot = W_act,tot / (M g d) per jump (eq. 15), d = apex-to-apex distance; masked where it failed.
 
     Parameters

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from collections import Counter
+from typing import Any
 
 import numpy as np
 
@@ -60,9 +61,9 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
                                   estimate_error=EST_ERROR, jumps=n_jumps, terrains=len(seeds),
                                   planner="ApexController(improved approximate map, solver='lm')",
                                   plant="exact map with actuator saturation"))
-    means = {"plain": [], "update": []}
-    pes = {"plain": [], "update": []}
-    fails = {"plain": Counter(), "update": Counter()}
+    means: dict[str, list[float]] = {"plain": [], "update": []}
+    pes: dict[str, list[Any]] = {"plain": [], "update": []}
+    fails: dict[str, Counter[str]] = {"plain": Counter(), "update": Counter()}
     risers = {"plain": 0, "update": 0}
     for k, sd in enumerate(seeds):
         terr = rough(2.5 * n_jumps + 10, seed=sd, width=WIDTHS, heights=HEIGHTS, start=1.0)

@@ -85,7 +85,8 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
                                ("adaptive", True, AdaptiveApexController)):
         for dh in STEPS:
             n_rec = np.full(ny * nx, np.nan)
-            fails, blank, never = Counter(), 0, 0
+            fails: Counter[str] = Counter()
+            blank, never = 0, 0
             for i, (y, dx) in enumerate(zip(Y.ravel(), X.ravel())):
                 if y - dh < p.ell0:
                     blank += 1          # the leg has no room to swing over the raised ground (Fig. 18(c, d))
