@@ -1,10 +1,12 @@
 """The declared output records: defaults, masks, results, and that the kernels speak StepStatus."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 from slipkit.aslip import AslipExactMap, AslipParams, AslipStep, AslipStepBatch
 from slipkit.aslip._layout import OUTPUTS as ASLIP
-from slipkit.outputs import Out, OutputSpec
+from slipkit.outputs import Out, OutputSpec, Step, StepBatch
 from slipkit.scm._layout import OUTPUTS as SCM
 from slipkit.status import StepStatus as S
 
@@ -48,6 +50,37 @@ def test_bad_declarations_are_refused():
         OutputSpec("x", [Out("a", "", requires="b"), Out("b", "")])          # b is not a bool field
     with pytest.raises(ValueError):
         OutputSpec("x", [Out("status", "")])
+
+
+def test_result_classes_are_declared_by_decorating_class_statements():
+    spec = OutputSpec("x", [Out("a", "the a [m]", when=frozenset({S.OK})), Out("h", "", hidden=True)])
+
+    @spec.step_type
+    class XStep(Step):
+        """One x."""
+
+    @spec.batch_type
+    class XStepBatch(StepBatch):
+        """Many x."""
+
+        __slots__ = ()
+
+    assert spec.step_cls is XStep and spec.batch_cls is XStepBatch and XStepBatch.spec is spec
+    assert [f.name for f in dataclasses.fields(XStep)] == ["status", "a"]          # hidden fields stay out
+    assert "the a [m]" in XStep.__doc__ and XStep.__doc__.startswith("One x.")
+    rec = spec.new(2)
+    rec["status"] = [S.OK, S.NO_LIFTOFF]
+    rec["a"] = 2.0
+    b = XStepBatch(rec)
+    assert not hasattr(b, "__dict__") and b.a.tolist() == [2.0, None]
+    st = spec.make_step(XStep, rec[:1])
+    assert type(st) is XStep and st.a == 2.0 and st.ok
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        st.a = 1.0
+    with pytest.raises(TypeError):
+        spec.step_type(type("NotAStep", (), {}))
+    with pytest.raises(TypeError):
+        spec.batch_type(type("NoSlots", (StepBatch,), {}))                  # would give every batch a __dict__
 
 
 def test_every_kernel_status_is_a_step_status():

@@ -40,10 +40,10 @@ def aslip_energy(quick: bool = False) -> StudyResult:
     imax, imin = int(np.nanargmax(dE)), int(np.nanargmin(dE))
     for what, i, s1, s2, paper in (("increase", imax, -1, 1, "ℓ_c1 < 0, ℓ_c2 > 0"),
                                    ("decrease", imin, 1, -1, "ℓ_c1 > 0, ℓ_c2 < 0")):
-        a, b = float(L1.ravel()[i]), float(L2.ravel()[i])
-        res.check(f"largest {what} at (ℓ_c1, ℓ_c2)", paper, f"({a:+.3f}, {b:+.3f}) m, ΔE = {dE[i]:+.2f} J",
-                  holds=s1 * a > 0 and s2 * b > 0, criterion="the grid's extreme lies strictly inside that quadrant",
-                  why_not=f"the extreme is at ℓ_c1 = {a:+.3f} m, ℓ_c2 = {b:+.3f} m: on or past the quadrant's edge "
+        c1, c2 = float(L1.ravel()[i]), float(L2.ravel()[i])
+        res.check(f"largest {what} at (ℓ_c1, ℓ_c2)", paper, f"({c1:+.3f}, {c2:+.3f}) m, ΔE = {dE[i]:+.2f} J",
+                  holds=s1 * c1 > 0 and s2 * c2 > 0, criterion="the grid's extreme lies strictly inside that quadrant",
+                  why_not=f"the extreme is at ℓ_c1 = {c1:+.3f} m, ℓ_c2 = {c2:+.3f} m: on or past the quadrant's edge "
                           f"(a {len(lc)}-point grid)")
     res.ours_only("ΔE = pre-load + ∫P_act dt (energy budget)",
                   f"max mismatch {np.nanmax(np.abs(dE - res.tables['grid']['work_signed'])):.1e} J", paper="—")
