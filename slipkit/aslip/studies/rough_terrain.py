@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from collections import Counter
+from typing import Any
 
 import numpy as np
 
@@ -60,9 +61,9 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
                                   estimate_error=EST_ERROR, jumps=n_jumps, terrains=len(seeds),
                                   planner="ApexController(improved approximate map, solver='lm')",
                                   plant="exact map with actuator saturation"))
-    means = {"plain": [], "update": []}
-    pes = {"plain": [], "update": []}
-    fails = {"plain": Counter(), "update": Counter()}
+    means: dict[str, list[float]] = {"plain": [], "update": []}
+    pes: dict[str, list[Any]] = {"plain": [], "update": []}
+    fails: dict[str, Counter[str]] = {"plain": Counter(), "update": Counter()}
     risers = {"plain": 0, "update": 0}
     for k, sd in enumerate(seeds):
         terr = rough(2.5 * n_jumps + 10, seed=sd, width=WIDTHS, heights=HEIGHTS, start=1.0)
@@ -113,7 +114,8 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
               note=f"height estimates off by U(±{EST_ERROR}) m per block")
     jp, ju = float(np.mean(means["plain"])), float(np.mean(means["update"]))
     res.check("mean J (eq. 16) per jump [%]: without → with the ℓ_c2 update", "significantly smaller with it",
-              f"{jp:.2f} → {ju:.2f} over {len(seeds)} terrain(s) ({len(means['plain'])} / {len(means['update'])} jumps)",
+              f"{jp:.2f} → {ju:.2f} over {len(seeds)} terrain(s) "
+              f"({len(means['plain'])} / {len(means['update'])} jumps)",
               holds=ju <= 0.75 * jp, criterion="at least 25 % smaller with the update",
               why_not="the update gains less on this terrain",
               note=f"failed runs without / with: {dict(fails['plain']) or 'none'} / {dict(fails['update']) or 'none'}")
