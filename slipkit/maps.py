@@ -31,8 +31,8 @@ from .errors import ParameterError, ParameterTypeError
 from .outputs import Step, StepBatch, masked
 from .status import StepStatus
 
-__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian", "SupportsTracking",
-           "SupportsCompiledPlanning",
+__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian",
+           "SupportsTracking", "TrackingMap", "TerrainTrackingMap", "LegParams", "SupportsCompiledPlanning",
            "register_map", "registry", "check_return_map", "masked"]
 
 
@@ -110,8 +110,8 @@ def as_rows(name: str, a: Any, width: int) -> np.ndarray:
     """
     arr = np.asarray(a)
     if arr.dtype.kind not in "fiu":
-        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
-                                 f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
+        why = "bools are not numbers" if arr.dtype.kind == "b" else "no strings, complex or objects"
+        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} ({why})")
     if arr.ndim == 1 and arr.shape[0] == width:
         arr = arr.reshape(1, width)
     if arr.ndim != 2 or arr.shape[1] != width:
@@ -208,6 +208,45 @@ class SupportsTracking(Protocol):
 
     @property
     def tracked_scales(self) -> np.ndarray: ...
+
+
+class TrackingMap(SupportsTracking, Protocol):
+    """A return map that implements :class:`SupportsTracking`: the map the controllers take.
+
+    A static type (a :class:`ReturnMap` that is also :class:`SupportsTracking`); the
+    controllers check :class:`SupportsTracking` at run time.
+    """
+
+    def step(self, state: Any, control: Any) -> Step: ...
+
+    def step_batch(self, states: Any, controls: Any) -> StepBatch: ...
+
+
+class LegParams(Protocol):
+    """The parameters a terrain run reads from a map: leg length and gravity (for the touchdown point)."""
+
+    @property
+    def ell0(self) -> float: ...
+
+    @property
+    def g(self) -> float: ...
+
+
+class TerrainTrackingMap(TrackingMap, Protocol):
+    """A tracking map whose strides land on (and take off from) a given ground height (the active-SLIP maps).
+
+    What the terrain runs of :mod:`slipkit.control` need: ``step(state, control, ground=h)``
+    and ``step_batch(states, controls, ground=h)`` (``h`` a float, for the batch also one per
+    row), and ``params`` with the leg length ``ell0`` and gravity ``g`` that locate the
+    touchdown on the terrain.  A static type, like :class:`TrackingMap`.
+    """
+
+    @property
+    def params(self) -> LegParams: ...
+
+    def step(self, state: Any, control: Any, *, ground: float = 0.0) -> Step: ...
+
+    def step_batch(self, states: Any, controls: Any, *, ground: Any = 0.0) -> StepBatch: ...
 
 
 @runtime_checkable

@@ -13,9 +13,9 @@ import numpy as np
 
 from ..errors import ParameterError, ParameterTypeError
 from ..maps import ReturnMap, as_rows
-from ..status import StepStatus
+from ..outputs import Step, StepBatch
 from ..params import check_flag, check_int, check_value
-
+from ..status import StepStatus
 from . import _approx as KA
 from . import _kernels as K
 from . import _planning as KP
@@ -32,9 +32,19 @@ SERIAL_BELOW = 32
 _NO_WORK = frozenset({"track_work"})
 _INF = math.inf
 
-AslipStep = OUTPUTS.step_class(
-    "AslipStep", "One active-SLIP jump.  ``t_touchdown`` is from the apex; the other times from touchdown.")
-AslipStepBatch = OUTPUTS.batch_class("AslipStepBatch", "A batch of active-SLIP jumps.")
+
+@OUTPUTS.step_type
+class AslipStep(Step):
+    """One active-SLIP jump.  ``t_touchdown`` is from the apex; the other times from touchdown."""
+
+
+@OUTPUTS.batch_type
+class AslipStepBatch(StepBatch):
+    """A batch of active-SLIP jumps."""
+
+    __slots__ = ()
+
+
 AslipStep.__module__ = AslipStepBatch.__module__ = __name__
 
 
@@ -171,7 +181,7 @@ class AslipMapBase(ReturnMap):
         return np.zeros(n, dtype=np.int64)
 
     # -- stepping ------------------------------------------------------------------
-    def step(self, apex: Any, control: Any, ground: float = 0.0) -> AslipStep:  # type: ignore[override]
+    def step(self, apex: Any, control: Any, ground: float = 0.0) -> AslipStep:
         """One jump from ``apex`` = (x, y, ẋ) under ``control`` = (θ_TD, ℓ_c1, ℓ_c2).
 
         Parameters
@@ -200,7 +210,7 @@ class AslipMapBase(ReturnMap):
             _lift(rec, h)
         return OUTPUTS.step_from_scratch(AslipStep, flat, ints, self._disabled)
 
-    def step_batch(self, apex: Any, control: Any, ground: Any = 0.0) -> AslipStepBatch:  # type: ignore[override]
+    def step_batch(self, apex: Any, control: Any, ground: Any = 0.0) -> AslipStepBatch:
         """Jumps for ``apex`` (N, 3) and ``control`` (N, 3) (a single control row broadcasts).
 
         Parameters
@@ -232,6 +242,9 @@ class AslipMapBase(ReturnMap):
     def _one(self, s: tuple, u: tuple, out: np.ndarray, seed: Any) -> None:
         raise NotImplementedError
 
+    def _run(self, S: np.ndarray, U: np.ndarray, seeds: np.ndarray, out: np.ndarray) -> None:
+        raise NotImplementedError
+
     def _step(self, state: Any, control: Any) -> AslipStep:
         return self.step(state, control)
 
@@ -239,7 +252,8 @@ class AslipMapBase(ReturnMap):
         return self.step_batch(states, controls)
 
     def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Planning box of (θ_TD, ℓ_c1, ℓ_c2): θ_TD ∈ [90°, 135°] (validated range, PAPER-NOTES), ``|ℓ_c| <= lc_max``."""
+        """Planning box of (θ_TD, ℓ_c1, ℓ_c2): θ_TD ∈ [90°, 135°] (validated range, PAPER-NOTES),
+        ``|ℓ_c| <= lc_max``."""
         lm = self.params.lc_max
         return (np.array([math.radians(90.0), -lm, -lm]), np.array([math.radians(135.0), lm, lm]))
 
@@ -295,8 +309,8 @@ class AslipExactMap(AslipMapBase):
         Control | θ_TD         | touchdown angle from +x (CCW)   | rad, (0, π); > π/2: foot ahead
                 | ℓ_c1, ℓ_c2   | actuator targets before / after the bottom | m, |ℓ_c| <= lc_max
 
-    Guards (touchdown clock): y - ℓ0 sin θ_TD (↓, explicit), ℓ̇ (↑, bottom, switches ℓ_c target), δ = ℓ - ℓ0 - ℓ_act (↑, take-off),
-    ẋ (↓, reversal), δ - (ℓ_k,min - ℓ_k0) (↓, bottom-out), y (↓, body on the ground).
+    Guards (touchdown clock): y - ℓ0 sin θ_TD (↓, explicit), ℓ̇ (↑, bottom, switches ℓ_c target),
+    δ = ℓ - ℓ0 - ℓ_act (↑, take-off), ẋ (↓, reversal), δ - (ℓ_k,min - ℓ_k0) (↓, bottom-out), y (↓, body on the ground).
 
     Statuses: OK, APEX_BELOW_TOUCHDOWN, SPRING_TENSION_AT_TOUCHDOWN (ℓ_nl,TD < 0),
     LEG_FORCE_NONPOSITIVE (passive, ℓ̇_TD >= 0), NEGATIVE_FORWARD_SPEED, SPRING_BOTTOM_OUT,

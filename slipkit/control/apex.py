@@ -50,16 +50,16 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError
+from ..maps import StepStatus, SupportsCompiledPlanning, TerrainTrackingMap, TrackingMap
 from ..params import check_int, check_value
-from ..maps import ReturnMap, StepStatus, SupportsCompiledPlanning
+from ._common import check_count, check_vector, control_box, tracking_map
 from ._kernels import FAIL_RES
-from ._common import check_count, control_box, check_vector, tracking_map
 
 __all__ = ["ApexController", "AdaptiveApexController", "JumpLog", "run_jumps", "apex_cost", "stance_lc2"]
 
@@ -151,7 +151,7 @@ class ApexController:
     #: ``warm_start=None`` means this (see ``warm_start``)
     _WARM_START = False
 
-    def __init__(self, planning_map: ReturnMap, theta_bounds: tuple[float, float] | None = None,
+    def __init__(self, planning_map: TrackingMap, theta_bounds: tuple[float, float] | None = None,
                  n_scan: int = 9, xatol: float = 1e-6, reach_tol: float = REACH_TOL,
                  solver: str | None = None, drop_margin: float = 0.0, warm_start: bool | None = None) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
@@ -288,8 +288,8 @@ class ApexController:
         if self._compiled:
             u, c, found = self.planning_map.solve_apex(cands, levels, apex, tgt, 0.0,
                                                        self.drop_margin if self._robust else 0.0,
-                                                       box or (self._lo, self._hi - self._lo), self._n_starts, 60, 1e-14,
-                                                       tol, reach)
+                                                       box or (self._lo, self._hi - self._lo), self._n_starts, 60,
+                                                       1e-14, tol, reach)
         else:
             u, c, found = self._lm_from_py(apex, tgt, cands, levels, tol, reach, box)
         if not found:
@@ -354,6 +354,7 @@ class ApexController:
                 u, cost = ut, ct
             if cost <= self.reach_tol:
                 break
+        assert u is not None        # tiers is never empty
         if math.isfinite(cost) and cost > self.reach_tol:
             u, cost = self._polish(apex, tgt, u, cost)
         self._last = u
@@ -435,7 +436,7 @@ class AdaptiveApexController(ApexController):
 
     _WARM_START = True
 
-    def __init__(self, planning_map: ReturnMap, sigma: tuple[float, ...] | None = None,
+    def __init__(self, planning_map: TrackingMap, sigma: tuple[float, ...] | None = None,
                  theta_bounds: tuple[float, float] | None = None, n_scan: int = 9, xatol: float = 1e-6,
                  reach_tol: float = REACH_TOL, solver: str | None = None, warm_start: bool | None = None) -> None:
         super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol, solver, warm_start=warm_start)
@@ -520,7 +521,7 @@ class JumpLog:
     risers: int = 0
 
 
-def stance_lc2(planning_map: ReturnMap, apex: Any, control: Any, ground: float, target: Any,
+def stance_lc2(planning_map: TerrainTrackingMap, apex: Any, control: Any, ground: float, target: Any,
                n_scan: int = 11, iters: int = 24) -> tuple[float, float, float]:
     """The in-stance update of Sec. VI-A: ℓ_c2 re-chosen from the actual touchdown.
 
@@ -567,7 +568,7 @@ def stance_lc2(planning_map: ReturnMap, apex: Any, control: Any, ground: float, 
     return float(best), float(j0), float(jb)
 
 
-def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, target: Any, n: int,
+def run_jumps(execution_map: TrackingMap, controller: ApexController, start: Any, target: Any, n: int,
               terrain: Any = None, estimate: Any = None, stance_update: bool = False) -> JumpLog:
     """Run ``controller`` for ``n`` jumps toward the constant ``target`` = (y_des, ẋ_des).
 
@@ -618,14 +619,19 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
         raise ParameterError(f"stance_update = {stance_update!r} must be True or False")
     if terrain is not None or estimate is not None or stance_update:
         if x0.size != 3 or len(target) != 2:
-            raise ParameterError("terrain runs need an active-SLIP apex start (x, y, xdot) and target (y_des, xdot_des)")
-        return _run_on_terrain(execution_map, controller, x0, target, n, terrain, estimate, bool(stance_update))
+            raise ParameterError("terrain runs need an active-SLIP apex start (x, y, xdot) and target "
+                                 "(y_des, xdot_des)")
+        # a terrain run steps with ground= (a TerrainTrackingMap: the active-SLIP maps); the apex/target
+        # sizes above are its run-time check, a map without ground= raises TypeError at the first jump
+        plant = cast(TerrainTrackingMap, execution_map)
+        return _run_on_terrain(plant, controller, x0, target, n, terrain, estimate, bool(stance_update))
     apex = [x0]
-    ctl, cost, status, planned, reach = [], [], [], [], []
+    ctl, cost, status, planned = [], [], [], []
+    reach: list[bool] = []
     for _ in range(n):
         u = controller.control_for(apex[-1], target)
         planned.append(controller.last_cost)
-        reach.append(controller.last_reachable)
+        reach.append(bool(controller.last_reachable))      # control_for always sets it (a bool)
         s = execution_map.step(apex[-1], u)
         status.append(s.status)
         ctl.append(u)
@@ -641,7 +647,7 @@ def run_jumps(execution_map: ReturnMap, controller: ApexController, start: Any, 
                    planned_cost=np.array(planned, dtype=float), reachable=reach)
 
 
-def _run_on_terrain(plant: ReturnMap, controller: ApexController, x0: np.ndarray, target: tuple, n: int,
+def _run_on_terrain(plant: TerrainTrackingMap, controller: ApexController, x0: np.ndarray, target: tuple, n: int,
                     terrain: Any, estimate: Any, stance_update: bool) -> JumpLog:
     from ..terrain import flat
     true = terrain if terrain is not None else flat(0.0)
@@ -711,7 +717,8 @@ def _run_on_terrain(plant: ReturnMap, controller: ApexController, x0: np.ndarray
                    lc2_update=f("lc2"), update_time=f("tup"), risers=risers)
 
 
-def _touchdown_cost(planning_map: ReturnMap, apex: Any, u: Any, h: float, target: Any) -> tuple[float, float, float]:
+def _touchdown_cost(planning_map: TerrainTrackingMap, apex: Any, u: Any, h: float,
+                    target: Any) -> tuple[float, float, float]:
     """(ℓ_c2, J, J): eq. (16) of the planned control on the planning map from the actual touchdown (no update)."""
     sy, sdx = (float(v) for v in planning_map.tracked_scales)
     st = planning_map.step(tuple(float(v) for v in apex), tuple(float(v) for v in u), ground=h)

@@ -19,7 +19,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError
-from ..maps import ReturnMap, StepStatus
+from ..maps import StepStatus, TrackingMap
 from ._common import check_series, check_vector, tracking_map
 
 __all__ = ["DeadbeatController", "AdaptiveDeadbeatController", "StrideLog", "run_strides"]
@@ -48,7 +48,7 @@ class DeadbeatController:
         Control tolerance of the final search [rad].
     """
 
-    def __init__(self, planning_map: ReturnMap, bounds: tuple[float, float] | None = None,
+    def __init__(self, planning_map: TrackingMap, bounds: tuple[float, float] | None = None,
                  n_scan: int = 121, xtol: float = 1e-13) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
         if bounds is None:
@@ -98,7 +98,7 @@ class DeadbeatController:
         err = np.where(ok, pred - target, np.nan)
         sgn = np.flatnonzero(ok[:-1] & ok[1:] & (err[:-1] * err[1:] <= 0.0))
 
-        def f(th):
+        def f(th: float) -> float:
             p = self.predict(y, th)
             return (p - target) if p is not None else np.nan
         if sgn.size:
@@ -161,7 +161,7 @@ class AdaptiveDeadbeatController(DeadbeatController):
         Control tolerance [rad].
     """
 
-    def __init__(self, planning_map: ReturnMap, bounds: tuple[float, float] | None = None,
+    def __init__(self, planning_map: TrackingMap, bounds: tuple[float, float] | None = None,
                  lam: float = 0.7, n_scan: int = 121, xtol: float = 1e-13) -> None:
         super().__init__(planning_map, bounds, n_scan, xtol)
         if not (0.0 < lam <= 1.0):
@@ -211,7 +211,7 @@ class StrideLog:
         return 100.0 * np.abs(self.states[1:n + 1] - self.targets[:n]) / self.targets[:n]
 
 
-def run_strides(execution_map: ReturnMap, controller: DeadbeatController, start: float,
+def run_strides(execution_map: TrackingMap, controller: DeadbeatController, start: float,
                 targets: Any) -> StrideLog:
     """Run ``controller`` in closed loop on ``execution_map`` for ``len(targets)`` strides.
 

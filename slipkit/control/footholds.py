@@ -43,9 +43,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..maps import ReturnMap, StepStatus, SupportsCompiledPlanning
+from ..maps import StepStatus, SupportsCompiledPlanning, TerrainTrackingMap
 from ..terrain import Piecewise, check_terrain, flat
-from ._common import check_count, control_box, check_series, check_vector, tracking_map
+from ._common import check_count, check_series, check_vector, control_box, tracking_map
 from ._kernels import FAIL_RES, FD_STEP, aim
 
 __all__ = ["FootholdPlanner", "FootholdLog", "run_footholds"]
@@ -81,7 +81,7 @@ class FootholdPlanner:
         θ_TD bounds [rad]; default the map's box ([90°, 135°]).
     """
 
-    def __init__(self, planning_map: ReturnMap, horizon: int = 1, w_y: float = 0.8, w_xd: float = 1.0,
+    def __init__(self, planning_map: TerrainTrackingMap, horizon: int = 1, w_y: float = 0.8, w_xd: float = 1.0,
                  skip: bool = False, max_iter: int = 30, ftol: float = 1e-6, atol: float = 1e-10,
                  theta_bounds: tuple[float, float] | None = None) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", "FootholdPlanner")
@@ -143,7 +143,9 @@ class FootholdPlanner:
         sw_y, sw_xd = math.sqrt(self.w_y), math.sqrt(self.w_xd)
         return self._residuals_py(x0, y0, dx0, U, N, footholds, j_prev, y_des, terrain, R, nfail, XE, sw_y, sw_xd)
 
-    def _residuals_py(self, x0, y0, dx0, U, N, F, j_prev, y_des, terrain, R, nfail, XE, sw_y, sw_xd):
+    def _residuals_py(self, x0: float, y0: float, dx0: float, U: np.ndarray, N: int, F: np.ndarray, j_prev: int,
+                      y_des: float, terrain: Piecewise, R: np.ndarray, nfail: np.ndarray, XE: np.ndarray, sw_y: float,
+                      sw_xd: float) -> tuple[np.ndarray, np.ndarray]:
         B = U.shape[0]
         S = np.tile([x0, y0, dx0], (B, 1))
         alive = np.ones(B, dtype=bool)
@@ -229,11 +231,12 @@ class FootholdPlanner:
                               3 * self.max_iter if cold else self.max_iter)
             if cb < cost:
                 u, cost = ub, cb
+        assert u is not None        # order is never empty and a plan's cost is finite (a failed jump: FAIL_RES)
         self._warm = u
         self.last_cost = float(cost)
         return u.reshape(N, 3)
 
-    def _greedy(self, st, F, jp, y_des, terrain):
+    def _greedy(self, st: np.ndarray, F: np.ndarray, jp: int, y_des: float, terrain: Piecewise) -> np.ndarray:
         """A start built jump by jump: each jump the scanned control best for that jump alone (eq. 19, N = 1)."""
         seq = []
         s, j = np.array(st, dtype=float), int(jp)
@@ -248,7 +251,8 @@ class FootholdPlanner:
             s, j = self.last_ends[b, :3].copy(), int(self.last_ends[b, 3])
         return np.concatenate(seq)
 
-    def _lm(self, st, u0, r0, c0, nf0, F, jp, y_des, terrain, max_iter):
+    def _lm(self, st: np.ndarray, u0: np.ndarray, r0: np.ndarray, c0: float, nf0: int, F: np.ndarray, jp: int,
+            y_des: float, terrain: Piecewise, max_iter: int) -> tuple[np.ndarray, float]:
         if self._compiled:
             u, cost, it = self.planning_map.solve_sequence(u0, float(c0), st, self.horizon, terrain, F, jp, self.skip,
                                                            y_des, self.w_y, self.w_xd, (self._LO, self._W), max_iter,
@@ -352,7 +356,7 @@ class FootholdLog:
     risers: int = 0
 
 
-def run_footholds(plant_map: ReturnMap, planner: FootholdPlanner, start: Any, footholds: Any, y_des: float,
+def run_footholds(plant_map: TerrainTrackingMap, planner: FootholdPlanner, start: Any, footholds: Any, y_des: float,
                   n_jumps: int, terrain: Piecewise | None = None) -> FootholdLog:
     """Hop ``n_jumps`` jumps on the desired ``footholds`` with ``planner`` (receding horizon).
 
