@@ -23,7 +23,7 @@ SHARED_KERNEL_FILES = ("status.py", "outputs.py", "control/_kernels.py")
 
 def kernel_files() -> list[Path]:
     """The shared machinery's kernel files plus every model's declared ones (``model.py``)."""
-    from .models import declared_kernel_files       # reads model.py sources: imports no model package
+    from .models import declared_kernel_files  # reads model.py sources: imports no model package
     root = Path(__file__).resolve().parent
     files = sorted(f for d in SHARED_KERNEL_DIRS for f in (root / d).glob("*.py"))
     files += [root / f for f in SHARED_KERNEL_FILES]
@@ -51,4 +51,5 @@ def configure() -> None:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError:
         return                     # read-only home: numba's default (next to the sources) applies
-    numba.config.CACHE_DIR = str(folder)
+    # numba.config's settings are set at run time from the environment: invisible to the type checker
+    numba.config.CACHE_DIR = str(folder)  # type: ignore[attr-defined]

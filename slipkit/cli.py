@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from ._version import __version__
 
@@ -18,7 +18,8 @@ __all__ = ["main"]
 
 
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="slipkit", description="SLIP-family hopping models: maps, controllers, paper studies")
+    ap = argparse.ArgumentParser(prog="slipkit",
+                                 description="SLIP-family hopping models: maps, controllers, paper studies")
     ap.add_argument("--version", action="version", version=f"slipkit {__version__}")
     sub = ap.add_subparsers(dest="cmd", required=True)
     st = sub.add_parser("study", help="list or run one study")
@@ -29,7 +30,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default="results", help="output folder (default: results)")
     run.add_argument("--quick", action="store_true", help="smaller sample sizes")
     run.add_argument("--paper-size", action="store_true",
-                     help="the paper's sample sizes where full mode is smaller (e.g. 10,000 foothold jumps per map and N)")
+                     help="the paper's sample sizes where full mode is smaller "
+                          "(e.g. 10,000 foothold jumps per map and N)")
     rep = sub.add_parser("reproduce", help="run every study and write report.md")
     rep.add_argument("--out", default="results", help="output folder (default: results)")
     rep.add_argument("--quick", action="store_true", help="smaller sample sizes (under 2 minutes)")
@@ -47,7 +49,7 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _animate_parser(sub) -> None:
+def _animate_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from .animate import MODELS
     an = sub.add_parser("animate", help="animate a run of a model into a GIF (or MP4 with ffmpeg)",
                         description="Animate a run of MODEL into FILE (.gif through Pillow; .mp4 needs ffmpeg). "
@@ -66,7 +68,7 @@ def _animate_parser(sub) -> None:
     an.add_argument("--seed", type=int, default=0, help="seed of the rough terrain (terrain only)")
 
 
-def _animate(args) -> int:
+def _animate(args: argparse.Namespace) -> int:
     import math
 
     from .animate import animate

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
 from ..control._kernels import FAIL_RES, LAND_NOT_CLEAR, aim, landing, make_box_lm, make_start_solve

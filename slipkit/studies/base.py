@@ -22,15 +22,16 @@ infinity anywhere in it is written as ``null``.
 from __future__ import annotations
 
 import csv
+import inspect
 import json
 import math
-import inspect
 import platform
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -39,8 +40,11 @@ from ..errors import ParameterError
 
 __all__ = ["Verdict", "Comparison", "StudyResult", "Study", "register", "studies", "get_study", "run_study", "jsonable"]
 
+#: a study's ``run`` (see :class:`Study`); ``register`` hands it back unchanged
+_RunT = TypeVar("_RunT", bound="Callable[..., StudyResult]")
 
-class Verdict(str, Enum):
+
+class Verdict(str, Enum):  # noqa: UP042 -- not StrEnum: str() / format() of a member stay "Verdict.X" (unchanged)
     """How one of our numbers stands against the paper's (the mark in the report)."""
 
     REPRODUCED = "reproduced"    #: the paper's number or claim holds for ours, by the stated criterion
@@ -67,7 +71,8 @@ class Comparison:
     def __post_init__(self) -> None:
         self.verdict = Verdict(self.verdict)
         if self.verdict in (Verdict.REPRODUCED, Verdict.DIFFERS) and not self.criterion:
-            raise ValueError(f"comparison {self.quantity!r}: a {self.verdict.value!r} verdict needs the criterion tested")
+            raise ValueError(f"comparison {self.quantity!r}: a {self.verdict.value!r} verdict needs the criterion "
+                             "tested")
         if self.verdict is Verdict.DIFFERS and not self.note:
             raise ValueError(f"comparison {self.quantity!r}: a 'differs' verdict needs a note giving the reason")
 
@@ -228,14 +233,17 @@ class Study:
     study_id: str
     title: str
     source: str                                   #: the paper figure / section reproduced
-    run: Callable[[bool], StudyResult]
+    #: ``run(quick)``, or ``run(quick, paper_size=False)`` for a study with a paper-sized mode
+    #: (:func:`takes_paper_size`)
+    run: Callable[..., StudyResult]
     plot: Callable[[StudyResult], Any]
 
 
 _STUDIES: dict[str, Study] = {}
 
 
-def register(study_id: str, title: str, source: str, plot: Callable[[StudyResult], Any]):
+def register(study_id: str, title: str, source: str,
+             plot: Callable[[StudyResult], Any]) -> Callable[[_RunT], _RunT]:
     """Decorator registering ``run(quick) -> StudyResult`` as a study.
 
     Parameters
@@ -249,7 +257,7 @@ def register(study_id: str, title: str, source: str, plot: Callable[[StudyResult
     plot : callable
         ``plot(result) -> Figure``.
     """
-    def deco(run: Callable[[bool], StudyResult]) -> Callable[[bool], StudyResult]:
+    def deco(run: _RunT) -> _RunT:
         if study_id in _STUDIES:
             raise ValueError(f"study {study_id!r} registered twice")
         _STUDIES[study_id] = Study(study_id, title, source, run, plot)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from typing import Any
 
 import numpy as np
 
@@ -31,7 +32,8 @@ def foothold_segments(plant, planner, n_jumps, seg, rng, lo, hi, terrain=None, y
     """``n_jumps`` jumps in segments of ``seg`` (fresh footholds and start each segment; a failed jump ends its
     segment).  Returns (errors [m], plan times [s], Counter of failure statuses, the first segment's log)."""
     from ...control import run_footholds
-    errs, times, fails, first = [], [], Counter(), None
+    errs, times, first = [], [], None
+    fails: Counter[str] = Counter()
     done = 0
     while done < n_jumps:
         k = min(seg, n_jumps - done)
@@ -105,8 +107,8 @@ def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> Stu
                                   jumps_per_N=n_jumps, jumps_exact_planner=exact_cfg,
                                   segment=seg, plant="exact map with actuator saturation", paper_size=paper_size,
                                   first_foothold="where the start apex lands with θ_TD = 100°"))
-    rows = dict(map=[], N=[], jumps=[], mean_error_cm=[], median_error_cm=[], mean_plan_time_s=[],
-                median_plan_time_s=[], failed_segments=[])
+    rows: dict[str, list[Any]] = dict(map=[], N=[], jumps=[], mean_error_cm=[], median_error_cm=[],
+                                      mean_plan_time_s=[], median_plan_time_s=[], failed_segments=[])
     summary = {}
     for meth in ("paper", "improved"):
         for N in horizons:
@@ -141,30 +143,32 @@ def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> Stu
     im6, pa6 = summary[("improved", 6)], summary[("paper", 6)]
     e_ex = 100 * float(np.mean(ex2[0])) if ex2 is not None and len(ex2[0]) else None
     res.check("mean foothold error, numeric (exact-map) planner, N = 2 [cm]", "3.64 (10,000 jumps)",
-              f"{e_ex:.2f} over {len(ex2[0])} jumps" if e_ex is not None else "n/a",
+              f"{e_ex:.2f} over {len(ex2[0])} jumps" if ex2 is not None and e_ex is not None else "n/a",
               holds=e_ex is not None and e_ex <= 3.64 * (1 + ERROR_BAND),
               criterion=f"ours <= the paper's + {ERROR_BAND:.0%}",
               why_not="a larger error" if e_ex is not None else "no jump was run",
               note="the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
-                   "time budget (--paper-size: 500); it plans on the plant's own model, so its error is the horizon's alone")
-    best = min(((N, float(np.mean(summary[("improved", N)][0]))) for N in horizons if len(summary[("improved", N)][0])),
-               key=lambda v: v[1])
+                   "time budget (--paper-size: 500); it plans on the plant's own model, so its error is the "
+                   "horizon's alone")
+    best = min(((N, float(np.mean(summary[("improved", N)][0]))) for N in horizons
+                if len(summary[("improved", N)][0])), key=lambda v: v[1])
     e6 = 100 * float(np.mean(im6[0]))
     res.check("mean foothold error, approximate planner, N = 6 [cm]", "0.45 (10,000 jumps)",
               f"improved {e6:.3f}, paper {100 * np.mean(pa6[0]):.2f} over {len(im6[0])} / {len(pa6[0])} jumps",
-              holds=e6 <= 0.45 * (1 + ERROR_BAND), criterion=f"improved map's error <= the paper's + {ERROR_BAND:.0%}",
+              holds=e6 <= 0.45 * (1 + ERROR_BAND),
+              criterion=f"improved map's error <= the paper's + {ERROR_BAND:.0%}",
               why_not=f"N = 6 is past this planner's best horizon (N = {best[0]}: {100 * best[1]:.3f} cm, next row)",
               note=(f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N (the paper's size, --paper-size); "
                     if paper_size else f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole "
-                    "`slipkit reproduce` must stay under 15 min (`slipkit study run aslip-foothold-horizon --paper-size` "
-                    "runs the paper's 10,000 per map and N, ~1 h); ")
+                    "`slipkit reproduce` must stay under 15 min (`slipkit study run aslip-foothold-horizon "
+                    "--paper-size` runs the paper's 10,000 per map and N, ~1 h); ")
                    + "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)")
     by_n = [float(np.mean(summary[("improved", N)][0])) for N in horizons]
     res.check("error vs horizon, improved map", "decreases with N (Figs. 16-17)",
               ", ".join(f"N={N}: {100 * e:.3f}" for N, e in zip(horizons, by_n)) + f" cm; best N = {best[0]}",
               holds=bool(np.all(np.diff(by_n) <= 0)), criterion="the mean error never grows with N",
-              why_not="not monotone beyond the best N: eq. (19) trades the first jump's foothold (the only one executed) "
-                      "against the heights and footholds of later jumps; more iterations do not change it")
+              why_not="not monotone beyond the best N: eq. (19) trades the first jump's foothold (the only one "
+                      "executed) against the heights and footholds of later jumps; more iterations do not change it")
     t6 = 1e3 * float(np.median(im6[1]))
     t2 = 1e3 * float(np.median(ex2[1])) if ex2 is not None and len(ex2[1]) else None
     res.check("median planning time per jump [ms]: approximate N = 6 vs numeric N = 2", "≈ 50 (N = 6); numeric "
