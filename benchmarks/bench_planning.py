@@ -16,7 +16,6 @@ import math
 import time
 
 import numpy as np
-
 from _common import machine, table
 
 from slipkit.aslip import AslipApproxMap, AslipExactMap
@@ -24,7 +23,7 @@ from slipkit.aslip import _planning as KP
 from slipkit.aslip._layout import OUTPUTS
 from slipkit.control import AdaptiveApexController, ApexController, FootholdPlanner, run_footholds, run_jumps
 from slipkit.control.apex import stance_lc2
-from slipkit.terrain import flat, step
+from slipkit.terrain import flat
 
 DEG = math.pi / 180
 #: AdaptiveApexController.control_for when issue 8 was filed (~210 one-row step_batch calls) [ms]

@@ -38,14 +38,12 @@ import zlib
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine, table  # noqa: E402  (also puts tests/ on sys.path)
-
 import numpy as np  # noqa: E402
-
+from _common import machine, table  # noqa: E402  (also puts tests/ on sys.path)
 from test_fuzz import CONFIGS, FAILURE_KINDS, FuzzReport, fuzz_batch, make_map, params_for, rows_for  # noqa: E402
 
-HEADER = ["map", "rows", "OK", "exception", "silent exc.", "bad status", "OK-nonfinite", "OK-impossible", "OK-inconsistent",
-          "NaN-unmasked", "batch≠scalar", "nondeterministic", "thread mismatch", "s"]
+HEADER = ["map", "rows", "OK", "exception", "silent exc.", "bad status", "OK-nonfinite", "OK-impossible",
+          "OK-inconsistent", "NaN-unmasked", "batch≠scalar", "nondeterministic", "thread mismatch", "s"]
 
 
 def fuzz_config(name: str, rows: int, seed: int, batch: int, scalar: int, recheck: int,
@@ -98,7 +96,8 @@ def main(argv=None) -> int:
                     help="batches per map run again and with 1 thread, spread evenly (0: none)")
     ap.add_argument("--scans", type=int, default=24,
                     help="batches per map with failures whose rows are re-run one by one to find the rows that "
-                         "raise inside a normal-looking batch (silent exceptions); a batch that raises is always scanned")
+                         "raise inside a normal-looking batch (silent exceptions); a batch that raises is always "
+                         "scanned")
     ap.add_argument("--only", nargs="*", default=None, help="map/option names (default: all)")
     ap.add_argument("--exact-hopper-rows", type=int, default=20_000,
                     help="rows per exact hopper map and option (~1 ms per jump; default 20,000)")

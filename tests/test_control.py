@@ -8,8 +8,14 @@ import pytest
 
 from slipkit import ParameterError
 from slipkit.aslip import AslipApproxMap, AslipExactMap, AslipParams
-from slipkit.control import (AdaptiveApexController, AdaptiveDeadbeatController, ApexController, DeadbeatController,
-                             run_jumps, run_strides)
+from slipkit.control import (
+    AdaptiveApexController,
+    AdaptiveDeadbeatController,
+    ApexController,
+    DeadbeatController,
+    run_jumps,
+    run_strides,
+)
 from slipkit.control.apex import FAIL_COST
 from slipkit.maps import StepStatus, SupportsTracking
 from slipkit.scm import ScmApproxMap, ScmExactMap

@@ -171,12 +171,16 @@ def wide_hopper_params(rng):
     g = _logu(rng, 0.5, 50.0) if rng.random() < 0.7 else 9.81
     gamma = _logu(rng, 2.0, 200.0)
     ellk0 = ell0 * rng.uniform(0.05, 0.95)
-    kw = dict(M=M, m=m, J=M * ell0 ** 2 * _logu(rng, 0.01, 10.0), J_l=m * ell0 ** 2 * rng.choice([0.0, _logu(rng, 1e-3, 1.0)]),
-              ell0=ell0, ell_l=ell0 * rng.uniform(0.0, 0.95), ellk0=ellk0, ellk_min=ellk0 * rng.choice([0.0, rng.uniform(0, 0.9)]),
-              k=gamma * M * g / ell0, v_c=_logu(rng, 1e-2, 20.0) * ell0, lc_max=ell0 * rng.choice([0.0, _logu(rng, 1e-3, 0.2)]),
+    kw = dict(M=M, m=m, J=M * ell0 ** 2 * _logu(rng, 0.01, 10.0),
+              J_l=m * ell0 ** 2 * rng.choice([0.0, _logu(rng, 1e-3, 1.0)]),
+              ell0=ell0, ell_l=ell0 * rng.uniform(0.0, 0.95), ellk0=ellk0,
+              ellk_min=ellk0 * rng.choice([0.0, rng.uniform(0, 0.9)]),
+              k=gamma * M * g / ell0, v_c=_logu(rng, 1e-2, 20.0) * ell0,
+              lc_max=ell0 * rng.choice([0.0, _logu(rng, 1e-3, 0.2)]),
               u_max=_logu(rng, 0.1, 1e3), tau_max=M * g * ell0 * _logu(rng, 0.01, 10.0), g=g,
               b=rng.choice([0.0, _logu(rng, 1.0, 500.0)]), f=rng.choice([0.0, _logu(rng, 0.1, 50.0)]),
-              kp_att=rng.choice([0.0, 40.0, _logu(rng, 1.0, 1e3)]), kd_att=rng.choice([0.0, 20.0, _logu(rng, 1.0, 1e3)]),
+              kp_att=rng.choice([0.0, 40.0, _logu(rng, 1.0, 1e3)]),
+              kd_att=rng.choice([0.0, 20.0, _logu(rng, 1.0, 1e3)]),
               retract=ell0 * rng.choice([0.0, 0.1, rng.uniform(0.0, 0.5)]))
     try:
         return HopperParams(**kw)
@@ -265,8 +269,9 @@ def hopper_rows(p, n, rng):
     y = np.where(edge < 0.04, y_td, y)
     y = np.where((edge >= 0.04) & (edge < 0.08), np.nextafter(y_td, np.inf), y)
     froude = math.sqrt(p.g * l0)
-    dx = _mix(rng, n, [(4, lambda k: rng.uniform(-1.0, 5.0, k) * froude), (3, lambda k: rng.uniform(0.2, 0.8, k) * froude),
-                       (1, lambda k: 0.0), (0.3, lambda k: 1e-12), (0.3, lambda k: -1e-12)])
+    dx = _mix(rng, n, [(4, lambda k: rng.uniform(-1.0, 5.0, k) * froude),
+                       (3, lambda k: rng.uniform(0.2, 0.8, k) * froude), (1, lambda k: 0.0),
+                       (0.3, lambda k: 1e-12), (0.3, lambda k: -1e-12)])
     x = _mix(rng, n, [(4, lambda k: 0.0), (1, lambda k: rng.uniform(-1e3, 1e3, k))])
 
     def lc(k):
@@ -334,7 +339,8 @@ def _aslip_checks(m, S, U, b, ok, flag):
     y_td = p.ell0 * np.sin(U[:, 0])
     below = S[:, 1] <= y_td
     st = b.status
-    flag("ok_impossible", below & (st != StepStatus.APEX_BELOW_TOUCHDOWN), "stance status for an apex at or below touchdown")
+    flag("ok_impossible", below & (st != StepStatus.APEX_BELOW_TOUCHDOWN),
+         "stance status for an apex at or below touchdown")
     flag("ok_impossible", ~below & (st == StepStatus.APEX_BELOW_TOUCHDOWN), "APEX_BELOW_TOUCHDOWN above touchdown")
     A = np.asarray(b.apex.data, float)
     T = np.asarray(b.takeoff.data, float)
@@ -368,8 +374,10 @@ def _aslip_checks(m, S, U, b, ok, flag):
         if not np.all(np.ma.getmaskarray(b.work_abs)):
             wa, hw = _col(b, "work_abs")
             ws, _ = _col(b, "work_signed")
-            flag("ok_impossible", ok & hw & ~(np.abs(wa) <= WORK_ABSURD * scale), "|work_abs| absurd for the jump's energy")
-            flag("ok_impossible", ok & hw & ~(np.abs(ws) <= WORK_ABSURD * scale), "|work_signed| absurd for the jump's energy")
+            flag("ok_impossible", ok & hw & ~(np.abs(wa) <= WORK_ABSURD * scale),
+                 "|work_abs| absurd for the jump's energy")
+            flag("ok_impossible", ok & hw & ~(np.abs(ws) <= WORK_ABSURD * scale),
+                 "|work_signed| absurd for the jump's energy")
             flag("ok_impossible", ok & hw & ~(wa >= np.abs(ws) * (1 - 1e-3) - 1e-9 * scale),
                  "work_abs < |work_signed|")
             if m.is_exact:
@@ -379,7 +387,8 @@ def _aslip_checks(m, S, U, b, ok, flag):
         apex_x = T[:, 0] + T[:, 2] * T[:, 3] / g
         apex_y = T[:, 1] + T[:, 3] ** 2 / (2 * g)
         rel = lambda a, b_, s: np.abs(a - b_) <= IDENTITY_RTOL * (np.abs(b_) + s)   # noqa: E731
-        good = rel(A[:, 0], apex_x, p.ell0 + np.abs(T[:, 0])) & rel(A[:, 1], apex_y, p.ell0) & rel(A[:, 2], T[:, 2], 1.0)
+        good = (rel(A[:, 0], apex_x, p.ell0 + np.abs(T[:, 0])) & rel(A[:, 1], apex_y, p.ell0)
+                & rel(A[:, 2], T[:, 2], 1.0))
         flag("ok_inconsistent", ok & ~good, "next apex is not the ballistic apex of the take-off state")
         td, htd = _col(b, "t_touchdown")
         fx, _ = _col(b, "foot_x")
@@ -394,7 +403,8 @@ def _scm_checks(m, y, th, b, ok, flag):
     y_td = p.y_touchdown
     st = b.status
     below = y <= y_td
-    flag("ok_impossible", below & (st != StepStatus.APEX_BELOW_TOUCHDOWN), "stance status for an apex at or below touchdown")
+    flag("ok_impossible", below & (st != StepStatus.APEX_BELOW_TOUCHDOWN),
+         "stance status for an apex at or below touchdown")
     flag("ok_impossible", ~below & (st == StepStatus.APEX_BELOW_TOUCHDOWN), "APEX_BELOW_TOUCHDOWN above touchdown")
     for name, val in _fields(b).items():
         d = np.asarray(val.data, float)
@@ -412,7 +422,8 @@ def _scm_checks(m, y, th, b, ok, flag):
         tl = np.asarray(b.theta_lock.data, float)
         lo, hi = np.minimum(p.theta1, th), np.maximum(p.theta1, th)
         flag("ok_impossible", ok & ~((tl >= lo - 1e-12) & (tl <= hi + 1e-12)), "theta_lock outside [θ1, θ2]")
-        flag("ok_inconsistent", ok & ~(np.abs(a - (ylo + vlo ** 2 / (2 * p.g))) <= IDENTITY_RTOL * (np.abs(a) + p.l_rest)),
+        ballistic = ylo + vlo ** 2 / (2 * p.g)
+        flag("ok_inconsistent", ok & ~(np.abs(a - ballistic) <= IDENTITY_RTOL * (np.abs(a) + p.l_rest)),
              "next apex is not y_lo + v_lo²/2g")
         td, htd = _col(b, "t_touchdown")
         t_fall = np.sqrt(np.maximum(2 * (y - y_td) / p.g, 0.0))
@@ -444,7 +455,8 @@ def _hopper_checks(m, S, U, b, ok, flag):
             below = S[:, 1] <= hopper_y_touchdown(p, U[:, 0])
             flag("ok_impossible", below & (st != StepStatus.APEX_BELOW_TOUCHDOWN),
                  "stance status for an apex at or below touchdown")
-            flag("ok_impossible", ~below & (st == StepStatus.APEX_BELOW_TOUCHDOWN), "APEX_BELOW_TOUCHDOWN above touchdown")
+            flag("ok_impossible", ~below & (st == StepStatus.APEX_BELOW_TOUCHDOWN),
+                 "APEX_BELOW_TOUCHDOWN above touchdown")
             flag("ok_impossible", ok & ~(A[:, 2] > 0), "OK with a non-positive forward speed")
         flag("ok_impossible", ok & ~(A[:, 1] > 0), "next apex at or below the ground")
         flag("ok_impossible", ok & ~(T[:, 3] > 0), "take-off vertical COM velocity <= 0 on an OK row")
@@ -569,8 +581,8 @@ def fuzz_batch(m, S, U, rng=None, scalar_rows=SCALAR_ROWS, determinism=True, thr
     bad, why = _culprits(m, S, U)
     if not bad.any() or bad.all():
         if exc is not None:
-            rep.add("exception", n, f"step_batch raised {exc}; "
-                                    f"{'no row raises alone' if not bad.any() else 'every row raises'} (first row {desc(0)})")
+            alone = "no row raises alone" if not bad.any() else "every row raises"
+            rep.add("exception", n, f"step_batch raised {exc}; {alone} (first row {desc(0)})")
         rep.scanned = True
         return rep
     i = int(np.flatnonzero(bad)[0])
@@ -785,8 +797,9 @@ def test_scm_theta1_at_pi_over_2_exact_strides():
 
 
 @pytest.mark.parametrize("gamma", [1.0, 1.5, 2.0])
-@pytest.mark.parametrize("name", ["aslip-exact", "aslip-exact[none]", "aslip-exact[fast=False]", "aslip-exact[saturation]",
-                                  "aslip-exact[sensor_noise]", "aslip-approx", "aslip-yulicai"])
+@pytest.mark.parametrize("name", ["aslip-exact", "aslip-exact[none]", "aslip-exact[fast=False]",
+                                  "aslip-exact[saturation]", "aslip-exact[sensor_noise]", "aslip-approx",
+                                  "aslip-yulicai"])
 def test_vertical_drop_on_a_soft_spring(name, gamma):
     """θ_TD = π/2, ẋ = 0 on a soft spring: no exception, a typed status, a sane row."""
     m = make_map(name, AslipParams.from_gamma(gamma))
@@ -811,7 +824,8 @@ def _rejects(fn):
 BAD_CALLS = {
     "scm step with a 2-tuple apex (silently truncated)": lambda: ScmExactMap().step((0.6, 99.0), 0.4),
     "scm step with a 2-tuple control": lambda: ScmExactMap().step(0.6, (0.4, 99.0)),
-    "scm step_batch with a (3, 2) apex array (reshaped to 6 rows)": lambda: ScmExactMap().step_batch(np.ones((3, 2)), 0.4),
+    "scm step_batch with a (3, 2) apex array (reshaped to 6 rows)":
+        lambda: ScmExactMap().step_batch(np.ones((3, 2)), 0.4),
     "aslip step_batch with a (3, 2) apex array (reshaped to 2 rows)":
         lambda: AslipExactMap().step_batch(np.ones((3, 2)), np.array([1.8, 0.0, 0.0])),
     "aslip step_batch with a (2, 2, 3) apex array":
@@ -828,7 +842,8 @@ BAD_CALLS = {
     "aslip step with a complex in the control": lambda: AslipExactMap().step((0.0, 1.4, 2.0), (1.8 + 0j, 0.0, 0.0)),
     "aslip step_batch with a string array": lambda: AslipExactMap().step_batch(np.array([["0", "1.4", "2"]]),
                                                                               np.array([1.8, 0.0, 0.0])),
-    "aslip step_batch with a bool array": lambda: AslipExactMap().step_batch(np.ones((2, 3), bool), np.array([1.8, 0.0, 0.0])),
+    "aslip step_batch with a bool array":
+        lambda: AslipExactMap().step_batch(np.ones((2, 3), bool), np.array([1.8, 0.0, 0.0])),
     "scm step_batch with a complex array": lambda: ScmExactMap().step_batch(np.array([0.6 + 0j, 0.7]), 0.4),
     "AslipExactMap(saturation='no') (truthy string turns saturation on)": lambda: AslipExactMap(saturation="no"),
     "AslipExactMap(fast='no')": lambda: AslipExactMap(fast="no"),
@@ -838,7 +853,8 @@ BAD_CALLS = {
     "AslipExactMap(params=...) of the wrong model": lambda: AslipExactMap(ScmParams()),
     "ScmApproxMap(newton_steps=10**12) (hangs)": lambda: ScmApproxMap(newton_steps=10 ** 12),
     "ScmApproxMap(newton_steps=2.0)": lambda: ScmApproxMap(newton_steps=2.0),
-    "AslipExactMap(sensor_noise=SensorNoise(seed=nan))": lambda: AslipExactMap(sensor_noise=SensorNoise(seed=float("nan"))),
+    "AslipExactMap(sensor_noise=SensorNoise(seed=nan))":
+        lambda: AslipExactMap(sensor_noise=SensorNoise(seed=float("nan"))),
     "AslipExactMap(sensor_noise=SensorNoise(seed=-1))": lambda: AslipExactMap(sensor_noise=SensorNoise(seed=-1)),
     "AslipExactMap(sensor_noise=SensorNoise(seed=1.5))": lambda: AslipExactMap(sensor_noise=SensorNoise(seed=1.5)),
 }
