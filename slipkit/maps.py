@@ -217,19 +217,43 @@ class TrackingMap(SupportsTracking, Protocol):
     controllers check :class:`SupportsTracking` at run time.
     """
 
-    def step(self, state: Any, control: Any) -> Step: ...
+    def step(self, state: Any, control: Any) -> Step:
+        """One stride (:meth:`ReturnMap.step`).
 
-    def step_batch(self, states: Any, controls: Any) -> StepBatch: ...
+        Parameters
+        ----------
+        state : Any
+            The apex state.
+        control : Any
+            The stride's control.
+        """
+        ...
+
+    def step_batch(self, states: Any, controls: Any) -> StepBatch:
+        """A batch of independent strides (:meth:`ReturnMap.step_batch`).
+
+        Parameters
+        ----------
+        states : array_like
+            One state per row.
+        controls : array_like
+            One control per row.
+        """
+        ...
 
 
 class LegParams(Protocol):
     """The parameters a terrain run reads from a map: leg length and gravity (for the touchdown point)."""
 
     @property
-    def ell0(self) -> float: ...
+    def ell0(self) -> float:
+        """Rest leg length [m]."""
+        ...
 
     @property
-    def g(self) -> float: ...
+    def g(self) -> float:
+        """Gravity [m/s²]."""
+        ...
 
 
 class TerrainTrackingMap(TrackingMap, Protocol):
@@ -242,11 +266,37 @@ class TerrainTrackingMap(TrackingMap, Protocol):
     """
 
     @property
-    def params(self) -> LegParams: ...
+    def params(self) -> LegParams:
+        """The model parameters (at least ``ell0`` and ``g``)."""
+        ...
 
-    def step(self, state: Any, control: Any, *, ground: float = 0.0) -> Step: ...
+    def step(self, state: Any, control: Any, *, ground: float = 0.0) -> Step:
+        """One stride landing on (and taking off from) the ground height ``ground``.
 
-    def step_batch(self, states: Any, controls: Any, *, ground: Any = 0.0) -> StepBatch: ...
+        Parameters
+        ----------
+        state : Any
+            The apex state, world coordinates.
+        control : Any
+            The stride's control.
+        ground : float, optional
+            Ground height [m] (default 0); every height output is in world coordinates.
+        """
+        ...
+
+    def step_batch(self, states: Any, controls: Any, *, ground: Any = 0.0) -> StepBatch:
+        """A batch of strides, each on the ground height ``ground``.
+
+        Parameters
+        ----------
+        states : array_like
+            One state per row, world coordinates.
+        controls : array_like
+            One control per row.
+        ground : float or array_like, optional
+            Ground height [m] for every row, or one per row (default 0).
+        """
+        ...
 
 
 @runtime_checkable
