@@ -621,8 +621,8 @@ def run_jumps(execution_map: TrackingMap, controller: ApexController, start: Any
         if x0.size != 3 or len(target) != 2:
             raise ParameterError("terrain runs need an active-SLIP apex start (x, y, xdot) and target "
                                  "(y_des, xdot_des)")
-        # a terrain run steps with ground= (a TerrainTrackingMap: the active-SLIP maps); the apex/target
-        # sizes above are its run-time check, a map without ground= raises TypeError at the first jump
+        # a terrain run needs a TerrainTrackingMap (ground=, params.ell0 / .g: the active-SLIP maps); its
+        # run-time check is the active-SLIP apex and target above (another map fails at its first use, as before)
         plant = cast(TerrainTrackingMap, execution_map)
         return _run_on_terrain(plant, controller, x0, target, n, terrain, estimate, bool(stance_update))
     apex = [x0]
