@@ -310,7 +310,7 @@ class SupportsCompiledPlanning(Protocol):
     integration, which the generic path already batches).  Conventions: apex states
     (x, y, ẋ) in world coordinates, a jump lands on (and takes off from) the ground
     ``ground``; targets (y_des above that ground, ẋ_des); residuals are dimensionless
-    (divided by ``tracked_scales``; eq. 16 is J = 100 |r|), a failed jump's are
+    (divided by ``tracked_scales``; eq. 16 is J = 100 ``|r|``), a failed jump's are
     :data:`slipkit.control._kernels.FAIL_RES`.
 
     * ``apex_residuals(apex, U, target, ground=0.0, margin=0.0) -> (R, ok)``: eq. (16)
