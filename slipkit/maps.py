@@ -31,8 +31,8 @@ from .errors import ParameterError, ParameterTypeError
 from .outputs import Step, StepBatch, masked
 from .status import StepStatus
 
-__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian", "SupportsTracking",
-           "SupportsCompiledPlanning",
+__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian",
+           "SupportsTracking", "TrackingMap", "TerrainTrackingMap", "LegParams", "SupportsCompiledPlanning",
            "register_map", "registry", "check_return_map", "masked"]
 
 
@@ -110,8 +110,8 @@ def as_rows(name: str, a: Any, width: int) -> np.ndarray:
     """
     arr = np.asarray(a)
     if arr.dtype.kind not in "fiu":
-        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
-                                 f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
+        why = "bools are not numbers" if arr.dtype.kind == "b" else "no strings, complex or objects"
+        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} ({why})")
     if arr.ndim == 1 and arr.shape[0] == width:
         arr = arr.reshape(1, width)
     if arr.ndim != 2 or arr.shape[1] != width:
@@ -210,6 +210,95 @@ class SupportsTracking(Protocol):
     def tracked_scales(self) -> np.ndarray: ...
 
 
+class TrackingMap(SupportsTracking, Protocol):
+    """A return map that implements :class:`SupportsTracking`: the map the controllers take.
+
+    A static type (a :class:`ReturnMap` that is also :class:`SupportsTracking`); the
+    controllers check :class:`SupportsTracking` at run time.
+    """
+
+    def step(self, state: Any, control: Any) -> Step:
+        """One stride (:meth:`ReturnMap.step`).
+
+        Parameters
+        ----------
+        state : Any
+            The apex state.
+        control : Any
+            The stride's control.
+        """
+        ...
+
+    def step_batch(self, states: Any, controls: Any) -> StepBatch:
+        """A batch of independent strides (:meth:`ReturnMap.step_batch`).
+
+        Parameters
+        ----------
+        states : array_like
+            One state per row.
+        controls : array_like
+            One control per row.
+        """
+        ...
+
+
+class LegParams(Protocol):
+    """The parameters a terrain run reads from a map: leg length and gravity (for the touchdown point)."""
+
+    @property
+    def ell0(self) -> float:
+        """Rest leg length [m]."""
+        ...
+
+    @property
+    def g(self) -> float:
+        """Gravity [m/s²]."""
+        ...
+
+
+class TerrainTrackingMap(TrackingMap, Protocol):
+    """A tracking map whose strides land on (and take off from) a given ground height (the active-SLIP maps).
+
+    What the terrain runs of :mod:`slipkit.control` need: ``step(state, control, ground=h)``
+    and ``step_batch(states, controls, ground=h)`` (``h`` a float, for the batch also one per
+    row), and ``params`` with the leg length ``ell0`` and gravity ``g`` that locate the
+    touchdown on the terrain.  A static type, like :class:`TrackingMap`.
+    """
+
+    @property
+    def params(self) -> LegParams:
+        """The model parameters (at least ``ell0`` and ``g``)."""
+        ...
+
+    def step(self, state: Any, control: Any, *, ground: float = 0.0) -> Step:
+        """One stride landing on (and taking off from) the ground height ``ground``.
+
+        Parameters
+        ----------
+        state : Any
+            The apex state, world coordinates.
+        control : Any
+            The stride's control.
+        ground : float, optional
+            Ground height [m] (default 0); every height output is in world coordinates.
+        """
+        ...
+
+    def step_batch(self, states: Any, controls: Any, *, ground: Any = 0.0) -> StepBatch:
+        """A batch of strides, each on the ground height ``ground``.
+
+        Parameters
+        ----------
+        states : array_like
+            One state per row, world coordinates.
+        controls : array_like
+            One control per row.
+        ground : float or array_like, optional
+            Ground height [m] for every row, or one per row (default 0).
+        """
+        ...
+
+
 @runtime_checkable
 class SupportsCompiledPlanning(Protocol):
     """A map with a compiled planning path: many candidate controls per call, no Python per map call.
@@ -221,7 +310,7 @@ class SupportsCompiledPlanning(Protocol):
     integration, which the generic path already batches).  Conventions: apex states
     (x, y, ẋ) in world coordinates, a jump lands on (and takes off from) the ground
     ``ground``; targets (y_des above that ground, ẋ_des); residuals are dimensionless
-    (divided by ``tracked_scales``; eq. 16 is J = 100 |r|), a failed jump's are
+    (divided by ``tracked_scales``; eq. 16 is J = 100 ``|r|``), a failed jump's are
     :data:`slipkit.control._kernels.FAIL_RES`.
 
     * ``apex_residuals(apex, U, target, ground=0.0, margin=0.0) -> (R, ok)``: eq. (16)

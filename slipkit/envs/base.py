@@ -9,8 +9,19 @@ from gymnasium import spaces
 
 from ..errors import ParameterError
 from ..status import StepStatus
-from ._common import (OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE, check_env_args, check_options, check_ranges,
-                      check_render_mode, clip_or_reject, cost, fail_reward, figure_to_rgb, new_figure)
+from ._common import (
+    OUT_OF_BOUNDS,
+    OUT_OF_BOUNDS_CODE,
+    check_env_args,
+    check_options,
+    check_ranges,
+    check_render_mode,
+    clip_or_reject,
+    cost,
+    fail_reward,
+    figure_to_rgb,
+    new_figure,
+)
 
 __all__ = ["StrideEnv"]
 
@@ -38,7 +49,7 @@ class StrideEnv(gym.Env):
     * after a failure the observation is the one before the stride (there is no next apex).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 2}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 2}   # gymnasium: an attribute
     #: keys ``reset(options=...)`` accepts
     reset_options: ClassVar[tuple[str, ...]] = ("start", "target")
 
@@ -80,6 +91,13 @@ class StrideEnv(gym.Env):
         self._done = True
         self._last: dict[str, Any] | None = None
 
+    @property
+    def _current_state(self) -> np.ndarray:
+        """The current apex state (None only before the first reset)."""
+        if self._state is None:
+            raise gym.error.ResetNeeded("the environment has no state yet: call reset() first")
+        return self._state
+
     # -- hooks -------------------------------------------------------------------
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
         raise NotImplementedError
@@ -101,7 +119,8 @@ class StrideEnv(gym.Env):
         arr = np.asarray(value, dtype=float).reshape(-1) if np.asarray(value).dtype.kind in "fiu" else None
         m = len(self._tracked_names)
         if arr is None or arr.shape != (m,):
-            raise ParameterError(f"options[{name!r}] = {value!r} must be {m} real numbers ({', '.join(self._tracked_names)})")
+            raise ParameterError(f"options[{name!r}] = {value!r} must be {m} real numbers "
+                                 f"({', '.join(self._tracked_names)})")
         inside = (arr >= self._box_lo) & (arr <= self._box_hi)
         if not inside.all():
             j = int(np.flatnonzero(~inside)[0])
@@ -137,7 +156,7 @@ class StrideEnv(gym.Env):
         return self._obs(), {"steps": 0}
 
     def _obs(self) -> np.ndarray:
-        return np.concatenate([self._state, self._target, self._extra_obs()])
+        return np.concatenate([self._current_state, self._target, self._extra_obs()])
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One stride under ``action`` (clipped to the action space or rejected, per ``action_mode``).
@@ -150,7 +169,7 @@ class StrideEnv(gym.Env):
         if self._done:
             raise gym.error.ResetNeeded("the episode has ended (or never started): call reset() first")
         u, clipped = clip_or_reject(action, self._act_lo, self._act_hi, self._action_names, self.action_mode)
-        start = self._state.copy()
+        start = self._current_state.copy()
         status, nxt, pending = self._stride(u)
         before = self._steps
         self._steps += 1
@@ -179,7 +198,10 @@ class StrideEnv(gym.Env):
         return self._obs(), float(reward), terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
-        """The last stride drawn with matplotlib's Agg canvas, an (H, W, 3) uint8 array (``render_mode="rgb_array"``)."""
+        """The last stride drawn with matplotlib's Agg canvas, an (H, W, 3) uint8 array.
+
+        Needs ``render_mode="rgb_array"``.
+        """
         if self.render_mode is None:
             gym.logger.warn("render() called with render_mode=None; make the environment with render_mode='rgb_array'")
             return None
