@@ -104,9 +104,9 @@ class ModelInputs:
         SLIP-SCM's ``step_batch(y, theta2)``.
     """
 
-    params: type
-    state: type
-    control: type
+    params: type[Any]
+    state: type[Any]
+    control: type[Any]
     defaults: Mapping[str, Any] = field(default_factory=dict)
     scalar: bool = False
 

@@ -98,7 +98,7 @@ def _inputs(model: str) -> MapInputs | None:
     decl = spec.model_inputs() if spec is not None else None
     if decl is None:
         return None
-    fields = getattr(decl.state, "_fields"), getattr(decl.control, "_fields")
+    fields = decl.state._fields, decl.control._fields
     if decl.scalar:
         return MapInputs(model, decl.params, *fields, dict(decl.defaults),
                          lambda m, S, U: m.step_batch(S[:, 0], U[:, 0]),
