@@ -16,8 +16,9 @@ mark in the report is never hand-written:
 * :meth:`StudyResult.figure_only` — the paper shows the quantity only in a figure
   (no number to compare with);
 * :meth:`StudyResult.ours_only` — a number the paper does not report (a check of
-  our own: an energy budget, failure counts, ...).  ``result.json`` is strict JSON: a NaN or
-infinity anywhere in it is written as ``null``.
+  our own: an energy budget, failure counts, ...).
+
+``result.json`` is strict JSON: a NaN or infinity anywhere in it is written as ``null``.
 """
 from __future__ import annotations
 
