@@ -2,17 +2,17 @@
 
 Models:
 
-============  ==========================================================================  ==================
+============  ==========================================================================  ====================
 ``model``     what is shown                                                               default run
-============  ==========================================================================  ==================
+============  ==========================================================================  ====================
 ``scm``       SLIP-SCM strides: body, slider-crank (arm and rod), spring, ground          y = 0.6 m, θ2 = 24°
-``aslip``     active-SLIP jumps: body, series actuator (ℓ_act), spring (coloured by        (0, 1.4, 2.0),
-              its force), foot, footholds                                                  apex controller
+``aslip``     active-SLIP jumps: body, series actuator (ℓ_act), spring (coloured by       (0, 1.4, 2.0),
+              its force), foot, footholds                                                 apex controller
 ``hopper``    the planar hopper: body (attitude φ), leg with its mass, actuator, spring   (0, 1.3, 1.5),
-                                                                                           apex controller
-``terrain``   active-SLIP jumps over seeded rough terrain (the plant lands where the     (0, 1.4, 1.5),
-              fall meets the ground; ``slipkit.control.run_jumps`` with ``terrain=``)    apex controller
-============  ==========================================================================  ==================
+                                                                                          apex controller
+``terrain``   active-SLIP jumps over seeded rough terrain (the plant lands where the      (0, 1.4, 1.5),
+              fall meets the ground; ``slipkit.control.run_jumps`` with ``terrain=``)     apex controller
+============  ==========================================================================  ====================
 
 Every frame is drawn from the trajectory API (``slipkit.scm.trajectory``,
 ``slipkit.aslip.trajectory``, ``slipkit.hopper.trajectory``): the samples of the
@@ -32,9 +32,10 @@ from __future__ import annotations
 
 import math
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -157,7 +158,8 @@ def _control3(control: Any, deg: bool) -> tuple | None:
     return (math.radians(u[0]), u[1], u[2]) if deg else u
 
 
-def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int, terrain: Any = None):
+def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int,
+                terrain: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepStatus | None]:
     """(apexes, controls, grounds, stopped) of up to ``jumps`` jumps: planned (``control`` None) or fixed."""
     from .control import ApexController, run_jumps
     if control is None:
@@ -166,9 +168,11 @@ def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int
         log = run_jumps(plant, ApexController(planner), start, target, jumps, **kw)
         n = len(log.cost)
         grounds = log.ground[:n] if terrain is not None else np.zeros(n)
-        stopped = None if n == jumps else log.status[-1]
-        return log.apex[:n], log.controls[:n], grounds, stopped
-    apex, A, U, stopped = np.array(start, dtype=float), [], [], None
+        return log.apex[:n], log.controls[:n], grounds, (None if n == jumps else log.status[-1])
+    apex = np.array(start, dtype=float)
+    A: list[np.ndarray] = []
+    U: list[np.ndarray] = []
+    stopped: StepStatus | None = None
     for _ in range(jumps):
         s = plant.step(apex, control)
         if not s.ok:

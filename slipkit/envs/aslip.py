@@ -47,16 +47,21 @@ def _scaled(r: Any, p: AslipParams) -> Any:
 class ActiveSlipEnv(StrideEnv):
     """ActiveSlipEnv — the active SLIP on flat ground; one step is one jump of :class:`~slipkit.aslip.AslipExactMap`.
 
-    Action       | idx | symbol | meaning                                   | unit | range
-    θ_TD         | 0   | θ_TD   | touchdown angle from +x (> 90°: foot ahead) | rad  | [90°, 135°]
-    ℓ_c1         | 1   | ℓ_c1   | actuator target before the bottom          | m    | [-lc_max, lc_max]
-    ℓ_c2         | 2   | ℓ_c2   | actuator target after the bottom           | m    | [-lc_max, lc_max]
+    Action space::
+
+        Action       | idx | symbol | meaning                                   | unit | range
+        θ_TD         | 0   | θ_TD   | touchdown angle from +x (> 90°: foot ahead) | rad  | [90°, 135°]
+        ℓ_c1         | 1   | ℓ_c1   | actuator target before the bottom          | m    | [-lc_max, lc_max]
+        ℓ_c2         | 2   | ℓ_c2   | actuator target after the bottom           | m    | [-lc_max, lc_max]
+
     (the box is the map's ``control_bounds()``, :class:`~slipkit.maps.SupportsTracking`)
 
-    Observation  | idx | meaning                 | unit | range
-    y            | 0   | apex height             | m    | [0, 5 ℓ0]
-    ẋ            | 1   | apex forward speed      | m/s  | [0, 10 ℓ0/τ]
-    y_des, ẋ_des | 2-3 | target apex             | m, m/s | as y, ẋ
+    Observation space::
+
+        Observation  | idx | meaning                 | unit | range
+        y            | 0   | apex height             | m    | [0, 5 ℓ0]
+        ẋ            | 1   | apex forward speed      | m/s  | [0, 10 ℓ0/τ]
+        y_des, ẋ_des | 2-3 | target apex             | m, m/s | as y, ẋ
 
     Rewards: ``-J``, J = 100 sqrt(((y_{n+1} - y_des)/ℓ0)² + (τ (ẋ_{n+1} - ẋ_des)/ℓ0)²) [%]
     (eq. 16, τ = 1 s); a failed jump (or a next apex outside the observation box) ends the
@@ -121,8 +126,10 @@ class ActiveSlipEnv(StrideEnv):
         self._x = 0.0
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
-        s = self.map.step((0.0, float(self._state[0]), float(self._state[1])), (float(u[0]), float(u[1]), float(u[2])))
-        draw = {"x": self._x, "y_world": float(self._state[0]), "ground": 0.0}
+        st = self._current_state
+        y, dx = float(st[0]), float(st[1])
+        s = self.map.step((0.0, y, dx), (float(u[0]), float(u[1]), float(u[2])))
+        draw = {"x": self._x, "y_world": y, "ground": 0.0}
         if not s.ok:
             return s.status, None, {"draw": draw}
         return s.status, np.array([s.apex[1], s.apex[2]]), {"dx_world": s.apex[0], "draw": draw}
@@ -134,9 +141,9 @@ class ActiveSlipEnv(StrideEnv):
         ax = fig.add_subplot(111)
         p = self.map.params
         if self._last is None:
-            ax.plot([self._x], [self._state[0] + self._ground], "o", color="C0")
+            ax.plot([self._x], [self._current_state[0] + self._ground], "o", color="C0")
             x0, x1 = self._x - 0.5 * p.ell0, self._x + 2.0 * p.ell0
-            title = f"apex ({self._state[0]:.3f} m, {self._state[1]:.3f} m/s)"
+            title = f"apex ({self._current_state[0]:.3f} m, {self._current_state[1]:.3f} m/s)"
         else:
             L = self._last
             xw, hg = L["x"], L["ground"]
@@ -190,12 +197,14 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
     (``ground=``).  A fall that cannot place the leg ends with ``APEX_BELOW_TOUCHDOWN``.
     ``info["ground"]`` is the touchdown height, ``info["tripped"]`` whether the foot met a riser.
 
-    Observation  | idx     | meaning                                                      | unit
-    y            | 0       | apex height above the ground of the last touchdown (h_last)  | m
-    ẋ            | 1       | apex forward speed                                           | m/s
-    y_des, ẋ_des | 2-3     | target: apex height above the ground of the jump, speed      | m, m/s
-    terrain      | 4..4+K  | h(x + d_k) - h_last at the offsets d_k ahead of the apex x,  | m
-                 |         | clipped to ±``terrain_bound``                                 |
+    Observation space::
+
+        Observation  | idx     | meaning                                                      | unit
+        y            | 0       | apex height above the ground of the last touchdown (h_last)  | m
+        ẋ            | 1       | apex forward speed                                           | m/s
+        y_des, ẋ_des | 2-3     | target: apex height above the ground of the jump, speed      | m, m/s
+        terrain      | 4..4+K  | h(x + d_k) - h_last at the offsets d_k ahead of the apex x,  | m
+                     |         | clipped to ±``terrain_bound``                                 |
 
     Before the first jump h_last is the ground under the start apex.  The reward is
     eq. (16) with y measured above the ground of the jump (as ``run_jumps``).
@@ -261,8 +270,9 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
         if self.terrain is None:
             # drawn even when options give a terrain, so the random stream does not depend on the options
             sd = int(self.np_random.integers(2 ** 32))
-            self._terrain = rough(self.terrain_length, seed=sd, width=tuple(p.ell0 * w for w in TERRAIN_WIDTHS),
-                                  heights=tuple(p.ell0 * h for h in TERRAIN_HEIGHTS), start=p.ell0)
+            (w0, w1), (h0, h1) = TERRAIN_WIDTHS, TERRAIN_HEIGHTS
+            self._terrain = rough(self.terrain_length, seed=sd, width=(p.ell0 * w0, p.ell0 * w1),
+                                  heights=(p.ell0 * h0, p.ell0 * h1), start=p.ell0)
         else:
             self._terrain = self.terrain
         if "terrain" in options:
@@ -275,8 +285,8 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
         p = self.map.params
-        y = float(self._state[0]) + self._ground            # world apex height
-        dx = float(self._state[1])
+        y = float(self._current_state[0]) + self._ground    # world apex height
+        dx = float(self._current_state[1])
         land = self._terrain.landing(self._x, y, dx, float(u[0]), p.ell0, p.g)
         if not land.clear:
             return StepStatus.APEX_BELOW_TOUCHDOWN, None, {"info": {"ground": float(land.h), "tripped": False},

@@ -18,16 +18,22 @@ Y_BOX = (0.0, 5.0)
 
 
 class SlipScmEnv(StrideEnv):
-    """SlipScmEnv — the vertical SLIP-SCM hopper; one step is one apex-to-apex stride of :class:`~slipkit.scm.ScmExactMap`.
+    """SlipScmEnv — the vertical SLIP-SCM hopper; one step is one apex-to-apex stride.
 
-    Action       | idx | symbol | meaning                          | unit | range
-    θ2           | 0   | θ2     | crank target of the stride (eq. 5) | rad  | [15°, 45°] (``control_bounds()``)
+    The stride is one step of :class:`~slipkit.scm.ScmExactMap`.
 
-    Observation  | idx | meaning                       | unit | range
-    y            | 0   | apex height                   | m    | [0, 5 l_rest]
-    y*           | 1   | target apex height            | m    | [0, 5 l_rest]
+    Action space::
 
-    Rewards: ``-J`` with J = 100 |y_{n+1} - y*| / l_rest [%] (eq. 16 of seeds/001 on the one
+        Action       | idx | symbol | meaning                          | unit | range
+        θ2           | 0   | θ2     | crank target of the stride (eq. 5) | rad  | [15°, 45°] (``control_bounds()``)
+
+    Observation space::
+
+        Observation  | idx | meaning                       | unit | range
+        y            | 0   | apex height                   | m    | [0, 5 l_rest]
+        y*           | 1   | target apex height            | m    | [0, 5 l_rest]
+
+    Rewards: ``-J`` with J = 100 abs(y_{n+1} - y*) / l_rest [%] (eq. 16 of seeds/001 on the one
     tracked output and the map's scale, l_rest = 0.4 m); a failed stride (or a next apex
     outside the observation box) ends the episode with ``-fail_cost * (max_steps - strides
     before it)``.
@@ -77,15 +83,15 @@ class SlipScmEnv(StrideEnv):
                     start_range, target_range, max_steps, target_every, action_mode, fail_cost, render_mode)
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
-        s = self.map.step(float(self._state[0]), float(u[0]))
+        s = self.map.step(float(self._current_state[0]), float(u[0]))
         return s.status, (np.array([s.apex]) if s.ok else None), {}
 
     def _draw(self, fig: Any) -> None:
         ax = fig.add_subplot(111)
         p = self.map.params
         if self._last is None:
-            ax.plot([0.0], [self._state[0]], "o", color="C0")
-            ax.set_title(f"SLIP-SCM apex {self._state[0]:.3f} m, target {self._target[0]:.3f} m", fontsize=9)
+            ax.plot([0.0], [self._current_state[0]], "o", color="C0")
+            ax.set_title(f"SLIP-SCM apex {self._current_state[0]:.3f} m, target {self._target[0]:.3f} m", fontsize=9)
         else:
             L = self._last
             y0, th = float(L["start"][0]), float(L["control"][0])

@@ -102,7 +102,7 @@ def _inputs(model: str) -> MapInputs | None:
     decl = spec.model_inputs() if spec is not None else None
     if decl is None:
         return None
-    fields = getattr(decl.state, "_fields"), getattr(decl.control, "_fields")
+    fields = decl.state._fields, decl.control._fields
     if decl.scalar:
         return MapInputs(model, decl.params, *fields, dict(decl.defaults),
                          lambda m, S, U: m.step_batch(S[:, 0], U[:, 0]),
@@ -273,7 +273,8 @@ class SweepSpec:
         if not isinstance(mid, str) or mid not in reg:
             raise SpecError("map", f"{mid!r} is not a registered map; known: {', '.join(sorted(reg))}")
         self.map_id = mid
-        self.map_cls = reg[mid]
+        # a ReturnMap subclass; every registered map's constructor takes params= and its options (as keywords)
+        self.map_cls: type[Any] = reg[mid]
         inputs = _inputs(_model_of(self.map_cls))
         if inputs is None:  # pragma: no cover - every model of the library has an input description
             raise SpecError("map", f"{mid!r} has no sweep input description")
@@ -398,9 +399,9 @@ class SweepSpec:
         def why(e: Exception, cls: type) -> str:
             return str(e) if isinstance(e, ParameterError) else f"invalid for {cls.__name__}: {e}"
 
-        def fails(make: Callable[[], Any]) -> bool:
+        def fails(make: Callable[..., Any], *args: Any, **kw: Any) -> bool:
             try:
-                make()
+                make(*args, **kw)
             except (ParameterError, TypeError):
                 return True
             return False
@@ -415,20 +416,21 @@ class SweepSpec:
                 if key is None:
                     entries = [(f"params.{k}", {k: v}) for k, v in self.fixed_params.items()] + \
                               [(f"axes.params.{k}", {k: v}) for k, v in ov.items()]
-                    key = next((k for k, one in entries if fails(lambda one=one: pcls(**one))), "params")
+                    key = next((k for k, one in entries if fails(pcls, **one)), "params")
                 raise SpecError(key, why(e, pcls)) from None
             try:
                 return self.map_cls(params=params, **self.options)
             except (ParameterError, TypeError) as e:
                 if key is None:
                     key = next((f"options.{k}" for k, v in self.options.items()
-                                if fails(lambda k=k, v=v: self.map_cls(params=params, **{k: v}))), "options")
+                                if fails(self.map_cls, params=params, **{k: v})), "options")
                 raise SpecError(key, why(e, self.map_cls)) from None
 
         base = build(None, overrides({}))
         for a in self.axes:
-            if a.target == "params" and a.bounds() is not None:
-                for v in a.bounds():
+            b = a.bounds()
+            if a.target == "params" and b is not None:
+                for v in b:
                     build(f"axes.{a.key}", overrides({a.name: v}))
         if self.param_grid:
             for combo in itertools.islice(itertools.product(*[a.values for a in self.param_grid]), 256):
@@ -452,8 +454,9 @@ class SweepSpec:
         if e is not None:
             # blame the axis whose own value, once replaced, makes the row pass; else the fixed values
             for a in self.axes:
-                if a.target != "params" and a.bounds() is not None and any(
-                        error({**first, a.key: v}) is None for v in (*a.bounds(), float(np.median(a.values)))):
+                b = a.bounds()
+                if a.target != "params" and b is not None and any(
+                        error({**first, a.key: v}) is None for v in (*b, float(np.median(a.values)))):
                     raise SpecError(f"axes.{a.key}", str(e))
             # else the field the map's message starts with (theta_td[0] = ..., apex.y[0] = ..., y_apex[0] = ...)
             lead = re.match(r"[\w.]+", str(e))
@@ -466,8 +469,9 @@ class SweepSpec:
                     raise SpecError(k, str(e))
             raise SpecError("state" if "state" in self.raw else "control", str(e))
         for a in self.axes:
-            if a.target != "params" and a.bounds() is not None:
-                for v in a.bounds():
+            b = a.bounds()
+            if a.target != "params" and b is not None:
+                for v in b:
                     check(f"axes.{a.key}", {**first, a.key: v})
 
     def check_rows(self, block: int = DRAW_BLOCK) -> None:
