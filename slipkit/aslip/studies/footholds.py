@@ -10,8 +10,8 @@ from ...studies.base import StudyResult, register
 from ...terrain import rough
 from ..maps import AslipApproxMap, AslipExactMap
 from ..params import AslipParams
-from .helpers import SEED, params_dict
 from .foothold_horizon import desired_footholds
+from .helpers import SEED, params_dict
 
 START = (0.0, 1.4, 1.2)
 Y_DES = 1.4
@@ -59,7 +59,10 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
                                   terrain_widths=list(WIDTHS), terrains=len(seeds),
                                   planner="FootholdPlanner(improved approximate map), knows the terrain",
                                   plant="exact map with actuator saturation"))
-    errs, fails, skipped, times = [], Counter(), 0, []
+    errs: list[np.ndarray] = []
+    times: list[float] = []
+    fails: Counter[str] = Counter()
+    skipped = 0
     for k, sd in enumerate(seeds):
         rng = np.random.default_rng(sd)
         terr = rough(1.3 * n_steps + 10, seed=sd, width=WIDTHS, heights=HEIGHTS, start=1.5)
