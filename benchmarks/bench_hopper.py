@@ -12,11 +12,9 @@ The error column is the max |Δ(COM x, y, ẋ)| of the next apex against the sol
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
-
 from _common import best_time, machine, table
 from reference.hopper_reference import Ref
 

@@ -190,6 +190,7 @@ def test_closed_form_impact_equals_the_general_impulse_solution_and_loses_energy
         assert qd[3] == pytest.approx(post[3], rel=1e-10, abs=1e-12)
         assert qd[4] == pytest.approx(post[4], rel=1e-10, abs=1e-12)
         assert qd[0] * c + qd[1] * s == pytest.approx(post[4], rel=1e-10, abs=1e-12)
+        assert -qd[0] * s + qd[1] * c == pytest.approx(l * post[3], rel=1e-10, abs=1e-12)
         assert qd[2] == pytest.approx(post[5], rel=1e-12, abs=1e-14)
         foot_v = np.empty(4)
         G.flight_foot(zf[:5], qd, DYN, foot_v)
@@ -358,7 +359,8 @@ STUDY_JUMPS = np.array([
 
 
 def test_attitude_deflection_predicts_the_simulated_effect_of_the_attitude_torque():
-    """Eq. (21) corrected: the approximate map's take-off change by the stance attitude torque τ_c equals the simulator's.
+    """Eq. (21) corrected: the approximate map's take-off change by the stance attitude torque τ_c equals the
+    simulator's.
 
     The simulator with and without the attitude PD (kp_att = kd_att = 0) has the same flight and touchdown,
     so the take-off difference is the effect of τ_c alone; the approximate map's deflection (the
@@ -387,7 +389,8 @@ def test_attitude_deflection_predicts_the_simulated_effect_of_the_attitude_torqu
 
 
 def test_approx_scalar_step_leaves_no_state_behind():
-    """The lean scalar path reuses scratch records: a jump reaching the bottom then one failing must equal fresh maps."""
+    """The lean scalar path reuses scratch records: a jump reaching the bottom then one failing must equal fresh
+    maps."""
     S, U = HopperApproxMap().sample_inputs(20, np.random.default_rng(5))
     m = HopperApproxMap()
     b = m.step_batch(S, U)

@@ -188,8 +188,6 @@ def approx_stance_samples(a, th, lc1, lc2, K, PA, method, impact, ts, arecs):
 @njit(cache=True, error_model="numpy")
 def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     M, m, ll, g, ell0, retract = K[0], K[1], K[4], K[5], K[6], K[23]
-    mu = m / (M + m)
-    c = math.cos(th)
     s = math.sin(th)
     code, tf, x_foot, xv, yv, vx, thd_td, ld_td, loss = approx_touchdown(a, th, K, impact)
     out.n_torque_sat = 0.0

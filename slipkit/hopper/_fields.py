@@ -24,9 +24,8 @@ import numpy as np
 from numba import njit
 
 from ..integrate.hybrid import END, SWITCH, TERMINAL, Guard, HybridSystem, Mode, make_driver, make_sampler
-from ..status import StepStatus as S
 from . import _generated as G
-from ._layout import (ACT_FROZEN, ACT_IDEAL, ACT_PID, HIP_ATTITUDE, HIP_NONE, HIP_TRACK, P_NAMES, SEA_REACTION)
+from ._layout import ACT_IDEAL, ACT_PID, HIP_ATTITUDE, HIP_TRACK, P_NAMES, SEA_REACTION
 
 RUNTIME = ("theta_td", "lc1", "lc2", "lc_target", "lc_rate", "pre_bottom", "foot_x", "tsat_on", "isat_on",
            "n_tsat", "n_isat", "opt_hip", "opt_sea", "opt_act", "t_td", "t_bottom", "reached", "t_to",
@@ -198,7 +197,8 @@ def _stance(z, p, qdd, aux):
     P = p[I_P0:I_P0 + 6]
     M, m, Jl, ll, g = p[I_M], p[I_m], p[I_Jl], p[I_ll], p[I_g]
     k, ell0 = p[I_k], p[I_ell0]
-    th, l, phi, thd, ld, phid = z[0], z[1], z[2], z[3], z[4], z[5]
+    # the body angle φ, φ̇ enter through stance_accel only (the attitude torque is set at touchdown)
+    th, l, thd, ld = z[0], z[1], z[3], z[4]
     la, lad, lc = z[6], z[7], z[9]
     act = int(p[I_OACT])
     c = math.cos(th)
@@ -339,7 +339,7 @@ def impact_exact(zf, P, post):
     foot of body + leg (without the body spin) is conserved:
     (Mℓ² + mℓ_l² + J_l) θ̇⁺ = Mℓ v_θ + mℓ_l (v_θ - (ℓ - ℓ_l) θ̇⁻) + J_l θ̇⁻, v_θ = e_θ · v_body.
     """
-    M, m, J, Jl, ll = P[0], P[1], P[2], P[3], P[4]
+    M, m, Jl, ll = P[0], P[1], P[3], P[4]          # J: the body spin passes through unchanged
     th, l = zf[3], zf[4]
     c = math.cos(th)
     s = math.sin(th)

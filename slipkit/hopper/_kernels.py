@@ -12,12 +12,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..integrate.hybrid import R_MAX_RESTARTS, R_MAX_STEPS, R_STOPPED, R_TERMINAL, R_UNDERFLOW
+from ..integrate.hybrid import R_MAX_RESTARTS, R_MAX_STEPS, R_STOPPED, R_UNDERFLOW
 from ..status import StepStatus as S
 from . import _fields as H
 from . import _generated as G
 
-__all__ = ["stride", "stride_rows", "stride_rows_par", "stride_one", "stride_record"]
+__all__ = ["stride", "stride_rows", "stride_rows_par", "stride_record"]
 
 MAX_STEPS = 200000
 MAX_RESTARTS = 64
@@ -76,7 +76,7 @@ def _status(code, ev, mode):
         if ev == H.STOP_REVERSED:
             return S.NEGATIVE_FORWARD_SPEED
         return S.NONFINITE
-    # terminal guards
+    # terminal guards (code R_TERMINAL, the only code left)
     if mode == H.STANCE:
         if ev == H.G_REVERSAL:
             return S.NEGATIVE_FORWARD_SPEED

@@ -15,12 +15,24 @@ import numpy as np
 from ..aslip._layout import OUTPUTS as ASLIP_OUTPUTS
 from ..errors import ParameterError
 from ..maps import ReturnMap
+from ..outputs import Step, StepBatch
 from ..params import check_flag, check_value
 from . import _approx as KA
-from . import _kernels as K
 from . import _fields as H
-from ._layout import (ACT_FROZEN, ACT_IDEAL, ACT_PID, HIP_ATTITUDE, HIP_NONE, HIP_TRACK, IMPACT_EXACT, IMPACT_PAPER,
-                      OUTPUTS, SEA_PRINTED, SEA_REACTION)
+from . import _kernels as K
+from ._layout import (
+    ACT_FROZEN,
+    ACT_IDEAL,
+    ACT_PID,
+    HIP_ATTITUDE,
+    HIP_NONE,
+    HIP_TRACK,
+    IMPACT_EXACT,
+    IMPACT_PAPER,
+    OUTPUTS,
+    SEA_PRINTED,
+    SEA_REACTION,
+)
 from .params import APEX_FIELDS, HopperApex, HopperParams
 
 __all__ = ["HopperExactMap", "HopperApproxMap", "HopperStep", "HopperStepBatch"]
@@ -34,9 +46,19 @@ ACTUATORS = {"pid": ACT_PID, "ideal": ACT_IDEAL, "frozen": ACT_FROZEN}
 IMPACTS = {"paper": IMPACT_PAPER, "exact": IMPACT_EXACT}
 METHODS = {"paper": 0, "improved": 1}
 
-HopperStep = OUTPUTS.step_class("HopperStep", "One hopper jump.  ``t_touchdown`` from the apex; other times from "
-                                "touchdown.")
-HopperStepBatch = OUTPUTS.batch_class("HopperStepBatch", "A batch of hopper jumps.")
+
+@OUTPUTS.step_type
+class HopperStep(Step):
+    """One hopper jump.  ``t_touchdown`` from the apex; other times from touchdown."""
+
+
+@OUTPUTS.batch_type
+class HopperStepBatch(StepBatch):
+    """A batch of hopper jumps."""
+
+    __slots__ = ()
+
+
 HopperStep.__module__ = HopperStepBatch.__module__ = __name__
 
 _NOMINAL_TAIL = None
@@ -78,7 +100,7 @@ class HopperMapBase(ReturnMap):
         self._lm = params.lc_max
         self._lhi = ELL_MAX_REL * params.ell0
         lo = [APEX_RANGES[f][0] for f in APEX_FIELDS]
-        hi = [APEX_RANGES[f][1] if APEX_RANGES[f][1] is not None else self._lhi for f in APEX_FIELDS]
+        hi = [self._lhi if (h := APEX_RANGES[f][1]) is None else h for f in APEX_FIELDS]
         lo = [np.nextafter(v, np.inf) if APEX_RANGES[f][2] else v for v, f in zip(lo, APEX_FIELDS)]
         hi = [np.nextafter(v, -np.inf) if APEX_RANGES[f][3] else v for v, f in zip(hi, APEX_FIELDS)]
         self._alo, self._ahi = np.array(lo), np.array(hi)
@@ -113,8 +135,9 @@ class HopperMapBase(ReturnMap):
         if hi is None:
             hi = self._lhi
         rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+        rel = f"; ell <= {ELL_MAX_REL:g} ell0" if f == "ell" else ""
         raise ParameterError(f"{name}.{f}[{i}] = {float(arr[i, j])!r} {unit} is outside {rng} (HopperApex: a finite, "
-                             f"physical state{'; ell <= %g ell0' % ELL_MAX_REL if f == 'ell' else ''})")
+                             f"physical state{rel})")
 
     def _controls(self, name: str, u: Any, n: int) -> np.ndarray:
         U = np.asarray(u)
@@ -168,7 +191,7 @@ class HopperMapBase(ReturnMap):
         S = self._states("apex", states)
         return S, self._controls("control", controls, S.shape[0])
 
-    def step(self, apex: Any, control: Any) -> HopperStep:  # type: ignore[override]
+    def step(self, apex: Any, control: Any) -> HopperStep:
         """One jump from ``apex`` under ``control`` = (θ_TD [rad], ℓ_c1 [m], ℓ_c2 [m]).
 
         Parameters
@@ -185,7 +208,7 @@ class HopperMapBase(ReturnMap):
             S, U = self._validate(apex, control)
         return self._step(S, U)
 
-    def step_batch(self, apex: Any, control: Any) -> HopperStepBatch:  # type: ignore[override]
+    def step_batch(self, apex: Any, control: Any) -> HopperStepBatch:
         """Jumps for ``apex`` (N, 9) or (N, 3) and ``control`` (N, 3) (one control row broadcasts).
 
         Parameters
@@ -325,7 +348,8 @@ class HopperExactMap(HopperMapBase):
         fn = K.stride_rows if serial else K.stride_rows_par
         fn(S, U, self._K, self._hip, self._sea, self._act, self.rtol, self.atol, out)
 
-    def record(self, apex: Any, control: Any, max_steps: int = 20000, max_segments: int = 2000):
+    def record(self, apex: Any, control: Any, max_steps: int = 20000,
+               max_segments: int = 2000) -> tuple[HopperStep, tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """One jump with its run recorded, for :func:`slipkit.hopper.trajectory`.
 
         Parameters
@@ -397,7 +421,7 @@ class HopperApproxMap(HopperMapBase):
         p = self.params
         self._PA = (p.M, p.ell0, p.ellk0, p.ellk_min, p.k, p.v_c, p.lc_max, p.lact_max, p.vact_max, p.g)
 
-    def step(self, apex: Any, control: Any) -> HopperStep:  # type: ignore[override]
+    def step(self, apex: Any, control: Any) -> HopperStep:
         """One jump from ``apex`` under ``control`` = (θ_TD [rad], ℓ_c1 [m], ℓ_c2 [m]) (see :meth:`HopperMapBase.step`).
 
         Parameters

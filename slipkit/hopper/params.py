@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numpy as np
+
 from ..errors import ParameterError, ParameterTypeError
 from ..params import check_ranges, check_value, param, param_table
 
@@ -128,7 +130,8 @@ class HopperParams:
     omega_leg: float = param(40.0, unit="rad/s", range=(1e-2, 1e4), closed="[]",
                              source="choice: flight leg-length servo bandwidth (critically damped)", why="> 0")
     retract: float = param(0.1, unit="m", range=(0.0, 10.0), closed="[]",
-                           source="choice: leg retraction after take-off (ground clearance)", why=">= 0, < ell0 - ellk0")
+                           source="choice: leg retraction after take-off (ground clearance)",
+                           why=">= 0, < ell0 - ellk0")
     omega_act: float = param(80.0, unit="rad/s", range=(1e-2, 1e5), closed="[]",
                              source="choice: SEA PID bandwidth (triple pole)", why="> 0")
     kp_att: float = param(40.0, unit="N m/rad", range=(0.0, 1e6), closed="[]",
@@ -191,16 +194,14 @@ class HopperParams:
         """Tangential body-speed ratio of the plastic touchdown impact (leg not rotating): (Mℓ0 + mℓ_l)ℓ0/I_s."""
         return (self.M * self.ell0 + self.m * self.ell_l) * self.ell0 / self.stance_inertia
 
-    def _dyn_args(self):
+    def _dyn_args(self) -> np.ndarray:
         """P of the generated equations: (M, m, J, J_l, ℓ_l, g)."""
-        import numpy as np
         return np.array([self.M, self.m, self.J, self.J_l, self.ell_l, self.g])
 
-    def _kernel_args(self):
+    def _kernel_args(self) -> np.ndarray:
         """The full kernel parameter vector (see ``_layout.P_NAMES``)."""
-        import numpy as np
         from ._layout import P_NAMES
         return np.array([float(getattr(self, n)) for n in P_NAMES])
 
 
-HopperParams.__doc__ += "\n\nParameters\n----------\n" + param_table(HopperParams)
+HopperParams.__doc__ = (HopperParams.__doc__ or "") + "\n\nParameters\n----------\n" + param_table(HopperParams)

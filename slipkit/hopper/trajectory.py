@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -19,7 +20,7 @@ class HopperTrajectory:
     """One simulated jump sampled in time (``t`` from the starting apex); ``data[name]`` per :data:`OBS`."""
 
     t: np.ndarray                 #: time from the apex [s]
-    data: dict                    #: observed series by name (COM x, y, dx, dy, body xb, yb, phi, ..., R_x, R_y, mode)
+    data: dict[str, np.ndarray]   #: observed series by name (COM x, y, dx, dy, body xb, yb, phi, ..., R_x, R_y, mode)
     step: HopperStep              #: the jump's result
 
     def __getattr__(self, name: str) -> np.ndarray:
@@ -32,7 +33,7 @@ class HopperTrajectory:
 OBS = H.OBS
 
 
-def trajectory(map_: HopperExactMap, apex, control, n: int = 400) -> HopperTrajectory:
+def trajectory(map_: HopperExactMap, apex: Any, control: Any, n: int = 400) -> HopperTrajectory:
     """Sample one simulated jump at ``n`` instants, from the run of the step itself (dense output).
 
     Parameters
@@ -62,7 +63,7 @@ def trajectory(map_: HopperExactMap, apex, control, n: int = 400) -> HopperTraje
     return HopperTrajectory(t=ts, data={k: obs[:, i].copy() for i, k in enumerate(OBS)}, step=st)
 
 
-def approx_stance(map_: HopperApproxMap, apex, control, ts) -> dict:
+def approx_stance(map_: HopperApproxMap, apex: Any, control: Any, ts: Any) -> dict[str, np.ndarray]:
     """The approximate stance (ℓ, ℓ̇, θ, θ̇, ℓ_act, ℓ_c) at touchdown-clock times ``ts`` (before take-off).
 
     Parameters

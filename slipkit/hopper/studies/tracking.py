@@ -4,6 +4,8 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,6 +14,9 @@ from ...studies.base import StudyResult, register
 from ..maps import HopperApproxMap, HopperExactMap
 from ..params import HopperApex, HopperParams
 from ..trajectory import approx_stance, trajectory
+
+if TYPE_CHECKING:
+    from ...control import ApexController
 
 SEED = 20130506
 #: targets are kept in this box (the paper does not give one; docs/decisions.md)
@@ -85,13 +90,15 @@ class SimulatorReference:
         R, ok = sim._resid(apex, tgt, ua[None, :])
         best, cbest, src = ua, (100.0 * math.sqrt(float(R[0] @ R[0])) if ok[0] else math.inf), "approx"
         starts = [ua[None, :]]
+        # start labels of the multi-start LM: each start's ℓ_c1 level (as ApexController labels its scans)
+        from ...control.apex import _levels
         if cbest > sim.reach_tol:
             extra = [ua[None, :], self._grid] + ([self._prev[None, :]] if self._prev is not None else [])
             starts.append(np.vstack(extra))
         for cands in starts:
             if cbest <= sim.reach_tol:
                 break
-            u, c = sim._lm_from(apex, tgt, cands)
+            u, c = sim._lm_from(apex, tgt, cands, _levels(cands))
             if c < cbest:
                 best, cbest, src = u, c, "refined"
         self.last_source = src
@@ -104,9 +111,10 @@ class SimulatorReference:
         """Unused (the plan is made on the simulator itself)."""
 
 
-def _controllers(p: HopperParams, quick: bool, solver: str = SOLVER):
+def _controllers(p: HopperParams, quick: bool,
+                 solver: str = SOLVER) -> dict[str, Callable[[], ApexController | SimulatorReference]]:
     from ...control import AdaptiveApexController, ApexController
-    out = {
+    out: dict[str, Callable[[], ApexController | SimulatorReference]] = {
         "approx, exact impact": lambda: ApexController(HopperApproxMap(p, impact="exact"), solver=solver),
         "approx, paper impact": lambda: ApexController(HopperApproxMap(p, impact="paper"), solver=solver),
         "approx, paper impact + V-B": lambda: AdaptiveApexController(HopperApproxMap(p, impact="paper"), solver=solver),
@@ -294,7 +302,7 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
                       config=dict(jumps=n_jumps, seeds=seeds, every=10, start=START, y_box=Y_BOX, dx_box=DX_BOX,
                                   plant="HopperExactMap(hip='track', sea='printed', actuator='pid')"))
     rows: dict[str, list] = {k: [] for k in COLUMNS}
-    fig23 = None
+    fig23: dict[str, np.ndarray] | None = None
     ctls = _controllers(p, quick)
     for name, make in ctls.items():
         for sd in seeds:
@@ -319,6 +327,8 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
                              target_y=r["target"][:, 0], target_dx=r["target"][:, 1])
                 r_fig = r
     res.tables["summary"] = {k: np.array(v) for k, v in rows.items()}
+    if fig23 is None:
+        raise RuntimeError("hopper-tracking: no 'approx, exact impact' controller ran (Figs. 23-25 need its run)")
     res.tables["fig23"] = fig23
     # Figs. 24-25: one jump of the exact-impact run, simulated vs approximate
     amap = HopperApproxMap(p, impact="exact")
@@ -365,7 +375,8 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
             met = (f"missed on {int(miss.sum())} of {len(dys)} seed(s) (worst seed {int(sm['seed'][sel][w])}: "
                    f"{dys[w]:.2f} mm, {ddxs[w]:.1f} mm/s)")
         res.figure_only(f"{name}: mean |Δy| [mm], mean |Δẋ| [mm/s] (max)",
-                        f"{_g(dy)} ({_g(1e3 * sm['max_dy'][sel].max())}), {_g(ddx)} ({_g(1e3 * sm['max_ddx'][sel].max())})",
+                        f"{_g(dy)} ({_g(1e3 * sm['max_dy'][sel].max())}), "
+                        f"{_g(ddx)} ({_g(1e3 * sm['max_ddx'][sel].max())})",
                         f"issue 9 target (≤ 1 mm, ≤ 10 mm/s per seed, for the exact impact) {met}{per_seed}",
                         paper="Fig. 23")
         res.ours_only(f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
