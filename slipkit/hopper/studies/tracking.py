@@ -59,7 +59,8 @@ class SimulatorReference:
     on the simulator itself — box-constrained Levenberg–Marquardt of :class:`~slipkit.control.ApexController`
     on :class:`~slipkit.hopper.HopperExactMap` (``step_batch``, one simulated jump per residual), started at
     u_a; if that does not reach the target (planned cost > ``reach_tol``), once more from u_a, the previous
-    jump's control and a 3^3 scan of the box (three diverse starts).  Of u_a and the refined plans the one
+    jump's control and a 3^3 scan of the box (LM from the cheapest start of each ℓ_c1 level in turn, as
+    ``ApexController`` starts its own scans, until one reaches).  Of u_a and the refined plans the one
     with the smallest eq. (16) cost *on the simulator* is returned, so on the simulator the reference is at
     least as good as the approximate-map plan it starts from (docs/decisions.md: the earlier 5^3 scan +
     Nelder–Mead on the simulator got stuck, up to 0.10 m off, often with ℓ_c1 at its bound).
