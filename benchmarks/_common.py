@@ -1,4 +1,5 @@
 """Shared helpers of the benchmark scripts (timing, tables, machine facts)."""
+
 from __future__ import annotations
 
 import os
@@ -9,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))   # independent references
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))  # independent references
 
 
 def best_time(fn, repeats: int = 5) -> float:
@@ -26,12 +27,15 @@ def best_time(fn, repeats: int = 5) -> float:
 def machine() -> str:
     import numba
     import scipy
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-            f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
-            f"numba {numba.__version__}")
+
+    return (
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+        f"numba {numba.__version__}"
+    )
 
 
 def table(rows: list[list[str]], header: list[str]) -> str:
     w = [max(len(str(r[i])) for r in rows + [header]) for i in range(len(header))]
-    line = lambda r: "| " + " | ".join(str(c).ljust(w[i]) for i, c in enumerate(r)) + " |"   # noqa: E731
+    line = lambda r: "| " + " | ".join(str(c).ljust(w[i]) for i, c in enumerate(r)) + " |"  # noqa: E731
     return "\n".join([line(header), "|" + "|".join("-" * (x + 2) for x in w) + "|"] + [line(r) for r in rows])

@@ -7,6 +7,7 @@ four terminal guards, the bottom switch, event rates) and ``minimal_slip.py`` (o
 nothing else) on the same inputs at the same rtol, both batched on all cores; the ratio
 is the price of the general machinery.  Issue target: within 2x.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,12 +31,20 @@ def main() -> None:
         S, U = m.sample_inputs(a.n, np.random.default_rng(1))
         b = m.step_batch(S, U)
         ok = b.ok
-        S, U = np.ascontiguousarray(S[ok]), np.ascontiguousarray(U[ok])    # both on jumps that succeed
+        S, U = np.ascontiguousarray(S[ok]), np.ascontiguousarray(U[ok])  # both on jumps that succeed
         t_lib = best_time(lambda: m.step_batch(S, U)) / len(S)
         t_min = best_time(lambda: jumps(S, U, p.M, p.ell0, p.k, p.g, rtol, 1e-12)) / len(S)
         diff = np.max(np.abs(m.step_batch(S, U).values("apex") - jumps(S, U, p.M, p.ell0, p.k, p.g, rtol, 1e-12)))
-        rows.append([f"{rtol:g}", len(S), f"{t_lib * 1e6:.2f} µs", f"{t_min * 1e6:.2f} µs", f"{t_lib / t_min:.2f}",
-                     f"{diff:.1e}"])
+        rows.append(
+            [
+                f"{rtol:g}",
+                len(S),
+                f"{t_lib * 1e6:.2f} µs",
+                f"{t_min * 1e6:.2f} µs",
+                f"{t_lib / t_min:.2f}",
+                f"{diff:.1e}",
+            ]
+        )
     print(f"Passive SLIP jump: library driver vs minimal hand-written kernel, γ = {a.gamma:g} — {machine()}")
     print(table(rows, ["rtol", "jumps", "AslipExactMap(none)", "minimal kernel", "ratio", "max |Δ apex|"]))
 

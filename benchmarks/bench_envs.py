@@ -17,6 +17,7 @@ environment (``ActiveSlipEnv.step``), their ratio, and the bare ``step_batch`` c
 same states (the floor the vector env adds its bookkeeping to).  Issue target: >= 50,000
 strides/s for the vector env on this machine.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,8 +33,9 @@ from slipkit.envs import ActiveSlipEnv, ActiveSlipVectorEnv
 
 def _hold(env_map, obs: np.ndarray) -> np.ndarray:
     th = symmetric_touchdown_angle(env_map, np.column_stack([np.zeros(len(obs)), obs[:, 0], obs[:, 1]]))
-    return np.column_stack([np.clip(th.filled(math.radians(100.0)), math.pi / 2, 3 * math.pi / 4),
-                            np.zeros(len(obs)), np.zeros(len(obs))])
+    return np.column_stack(
+        [np.clip(th.filled(math.radians(100.0)), math.pi / 2, 3 * math.pi / 4), np.zeros(len(obs)), np.zeros(len(obs))]
+    )
 
 
 def run_vector(n: int, policy: str, n_steps: int, seed: int = 0) -> tuple[float, int, float]:
@@ -57,7 +59,7 @@ def run_vector(n: int, policy: str, n_steps: int, seed: int = 0) -> tuple[float,
         t_map += time.perf_counter() - t0
         if policy == "hold":
             reset = ~jumping
-            if reset.any():                 # rows that restarted this step: their new apex needs a new angle
+            if reset.any():  # rows that restarted this step: their new apex needs a new angle
                 A[reset] = _hold(env.map, obs[reset])
         else:
             A = rng.uniform(lo, hi, (n, 3))
@@ -92,7 +94,7 @@ def main() -> None:
     args = ap.parse_args()
     print(machine())
     ActiveSlipVectorEnv(64).reset(seed=0)
-    run_vector(64, "hold", 2)                                   # compile / load the kernels
+    run_vector(64, "hold", 2)  # compile / load the kernels
     rows = []
     for policy in ("hold", "random"):
         ts, ns = run_single(policy, args.single)
@@ -105,10 +107,20 @@ def main() -> None:
             floor = [s / m for _, s, m in runs]
             i = int(np.argsort(rates)[1])
             t, s, _ = runs[i]
-            rows.append([policy, f"vector n={n}", f"{s}", f"{t:.3f}", f"{rates[i]:,.0f}", f"{rates[i] / single:.1f}",
-                         f"{float(np.median(floor)):,.0f}"])
-    print(table(rows, ["policy", "env", "strides", "time [s]", "strides/s", "x single loop",
-                       "bare step_batch strides/s"]))
+            rows.append(
+                [
+                    policy,
+                    f"vector n={n}",
+                    f"{s}",
+                    f"{t:.3f}",
+                    f"{rates[i]:,.0f}",
+                    f"{rates[i] / single:.1f}",
+                    f"{float(np.median(floor)):,.0f}",
+                ]
+            )
+    print(
+        table(rows, ["policy", "env", "strides", "time [s]", "strides/s", "x single loop", "bare step_batch strides/s"])
+    )
     print("target: >= 50,000 strides/s (vector env, active SLIP, exact map); the machine may be shared: medians of 3")
 
 

@@ -7,6 +7,7 @@ scalar ``step`` and a one-row ``step_batch`` through the public API, and their
 overhead over the kernel.  Issue targets: scalar <= 5 µs, one-row batch <= 15 µs over
 the kernel.  Timings are the best of 5 repeats of ``--reps`` calls.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -49,34 +50,69 @@ def main() -> None:
     cases = []
     m = AslipExactMap(p)
     out1 = AOUT.new(1)
-    cases.append(("AslipExactMap (PFL)", m,
-                  lambda: KX.stride_one(*apex, *ctl, m._P, m._act, m._sat, m.fast, m.track_work, m.rtol, m.atol,
-                                        m._nz, 0, out1),
-                  lambda: KX.stride_rows(S1, U1, seeds, m._P, m._act, m._sat, m.fast, m.track_work, m.rtol, m.atol,
-                                         m._nz, out1), apex, ctl))
+    cases.append(
+        (
+            "AslipExactMap (PFL)",
+            m,
+            lambda: KX.stride_one(
+                *apex, *ctl, m._P, m._act, m._sat, m.fast, m.track_work, m.rtol, m.atol, m._nz, 0, out1
+            ),
+            lambda: KX.stride_rows(
+                S1, U1, seeds, m._P, m._act, m._sat, m.fast, m.track_work, m.rtol, m.atol, m._nz, out1
+            ),
+            apex,
+            ctl,
+        )
+    )
     ma = AslipApproxMap(p, method="improved")
-    cases.append(("AslipApproxMap (improved)", ma,
-                  lambda: KA.approx_one(*apex, *ctl, ma._P, ma._m, ma._only, out1),
-                  lambda: KA.approx_rows(S1, U1, ma._P, ma._m, ma._only, out1), apex, ctl))
+    cases.append(
+        (
+            "AslipApproxMap (improved)",
+            ma,
+            lambda: KA.approx_one(*apex, *ctl, ma._P, ma._m, ma._only, out1),
+            lambda: KA.approx_rows(S1, U1, ma._P, ma._m, ma._only, out1),
+            apex,
+            ctl,
+        )
+    )
     out2 = SOUT.new(1)
     y1, th1 = np.array([0.6]), np.array([math.radians(24)])
     for label, ms in (("ScmExactMap", ScmExactMap()), ("ScmApproxMap", ScmApproxMap())):
-        cases.append((label, ms,
-                      (lambda ms=ms: KS.stride_one(0.6, math.radians(24), ms._P, ms._method, ms._newton, ms.rtol,
-                                                   ms.atol, out2)),
-                      (lambda ms=ms: KS.stride_rows(y1, th1, ms._P, ms._method, ms._newton, ms.rtol, ms.atol, out2)),
-                      0.6, math.radians(24)))
+        cases.append(
+            (
+                label,
+                ms,
+                (
+                    lambda ms=ms: KS.stride_one(
+                        0.6, math.radians(24), ms._P, ms._method, ms._newton, ms.rtol, ms.atol, out2
+                    )
+                ),
+                (lambda ms=ms: KS.stride_rows(y1, th1, ms._P, ms._method, ms._newton, ms.rtol, ms.atol, out2)),
+                0.6,
+                math.radians(24),
+            )
+        )
     for label, mp, k_one, k_rows, s, u in cases:
         t_k1 = per_call(k_one, reps)
         t_kr = per_call(k_rows, reps)
         t_s = per_call(lambda: mp.step(s, u), reps)
         sb, ub = (np.array([s]), np.array([u])) if np.ndim(s) else (np.array([s]), np.array([u]))
         t_b = per_call(lambda: mp.step_batch(sb, ub), reps)
-        rows.append([label, f"{t_k1 * 1e6:.2f}", f"{t_s * 1e6:.2f}", f"{(t_s - t_k1) * 1e6:.2f}",
-                     f"{t_kr * 1e6:.2f}", f"{t_b * 1e6:.2f}", f"{(t_b - t_kr) * 1e6:.2f}"])
+        rows.append(
+            [
+                label,
+                f"{t_k1 * 1e6:.2f}",
+                f"{t_s * 1e6:.2f}",
+                f"{(t_s - t_k1) * 1e6:.2f}",
+                f"{t_kr * 1e6:.2f}",
+                f"{t_b * 1e6:.2f}",
+                f"{(t_b - t_kr) * 1e6:.2f}",
+            ]
+        )
     print(f"Call-path overhead (µs per call) — {machine()}")
-    print(table(rows, ["map", "kernel (scalar)", "step()", "overhead", "kernel (1 row)", "step_batch(1 row)",
-                       "overhead"]))
+    print(
+        table(rows, ["map", "kernel (scalar)", "step()", "overhead", "kernel (1 row)", "step_batch(1 row)", "overhead"])
+    )
     print("\ntargets: step() overhead <= 5 µs, one-row step_batch overhead <= 15 µs")
 
 

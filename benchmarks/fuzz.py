@@ -29,6 +29,7 @@ this script):
 Prints a table of counts per map and option (the goal is 0 in every failure column),
 then the first example of each failure kind.  Exit code 1 if any failure was found.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,16 +43,31 @@ import numpy as np  # noqa: E402
 from _common import machine, table  # noqa: E402  (also puts tests/ on sys.path)
 from test_fuzz import CONFIGS, FAILURE_KINDS, FuzzReport, fuzz_batch, make_map, params_for, rows_for  # noqa: E402
 
-HEADER = ["map", "rows", "OK", "exception", "silent exc.", "bad status", "OK-nonfinite", "OK-impossible",
-          "OK-inconsistent", "NaN-unmasked", "batch≠scalar", "nondeterministic", "thread mismatch", "s"]
+HEADER = [
+    "map",
+    "rows",
+    "OK",
+    "exception",
+    "silent exc.",
+    "bad status",
+    "OK-nonfinite",
+    "OK-impossible",
+    "OK-inconsistent",
+    "NaN-unmasked",
+    "batch≠scalar",
+    "nondeterministic",
+    "thread mismatch",
+    "s",
+]
 
 
-def fuzz_config(name: str, rows: int, seed: int, batch: int, scalar: int, recheck: int,
-                scans: int) -> tuple[FuzzReport, dict]:
+def fuzz_config(
+    name: str, rows: int, seed: int, batch: int, scalar: int, recheck: int, scans: int
+) -> tuple[FuzzReport, dict]:
     model, _ = CONFIGS[name]
     total = FuzzReport()
     meta = dict(scalar_checked=0, rechecked=0, batches=0, scans=0, dry=0)
-    tag = zlib.crc32(name.encode())           # a stable per-map stream (str hash() is salted per process)
+    tag = zlib.crc32(name.encode())  # a stable per-map stream (str hash() is salted per process)
     k = 0
     done = 0
     while done < rows:
@@ -61,7 +77,7 @@ def fuzz_config(name: str, rows: int, seed: int, batch: int, scalar: int, rechec
         k += 1
         p = None if defaults else params_for(model, rng)
         if not defaults and p is None:
-            continue                      # the drawn parameters were rejected (ParameterError): draw again
+            continue  # the drawn parameters were rejected (ParameterError): draw again
         try:
             m = make_map(name, p)
         except (ValueError, TypeError):
@@ -72,8 +88,16 @@ def fuzz_config(name: str, rows: int, seed: int, batch: int, scalar: int, rechec
         # scan budget; 4 scans in a row that find no raising row (failures of another kind, e.g. the
         # sensor-noise map's by-design batch != scalar) stop the scans of failing batches for this map
         # (a failure of a kind that kernel-exception debris leaves, SERIOUS_KINDS, is always scanned)
-        rep = fuzz_batch(m, S, U, rng=rng, scalar_rows=scalar, determinism=again, threads=again,
-                         scan=True if meta["scans"] < scans and meta["dry"] < 4 else "serious")
+        rep = fuzz_batch(
+            m,
+            S,
+            U,
+            rng=rng,
+            scalar_rows=scalar,
+            determinism=again,
+            threads=again,
+            scan=True if meta["scans"] < scans and meta["dry"] < 4 else "serious",
+        )
         meta["scans"] += int(rep.scanned)
         if rep.scanned:
             meta["dry"] = 0 if rep.culprits else meta["dry"] + 1
@@ -87,20 +111,29 @@ def fuzz_config(name: str, rows: int, seed: int, batch: int, scalar: int, rechec
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--rows", type=int, default=10 ** 6, help="rows per map and option (default 10^6)")
+    ap.add_argument("--rows", type=int, default=10**6, help="rows per map and option (default 10^6)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the parameter and row draws")
     ap.add_argument("--quick", action="store_true", help="20,000 rows per map and option")
     ap.add_argument("--batch", type=int, default=4096, help="rows per batch")
     ap.add_argument("--scalar", type=int, default=8, help="rows per batch re-run one by one")
-    ap.add_argument("--recheck", type=int, default=16,
-                    help="batches per map run again and with 1 thread, spread evenly (0: none)")
-    ap.add_argument("--scans", type=int, default=24,
-                    help="batches per map with failures whose rows are re-run one by one to find the rows that "
-                         "raise inside a normal-looking batch (silent exceptions); a batch that raises is always "
-                         "scanned")
+    ap.add_argument(
+        "--recheck", type=int, default=16, help="batches per map run again and with 1 thread, spread evenly (0: none)"
+    )
+    ap.add_argument(
+        "--scans",
+        type=int,
+        default=24,
+        help="batches per map with failures whose rows are re-run one by one to find the rows that "
+        "raise inside a normal-looking batch (silent exceptions); a batch that raises is always "
+        "scanned",
+    )
     ap.add_argument("--only", nargs="*", default=None, help="map/option names (default: all)")
-    ap.add_argument("--exact-hopper-rows", type=int, default=20_000,
-                    help="rows per exact hopper map and option (~1 ms per jump; default 20,000)")
+    ap.add_argument(
+        "--exact-hopper-rows",
+        type=int,
+        default=20_000,
+        help="rows per exact hopper map and option (~1 ms per jump; default 20,000)",
+    )
     args = ap.parse_args(argv)
     if args.rows < 1 or args.batch < 1 or args.scalar < 0 or args.recheck < 0:
         ap.error("--rows and --batch must be >= 1, --scalar and --recheck >= 0")
@@ -109,8 +142,10 @@ def main(argv=None) -> int:
     unknown = [n for n in names if n not in CONFIGS]
     if unknown:
         ap.error(f"unknown map/option {unknown}; known: {sorted(CONFIGS)}")
-    print(f"# slipkit fuzz: {rows} rows per map and option, seed {args.seed}, batches of {args.batch}, "
-          f"{args.scalar} scalar re-runs per batch, determinism/thread re-check of {args.recheck} batches per map")
+    print(
+        f"# slipkit fuzz: {rows} rows per map and option, seed {args.seed}, batches of {args.batch}, "
+        f"{args.scalar} scalar re-runs per batch, determinism/thread re-check of {args.recheck} batches per map"
+    )
     print(f"# {machine()}")
     out, details = [], []
     t_all = time.perf_counter()
@@ -120,18 +155,30 @@ def main(argv=None) -> int:
         rep, meta = fuzz_config(name, n_rows, args.seed, args.batch, args.scalar, args.recheck, args.scans)
         dt = time.perf_counter() - t0
         c = rep.counts
-        out.append([name, rep.rows, rep.ok] + [c[k] for k in FAILURE_KINDS[:7]] +
-                   [f"{c['batch_scalar']}/{meta['scalar_checked']}", f"{c['nondeterministic']}/{meta['rechecked']}",
-                    f"{c['threads']}/{meta['rechecked']}", f"{dt:.0f}"])
-        print(f"  {name}: {rep.rows} rows in {dt:.1f} s, " +
-              (", ".join(f"{k} {c[k]}" for k in FAILURE_KINDS if c[k]) or "clean"), flush=True)
+        out.append(
+            [name, rep.rows, rep.ok]
+            + [c[k] for k in FAILURE_KINDS[:7]]
+            + [
+                f"{c['batch_scalar']}/{meta['scalar_checked']}",
+                f"{c['nondeterministic']}/{meta['rechecked']}",
+                f"{c['threads']}/{meta['rechecked']}",
+                f"{dt:.0f}",
+            ]
+        )
+        print(
+            f"  {name}: {rep.rows} rows in {dt:.1f} s, "
+            + (", ".join(f"{k} {c[k]}" for k in FAILURE_KINDS if c[k]) or "clean"),
+            flush=True,
+        )
         for kind in FAILURE_KINDS:
             for e in rep.examples.get(kind, [])[:1]:
                 details.append(f"- {name} / {kind}: {e}")
     print()
     print(table(out, HEADER))
-    print(f"\nbatch≠scalar: failures / rows re-run; nondeterministic, thread mismatch: failures / batches re-run; "
-          f"total {time.perf_counter() - t_all:.0f} s")
+    print(
+        f"\nbatch≠scalar: failures / rows re-run; nondeterministic, thread mismatch: failures / batches re-run; "
+        f"total {time.perf_counter() - t_all:.0f} s"
+    )
     if details:
         print("\nfirst example of each failure kind:")
         print("\n".join(details))

@@ -5,6 +5,7 @@ Four states (ℓ, ℓ̇, θ, θ̇), one guard (take-off, ℓ = ℓ0 upward), the
 outputs but the next apex.  This is what a careful user would write by hand for one
 case; ``bench_driver.py`` compares the library's passive map with it at the same rtol.
 """
+
 from __future__ import annotations
 
 import math
@@ -41,8 +42,9 @@ def jump(x, y, dx, th, M, ell0, k, g, rtol, atol):
     xr = ell0 * math.cos(th)
     z0 = np.array([ell0, (xr * dx + y_td * dy) / ell0, th, (xr * dy - y_td * dx) / (ell0 * ell0)])
     w = math.sqrt(k / M)
-    code, t, z, ev, ns, hn = _INT.integrate(1, _DIRS, 0.0, z0, 8.0 * math.pi / w, (M, ell0, k, g), rtol, atol,
-                                            0.2 / w, 100000)
+    code, t, z, ev, ns, hn = _INT.integrate(
+        1, _DIRS, 0.0, z0, 8.0 * math.pi / w, (M, ell0, k, g), rtol, atol, 0.2 / w, 100000
+    )
     c, s = math.cos(z[2]), math.sin(z[2])
     vx = z[1] * c - z[0] * z[3] * s
     vy = z[1] * s + z[0] * z[3] * c

@@ -24,6 +24,7 @@ window after the first agree with the second window's to ``DRIFT_TOL``); memory 
 and with ``--tracemalloc`` the traced Python heap, after the second window grow by less than
 ``RSS_TOL_MB`` / ``PY_TOL_MB``).  Prints a table per window and the rate over the first 10^4 hops.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -61,6 +62,7 @@ def rss_mb() -> float:
     except OSError:
         pass
     import resource
+
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
@@ -85,12 +87,20 @@ class Soak:
             gc.collect()
             now = time.perf_counter()
             lo = (k - 1) // self.window * self.window
-            e = np.abs(self.err[lo:k])          # NaN at failed hops (counted apart)
+            e = np.abs(self.err[lo:k])  # NaN at failed hops (counted apart)
             e = e[np.isfinite(e)] if np.isfinite(e).any() else np.array([np.nan])
-            self.rows.append(dict(hops=k, seconds=now - self.t_last, rate=(k - lo) / (now - self.t_last),
-                                  mean=float(e.mean()), max=float(e.max()), rss=rss_mb(),
-                                  py=tracemalloc.get_traced_memory()[0] / 2 ** 20 if tracemalloc.is_tracing() else
-                                  float("nan"), failures=len(self.failures)))
+            self.rows.append(
+                dict(
+                    hops=k,
+                    seconds=now - self.t_last,
+                    rate=(k - lo) / (now - self.t_last),
+                    mean=float(e.mean()),
+                    max=float(e.max()),
+                    rss=rss_mb(),
+                    py=tracemalloc.get_traced_memory()[0] / 2**20 if tracemalloc.is_tracing() else float("nan"),
+                    failures=len(self.failures),
+                )
+            )
             self.t_last = now
 
     def verdict(self) -> list[str]:
@@ -112,10 +122,23 @@ class Soak:
         return bad
 
     def table(self, units: str) -> str:
-        rows = [[r["hops"], f"{r['seconds']:.1f}", f"{r['rate']:.0f}", f"{r['mean']:.3e}", f"{r['max']:.3e}",
-                 f"{r['rss']:.1f}", "-" if math.isnan(r["py"]) else f"{r['py']:.2f}", r["failures"]] for r in self.rows]
-        return table(rows, ["hops", "s", "hops/s", f"mean |err| [{units}]", f"max |err| [{units}]", "RSS MB",
-                            "py heap MB", "failed"])
+        rows = [
+            [
+                r["hops"],
+                f"{r['seconds']:.1f}",
+                f"{r['rate']:.0f}",
+                f"{r['mean']:.3e}",
+                f"{r['max']:.3e}",
+                f"{r['rss']:.1f}",
+                "-" if math.isnan(r["py"]) else f"{r['py']:.2f}",
+                r["failures"],
+            ]
+            for r in self.rows
+        ]
+        return table(
+            rows,
+            ["hops", "s", "hops/s", f"mean |err| [{units}]", f"max |err| [{units}]", "RSS MB", "py heap MB", "failed"],
+        )
 
 
 def soak_scm(hops: int, window: int) -> Soak:
@@ -143,6 +166,7 @@ def aslip_fixed_point(m: AslipExactMap, z: np.ndarray):
     def res(u):
         st = m.step((0.0, z[0], z[1]), u)
         return (np.array(st.apex)[1:] - z) if st.ok else np.array([1.0, 1.0])
+
     best = None
     for th in np.radians([95.0, 100.0, 105.0, 110.0]):
         for l1 in (-0.03, 0.0, 0.03):
@@ -162,12 +186,15 @@ def soak_aslip(hops: int, window: int, saturation: bool) -> tuple[Soak, str]:
     zs = np.array([1.3, 2.0])
     u_s, A, B, lo, hi = aslip_fixed_point(plant, zs)
     Bp = np.linalg.pinv(B)
-    info = (f"fixed point z* = (y, ẋ) = ({zs[0]:g} m, {zs[1]:g} m/s), "
-            f"u* = (θ_TD {math.degrees(u_s[0]):.4f}°, ℓ_c1 {u_s[1]:.6f} m, ℓ_c2 {u_s[2]:.6f} m); "
-            f"open-loop eig(A) = {', '.join(f'{e:.4f}' for e in np.linalg.eigvals(A))}; "
-            f"gain B⁺ = {np.array2string(Bp, precision=4, separator=', ').replace(chr(10), '')}")
-    s = Soak(f"active SLIP, linearised dead-beat on AslipExactMap({'saturation=True' if saturation else ''})",
-             hops, window)
+    info = (
+        f"fixed point z* = (y, ẋ) = ({zs[0]:g} m, {zs[1]:g} m/s), "
+        f"u* = (θ_TD {math.degrees(u_s[0]):.4f}°, ℓ_c1 {u_s[1]:.6f} m, ℓ_c2 {u_s[2]:.6f} m); "
+        f"open-loop eig(A) = {', '.join(f'{e:.4f}' for e in np.linalg.eigvals(A))}; "
+        f"gain B⁺ = {np.array2string(Bp, precision=4, separator=', ').replace(chr(10), '')}"
+    )
+    s = Soak(
+        f"active SLIP, linearised dead-beat on AslipExactMap({'saturation=True' if saturation else ''})", hops, window
+    )
     start = np.array([0.0, zs[0], zs[1]])
     z = start.copy()
     amp = np.array([0.05, 0.1])
@@ -192,8 +219,11 @@ def main(argv=None) -> int:
     ap.add_argument("--window", type=int, default=10_000, help="hops per check window (default 10^4)")
     ap.add_argument("--only", choices=["scm", "aslip"], default=None, help="run one loop only")
     ap.add_argument("--saturation", action="store_true", help="active SLIP plant with actuator limits")
-    ap.add_argument("--tracemalloc", action="store_true",
-                    help="also trace the Python heap (tracemalloc; slows the SCM loop about 2x)")
+    ap.add_argument(
+        "--tracemalloc",
+        action="store_true",
+        help="also trace the Python heap (tracemalloc; slows the SCM loop about 2x)",
+    )
     args = ap.parse_args(argv)
     if args.hops < 1 or args.window < 1:
         ap.error("--hops and --window must be >= 1")
@@ -216,8 +246,10 @@ def main(argv=None) -> int:
         if info:
             print(info)
         print(s.table("m" if key == "scm" else "ℓ0, ℓ0/τ"))
-        print(f"rate over the first {min(10_000, args.hops)} hops: {s.rate_1e4:.0f} hops/s"
-              + (" (with tracemalloc on)" if tracemalloc.is_tracing() else ""))
+        print(
+            f"rate over the first {min(10_000, args.hops)} hops: {s.rate_1e4:.0f} hops/s"
+            + (" (with tracemalloc on)" if tracemalloc.is_tracing() else "")
+        )
         bad = s.verdict()
         print("verdict: " + ("; ".join(bad) if bad else "no failure, no drift, memory flat"))
         bad_all += bad

@@ -23,9 +23,10 @@ slipkit.scm           SLIP-SCM model, maps and studies
 slipkit.aslip         active SLIP model, maps and studies (flat ground and terrain, footholds)
 slipkit.hopper        planar hopper with leg mass and body inertia (Sec. VI-D)
 """
+
 from ._numba_cache import configure as _configure_numba_cache
 
-_configure_numba_cache()          # before any kernel module is imported (see slipkit/_numba_cache.py)
+_configure_numba_cache()  # before any kernel module is imported (see slipkit/_numba_cache.py)
 
 from ._version import __version__  # noqa: E402
 from .aslip import AslipApproxMap, AslipExactMap, AslipParams  # noqa: E402
@@ -33,5 +34,15 @@ from .errors import ParameterError, ParameterTypeError  # noqa: E402
 from .maps import StepStatus  # noqa: E402
 from .scm import ScmApproxMap, ScmExactMap, ScmParams  # noqa: E402
 
-__all__ = ["__version__", "ParameterError", "ParameterTypeError", "StepStatus",
-           "ScmParams", "ScmExactMap", "ScmApproxMap", "AslipParams", "AslipExactMap", "AslipApproxMap"]
+__all__ = [
+    "__version__",
+    "ParameterError",
+    "ParameterTypeError",
+    "StepStatus",
+    "ScmParams",
+    "ScmExactMap",
+    "ScmApproxMap",
+    "AslipParams",
+    "AslipExactMap",
+    "AslipApproxMap",
+]

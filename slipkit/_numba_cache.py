@@ -9,6 +9,7 @@ change to any kernel starts a fresh cache.  A user's own ``NUMBA_CACHE_DIR``
 is respected.  The folder is ``$XDG_CACHE_HOME/slipkit`` (default ``~/.cache``),
 outside the source tree and out of git.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -24,6 +25,7 @@ SHARED_KERNEL_FILES = ("status.py", "outputs.py", "control/_kernels.py")
 def kernel_files() -> list[Path]:
     """The shared machinery's kernel files plus every model's declared ones (``model.py``)."""
     from .models import declared_kernel_files  # reads model.py sources: imports no model package
+
     root = Path(__file__).resolve().parent
     files = sorted(f for d in SHARED_KERNEL_DIRS for f in (root / d).glob("*.py"))
     files += [root / f for f in SHARED_KERNEL_FILES]
@@ -45,11 +47,12 @@ def configure() -> None:
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
     import numba
+
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "slipkit"
     folder = base / f"numba-{kernel_hash()}"
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError:
-        return                     # read-only home: numba's default (next to the sources) applies
+        return  # read-only home: numba's default (next to the sources) applies
     # numba.config's settings are set at run time from the environment: invisible to the type checker
     numba.config.CACHE_DIR = str(folder)  # type: ignore[attr-defined]

@@ -4,6 +4,7 @@ Run it on any map, ours or a user's: it checks determinism, batch == scalar,
 finite outputs where defined, typed statuses, ``ParameterError`` on bad input
 and, for maps with a scalar state, a fixed-point round trip.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -64,8 +65,9 @@ def check_return_map(map_: ReturnMap, n: int = 64, seed: int = 0) -> dict[str, A
         lo, hi = float(np.min(states)), float(np.max(states))
         for fp in scalar_fixed_points(map_, controls[0], lo, hi + (hi - lo), n=200):
             back = map_.step(fp.state, controls[0])
-            assert back.ok and abs(float(back.state) - fp.state) <= 1e-9 * max(1.0, abs(fp.state)), \
+            assert back.ok and abs(float(back.state) - fp.state) <= 1e-9 * max(1.0, abs(fp.state)), (
                 f"fixed point {fp.state} does not map onto itself"
+            )
             fixed_point = fp.state
     bad = np.array(states[0], dtype=float, copy=True)
     bad.flat[-1] = np.nan

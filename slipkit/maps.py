@@ -20,6 +20,7 @@ Implementer's contract (subclass :class:`ReturnMap`):
    Neither is ever a NaN: a failed scalar step reports ``None`` for the
    quantities it could not compute, a failed batch row is masked.
 """
+
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
@@ -31,9 +32,24 @@ from .errors import ParameterError, ParameterTypeError
 from .outputs import Step, StepBatch, masked
 from .status import StepStatus
 
-__all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian",
-           "SupportsTracking", "TrackingMap", "TerrainTrackingMap", "LegParams", "SupportsCompiledPlanning",
-           "register_map", "registry", "check_return_map", "masked"]
+__all__ = [
+    "StepStatus",
+    "Step",
+    "StepBatch",
+    "ReturnMap",
+    "KernelMap",
+    "as_rows",
+    "SupportsJacobian",
+    "SupportsTracking",
+    "TrackingMap",
+    "TerrainTrackingMap",
+    "LegParams",
+    "SupportsCompiledPlanning",
+    "register_map",
+    "registry",
+    "check_return_map",
+    "masked",
+]
 
 
 class ReturnMap(ABC):
@@ -332,24 +348,62 @@ class SupportsCompiledPlanning(Protocol):
       the in-stance ℓ_c2 update of Sec. VI-A (J in %, never worse than the planned ℓ_c2).
     """
 
-    def apex_residuals(self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0,
-                       margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]: ...
+    def apex_residuals(
+        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]: ...
 
-    def solve_apex(self, starts: np.ndarray, levels: np.ndarray, apex: Any, target: Any, ground: float,
-                   margin: float, box: tuple[np.ndarray, np.ndarray], n_starts: int, max_iter: int, ftol: float,
-                   atol: float, reach: float) -> tuple[np.ndarray, float, bool]: ...
+    def solve_apex(
+        self,
+        starts: np.ndarray,
+        levels: np.ndarray,
+        apex: Any,
+        target: Any,
+        ground: float,
+        margin: float,
+        box: tuple[np.ndarray, np.ndarray],
+        n_starts: int,
+        max_iter: int,
+        ftol: float,
+        atol: float,
+        reach: float,
+    ) -> tuple[np.ndarray, float, bool]: ...
 
-    def sequence_residuals(self, apex: Any, U: np.ndarray, horizon: int, terrain: Any, footholds: np.ndarray,
-                           j_prev: int, skip: bool, y_des: float, w_y: float,
-                           w_xd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+    def sequence_residuals(
+        self,
+        apex: Any,
+        U: np.ndarray,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
-    def solve_sequence(self, u0: np.ndarray, c0: float, apex: Any, horizon: int, terrain: Any,
-                       footholds: np.ndarray, j_prev: int, skip: bool, y_des: float, w_y: float, w_xd: float,
-                       box: tuple[np.ndarray, np.ndarray], max_iter: int, ftol: float,
-                       atol: float) -> tuple[np.ndarray, float, int]: ...
+    def solve_sequence(
+        self,
+        u0: np.ndarray,
+        c0: float,
+        apex: Any,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+        box: tuple[np.ndarray, np.ndarray],
+        max_iter: int,
+        ftol: float,
+        atol: float,
+    ) -> tuple[np.ndarray, float, int]: ...
 
-    def stance_lc2(self, apex: Any, control: Any, ground: float, target: Any, n_scan: int,
-                   iters: int) -> tuple[float, float, float]: ...
+    def stance_lc2(
+        self, apex: Any, control: Any, ground: float, target: Any, n_scan: int, iters: int
+    ) -> tuple[float, float, float]: ...
 
 
 _REGISTRY: dict[str, type[ReturnMap]] = {}
@@ -366,6 +420,7 @@ def register_map(cls: type[ReturnMap]) -> type[ReturnMap]:
 def registry() -> dict[str, type[ReturnMap]]:
     """All registered maps by id (the maps every model package declares in its ``model.py``)."""
     from .models import model_specs
+
     for spec in model_specs():
         for cls in spec.map_classes():
             register_map(cls)
@@ -376,5 +431,6 @@ def __getattr__(name: str) -> Any:
     # check_return_map lives in slipkit.conformance (it uses slipkit.analysis, which uses this module)
     if name == "check_return_map":
         from .conformance import check_return_map
+
         return check_return_map
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

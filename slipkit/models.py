@@ -9,6 +9,7 @@ From the declarations come the map registry (:func:`slipkit.maps.registry`), the
 study list (:func:`slipkit.studies.studies`) and the numba cache key.  A new model
 is a new folder with a ``model.py``: no shared file changes.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -119,6 +120,7 @@ def declared_kernel_files() -> list[Path]:
     is a literal, so it is read from the syntax tree instead.
     """
     import ast
+
     files: list[Path] = []
     for name in discover():
         path = _ROOT / name / "model.py"

@@ -27,6 +27,7 @@ them in, so that type checkers see real classes (fields read as ``Any``)::
 Every output row starts as ``StepStatus.NOT_COMPUTED`` (:meth:`OutputSpec.new`),
 so a row that a kernel did not finish can never read as OK.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -46,8 +47,9 @@ N_CODES = 256
 _STATUS = {int(s): s for s in StepStatus}
 _NUMERICAL_UNDEFINED = (StepStatus.NOT_COMPUTED, StepStatus.NONFINITE)
 #: a kernel's execution plan of one (status, disabled options, flags) key (see :meth:`OutputSpec._plan`)
-_Plan = tuple[dict[str, Any], tuple[tuple[str, int], ...], tuple[tuple[str, int], ...],
-              tuple[tuple[str, int, int, Any], ...]]
+_Plan = tuple[
+    dict[str, Any], tuple[tuple[str, int], ...], tuple[tuple[str, int], ...], tuple[tuple[str, int, int, Any], ...]
+]
 _StepT = TypeVar("_StepT", bound="Step")
 _BatchT = TypeVar("_BatchT", bound="StepBatch")
 
@@ -103,8 +105,11 @@ def masked(values: np.ndarray, ok: np.ndarray) -> np.ma.MaskedArray:
     ok : ndarray of bool
         Where the value is defined (one per row; broadcast over a vector field's columns).
     """
-    m = ok if values.ndim == ok.ndim else np.broadcast_to(ok.reshape(ok.shape + (1,) * (values.ndim - ok.ndim)),
-                                                         values.shape)
+    m = (
+        ok
+        if values.ndim == ok.ndim
+        else np.broadcast_to(ok.reshape(ok.shape + (1,) * (values.ndim - ok.ndim)), values.shape)
+    )
     data = np.where(m, values, 0.0) if values.dtype.kind == "f" else values
     return np.ma.MaskedArray(data, mask=~m)
 
@@ -218,7 +223,7 @@ class StepBatch:
         i : int
             Row index.
         """
-        step = self.spec.make_step(self.spec.step_cls, self.data[i:i + 1], self.disabled)
+        step = self.spec.make_step(self.spec.step_cls, self.data[i : i + 1], self.disabled)
         out = {n: getattr(step, n) for n in self.spec.names}
         for n, v in out.items():
             if isinstance(v, tuple):
@@ -255,9 +260,10 @@ class OutputSpec:
         for f in self.fields:
             if f.requires is not None and (f.requires not in self.by_name or self.by_name[f.requires].kind != "b"):
                 raise ValueError(f"{model}: field {f.name!r} requires {f.requires!r}, which is not a bool field")
-        self.dtype = np.dtype([("status", np.int64)]
-                              + [(f.name, np.float64, (f.size,)) if f.size > 1 else (f.name, np.float64)
-                                 for f in self.fields])
+        self.dtype = np.dtype(
+            [("status", np.int64)]
+            + [(f.name, np.float64, (f.size,)) if f.size > 1 else (f.name, np.float64) for f in self.fields]
+        )
         self.names = tuple(f.name for f in self.fields if not f.hidden)
         self._lut: dict[str, np.ndarray] = {}
         for f in self.fields:
@@ -267,7 +273,7 @@ class OutputSpec:
             self._lut[f.name] = lut
         # flat float64 offsets of each field (the record viewed as float64; status is column 0)
         offsets = self.dtype.fields
-        assert offsets is not None                      # a structured dtype
+        assert offsets is not None  # a structured dtype
         self._offset = {f.name: offsets[f.name][1] // 8 for f in self.fields}
         self._plans: dict[tuple[int, frozenset[str], tuple[bool, ...]], _Plan] = {}
         self._flag_offsets = tuple(self._offset[f.name] for f in self.fields if f.kind == "b")
@@ -296,8 +302,7 @@ class OutputSpec:
         return d
 
     def _attributes_doc(self) -> str:
-        return "\n\nAttributes\n----------\n" + "\n".join(
-            f"{f.name}\n    {f.doc}" for f in self.fields if not f.hidden)
+        return "\n\nAttributes\n----------\n" + "\n".join(f"{f.name}\n    {f.doc}" for f in self.fields if not f.hidden)
 
     def step_type(self, cls: type[_StepT]) -> type[_StepT]:
         """Class decorator: make ``cls`` (a bare subclass of :class:`Step`) the scalar result dataclass.
@@ -334,8 +339,7 @@ class OutputSpec:
         if not issubclass(cls, StepBatch) or cls.__dict__.get("__slots__") != ():
             raise TypeError(f"{self.model}: {cls.__name__} must subclass StepBatch and set __slots__ = ()")
         cls.spec = self
-        cls.__doc__ = ((cls.__doc__ or "") + "  Every field is a masked array, (N,) or (N, n)."
-                       + self._attributes_doc())
+        cls.__doc__ = (cls.__doc__ or "") + "  Every field is a masked array, (N,) or (N, n)." + self._attributes_doc()
         cls.__module__ = "slipkit"
         self.batch_cls = cls
         return cls
@@ -392,8 +396,9 @@ class OutputSpec:
         """Zero a scratch record (status NOT_COMPUTED)."""
         flat[:] = self._blank_flat
 
-    def step_from_scratch(self, cls: type[_StepT], flat: np.ndarray, ints: np.ndarray,
-                          disabled: frozenset[str] = frozenset()) -> _StepT:
+    def step_from_scratch(
+        self, cls: type[_StepT], flat: np.ndarray, ints: np.ndarray, disabled: frozenset[str] = frozenset()
+    ) -> _StepT:
         """The scalar result held in a scratch record (see :meth:`scratch`)."""
         return self._step(cls, int(ints[0]), flat.tolist(), disabled)
 
@@ -426,8 +431,11 @@ class OutputSpec:
         for f in self.fields:
             if f.hidden:
                 continue
-            when = "all but " + ", ".join(sorted(s.name for s in statuses_except() - f.when)) \
-                if len(f.when) > len(StepStatus) // 2 else ", ".join(sorted(s.name for s in f.when))
+            when = (
+                "all but " + ", ".join(sorted(s.name for s in statuses_except() - f.when))
+                if len(f.when) > len(StepStatus) // 2
+                else ", ".join(sorted(s.name for s in f.when))
+            )
             extra = (f"; needs {f.requires}" if f.requires else "") + (f"; option {f.option}" if f.option else "")
             rows.append(f"{f.name} | {f.size} | {when}{extra} | {f.doc}")
         return "\n".join(rows)

@@ -19,6 +19,7 @@ number, None, a list or an array with more than one element) raises
 raises :class:`~slipkit.errors.ParameterError`.  Every message names the argument,
 the value, the allowed range and, where it helps, the fix.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -35,8 +36,18 @@ __all__ = ["param", "check_ranges", "check_value", "check_int", "check_flag", "p
 _CLOSED = ("()", "[]", "[)", "(]")
 
 
-def param(default: float, *, unit: str, range: tuple[float, float], source: str,
-          closed: str = "()", why: str = "", hint: str = "", integer: bool = False, doc: str = "") -> Any:
+def param(
+    default: float,
+    *,
+    unit: str,
+    range: tuple[float, float],
+    source: str,
+    closed: str = "()",
+    why: str = "",
+    hint: str = "",
+    integer: bool = False,
+    doc: str = "",
+) -> Any:
     """A dataclass field with physical metadata.
 
     Parameters
@@ -62,9 +73,19 @@ def param(default: float, *, unit: str, range: tuple[float, float], source: str,
     """
     if closed not in _CLOSED:
         raise ValueError(f"closed = {closed!r}; allowed {', '.join(map(repr, _CLOSED))}")
-    return dataclasses.field(default=default, metadata=dict(
-        unit=unit, range=range, closed="[]" if integer else closed, source=source, why=why, hint=hint,
-        integer=integer, doc=doc))
+    return dataclasses.field(
+        default=default,
+        metadata=dict(
+            unit=unit,
+            range=range,
+            closed="[]" if integer else closed,
+            source=source,
+            why=why,
+            hint=hint,
+            integer=integer,
+            doc=doc,
+        ),
+    )
 
 
 # ------------------------------------------------------------------ formatting (failure path only)
@@ -111,8 +132,7 @@ def _describe(value: Any) -> str:
         return "None"
     if isinstance(value, (bool, np.bool_)):
         return "a bool"
-    if isinstance(value, (complex, np.complexfloating)) or (
-            isinstance(value, np.ndarray) and value.dtype.kind == "c"):
+    if isinstance(value, (complex, np.complexfloating)) or (isinstance(value, np.ndarray) and value.dtype.kind == "c"):
         return "a complex number"
     if isinstance(value, np.ndarray):
         return f"an array of shape {value.shape} and dtype {value.dtype}"
@@ -122,33 +142,56 @@ def _describe(value: Any) -> str:
 
 
 def _type_error(name: str, value: Any, expected: str, where: str, fix: str) -> ParameterTypeError:
-    return ParameterTypeError(f"{name} = {_short_repr(value)} is {_describe(value)}, not {expected}"
-                              f"{_where(where)}; {fix}")
+    return ParameterTypeError(
+        f"{name} = {_short_repr(value)} is {_describe(value)}, not {expected}{_where(where)}; {fix}"
+    )
 
 
 # ------------------------------------------------------------------ checks
-_EXACT_REAL = frozenset((int, np.float64, np.float32, np.float16, np.int64, np.int32, np.int16, np.int8,
-                         np.uint64, np.uint32, np.uint16, np.uint8))
+_EXACT_REAL = frozenset(
+    (
+        int,
+        np.float64,
+        np.float32,
+        np.float16,
+        np.int64,
+        np.int32,
+        np.int16,
+        np.int8,
+        np.uint64,
+        np.uint32,
+        np.uint16,
+        np.uint8,
+    )
+)
 
 
 def _as_real(name: str, value: Any, lo: float, hi: float, closed: str, unit: str, where: str) -> float:
     """``float(value)`` for a real scalar (not bool); otherwise a ParameterTypeError."""
     t = type(value)
-    if t in _EXACT_REAL or (t is np.ndarray and value.ndim == 0 and value.dtype.kind in "iuf") or (
+    if (
+        t in _EXACT_REAL
+        or (t is np.ndarray and value.ndim == 0 and value.dtype.kind in "iuf")
+        or (
             not isinstance(value, (bool, np.bool_, np.ndarray))
-            and isinstance(value, (float, int, np.floating, np.integer, numbers.Real))):
+            and isinstance(value, (float, int, np.floating, np.integer, numbers.Real))
+        )
+    ):
         try:
             return float(value)
-        except OverflowError:                # an int too large for a float
-            raise ParameterError(f"{name} = an integer of {len(str(abs(int(value))))} digits is outside "
-                                 f"{_fmt_range(lo, hi, closed)}{' ' + unit if unit else ''}"
-                                 f"{_where(where)}") from None
+        except OverflowError:  # an int too large for a float
+            raise ParameterError(
+                f"{name} = an integer of {len(str(abs(int(value))))} digits is outside "
+                f"{_fmt_range(lo, hi, closed)}{' ' + unit if unit else ''}"
+                f"{_where(where)}"
+            ) from None
     u = f" {unit}" if unit else ""
     raise _type_error(name, value, "a real number", where, f"pass a float in {_fmt_range(lo, hi, closed)}{u}")
 
 
-def check_value(name: str, value: Any, lo: float, hi: float, closed: str = "()",
-                unit: str = "", where: str = "", hint: str = "") -> float:
+def check_value(
+    name: str, value: Any, lo: float, hi: float, closed: str = "()", unit: str = "", where: str = "", hint: str = ""
+) -> float:
     """Return ``float(value)`` if it is a real number in the range, else raise naming ``name``.
 
     Parameters
@@ -284,8 +327,18 @@ def _specs(cls: type) -> tuple[tuple[Any, ...], ...]:
             continue
         lo, hi = md["range"]
         where = f"{cls.__name__}, {md.get('source', '')}".rstrip(", ")
-        rows.append((f.name, lo, hi, md.get("closed", "()"), md.get("unit", ""), where, md.get("hint", ""),
-                     bool(md.get("integer", False))))
+        rows.append(
+            (
+                f.name,
+                lo,
+                hi,
+                md.get("closed", "()"),
+                md.get("unit", ""),
+                where,
+                md.get("hint", ""),
+                bool(md.get("integer", False)),
+            )
+        )
     _SPECS[cls] = spec = tuple(rows)
     return spec
 
@@ -303,8 +356,11 @@ def check_ranges(obj: Any) -> None:
     """
     for name, lo, hi, closed, unit, where, hint, integer in _specs(type(obj)):
         v = getattr(obj, name)
-        c = check_int(name, v, lo, hi, where, hint) if integer else \
-            check_value(name, v, lo, hi, closed, unit, where, hint)
+        c = (
+            check_int(name, v, lo, hi, where, hint)
+            if integer
+            else check_value(name, v, lo, hi, closed, unit, where, hint)
+        )
         if c is not v:
             object.__setattr__(obj, name, c)
 
@@ -323,6 +379,8 @@ def param_table(cls: type) -> str:
         if "range" not in md:
             continue
         lo, hi = md["range"]
-        rows.append(f"{f.name} | {_fmt_num(f.default)} | {md['unit'] or '-'} | "
-                    f"{_fmt_range(lo, hi, md.get('closed', '()'))} | {md['source']} | {md.get('why', '')}")
+        rows.append(
+            f"{f.name} | {_fmt_num(f.default)} | {md['unit'] or '-'} | "
+            f"{_fmt_range(lo, hi, md.get('closed', '()'))} | {md['source']} | {md.get('why', '')}"
+        )
     return "\n".join(rows)

@@ -6,6 +6,7 @@ sync.  Codes < 100 are physical failures (results), >= 100 numerical ones (bugs
 to report or limits of an approximation); ``NOT_COMPUTED`` is the code every
 output row starts with, so a row a kernel did not finish can never read as OK.
 """
+
 from __future__ import annotations
 
 from enum import IntEnum

@@ -24,6 +24,7 @@ segment's height off by U(-e, e)); ``None`` as an estimate means "no terrain
 knowledge": the ground stays at the last touchdown height (see
 :func:`slipkit.control.run_jumps`).
 """
+
 from __future__ import annotations
 
 import math
@@ -89,8 +90,9 @@ class Piecewise:
             raise ParameterError(f"heights has {h.size} entries; it needs len(edges) + 1 = {e.size + 1}")
         if e.size > 1 and not np.all(np.diff(e) > 0.0):
             i = int(np.flatnonzero(~(np.diff(e) > 0.0))[0])
-            raise ParameterError(f"edges must increase strictly: "
-                                 f"edges[{i}] = {e[i]:g} >= edges[{i + 1}] = {e[i + 1]:g}")
+            raise ParameterError(
+                f"edges must increase strictly: edges[{i}] = {e[i]:g} >= edges[{i + 1}] = {e[i + 1]:g}"
+            )
         self.edges = e
         self.heights = h
         self.edges.flags.writeable = False
@@ -131,8 +133,8 @@ class Piecewise:
         if not (math.isfinite(x_a) and math.isfinite(y_a) and math.isfinite(dx_a) and dx_a >= 0.0):
             raise ParameterError(f"apex = ({x_a}, {y_a}, {dx_a}) must be finite with xdot >= 0 (landing)")
         c, s = ell0 * math.cos(theta_td), ell0 * math.sin(theta_td)
-        y0 = y_a - s                     # foot height at the apex
-        xf0 = x_a - c                    # foot x at the apex
+        y0 = y_a - s  # foot height at the apex
+        xf0 = x_a - c  # foot x at the apex
         i = i0 = int(np.searchsorted(self.edges, xf0, side="right"))
         n = self.edges.size
         t_in = 0.0
@@ -172,8 +174,10 @@ def check_terrain(name: str, terrain: Any, allow_none: bool = True) -> Piecewise
     if terrain is None and allow_none:
         return None
     if not isinstance(terrain, Piecewise):
-        raise ParameterError(f"{name} = {terrain!r} is not a terrain (slipkit.terrain.Piecewise, flat, step or rough)"
-                             + (" or None" if allow_none else ""))
+        raise ParameterError(
+            f"{name} = {terrain!r} is not a terrain (slipkit.terrain.Piecewise, flat, step or rough)"
+            + (" or None" if allow_none else "")
+        )
     return terrain
 
 
@@ -187,8 +191,14 @@ def step(x: float, dh: float, h0: float = 0.0) -> Piecewise:
     return Piecewise([x], [h0, h0 + dh])
 
 
-def rough(length: float, seed: int = 0, width: tuple[float, float] = (0.3, 1.0),
-          heights: tuple[float, float] = (0.0, 0.26), start: float = 0.5, max_jump: float | None = None) -> Piecewise:
+def rough(
+    length: float,
+    seed: int = 0,
+    width: tuple[float, float] = (0.3, 1.0),
+    heights: tuple[float, float] = (0.0, 0.26),
+    start: float = 0.5,
+    max_jump: float | None = None,
+) -> Piecewise:
     """Seeded random rough terrain: blocks of width U(width) [m], heights U(heights) [m], flat (0) before ``start``.
 
     ``max_jump`` [m], when given, limits the height change between neighbouring blocks
@@ -233,7 +243,7 @@ def rough(length: float, seed: int = 0, width: tuple[float, float] = (0.3, 1.0),
         hs.append(h)
         prev = h
         edges.append(edges[-1] + rng.uniform(w0, w1))
-    return Piecewise(edges[:-1], hs)       # the last block extends to infinity
+    return Piecewise(edges[:-1], hs)  # the last block extends to infinity
 
 
 class GroundedMap:

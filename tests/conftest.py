@@ -1,7 +1,7 @@
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(__file__))   # tests/reference, tests/strategies
+sys.path.insert(0, os.path.dirname(__file__))  # tests/reference, tests/strategies
 
 from hypothesis import settings  # noqa: E402
 

@@ -5,6 +5,7 @@ draw from physically typical sub-ranges named here, and every draw is passed
 through the dataclass, so an invalid combination is rejected by the same
 validation a user meets.
 """
+
 import math
 
 from hypothesis import assume
@@ -14,8 +15,14 @@ from slipkit.errors import ParameterError
 from slipkit.scm import ScmParams
 
 # typical ranges for the SLIP-SCM draws (name: (lo, hi))
-SCM_TYPICAL = dict(k=(800.0, 5000.0), d=(0.0, 30.0), m=(1.0, 6.0), l1=(0.05, 0.1),
-                   theta1=(math.radians(25), math.radians(80)), omega=(3.0, 150.0))
+SCM_TYPICAL = dict(
+    k=(800.0, 5000.0),
+    d=(0.0, 30.0),
+    m=(1.0, 6.0),
+    l1=(0.05, 0.1),
+    theta1=(math.radians(25), math.radians(80)),
+    omega=(3.0, 150.0),
+)
 
 
 @st.composite

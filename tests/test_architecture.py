@@ -1,4 +1,5 @@
 """The 30-line toy model of docs/architecture.md runs, honours the contract and the physics."""
+
 import importlib.util
 import re
 import sys
@@ -18,7 +19,7 @@ def ball(tmp_path_factory):
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
     code = next(b for b in blocks if "class BallMap" in b)
     body = [ln for ln in code.splitlines() if ln.strip() and not ln.startswith(("import ", "from "))]
-    assert len(body) <= 45, len(body)          # the model itself, imports aside
+    assert len(body) <= 45, len(body)  # the model itself, imports aside
     path = tmp_path_factory.mktemp("toy") / "ball_model.py"
     path.write_text(code)
     spec = importlib.util.spec_from_file_location("ball_model", path)
@@ -41,7 +42,7 @@ def test_toy_model_conserves_energy_and_takes_the_kick(ball):
     # a kick Δẏ at the bottom (ẏ = 0, at rest on the compressed spring) adds m Δẏ²/2 of energy
     kick = 0.5
     s = m.step((1.0,), (kick,))
-    assert s.ok and s.apex == pytest.approx(1.0 + kick ** 2 / (2 * 9.81), rel=1e-8)
+    assert s.ok and s.apex == pytest.approx(1.0 + kick**2 / (2 * 9.81), rel=1e-8)
     # the contact time of a linear spring is half its period: t_apex = 2 t_fall + π / sqrt(k/m)
     s0 = m.step((1.0,), (0.0,))
     t_fall = np.sqrt(2 * (1.0 - 0.1) / 9.81)

@@ -1,5 +1,6 @@
 """The library's solve_ivp timing baseline (slipkit.aslip.baseline) agrees with the exact map; the library never
 imports from tests/."""
+
 import ast
 import math
 from pathlib import Path
@@ -14,10 +15,12 @@ from slipkit.aslip.baseline import solve_ivp_jump
 
 DEG = math.pi / 180
 
-JUMPS = [((0.0, 1.4, 2.0), (103 * DEG, 0.02, -0.01)),
-         ((0.0, 1.3, 1.0), (100 * DEG, -0.03, 0.04)),
-         ((0.5, 1.7, 2.8), (118 * DEG, 0.05, 0.05)),
-         ((0.0, 1.1, 0.6), (92 * DEG, 0.0, -0.05))]
+JUMPS = [
+    ((0.0, 1.4, 2.0), (103 * DEG, 0.02, -0.01)),
+    ((0.0, 1.3, 1.0), (100 * DEG, -0.03, 0.04)),
+    ((0.5, 1.7, 2.8), (118 * DEG, 0.05, 0.05)),
+    ((0.0, 1.1, 0.6), (92 * DEG, 0.0, -0.05)),
+]
 
 
 @pytest.mark.parametrize("actuation", ["pfl", "pfl_only", "none"])
@@ -42,13 +45,17 @@ def test_baseline_agrees_with_the_exact_map(actuation, gamma):
     assert n_ok >= 3
 
 
-@pytest.mark.parametrize("apex,u,act,want", [
-    ((0.0, 0.9, 2.0), (103 * DEG, 0.0, 0.0), "pfl", StepStatus.APEX_BELOW_TOUCHDOWN),
-    ((0.0, 1.4, 0.3), (150 * DEG, 0.0, 0.0), "pfl", StepStatus.SPRING_TENSION_AT_TOUCHDOWN),
-    ((0.0, 1.01, 3.0), (60 * DEG, 0.0, 0.0), "none", StepStatus.LEG_FORCE_NONPOSITIVE),
-    ((0.0, 1.2, 0.5), (135 * DEG, 0.0, 0.0), "none", StepStatus.NEGATIVE_FORWARD_SPEED),
-    ((0.0, 1.8, 0.3), (100 * DEG, 0.05, 0.05), "pfl", StepStatus.NEGATIVE_FORWARD_SPEED),
-    ((0.0, 2.5, 0.5), (95 * DEG, 0.05, -0.05), "pfl", StepStatus.SPRING_BOTTOM_OUT)])
+@pytest.mark.parametrize(
+    "apex,u,act,want",
+    [
+        ((0.0, 0.9, 2.0), (103 * DEG, 0.0, 0.0), "pfl", StepStatus.APEX_BELOW_TOUCHDOWN),
+        ((0.0, 1.4, 0.3), (150 * DEG, 0.0, 0.0), "pfl", StepStatus.SPRING_TENSION_AT_TOUCHDOWN),
+        ((0.0, 1.01, 3.0), (60 * DEG, 0.0, 0.0), "none", StepStatus.LEG_FORCE_NONPOSITIVE),
+        ((0.0, 1.2, 0.5), (135 * DEG, 0.0, 0.0), "none", StepStatus.NEGATIVE_FORWARD_SPEED),
+        ((0.0, 1.8, 0.3), (100 * DEG, 0.05, 0.05), "pfl", StepStatus.NEGATIVE_FORWARD_SPEED),
+        ((0.0, 2.5, 0.5), (95 * DEG, 0.05, -0.05), "pfl", StepStatus.SPRING_BOTTOM_OUT),
+    ],
+)
 def test_baseline_reports_the_same_failures(apex, u, act, want):
     p = AslipParams()
     s = AslipExactMap(p, actuation=act).step(apex, u)
@@ -85,5 +92,6 @@ def test_baseline_docstring_example():
     import doctest
 
     import slipkit.aslip.baseline as mod
+
     res = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert res.attempted > 0 and res.failed == 0

@@ -1,4 +1,5 @@
 """Active SLIP: exact map vs the independent reference, invariants, statuses, approximation bands."""
+
 import math
 
 import numpy as np
@@ -23,7 +24,7 @@ def test_exact_matches_independent_reference(case, act):
     s = AslipExactMap(p, actuation=act).step(apex, ctl)
     ref = reference_jump(apex, ctl, M=p.M, ell0=p.ell0, k=p.k, v_c=p.v_c, g=p.g, actuation=act)
     if s.status in (StepStatus.SPRING_BOTTOM_OUT, StepStatus.SPRING_TENSION_AT_TOUCHDOWN):
-        return          # limits the reference does not model
+        return  # limits the reference does not model
     assert (ref is not None) == s.ok, (s.status, ref)
     if s.ok:
         np.testing.assert_allclose(np.array(s.apex), ref["apex"], rtol=APEX_RTOL, atol=APEX_RTOL)
@@ -57,9 +58,9 @@ def test_passive_undamped_slip_conserves_energy(case):
     s = AslipExactMap(p, actuation="none").step(apex, ctl)
     event(f"status {s.status.name}")
     if not s.ok:
-        return                  # counted (event) and checked in bulk by test_invariants_hold_on_every_ok_row
+        return  # counted (event) and checked in bulk by test_invariants_hold_on_every_ok_row
     e0 = p.M * p.g * apex[1] + 0.5 * p.M * apex[2] ** 2
-    e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx ** 2
+    e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx**2
     assert abs(e1 - e0) <= 1e-9 * e0
 
 
@@ -93,9 +94,9 @@ def test_energy_budget_sums_exactly(case):
     s = AslipExactMap(p).step(apex, ctl)
     event(f"status {s.status.name}")
     if not s.ok:
-        return                  # counted (event) and checked in bulk by test_invariants_hold_on_every_ok_row
+        return  # counted (event) and checked in bulk by test_invariants_hold_on_every_ok_row
     e0 = p.M * p.g * apex[1] + 0.5 * p.M * apex[2] ** 2
-    e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx ** 2
+    e1 = p.M * p.g * s.apex.y + 0.5 * p.M * s.apex.dx**2
     # ΔE at the apex = pre-load energy put in during flight + ∫ P_act dt over stance
     assert e1 - e0 == pytest.approx(s.work_signed, rel=1e-6, abs=1e-6 * e0)
     # ∫|P_act| rides along without error control (restarted at every kink of |ℓ̇_act|; about 1e-5
@@ -120,6 +121,7 @@ def test_symmetric_passive_stance_is_time_reversible():
     p = AslipParams.from_gamma(20)
     m = AslipExactMap(p, actuation="none", rtol=1e-12)
     from scipy.optimize import brentq
+
     th = brentq(lambda t: m.step((0, 1.3, 2.0), (t, 0, 0)).theta_bottom - math.pi / 2, 96 * DEG, 108 * DEG, xtol=1e-14)
     s = m.step((0, 1.3, 2.0), (th, 0, 0))
     assert s.theta_takeoff == pytest.approx(math.pi - th, abs=1e-9)
@@ -127,9 +129,17 @@ def test_symmetric_passive_stance_is_time_reversible():
     assert s.apex.y == pytest.approx(1.3, abs=1e-9) and s.apex.dx == pytest.approx(2.0, abs=1e-9)
 
 
-@pytest.mark.parametrize("cls,kw", [(AslipExactMap, {}), (AslipExactMap, dict(actuation="none")),
-                                    (AslipExactMap, dict(saturation=True)), (AslipApproxMap, {}),
-                                    (AslipApproxMap, dict(method="improved")), (YuLiCaiMap, {})])
+@pytest.mark.parametrize(
+    "cls,kw",
+    [
+        (AslipExactMap, {}),
+        (AslipExactMap, dict(actuation="none")),
+        (AslipExactMap, dict(saturation=True)),
+        (AslipApproxMap, {}),
+        (AslipApproxMap, dict(method="improved")),
+        (YuLiCaiMap, {}),
+    ],
+)
 def test_batch_equals_scalar_and_contract(cls, kw):
     m = cls(**kw)
     check_return_map(m, n=48, seed=5)
@@ -139,12 +149,15 @@ def test_batch_equals_scalar_and_contract(cls, kw):
 P20 = AslipParams.from_gamma(20)
 
 
-@pytest.mark.parametrize("apex,ctl,expected", [
-    ((0, 0.9, 2.0), (100 * DEG, 0, 0), StepStatus.APEX_BELOW_TOUCHDOWN),
-    ((0, 1.2, 0.6), (135 * DEG, 0, 0), StepStatus.NEGATIVE_FORWARD_SPEED),
-    ((0, 2.5, 3.0), (60 * DEG, 0, 0), StepStatus.SPRING_TENSION_AT_TOUCHDOWN),
-    ((0, 2.5, 0.5), (95 * DEG, 0.05, 0.05), StepStatus.SPRING_BOTTOM_OUT),
-])
+@pytest.mark.parametrize(
+    "apex,ctl,expected",
+    [
+        ((0, 0.9, 2.0), (100 * DEG, 0, 0), StepStatus.APEX_BELOW_TOUCHDOWN),
+        ((0, 1.2, 0.6), (135 * DEG, 0, 0), StepStatus.NEGATIVE_FORWARD_SPEED),
+        ((0, 2.5, 3.0), (60 * DEG, 0, 0), StepStatus.SPRING_TENSION_AT_TOUCHDOWN),
+        ((0, 2.5, 0.5), (95 * DEG, 0.05, 0.05), StepStatus.SPRING_BOTTOM_OUT),
+    ],
+)
 @pytest.mark.parametrize("cls", [AslipExactMap, AslipApproxMap])
 def test_failure_statuses(cls, apex, ctl, expected):
     m = cls(AslipParams.from_gamma(10) if expected is StepStatus.SPRING_BOTTOM_OUT else P20)
@@ -167,10 +180,19 @@ def test_passive_leg_pulling_at_touchdown():
     assert s.status is StepStatus.LEG_FORCE_NONPOSITIVE
 
 
-@pytest.mark.parametrize("kw,name", [(dict(M=-1.0), "M"), (dict(k=0.0), "k"), (dict(ell0=0.0), "ell0"),
-                                     (dict(ellk0=1.5), "ellk0"), (dict(ellk_min=0.6), "ellk_min"),
-                                     (dict(v_c=-0.5), "v_c"), (dict(lact_max=0.0), "lact_max"),
-                                     (dict(g=float("nan")), "g")])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        (dict(M=-1.0), "M"),
+        (dict(k=0.0), "k"),
+        (dict(ell0=0.0), "ell0"),
+        (dict(ellk0=1.5), "ellk0"),
+        (dict(ellk_min=0.6), "ellk_min"),
+        (dict(v_c=-0.5), "v_c"),
+        (dict(lact_max=0.0), "lact_max"),
+        (dict(g=float("nan")), "g"),
+    ],
+)
 def test_invalid_parameters_raise(kw, name):
     with pytest.raises(ParameterError, match=rf"\b{name}\b"):
         AslipParams(**kw)
@@ -220,7 +242,7 @@ def test_improved_method_cuts_every_error_3x(gamma):
     imp = _pe(gamma, "improved")
     assert np.all(imp * 3 <= paper), (paper, imp)
     if gamma == 20:
-        assert imp[2] <= 2.0       # mean PE_ẋ <= 2 % at γ = 20
+        assert imp[2] <= 2.0  # mean PE_ẋ <= 2 % at γ = 20
 
 
 def test_yulicai_is_worse_than_pfl_approximation_at_low_stiffness():
@@ -252,8 +274,9 @@ def test_trajectory_is_continuous_and_ends_at_takeoff():
 def test_conservative_map_jacobian_preserves_energy_gradient(case):
     """∇E(P(z)) · J(z) = ∇E(z) for the passive SLIP (E = M g y + M ẋ²/2 is conserved)."""
     from slipkit.analysis import map_jacobian
+
     p, apex, ctl = case
-    ctl = (ctl[0], 0.0, 0.0)           # the passive leg ignores ℓ_c; keep the control perturbations valid
+    ctl = (ctl[0], 0.0, 0.0)  # the passive leg ignores ℓ_c; keep the control perturbations valid
     m = AslipExactMap(p, actuation="none", rtol=1e-12)
     s = m.step(apex, ctl)
     assume(s.ok)
@@ -261,6 +284,6 @@ def test_conservative_map_jacobian_preserves_energy_gradient(case):
     for d in (1e-3, -1e-3):
         assume(m.step((apex[0], apex[1] + d, apex[2] + d), ctl).ok)
     J, _ = map_jacobian(m, np.array(apex), np.array(ctl))
-    grad = lambda z: np.array([0.0, p.M * p.g, p.M * z[2]])   # noqa: E731
+    grad = lambda z: np.array([0.0, p.M * p.g, p.M * z[2]])  # noqa: E731
     lhs = grad(np.array(s.apex)) @ J
     np.testing.assert_allclose(lhs, grad(np.array(apex)), rtol=1e-5, atol=1e-5 * p.M * p.g)

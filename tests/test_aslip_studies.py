@@ -1,4 +1,5 @@
 """Active-SLIP studies in quick mode: they run, write their output, and their numbers hold."""
+
 import math
 
 import numpy as np
@@ -26,12 +27,30 @@ def test_studies_register_in_the_documented_order_one_per_module():
     import slipkit.aslip.studies as pkg
     import slipkit.scm.studies as scm_pkg
     from slipkit.studies import studies
+
     ids = list(studies())
-    assert ids == ["scm-stride", "scm-accuracy", "scm-deadbeat", "scm-stability",
-                   "aslip-leglength", "aslip-reachable", "aslip-energy", "aslip-feasibility", "aslip-errors",
-                   "aslip-noise", "aslip-cot", "aslip-timing", "aslip-adaptive", "aslip-foothold-horizon",
-                   "aslip-terrain-recovery", "aslip-rough-terrain", "aslip-footholds", "hopper-tracking"]
+    assert ids == [
+        "scm-stride",
+        "scm-accuracy",
+        "scm-deadbeat",
+        "scm-stability",
+        "aslip-leglength",
+        "aslip-reachable",
+        "aslip-energy",
+        "aslip-feasibility",
+        "aslip-errors",
+        "aslip-noise",
+        "aslip-cot",
+        "aslip-timing",
+        "aslip-adaptive",
+        "aslip-foothold-horizon",
+        "aslip-terrain-recovery",
+        "aslip-rough-terrain",
+        "aslip-footholds",
+        "hopper-tracking",
+    ]
     import slipkit.hopper.studies as hopper_pkg
+
     for package, prefix in ((pkg, "aslip"), (scm_pkg, "scm"), (hopper_pkg, "hopper")):
         for mod in pkgutil.iter_modules(package.__path__):
             if mod.name == "helpers":
@@ -61,7 +80,7 @@ def test_reachable_set_is_two_dimensional_and_counts_failures():
     f6 = r.tables["fig6"]
     assert np.all(np.asarray(f6["status"]) == 0)
     assert np.ptp(np.asarray(f6["y"])) > 0.1 and np.ptp(np.asarray(f6["dx"])) > 0.1
-    assert sum(r.extras["fig7_status"].values()) == 18 * 7 * 7     # every jump of the quick grid is counted
+    assert sum(r.extras["fig7_status"].values()) == 18 * 7 * 7  # every jump of the quick grid is counted
 
 
 def test_errors_study_reports_both_methods_and_failures():
@@ -119,6 +138,7 @@ def test_symmetric_angle_gives_a_vertical_leg_at_the_bottom():
 def test_adaptive_apex_control_converges_on_the_papers_three_cases():
     from slipkit.aslip import AslipApproxMap
     from slipkit.control import AdaptiveApexController, ApexController, run_jumps
+
     p = AslipParams()
     plant = AslipExactMap(p)
     for y, dx in ((2.4, 2.8), (1.8, 1.6), (1.3, 0.8)):

@@ -1,4 +1,5 @@
 """The map contract over the registry, the study registry and CLI, and the public docstrings."""
+
 import dataclasses
 import inspect
 import json
@@ -21,7 +22,7 @@ def test_registered_maps_honour_the_contract(map_id):
     summary = check_return_map(cls(), n=32)
     assert summary["n"] == 32
     if map_id.startswith("scm"):
-        assert summary["fixed_point"] is not None       # the SLIP-SCM maps have one at the sampled θ2
+        assert summary["fixed_point"] is not None  # the SLIP-SCM maps have one at the sampled θ2
 
 
 def test_status_codes_are_typed_and_documented():
@@ -56,6 +57,7 @@ def test_reproduce_writes_a_report(tmp_path):
 def _strict_json(text):
     def bad(name):
         raise ValueError(f"non-standard JSON constant {name}")
+
     return json.loads(text, parse_constant=bad)
 
 
@@ -65,12 +67,21 @@ def test_result_json_is_strict_json_with_nan_as_null(tmp_path):
     import numpy as np
 
     from slipkit.studies import StudyResult
-    res = StudyResult("nan-test", params=dict(k=float("nan"), g=np.float64(np.inf), ok=1.5),
-                      config=dict(bounds=(0.0, -math.inf)), seed=3,
-                      extras=dict(arr=np.array([1.0, np.nan, -np.inf]),
-                                  nested={"a": [np.nan, {"b": np.float32("nan")}]},
-                                  masked=np.ma.MaskedArray([1.0, 2.0], mask=[False, True]),
-                                  by_key={np.int64(20): np.nan, 200: 0.5}, count=np.int64(4), flag=np.bool_(True)))
+
+    res = StudyResult(
+        "nan-test",
+        params=dict(k=float("nan"), g=np.float64(np.inf), ok=1.5),
+        config=dict(bounds=(0.0, -math.inf)),
+        seed=3,
+        extras=dict(
+            arr=np.array([1.0, np.nan, -np.inf]),
+            nested={"a": [np.nan, {"b": np.float32("nan")}]},
+            masked=np.ma.MaskedArray([1.0, 2.0], mask=[False, True]),
+            by_key={np.int64(20): np.nan, 200: 0.5},
+            count=np.int64(4),
+            flag=np.bool_(True),
+        ),
+    )
     res.ours_only("q", float("nan"), note=np.nan, paper="paper")
     res.tables["t"] = dict(x=np.array([np.nan, 1.0]))
     res.write(tmp_path)
@@ -84,13 +95,15 @@ def test_result_json_is_strict_json_with_nan_as_null(tmp_path):
     assert meta["extras"]["masked"] == [1.0, None]
     assert meta["extras"]["by_key"] == {"20": None, "200": 0.5}
     assert meta["extras"]["count"] == 4 and meta["extras"]["flag"] is True
-    assert meta["comparisons"] == [dict(quantity="q", paper="paper", ours=None, verdict="ours only", criterion="",
-                                        note=None)]
+    assert meta["comparisons"] == [
+        dict(quantity="q", paper="paper", ours=None, verdict="ours only", criterion="", note=None)
+    ]
     assert (tmp_path / "t.csv").read_text().splitlines() == ["x", "nan", "1.0"]
 
 
 def test_quick_study_writes_strict_json(tmp_path):
     from slipkit.studies import run_study
+
     _, folder = run_study("scm-stability", tmp_path, quick=True)
     _strict_json((folder / "result.json").read_text())
 
@@ -98,6 +111,7 @@ def test_quick_study_writes_strict_json(tmp_path):
 def _no_study_may_run(monkeypatch):
     def boom(*a, **k):
         raise AssertionError("a study ran although the command line was bad")
+
     monkeypatch.setattr(slipkit.studies, "run_study", boom)
     monkeypatch.setattr(slipkit.studies, "reproduce", boom)
 
@@ -110,8 +124,14 @@ def _bad_out_dirs(tmp_path):
     yield "a name longer than 255 bytes", tmp_path / ("x" * 300)
 
 
-@pytest.mark.parametrize("cmd", [["study", "run", "scm-stride", "--quick"], ["reproduce", "--quick"],
-                                 ["reproduce", "--quick", "--only", "scm-stride"]])
+@pytest.mark.parametrize(
+    "cmd",
+    [
+        ["study", "run", "scm-stride", "--quick"],
+        ["reproduce", "--quick"],
+        ["reproduce", "--quick", "--only", "scm-stride"],
+    ],
+)
 def test_cli_rejects_a_bad_out_folder_before_running(tmp_path, capsys, monkeypatch, cmd):
     _no_study_may_run(monkeypatch)
     for what, out in _bad_out_dirs(tmp_path):
@@ -124,6 +144,7 @@ def test_cli_rejects_a_bad_out_folder_before_running(tmp_path, capsys, monkeypat
 
 def test_cli_rejects_an_unwritable_out_folder(tmp_path, capsys, monkeypatch):
     import os
+
     if os.geteuid() == 0:
         pytest.skip("root can write to any folder")
     _no_study_may_run(monkeypatch)
@@ -160,6 +181,7 @@ def test_cli_reproduce_only_needs_ids(tmp_path, capsys, monkeypatch):
 def test_reproduce_rejects_empty_and_unknown_only(tmp_path):
     from slipkit import ParameterError
     from slipkit.studies import reproduce
+
     with pytest.raises(ParameterError, match="only"):
         reproduce(tmp_path, quick=True, only=[])
     with pytest.raises(ParameterError, match="no-such"):
@@ -171,6 +193,7 @@ def _public_callables():
     mods = [slipkit.maps, slipkit.analysis, slipkit.control, slipkit.scm, slipkit.studies]
     try:
         import slipkit.aslip as aslip
+
         mods.append(aslip)
     except ImportError:
         pass
@@ -192,14 +215,19 @@ def _public_callables():
 @pytest.mark.parametrize("qual,func,doc", list(_public_callables()), ids=lambda v: v if isinstance(v, str) else "")
 def test_every_public_parameter_is_documented(qual, func, doc):
     sig = inspect.signature(func)
-    names = [p for p in sig.parameters if p not in ("self", "cls") and sig.parameters[p].kind not in
-             (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)]
+    names = [
+        p
+        for p in sig.parameters
+        if p not in ("self", "cls")
+        and sig.parameters[p].kind not in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)
+    ]
     if not names:
         return
     assert doc, f"{qual} has no docstring"
     for n in names:
-        assert re.search(rf"(^|\n)\s*{n}\b[^\n]*:", doc) or re.search(rf"(^|\n)\s*[\w, ]*\b{n}\b[\w, ]*:", doc), \
+        assert re.search(rf"(^|\n)\s*{n}\b[^\n]*:", doc) or re.search(rf"(^|\n)\s*[\w, ]*\b{n}\b[\w, ]*:", doc), (
             f"{qual}: parameter {n!r} is not documented under Parameters"
+        )
 
 
 def test_numba_cache_is_keyed_by_the_kernel_sources():
@@ -208,6 +236,7 @@ def test_numba_cache_is_keyed_by_the_kernel_sources():
     import numba
 
     from slipkit._numba_cache import kernel_hash
+
     h = kernel_hash()
     assert len(h) == 12 and int(h, 16) >= 0
     if not os.environ.get("NUMBA_CACHE_DIR"):

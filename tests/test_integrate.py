@@ -1,4 +1,5 @@
 """The compiled integrator and the hybrid driver on their own, and trajectory == step in every dispatch branch."""
+
 import math
 
 import numpy as np
@@ -20,7 +21,7 @@ from slipkit.integrate.hybrid import (
     make_sampler,
 )
 
-W0 = 3.0          # harmonic oscillator y'' = -W0² y, y(0) = 1, y'(0) = 0: y = cos(W0 t)
+W0 = 3.0  # harmonic oscillator y'' = -W0² y, y(0) = 1, y'(0) = 0: y = cos(W0 t)
 
 
 @njit(cache=True)
@@ -31,8 +32,8 @@ def _osc(t, y, a, out):
 
 @njit(cache=True)
 def _osc_events(t, y, a, out):
-    out[0] = y[0]                  # y crosses 0 downward at t = π / (2 W0)
-    out[1] = y[1]                  # ẏ crosses 0 upward at t = π / W0
+    out[0] = y[0]  # y crosses 0 downward at t = π / (2 W0)
+    out[1] = y[1]  # ẏ crosses 0 upward at t = π / W0
 
 
 OSC = make_integrator(_osc, _osc_events)
@@ -66,8 +67,9 @@ def test_dop853_has_order_8():
 @pytest.mark.parametrize("rtol", [1e-6, 1e-8, 1e-10, 1e-12])
 def test_event_location_error_follows_the_tolerance(rtol):
     y0 = np.array([1.0, 0.0])
-    code, t, y, ev, steps, hn = OSC.integrate(2, np.array([-1, 1]), 0.0, y0, 10.0, np.array([W0]), rtol, rtol * 1e-2,
-                                              0.01, 100000)
+    code, t, y, ev, steps, hn = OSC.integrate(
+        2, np.array([-1, 1]), 0.0, y0, 10.0, np.array([W0]), rtol, rtol * 1e-2, 0.01, 100000
+    )
     assert ev == 0
     # the event time to within a small multiple of the tolerance (the dense output is 7th order; the
     # root is found to machine precision on it), and the event state from a full-order step
@@ -76,16 +78,24 @@ def test_event_location_error_follows_the_tolerance(rtol):
 
 
 def test_a_guard_that_starts_at_zero_does_not_fire():
-    y0 = np.array([0.0, -1.0])         # guard 0 is exactly 0 at the start, going down
-    code, t, y, ev, steps, hn = OSC.integrate(1, np.array([-1]), 0.0, y0, 10.0, np.array([W0]), 1e-10, 1e-12,
-                                              0.01, 100000)
-    assert ev == 0 and t == pytest.approx(2 * math.pi / W0, rel=1e-9)     # the next downward crossing
+    y0 = np.array([0.0, -1.0])  # guard 0 is exactly 0 at the start, going down
+    code, t, y, ev, steps, hn = OSC.integrate(
+        1, np.array([-1]), 0.0, y0, 10.0, np.array([W0]), 1e-10, 1e-12, 0.01, 100000
+    )
+    assert ev == 0 and t == pytest.approx(2 * math.pi / W0, rel=1e-9)  # the next downward crossing
 
 
 # --- a tiny hybrid system: the oscillator with a kink guard (RESTART), a switch and an end time --
-SYS = HybridSystem("test", state=("y", "ydot"), n_err=2, params=("mode", "t_end", "w", "kicks"),
-                   modes=(Mode("a", (Guard("kink", 0, RESTART), Guard("down", -1, SWITCH), Guard("stop", 1, TERMINAL))),
-                          Mode("b", (Guard("kink", 0, RESTART),))))
+SYS = HybridSystem(
+    "test",
+    state=("y", "ydot"),
+    n_err=2,
+    params=("mode", "t_end", "w", "kicks"),
+    modes=(
+        Mode("a", (Guard("kink", 0, RESTART), Guard("down", -1, SWITCH), Guard("stop", 1, TERMINAL))),
+        Mode("b", (Guard("kink", 0, RESTART),)),
+    ),
+)
 
 
 @njit(cache=True)
@@ -99,14 +109,14 @@ def _guards(t, y, p, out):
     out[0] = y[1]
     if int(p[0]) == 0:
         out[1] = y[0]
-        out[2] = y[0] - 2.0          # never reached unless kicked
+        out[2] = y[0] - 2.0  # never reached unless kicked
 
 
 @njit(cache=True)
 def _reset(ev, t, y, p):
     if ev == END:
         return -7
-    y[1] -= 1.0                      # a kick at the downward zero crossing
+    y[1] -= 1.0  # a kick at the downward zero crossing
     p[3] += 1.0
     p[0] = 1.0
     return 0
@@ -134,23 +144,23 @@ def _run(max_restarts=100, record=False):
 def test_driver_switches_restarts_and_stops_at_the_end_time():
     (code, ev, t, h, steps), p, y, _ = _run()
     assert code == R_STOPPED and ev == -7 and t == pytest.approx(2.0)
-    assert p[3] == 1.0 and int(p[0]) == 1                 # the switch happened once, into mode b
+    assert p[3] == 1.0 and int(p[0]) == 1  # the switch happened once, into mode b
     # exact solution: cos until π/(2 W0), then y = -sin(W0 s) (1 + 1/W0) ... compare energy instead
     t1 = math.pi / (2 * W0)
-    amp = W0 + 1.0                                          # |ẏ| right after the kick
+    amp = W0 + 1.0  # |ẏ| right after the kick
     s = 2.0 - t1
     assert y[0] == pytest.approx(-amp / W0 * math.sin(W0 * s), abs=1e-9)
     assert y[1] == pytest.approx(-amp * math.cos(W0 * s), abs=1e-8)
 
 
 def test_driver_counts_restarts():
-    (code, ev, t, h, steps), p, y, _ = _run(max_restarts=0)      # one kink (ẏ = 0 at t ≈ 1.05) is one too many
+    (code, ev, t, h, steps), p, y, _ = _run(max_restarts=0)  # one kink (ẏ = 0 at t ≈ 1.05) is one too many
     assert code == R_MAX_RESTARTS
 
 
 def test_recorded_run_samples_the_solution():
     (code, ev, t, h, steps), p, y, (rec, segs, cnt) = _run(record=True)
-    assert cnt[2] == 0 and cnt[1] == 3          # mode a, mode b, mode b again after the kink restart
+    assert cnt[2] == 0 and cnt[1] == 3  # mode a, mode b, mode b again after the kink restart
     ts = np.linspace(0.0, 2.0, 101)
     obs = SAMPLE(ts, rec, segs, cnt, np.zeros((101, 2)))
     t1 = math.pi / (2 * W0)

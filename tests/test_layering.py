@@ -12,6 +12,7 @@ environments (``slipkit/envs``: an SLIP-SCM env, an active-SLIP env) and the ani
 (checked below).  Everything generic — the sweep included, which reads each model's declared
 ``inputs=`` — stays model-free.
 """
+
 import ast
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from slipkit.models import model_specs
 ROOT = Path(__file__).resolve().parent.parent / "slipkit"
 MODELS = {spec.package.rsplit(".", 1)[-1] for spec in model_specs()}
 CATALOGUE = {ROOT / "__init__.py"}
-FRONT_ENDS = {"envs", "animate.py"}       # first path part under slipkit/
+FRONT_ENDS = {"envs", "animate.py"}  # first path part under slipkit/
 
 
 def _module_parts(path: Path) -> list[str]:
@@ -39,7 +40,7 @@ def _imported(path: Path) -> list[tuple[int, str]]:
             out += [(node.lineno, a.name) for a in node.names]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                base = pkg[:len(pkg) - (node.level - 1)]
+                base = pkg[: len(pkg) - (node.level - 1)]
                 mod = ".".join(base + ([node.module] if node.module else []))
             else:
                 mod = node.module or ""
@@ -62,8 +63,15 @@ def _shared_files() -> list[Path]:
 def test_the_scan_sees_the_model_packages_and_the_machinery():
     assert {"aslip", "scm"} <= MODELS
     names = {p.relative_to(ROOT).as_posix() for p in _shared_files()}
-    for f in ("maps.py", "terrain.py", "control/apex.py", "control/footholds.py", "control/_kernels.py",
-              "integrate/_kernels.py", "studies/base.py"):
+    for f in (
+        "maps.py",
+        "terrain.py",
+        "control/apex.py",
+        "control/footholds.py",
+        "control/_kernels.py",
+        "integrate/_kernels.py",
+        "studies/base.py",
+    ):
         assert f in names
     # the detector itself finds a relative import of a model package
     assert any(m == "slipkit.aslip.maps" for _, m in _imported(ROOT / "aslip" / "__init__.py"))

@@ -1,4 +1,5 @@
 """Models declare themselves: discovery, the declared kernel files, and the numba cache key."""
+
 from pathlib import Path
 
 import slipkit
@@ -32,6 +33,7 @@ def test_every_file_with_compiled_code_keys_the_numba_cache():
 def test_model_declarations_are_import_light():
     """model.py is read before numba's cache folder is configured: it imports nothing but ..models."""
     import ast
+
     for path in ROOT.glob("*/model.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Import):
@@ -45,6 +47,7 @@ def test_numba_cache_is_keyed_and_outside_the_sources():
 
     import slipkit.aslip._kernels as K
     from slipkit._numba_cache import kernel_hash
+
     if not __import__("os").environ.get("NUMBA_CACHE_DIR"):
         assert numba.config.CACHE_DIR.endswith(f"numba-{kernel_hash()}")
     # the dispatchers were created after the cache folder was configured
@@ -53,4 +56,5 @@ def test_numba_cache_is_keyed_and_outside_the_sources():
 
 def test_declared_kernel_files_match_the_imported_specs():
     from slipkit.models import declared_kernel_files
+
     assert sorted(declared_kernel_files()) == sorted(p for s in model_specs() for p in s.kernel_paths())

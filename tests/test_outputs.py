@@ -1,4 +1,5 @@
 """The declared output records: defaults, masks, results, and that the kernels speak StepStatus."""
+
 import dataclasses
 
 import numpy as np
@@ -30,9 +31,9 @@ def test_fields_follow_their_status_table_flag_and_option():
     rec["work_abs"] = 5.0
     b = AslipStepBatch(rec)
     assert b.defined("apex").tolist() == [True, False, False]
-    assert b.defined("t_bottom").tolist() == [True, False, False]         # needs the flag, and a stance
+    assert b.defined("t_bottom").tolist() == [True, False, False]  # needs the flag, and a stance
     assert b.defined("t_touchdown").tolist() == [True, True, False]
-    assert b.values("apex")[1:].sum() == 0.0                               # plain arrays: 0 where undefined
+    assert b.values("apex")[1:].sum() == 0.0  # plain arrays: 0 where undefined
     assert b.defined("work_abs").tolist() == [True, False, False]
     nowork = AslipStepBatch(rec, frozenset({"track_work"}))
     assert not nowork.defined("work_abs").any()
@@ -47,7 +48,7 @@ def test_bad_declarations_are_refused():
     with pytest.raises(ValueError):
         OutputSpec("x", [Out("a", ""), Out("a", "")])
     with pytest.raises(ValueError):
-        OutputSpec("x", [Out("a", "", requires="b"), Out("b", "")])          # b is not a bool field
+        OutputSpec("x", [Out("a", "", requires="b"), Out("b", "")])  # b is not a bool field
     with pytest.raises(ValueError):
         OutputSpec("x", [Out("status", "")])
 
@@ -66,7 +67,7 @@ def test_result_classes_are_declared_by_decorating_class_statements():
         __slots__ = ()
 
     assert spec.step_cls is XStep and spec.batch_cls is XStepBatch and XStepBatch.spec is spec
-    assert [f.name for f in dataclasses.fields(XStep)] == ["status", "a"]          # hidden fields stay out
+    assert [f.name for f in dataclasses.fields(XStep)] == ["status", "a"]  # hidden fields stay out
     assert "the a [m]" in XStep.__doc__ and XStep.__doc__.startswith("One x.")
     rec = spec.new(2)
     rec["status"] = [S.OK, S.NO_LIFTOFF]
@@ -80,7 +81,7 @@ def test_result_classes_are_declared_by_decorating_class_statements():
     with pytest.raises(TypeError):
         spec.step_type(type("NotAStep", (), {}))
     with pytest.raises(TypeError):
-        spec.batch_type(type("NoSlots", (StepBatch,), {}))                  # would give every batch a __dict__
+        spec.batch_type(type("NoSlots", (StepBatch,), {}))  # would give every batch a __dict__
 
 
 def test_every_kernel_status_is_a_step_status():

@@ -13,6 +13,7 @@ jumps in ``MAX_STEPS``; ``MAX_STEPS_CASES`` (``tests/reference/aslip_max_steps_c
 are such jumps (found by a 100,000-row scan of the box at γ = 10, 12.5, 15, 17.5, 20 on
 667efa0), with the outcome the reference gives for them.  These tests fail until the map is fixed.
 """
+
 import math
 from collections import Counter
 from pathlib import Path
@@ -47,15 +48,24 @@ _HAS_TO = ("OK", "LIFTOFF_VELOCITY_NONPOSITIVE")
 
 def _sat_kw(p, limits=True):
     kw = dict(M=p.M, ell0=p.ell0, ellk0=p.ellk0, ellk_min=p.ellk_min, k=p.k, v_c=p.v_c, g=p.g)
-    kw.update(lact_max=p.lact_max, vact_max=p.vact_max) if limits else kw.update(lact_max=math.inf,
-                                                                                  vact_max=math.inf)
+    kw.update(lact_max=p.lact_max, vact_max=p.vact_max) if limits else kw.update(lact_max=math.inf, vact_max=math.inf)
     return kw
 
 
 def _noise_kw(p, nz):
-    return dict(M=p.M, ell0=p.ell0, ellk0=p.ellk0, ellk_min=p.ellk_min, k=p.k, v_c=p.v_c, g=p.g,
-                sigma_theta=nz.sigma_theta, sigma_thetadot=nz.sigma_thetadot, sigma_ell=nz.sigma_ell,
-                period=nz.period)
+    return dict(
+        M=p.M,
+        ell0=p.ell0,
+        ellk0=p.ellk0,
+        ellk_min=p.ellk_min,
+        k=p.k,
+        v_c=p.v_c,
+        g=p.g,
+        sigma_theta=nz.sigma_theta,
+        sigma_thetadot=nz.sigma_thetadot,
+        sigma_ell=nz.sigma_ell,
+        period=nz.period,
+    )
 
 
 def _close(a, b, tol):
@@ -119,8 +129,7 @@ def table1_case(draw, gamma=(10.0, 20.0)):
 def _box(n, rng, gamma=(10.0, 20.0)):
     g = rng.uniform(*gamma, n)
     S = np.column_stack([np.zeros(n), rng.uniform(1.0, 1.8, n), rng.uniform(0.5, 3.0, n)])
-    U = np.column_stack([np.radians(rng.uniform(90, 135, n)), rng.uniform(-0.05, 0.05, n),
-                         rng.uniform(-0.05, 0.05, n)])
+    U = np.column_stack([np.radians(rng.uniform(90, 135, n)), rng.uniform(-0.05, 0.05, n), rng.uniform(-0.05, 0.05, n)])
     return g, S, U
 
 
@@ -177,13 +186,14 @@ def _read_cases(path):
 MAX_STEPS_CASES = _read_cases(Path(__file__).parent / "reference" / "aslip_max_steps_cases.csv")
 
 
-@pytest.mark.parametrize("gamma,apex,ctl,expected", MAX_STEPS_CASES,
-                         ids=[f"g{c[0]:g}-{i}" for i, c in enumerate(MAX_STEPS_CASES)])
+@pytest.mark.parametrize(
+    "gamma,apex,ctl,expected", MAX_STEPS_CASES, ids=[f"g{c[0]:g}-{i}" for i, c in enumerate(MAX_STEPS_CASES)]
+)
 def test_saturated_max_steps_cases(gamma, apex, ctl, expected):
     p = AslipParams.from_gamma(gamma)
     apex = (0.0,) + tuple(apex)
     ref = saturated_jump(apex, ctl, **_sat_kw(p))
-    assert ref["status"] == expected           # the reference is stable (its own regression)
+    assert ref["status"] == expected  # the reference is stable (its own regression)
     s = AslipExactMap(p, saturation=True).step(apex, ctl)
     bad = compare(s, ref)
     assert not bad, bad
@@ -192,8 +202,7 @@ def test_saturated_max_steps_cases(gamma, apex, ctl, expected):
 
 
 # ====================================== ideal PFL and passive: statuses against the same reference
-@given(case=table1_case(gamma=(10.0, 200.0)), act=st.sampled_from(["pfl", "pfl_only", "none"]),
-       fast=st.booleans())
+@given(case=table1_case(gamma=(10.0, 200.0)), act=st.sampled_from(["pfl", "pfl_only", "none"]), fast=st.booleans())
 def test_exact_map_statuses_match_reference(case, act, fast):
     """The unsaturated exact map (the existing reference test skips bottom-out and tension): statuses too.
 
@@ -240,10 +249,15 @@ def test_noiseless_sampled_law_converges_to_ideal_pfl_at_first_order():
     apex, ctl = (0.0, 1.4, 2.0), (103 * DEG, 0.02, -0.01)
     ideal = np.array(AslipExactMap(p, rtol=1e-12).step(apex, ctl).apex)
     periods = np.array([8e-3, 4e-3, 2e-3, 1e-3, 5e-4])
-    err = [np.abs(np.array(AslipExactMap(p, rtol=1e-12, sensor_noise=SensorNoise(0, 0, 0, period=h)).step(
-        apex, ctl).apex) - ideal).max() for h in periods]
+    err = [
+        np.abs(
+            np.array(AslipExactMap(p, rtol=1e-12, sensor_noise=SensorNoise(0, 0, 0, period=h)).step(apex, ctl).apex)
+            - ideal
+        ).max()
+        for h in periods
+    ]
     slope = np.polyfit(np.log(periods), np.log(err), 1)[0]
-    assert abs(slope - 1.0) < 0.2, (err, slope)        # band: the hold error is O(h), constant drifts ±20 %
+    assert abs(slope - 1.0) < 0.2, (err, slope)  # band: the hold error is O(h), constant drifts ±20 %
 
 
 #: the random stream: numpy's legacy MT19937 seeded with the jump's seed (``SensorNoise.seed``, or the
@@ -253,13 +267,13 @@ def _legacy(seed):
     return np.random.RandomState(seed)
 
 
-@given(case=table1_case(gamma=(10.0, 200.0)), seed=st.integers(0, 2 ** 31 - 1))
+@given(case=table1_case(gamma=(10.0, 200.0)), seed=st.integers(0, 2**31 - 1))
 def test_noisy_map_matches_reference_on_the_same_stream(case, seed):
     p, apex, ctl = case
     nz = SensorNoise(seed=seed)
     s = AslipExactMap(p, sensor_noise=nz).step(apex, ctl)
     ref = noisy_jump(apex, ctl, noise_rng=_legacy(seed), **_noise_kw(p, nz))
-    bad = compare(s, ref, work=False, preload=False)       # preload_energy: its own test below
+    bad = compare(s, ref, work=False, preload=False)  # preload_energy: its own test below
     assert not bad, (apex, ctl, p.gamma, seed, bad)
 
 
@@ -272,7 +286,7 @@ def test_noisy_map_preload_energy_is_k_lnl_td_squared_over_2():
     b = AslipExactMap(p, sensor_noise=SensorNoise(seed=2)).step_batch(S, U)
     has = ~np.ma.getmaskarray(b.preload_energy)
     pre, lnl = b.preload_energy.data[has], b.l_nl_td.data[has]
-    rel = np.abs(pre - 0.5 * p.k * lnl ** 2) / (0.5 * p.k * lnl ** 2)
+    rel = np.abs(pre - 0.5 * p.k * lnl**2) / (0.5 * p.k * lnl**2)
     assert rel.max() <= 1e-12, f"preload_energy differs from k l_nl_td²/2 by up to {rel.max():.3g} (relative)"
 
 
@@ -342,13 +356,14 @@ def _brute_force_saturated(apex, ctl, p, max_step=4e-5):
     """The same law with the clips evaluated inside a non-smooth right-hand side (no switch events),
     small fixed-size steps: a check of the reference's mode bookkeeping, good to ~1e-6."""
     from scipy.integrate import solve_ivp
+
     M, k, g, l0, L, V = p.M, p.k, p.g, p.ell0, p.lact_max, p.vact_max
     G = 40 * math.sqrt(k / M)
     th_td, lc1, lc2 = ctl
     y_td = l0 * math.sin(th_td)
     tf = math.sqrt(2 * (apex[1] - y_td) / g)
     vx, vy, xr = apex[2], -g * tf, l0 * math.cos(th_td)
-    ld0, thd0 = (xr * vx + y_td * vy) / l0, (xr * vy - y_td * vx) / l0 ** 2
+    ld0, thd0 = (xr * vx + y_td * vy) / l0, (xr * vy - y_td * vx) / l0**2
     ramp = dict(c0=0.0, tgt=lc1, t0=0.0)
 
     def lc(t):
@@ -360,21 +375,22 @@ def _brute_force_saturated(apex, ctl, p, max_step=4e-5):
         l, ld, th, thd, a = z
         thdd = (-2 * ld * thd - g * math.cos(th)) / l
         c, cd = lc(t)
-        q = M / k * (g * math.sin(th) - l * thd ** 2) + c
-        qd = M / k * (g * math.cos(th) * thd - ld * thd ** 2 - 2 * l * thd * thdd) + cd
+        q = M / k * (g * math.sin(th) - l * thd**2) + c
+        qd = M / k * (g * math.cos(th) * thd - ld * thd**2 - 2 * l * thd * thdd) + cd
         r, rd = (L, 0.0) if q > L else ((-L, 0.0) if q < -L else (q, qd))
         v = min(V, max(-V, rd + G * (r - a)))
         v = 0.0 if (a >= L and v > 0) or (a <= -L and v < 0) else v
-        return [ld, -k / M * (l - l0 - a) - g * math.sin(th) + l * thd ** 2, thd, thdd, v]
+        return [ld, -k / M * (l - l0 - a) - g * math.sin(th) + l * thd**2, thd, thdd, v]
 
     def ev(f, d):
         f.terminal, f.direction = True, d
         return f
+
     bottom = ev(lambda t, z: z[1], 1)
     to = ev(lambda t, z: z[0] - l0 - z[4], 1)
     rev = ev(lambda t, z: z[1] * math.cos(z[2]) - z[0] * z[3] * math.sin(z[2]), -1)
     bo = ev(lambda t, z: z[0] - l0 - z[4] - (p.ellk_min - p.ellk0), -1)
-    z, t = [l0, ld0, th_td, thd0, M / k * (g * math.sin(th_td) - l0 * thd0 ** 2)], 0.0
+    z, t = [l0, ld0, th_td, thd0, M / k * (g * math.sin(th_td) - l0 * thd0**2)], 0.0
     for evs in ([bottom, to, rev, bo], [to, rev, bo]):
         sol = solve_ivp(rhs, (t, t + 3.0), z, method="RK45", rtol=1e-10, atol=1e-12, max_step=max_step, events=evs)
         hit = min((i for i in range(len(evs)) if sol.t_events[i].size), key=lambda i: sol.t_events[i][0])
@@ -390,11 +406,11 @@ def _brute_force_saturated(apex, ctl, p, max_step=4e-5):
     vx, vy = ld * math.cos(th) - l * thd * math.sin(th), ld * math.sin(th) + l * thd * math.cos(th)
     if vy <= 0:
         return "LIFTOFF_VELOCITY_NONPOSITIVE", None
-    return "OK", np.array([l * math.sin(th) + vy ** 2 / (2 * g), vx])
+    return "OK", np.array([l * math.sin(th) + vy**2 / (2 * g), vx])
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("i", [0, 2, 7])      # issue 7 case (position + rate clip); hold + bottom-out; OK (hold, kink)
+@pytest.mark.parametrize("i", [0, 2, 7])  # issue 7 case (position + rate clip); hold + bottom-out; OK (hold, kink)
 def test_saturated_reference_agrees_with_brute_force(i):
     gamma, (y, dx), ctl, _ = MAX_STEPS_CASES[i]
     p = AslipParams.from_gamma(gamma)
@@ -402,4 +418,4 @@ def test_saturated_reference_agrees_with_brute_force(i):
     st_, yx = _brute_force_saturated((0.0, y, dx), ctl, p)
     assert st_ == ref["status"]
     if yx is not None:
-        np.testing.assert_allclose(yx, np.array(ref["apex"])[1:], atol=1e-6)   # the brute force's own accuracy
+        np.testing.assert_allclose(yx, np.array(ref["apex"])[1:], atol=1e-6)  # the brute force's own accuracy

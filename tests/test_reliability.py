@@ -1,4 +1,5 @@
 """Regression tests of issue 7's defects: no silent wrong rows, clear errors for bad input."""
+
 import math
 
 import numpy as np
@@ -39,18 +40,25 @@ def test_vertical_drop_on_a_soft_spring_is_a_status(gamma):
     p = AslipParams.from_gamma(gamma)
     S_ = np.tile([0.0, 1.5, 0.0], (8, 1))
     U = np.tile([math.pi / 2, 0.0, 0.0], (8, 1))
-    for m in (AslipExactMap(p), AslipExactMap(p, fast=False), AslipExactMap(p, actuation="none"),
-              AslipExactMap(p, saturation=True), AslipApproxMap(p), YuLiCaiMap(p)):
+    for m in (
+        AslipExactMap(p),
+        AslipExactMap(p, fast=False),
+        AslipExactMap(p, actuation="none"),
+        AslipExactMap(p, saturation=True),
+        AslipApproxMap(p),
+        YuLiCaiMap(p),
+    ):
         b = _no_silent_rows(m, S_, U)
-        assert b.status_counts()                  # every row has a real status
+        assert b.status_counts()  # every row has a real status
 
 
 def test_approximate_maps_never_return_impossible_jumps():
     rng = np.random.default_rng(0)
     n = 20000
     S_ = np.column_stack([np.zeros(n), rng.uniform(0.05, 4.0, n), rng.uniform(-2.0, 8.0, n)])
-    U = np.column_stack([rng.uniform(0.05, math.pi - 0.05, n), rng.uniform(-0.05, 0.05, n),
-                         rng.uniform(-0.05, 0.05, n)])
+    U = np.column_stack(
+        [rng.uniform(0.05, math.pi - 0.05, n), rng.uniform(-0.05, 0.05, n), rng.uniform(-0.05, 0.05, n)]
+    )
     for gamma in (5.0, 20.0, 200.0):
         p = AslipParams.from_gamma(gamma)
         for m in (YuLiCaiMap(p), AslipApproxMap(p), AslipApproxMap(p, method="improved")):
@@ -60,10 +68,10 @@ def test_approximate_maps_never_return_impossible_jumps():
             assert np.all(b.values("takeoff")[to, 1] > 0.0)
             assert np.all((b.values("theta_takeoff")[to] > 0) & (b.values("theta_takeoff")[to] < math.pi))
             assert np.all(b.values("apex")[ok, 1] > 0.0)
-            e = p.M * p.g * S_[:, 1] + 0.5 * p.M * S_[:, 2] ** 2 + 0.5 * p.k * 0.15 ** 2
+            e = p.M * p.g * S_[:, 1] + 0.5 * p.M * S_[:, 2] ** 2 + 0.5 * p.k * 0.15**2
             w = b.defined("work_abs")
             assert np.all(np.abs(b.values("work_abs")[w]) <= 100 * e[w])
-            for name in b.field_names:          # nothing unmasked is NaN (theta_bottom was)
+            for name in b.field_names:  # nothing unmasked is NaN (theta_bottom was)
                 assert np.all(np.isfinite(getattr(b, name).filled(0.0))), name
 
 
@@ -88,12 +96,13 @@ def test_inputs_are_checked_not_truncated_or_reshaped():
     with pytest.raises(TypeError, match="sensor_noise"):
         AslipExactMap(sensor_noise=0.1)
     with pytest.raises(ParameterError, match="newton_steps"):
-        ScmApproxMap(newton_steps=10 ** 12)
+        ScmApproxMap(newton_steps=10**12)
     with pytest.raises(TypeError, match="newton_steps"):
         ScmApproxMap(newton_steps=2.0)
     with pytest.raises(ParameterError, match="seeds"):
-        AslipExactMap(sensor_noise=SensorNoise()).step_batch(np.ones((2, 3)) * [0, 1.4, 2], (1.7, 0, 0),
-                                                              seeds=np.array([1, -1]))
+        AslipExactMap(sensor_noise=SensorNoise()).step_batch(
+            np.ones((2, 3)) * [0, 1.4, 2], (1.7, 0, 0), seeds=np.array([1, -1])
+        )
 
 
 def test_the_contract_holds_for_the_noisy_map():

@@ -1,4 +1,5 @@
 """SLIP-SCM exact and approximate maps: against the independent reference, invariants, statuses."""
+
 import math
 
 import numpy as np
@@ -62,6 +63,7 @@ def test_approx_closed_form_vs_numerical_eq7(y, th_deg):
 
     def rhs(t, z):
         return [z[1], -p.g - p.k / p.m * (z[0] - p.l0 - r2) - p.d / p.m * z[1]]
+
     sol = solve_ivp(rhs, (0, s.t_liftoff), [y_td, v_td], method="DOP853", rtol=1e-13, atol=1e-15)
     assert abs(sol.y[0, -1] - s.y_liftoff) < CLOSED_FORM_TOL
     assert abs(sol.y[1, -1] - s.v_liftoff) < CLOSED_FORM_TOL
@@ -79,7 +81,7 @@ def test_one_newton_step_is_the_papers_eq13():
     conv = ScmApproxMap(p).step(y, th)
     one = ScmApproxMap(p, newton_steps=1).step(y, th)
     s_, wd = p.d / (2 * p.m), p.wd
-    y_eq = p.l0 + p.r(th) - p.g / p.w0 ** 2
+    y_eq = p.l0 + p.r(th) - p.g / p.w0**2
     y_td, v_td = p.y_touchdown, -math.sqrt(2 * p.g * (y - p.y_touchdown))
     a1 = y_td - y_eq
     a2 = (v_td + s_ * a1) / wd
@@ -89,6 +91,7 @@ def test_one_newton_step_is_the_papers_eq13():
         yy = e * (a1 * math.cos(wd * t) + a2 * math.sin(wd * t)) + y_eq
         vv = e * (v_td * math.cos(wd * t) - (wd * a1 + s_ * a2) * math.sin(wd * t))
         return yy, vv
+
     t0 = 2 * conv.t_bottom
     yy, vv = yv(t0)
     h = p.k * (yy - p.l0 - p.r(th)) + p.d * vv
@@ -106,9 +109,9 @@ def test_energy_conserved_without_damping_and_crank_motion(p, frac):
     mg, h = p.m * p.g, y - p.y_touchdown
     x_max = (mg + math.sqrt(mg * mg + 2.0 * p.k * mg * h)) / p.k
     for mp in (ScmExactMap(p), ScmExactMap(p, numeric=True), ScmApproxMap(p)):
-        s = mp.step(y, p.theta1)            # θ2 = θ1: the crank does not move
+        s = mp.step(y, p.theta1)  # θ2 = θ1: the crank does not move
         if abs(x_max - p.l0) < 1e-9:
-            continue                        # on the edge: either status is right
+            continue  # on the edge: either status is right
         assert s.status is (StepStatus.SPRING_BOTTOM_OUT if x_max >= p.l0 else StepStatus.OK), (s.status, x_max)
         if s.ok:
             assert abs(s.apex - y) <= 1e-9 * y
@@ -160,10 +163,20 @@ STATUS_CASES = [
     (ScmApproxMap, {}, ScmParams().y_touchdown, 24.0, StepStatus.APEX_BELOW_TOUCHDOWN),
     (ScmExactMap, {}, 0.342, 41.0, StepStatus.NO_LIFTOFF),
     (ScmApproxMap, {}, 0.342, 44.0, StepStatus.NO_LIFTOFF),
-    (ScmExactMap, dict(k=4986.9, d=58.85, m=4.4277, theta1=1.08141, omega=58.949), 0.367234, math.degrees(1.133311),
-     StepStatus.NEXT_APEX_BELOW_TOUCHDOWN),
-    (ScmApproxMap, dict(k=4986.9, d=58.85, m=4.4277, theta1=1.08141, omega=58.949), 0.367234, math.degrees(1.133311),
-     StepStatus.NEXT_APEX_BELOW_TOUCHDOWN),
+    (
+        ScmExactMap,
+        dict(k=4986.9, d=58.85, m=4.4277, theta1=1.08141, omega=58.949),
+        0.367234,
+        math.degrees(1.133311),
+        StepStatus.NEXT_APEX_BELOW_TOUCHDOWN,
+    ),
+    (
+        ScmApproxMap,
+        dict(k=4986.9, d=58.85, m=4.4277, theta1=1.08141, omega=58.949),
+        0.367234,
+        math.degrees(1.133311),
+        StepStatus.NEXT_APEX_BELOW_TOUCHDOWN,
+    ),
     (ScmExactMap, dict(theta1=10 * DEG), 0.45, 85.0, StepStatus.LEG_FORCE_NONPOSITIVE),
     (ScmApproxMap, dict(theta1=10 * DEG), 0.45, 85.0, StepStatus.LEG_FORCE_NONPOSITIVE),
 ]
@@ -179,19 +192,39 @@ def test_failure_statuses(cls, kw, y, th, expected):
 
 
 def test_liftoff_velocity_status_with_one_newton_step():
-    p = ScmParams(k=4589.359422979858, d=12.267181927366435, m=2.300974883113393, theta1=1.0152892701836673,
-                  omega=112.47898691605043)
+    p = ScmParams(
+        k=4589.359422979858,
+        d=12.267181927366435,
+        m=2.300974883113393,
+        theta1=1.0152892701836673,
+        omega=112.47898691605043,
+    )
     s = ScmApproxMap(p, newton_steps=1).step(0.33540102303749963, 0.4223308538192074)
     assert s.status is StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE
 
 
 # ------------------------------------------------------------ ParameterError
-@pytest.mark.parametrize("kw,name", [
-    (dict(k=-1.0), "k"), (dict(k=0.0), "k"), (dict(m=-3.0), "m"), (dict(d=-0.1), "d"), (dict(l0=0.0), "l0"),
-    (dict(l1=-0.1), "l1"), (dict(l2=0.0), "l2"), (dict(g=-9.81), "g"), (dict(theta1=2.0), "theta1"),
-    (dict(theta1=-0.1), "theta1"), (dict(omega=0.0), "omega"), (dict(omega=-5.0), "omega"),
-    (dict(d=200.0), "d"), (dict(l1=0.12), "l1"), (dict(k=float("nan")), "k"), (dict(m="heavy"), "m"),
-])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        (dict(k=-1.0), "k"),
+        (dict(k=0.0), "k"),
+        (dict(m=-3.0), "m"),
+        (dict(d=-0.1), "d"),
+        (dict(l0=0.0), "l0"),
+        (dict(l1=-0.1), "l1"),
+        (dict(l2=0.0), "l2"),
+        (dict(g=-9.81), "g"),
+        (dict(theta1=2.0), "theta1"),
+        (dict(theta1=-0.1), "theta1"),
+        (dict(omega=0.0), "omega"),
+        (dict(omega=-5.0), "omega"),
+        (dict(d=200.0), "d"),
+        (dict(l1=0.12), "l1"),
+        (dict(k=float("nan")), "k"),
+        (dict(m="heavy"), "m"),
+    ],
+)
 def test_invalid_parameters_raise(kw, name):
     with pytest.raises(ParameterError, match=rf"\b{name}\b"):
         ScmParams(**kw)

@@ -1,4 +1,5 @@
 """SLIP-SCM study numbers against PAPER-NOTES, and the controllers/analysis they use."""
+
 import math
 
 import numpy as np
@@ -34,7 +35,7 @@ def test_slow_motor_puts_the_knee_near_32_degrees():
     a = accuracy(ScmParams(omega=4.84), None, 100)
     knee = np.degrees(a["theta2"][a["reached_fraction"] >= 0.5].min())
     assert 30.5 < knee < 32.5
-    assert a["E_ap"].mean() == pytest.approx(5.6, abs=0.1)      # PAPER-NOTES: about 5.6 %
+    assert a["E_ap"].mean() == pytest.approx(5.6, abs=0.1)  # PAPER-NOTES: about 5.6 %
 
 
 @pytest.mark.parametrize("cls,y_star,lam", [(ScmExactMap, 0.625, 0.743), (ScmApproxMap, 0.578, 0.721)])
@@ -45,7 +46,7 @@ def test_fixed_point_at_24_degrees(cls, y_star, lam):
     assert fp.state == pytest.approx(y_star, abs=1e-3)
     jy, ju = map_jacobian(mp, fp)
     assert jy[0, 0] == pytest.approx(lam, abs=1e-3)
-    assert ju[0, 0] < 0          # more crank travel (smaller θ2) raises the apex
+    assert ju[0, 0] < 0  # more crank travel (smaller θ2) raises the apex
 
 
 def test_central_difference_jacobian_against_fine_secant():
@@ -73,7 +74,7 @@ def test_deadbeat_on_exact_map_tracks_to_solver_tolerance_and_on_approx_inherits
     assert exact.tracking_error_percent.max() < 1e-8
     approx = run_strides(plant, DeadbeatController(ScmApproxMap()), 0.6, ref)
     e = approx.tracking_error_percent
-    assert 0.5 < e.mean() < 4.0          # f̂'s one-step error (PAPER-NOTES: about 1-3 %)
+    assert 0.5 < e.mean() < 4.0  # f̂'s one-step error (PAPER-NOTES: about 1-3 %)
     # f̂ underestimates the energy the moving crank injects: the plant overshoots
     assert np.all(approx.states[1:] > ref[: len(approx.states) - 1])
 
@@ -83,11 +84,12 @@ def test_adaptive_controller_closes_most_of_the_gap():
     plain = r.extras["plan_approx"]["mean_after_warmup"]
     adaptive = r.extras["adaptive"]["mean_after_warmup"]
     assert adaptive < plain / 100
-    assert adaptive < 9.5e-3          # the paper's figure, planning on f̂ only
+    assert adaptive < 9.5e-3  # the paper's figure, planning on f̂ only
 
 
 def test_deadbeat_controller_rejects_bad_bounds():
     from slipkit import ParameterError
+
     with pytest.raises(ParameterError, match="bounds"):
         DeadbeatController(ScmApproxMap(), bounds=(1.0, 0.5))
     with pytest.raises(ParameterError, match="lam"):

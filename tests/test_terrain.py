@@ -1,4 +1,5 @@
 """Terrain profiles, landing, and the ground= argument of the active-SLIP maps (seeds/001 Sec. V-C, VI)."""
+
 import math
 
 import numpy as np
@@ -12,8 +13,13 @@ from slipkit.maps import check_return_map
 from slipkit.terrain import GroundedMap, Piecewise, check_terrain, flat, rough, step
 
 DEG = math.pi / 180
-MAPS = [lambda: AslipExactMap(), lambda: AslipExactMap(saturation=True), lambda: AslipApproxMap(method="paper"),
-        lambda: AslipApproxMap(method="improved"), lambda: YuLiCaiMap()]
+MAPS = [
+    lambda: AslipExactMap(),
+    lambda: AslipExactMap(saturation=True),
+    lambda: AslipApproxMap(method="paper"),
+    lambda: AslipApproxMap(method="improved"),
+    lambda: YuLiCaiMap(),
+]
 IDS = ["exact", "exact-sat", "paper", "improved", "ylc"]
 HEIGHTS = ("apex", "takeoff")
 
@@ -32,8 +38,14 @@ def _shifted_equal(a, b, h):
 
 
 @pytest.mark.parametrize("make", MAPS, ids=IDS)
-@given(y=st.floats(1.05, 1.8), dx=st.floats(0.5, 3.0), th=st.floats(92, 130), l1=st.floats(-0.05, 0.05),
-       l2=st.floats(-0.05, 0.05), h=st.floats(-0.6, 0.6))
+@given(
+    y=st.floats(1.05, 1.8),
+    dx=st.floats(0.5, 3.0),
+    th=st.floats(92, 130),
+    l1=st.floats(-0.05, 0.05),
+    l2=st.floats(-0.05, 0.05),
+    h=st.floats(-0.6, 0.6),
+)
 def test_scalar_jump_on_ground_h_is_the_flat_jump_shifted(make, y, dx, th, l1, l2, h):
     m = make()
     u = (th * DEG, l1, l2)

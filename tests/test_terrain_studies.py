@@ -1,4 +1,5 @@
 """The terrain and foothold studies in quick mode: they run, count failures, and their headline numbers hold."""
+
 import numpy as np
 
 from slipkit.aslip.studies import aslip_footholds, aslip_rough_terrain, aslip_terrain_recovery
@@ -7,7 +8,7 @@ from slipkit.aslip.studies import aslip_footholds, aslip_rough_terrain, aslip_te
 def test_footholds_study_beats_the_papers_mean_error():
     r = aslip_footholds(quick=True)
     e = np.asarray(r.tables["fig21"]["error"])
-    assert len(e) == 20 and np.mean(e) < 0.0205           # paper: 2.05 cm over 50 steps
+    assert len(e) == 20 and np.mean(e) < 0.0205  # paper: 2.05 cm over 50 steps
     assert r.comparisons and "failures" in r.extras
 
 
@@ -17,7 +18,7 @@ def test_rough_terrain_update_lowers_the_mean_cost():
     assert len(plain) == len(upd) == 15
     assert np.mean(upd) < np.mean(plain)
     g = np.asarray(r.tables["fig20_update"]["ground"])
-    assert np.ptp(g) > 0.1                                 # the terrain is rough
+    assert np.ptp(g) > 0.1  # the terrain is rough
 
 
 def test_recovery_study_counts_every_cell():

@@ -1,4 +1,5 @@
 """Trajectories come from the step's own run: they end where the step says, in every dispatch branch."""
+
 import math
 
 import numpy as np
@@ -30,7 +31,7 @@ def test_aslip_trajectory_matches_its_step(branch):
     apex, ctl = (0.3, 1.4, 2.0), (103 * DEG, 0.03, -0.02)
     tr = aslip_trajectory(m, apex, ctl, n=60)
     s = tr.step
-    assert s == m.step(apex, ctl)                          # the recorded run is the step
+    assert s == m.step(apex, ctl)  # the recorded run is the step
     st = tr.phase == 1
     # touchdown: the first stance sample is the foot at ℓ0, θ_TD
     assert tr.x[st][0] == pytest.approx(s.foot_x + P20.ell0 * math.cos(ctl[0]), abs=1e-9)

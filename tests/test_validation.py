@@ -5,6 +5,7 @@ A wrong *type* raises ``ParameterTypeError`` (a ``TypeError``, and also a
 ``ParameterError``.  Every message names the argument.  Parameter ranges are
 physical and finite, so no accepted parameter set can overflow.
 """
+
 import dataclasses
 import decimal
 import fractions
@@ -23,13 +24,44 @@ from slipkit.scm import ScmParams
 RECORDS = (ScmParams, AslipParams, SensorNoise)
 
 #: values of the wrong type for a real-number argument
-NOT_REAL = ["0.4", "heavy", "", True, False, np.bool_(True), 1 + 0j, 0.4 + 0j, np.complex128(1.0), None,
-            [0.4], (0.4,), np.array([0.4]), np.ones((2, 2)), np.array(0.4 + 0j), np.array(True),
-            np.array(0.4, dtype=object), decimal.Decimal("0.4"), object(), {"k": 1.0}]
+NOT_REAL = [
+    "0.4",
+    "heavy",
+    "",
+    True,
+    False,
+    np.bool_(True),
+    1 + 0j,
+    0.4 + 0j,
+    np.complex128(1.0),
+    None,
+    [0.4],
+    (0.4,),
+    np.array([0.4]),
+    np.ones((2, 2)),
+    np.array(0.4 + 0j),
+    np.array(True),
+    np.array(0.4, dtype=object),
+    decimal.Decimal("0.4"),
+    object(),
+    {"k": 1.0},
+]
 
 #: real scalars of every accepted kind, all equal to 2
-REAL_TWO = [2.0, 2, np.float64(2.0), np.float32(2.0), np.float16(2.0), np.int64(2), np.int32(2), np.uint8(2),
-            np.array(2.0), np.array(2), np.array(2, dtype=np.uint16), fractions.Fraction(4, 2)]
+REAL_TWO = [
+    2.0,
+    2,
+    np.float64(2.0),
+    np.float32(2.0),
+    np.float16(2.0),
+    np.int64(2),
+    np.int32(2),
+    np.uint8(2),
+    np.array(2.0),
+    np.array(2),
+    np.array(2, dtype=np.uint16),
+    fractions.Fraction(4, 2),
+]
 
 
 def _ranged_fields(cls):
@@ -39,8 +71,11 @@ def _ranged_fields(cls):
 # --------------------------------------------------------------- check_value
 @pytest.mark.parametrize("bad", NOT_REAL, ids=repr)
 def test_check_value_refuses_non_real_types_with_type_error(bad):
-    with pytest.raises(TypeError, match=r"^stiffness = .* not a real number \(Box, eq\. 1\); pass a float in "
-                                        r"\(0, 10\] N/m"):
+    with pytest.raises(
+        TypeError,
+        match=r"^stiffness = .* not a real number \(Box, eq\. 1\); pass a float in "
+        r"\(0, 10\] N/m",
+    ):
         check_value("stiffness", bad, 0.0, 10.0, "(]", "N/m", "Box, eq. 1")
 
 
@@ -70,10 +105,15 @@ def test_check_value_refuses_non_finite_values_with_parameter_error(bad):
     assert "not finite" in str(e.value)
 
 
-@pytest.mark.parametrize("closed,ok,bad", [
-    ("()", [0.5], [0.0, 1.0]), ("[]", [0.0, 0.5, 1.0], [-1e-300, 1.0 + 2e-16]),
-    ("[)", [0.0, 0.5], [1.0]), ("(]", [0.5, 1.0], [0.0]),
-])
+@pytest.mark.parametrize(
+    "closed,ok,bad",
+    [
+        ("()", [0.5], [0.0, 1.0]),
+        ("[]", [0.0, 0.5, 1.0], [-1e-300, 1.0 + 2e-16]),
+        ("[)", [0.0, 0.5], [1.0]),
+        ("(]", [0.5, 1.0], [0.0]),
+    ],
+)
 def test_check_value_honours_closed_ends(closed, ok, bad):
     for v in ok:
         assert check_value("x", v, 0.0, 1.0, closed) == v
@@ -91,8 +131,9 @@ def test_check_value_infinite_end_closed_admits_infinity():
 def test_range_message_names_parameter_value_unit_range_context_and_fix():
     # STYLE D-10: "theta2 = 1.9 rad is outside [0, pi/2] (ScmControl, paper eq. 5); pass radians, not degrees."
     with pytest.raises(ParameterError) as e:
-        check_value("theta2", 1.9, 0.0, math.pi / 2, "[]", "rad", "ScmControl, paper eq. 5",
-                    "pass radians, not degrees")
+        check_value(
+            "theta2", 1.9, 0.0, math.pi / 2, "[]", "rad", "ScmControl, paper eq. 5", "pass radians, not degrees"
+        )
     assert str(e.value) == "theta2 = 1.9 rad is outside [0, pi/2] (ScmControl, paper eq. 5); pass radians, not degrees"
 
 
@@ -103,7 +144,7 @@ def test_range_message_does_not_print_a_value_as_its_bound():
 
 def test_check_value_huge_int_is_a_range_error_not_overflow():
     with pytest.raises(ParameterError, match=r"^k = an integer of 401 digits is outside"):
-        check_value("k", 10 ** 400, 0.0, math.inf)
+        check_value("k", 10**400, 0.0, math.inf)
 
 
 def test_check_value_rejects_an_unknown_closed_spec():
@@ -112,15 +153,17 @@ def test_check_value_rejects_an_unknown_closed_spec():
 
 
 # ---------------------------------------------------------------- check_flag
-@pytest.mark.parametrize("good,expected", [(True, True), (False, False), (np.bool_(True), True),
-                                           (np.bool_(False), False)])
+@pytest.mark.parametrize(
+    "good,expected", [(True, True), (False, False), (np.bool_(True), True), (np.bool_(False), False)]
+)
 def test_check_flag_accepts_bools(good, expected):
     v = check_flag("saturation", good)
     assert type(v) is bool and v is expected
 
 
-@pytest.mark.parametrize("bad", ["no", "yes", "False", "", 1, 0, 1.0, None, np.int64(1), np.array(True), [True]],
-                         ids=repr)
+@pytest.mark.parametrize(
+    "bad", ["no", "yes", "False", "", 1, 0, 1.0, None, np.int64(1), np.array(True), [True]], ids=repr
+)
 def test_check_flag_refuses_non_bools(bad):
     # AslipExactMap(saturation='no') used to switch saturation *on*
     with pytest.raises(TypeError, match=r"^saturation = .* not a bool \(AslipExactMap\); pass True or False"):
@@ -134,31 +177,55 @@ def test_check_int_accepts_integers_and_returns_a_python_int(good):
     assert type(v) is int and v == 5
 
 
-@pytest.mark.parametrize("bad", [True, False, np.bool_(True), 1.0, 1.5, np.float64(2.0), math.nan, "3", None,
-                                 1 + 0j, [3], np.array([3]), np.array(3.0)], ids=repr)
+@pytest.mark.parametrize(
+    "bad",
+    [
+        True,
+        False,
+        np.bool_(True),
+        1.0,
+        1.5,
+        np.float64(2.0),
+        math.nan,
+        "3",
+        None,
+        1 + 0j,
+        [3],
+        np.array([3]),
+        np.array(3.0),
+    ],
+    ids=repr,
+)
 def test_check_int_refuses_non_integers_with_type_error(bad):
-    with pytest.raises(TypeError, match=r"^newton_steps = .* not an integer \(ScmApproxMap\); "
-                                        r"pass an int in \[1, 100\]"):
+    with pytest.raises(
+        TypeError,
+        match=r"^newton_steps = .* not an integer \(ScmApproxMap\); "
+        r"pass an int in \[1, 100\]",
+    ):
         check_int("newton_steps", bad, 1, 100, "ScmApproxMap")
 
 
-@pytest.mark.parametrize("bad", [0, -1, 101, 10 ** 12, 10 ** 400])
+@pytest.mark.parametrize("bad", [0, -1, 101, 10**12, 10**400])
 def test_check_int_range(bad):
     # newton_steps = 10**12 used to hang the approximate map
-    with pytest.raises(ParameterError, match=rf"^newton_steps = {bad} is outside \[1, 100\] \(ScmApproxMap\); "
-                                             "None gives the converged root") as e:
+    with pytest.raises(
+        ParameterError,
+        match=rf"^newton_steps = {bad} is outside \[1, 100\] \(ScmApproxMap\); "
+        "None gives the converged root",
+    ) as e:
         check_int("newton_steps", bad, 1, 100, "ScmApproxMap", "None gives the converged root")
     assert not isinstance(e.value, TypeError)
 
 
 def test_check_int_unbounded_above():
-    assert check_int("n", 10 ** 30, 0, math.inf) == 10 ** 30
+    assert check_int("n", 10**30, 0, math.inf) == 10**30
     for lo, v in ((1, 1), (0, 0)):
         assert check_int("n", v, lo, math.inf) == v
 
 
 def test_checks_are_exported():
     import slipkit.params as P
+
     assert {"check_value", "check_int", "check_flag", "check_ranges", "param", "param_table"} <= set(P.__all__)
 
 
@@ -176,7 +243,7 @@ def test_every_default_lies_in_its_range(cls):
             assert check_value(f.name, f.default, lo, hi, md["closed"]) == f.default
         assert math.isfinite(lo) and math.isfinite(hi), f"{cls.__name__}.{f.name}: ranges are finite"
         assert md["why"], f"{cls.__name__}.{f.name}: the range states its reason"
-    cls()                                     # and the defaults pass the cross-field checks
+    cls()  # and the defaults pass the cross-field checks
 
 
 @pytest.mark.parametrize("cls", RECORDS)
@@ -188,33 +255,54 @@ def test_docstring_table_lists_every_field_with_range_and_reason(cls):
     assert table in cls.__doc__
 
 
-@pytest.mark.parametrize("cls,name,bad", [
-    (cls, f.name, bad) for cls in RECORDS for f in _ranged_fields(cls)
-    for bad in ("0.1", True, 1 + 0j, None)], ids=str)
+@pytest.mark.parametrize(
+    "cls,name,bad",
+    [(cls, f.name, bad) for cls in RECORDS for f in _ranged_fields(cls) for bad in ("0.1", True, 1 + 0j, None)],
+    ids=str,
+)
 def test_every_field_refuses_wrong_types(cls, name, bad):
     with pytest.raises(TypeError, match=rf"^{name} = "):
         cls(**{name: bad})
 
 
-@pytest.mark.parametrize("cls,name,bad", [
-    (cls, f.name, bad) for cls in RECORDS for f in _ranged_fields(cls) if not f.metadata["integer"]
-    for bad in (math.nan, math.inf, -math.inf, -1e300, 1e300, 5e-324 if f.metadata["range"][0] > 0 else -5e-324)],
-    ids=str)
+@pytest.mark.parametrize(
+    "cls,name,bad",
+    [
+        (cls, f.name, bad)
+        for cls in RECORDS
+        for f in _ranged_fields(cls)
+        if not f.metadata["integer"]
+        for bad in (math.nan, math.inf, -math.inf, -1e300, 1e300, 5e-324 if f.metadata["range"][0] > 0 else -5e-324)
+    ],
+    ids=str,
+)
 def test_every_field_refuses_extreme_values(cls, name, bad):
     with pytest.raises(ParameterError, match=rf"^{name} = ") as e:
         cls(**{name: bad})
     assert not isinstance(e.value, TypeError)
 
 
-@pytest.mark.parametrize("kw,name", [
-    # issue 7 item 4: these gave exceptions (OverflowError in d**2 >= 4 m k) or inf output
-    (dict(d=1e300), "d"), (dict(k=5e-324), "k"), (dict(g=1e308), "g"), (dict(omega=1e300), "omega"),
-    (dict(k=1e308), "k"), (dict(m=1e-300), "m"), (dict(m=1e300), "m"), (dict(l0=1e300), "l0"),
-    (dict(l2=1e300), "l2"), (dict(g=5e-324), "g"), (dict(omega=5e-324), "omega"),
-    # inside its own range but over-damped: the cross-field check names d, with no overflow
-    (dict(d=1e6, k=1e7, m=1e3), "d"), (dict(d=1e6, k=1.0, m=1e-3), "d"),
-    (dict(theta1=90.0), "theta1"),
-])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        # issue 7 item 4: these gave exceptions (OverflowError in d**2 >= 4 m k) or inf output
+        (dict(d=1e300), "d"),
+        (dict(k=5e-324), "k"),
+        (dict(g=1e308), "g"),
+        (dict(omega=1e300), "omega"),
+        (dict(k=1e308), "k"),
+        (dict(m=1e-300), "m"),
+        (dict(m=1e300), "m"),
+        (dict(l0=1e300), "l0"),
+        (dict(l2=1e300), "l2"),
+        (dict(g=5e-324), "g"),
+        (dict(omega=5e-324), "omega"),
+        # inside its own range but over-damped: the cross-field check names d, with no overflow
+        (dict(d=1e6, k=1e7, m=1e3), "d"),
+        (dict(d=1e6, k=1.0, m=1e-3), "d"),
+        (dict(theta1=90.0), "theta1"),
+    ],
+)
 def test_scm_extreme_parameters_raise_parameter_error(kw, name):
     with pytest.raises(ParameterError, match=rf"^{name} = "):
         ScmParams(**kw)
@@ -233,18 +321,28 @@ def test_scm_damping_check_is_the_kernels_own():
         ScmParams(d=2 * math.sqrt(3.0 * 2500.0))
 
 
-@pytest.mark.parametrize("kw,name", [
-    (dict(k=5e-324), "k"), (dict(g=1e308), "g"), (dict(M=1e300), "M"), (dict(k=1e300), "k"),
-    (dict(ell0=1e300), "ell0"), (dict(v_c=1e300), "v_c"), (dict(lc_max=1e300), "lc_max"),
-    (dict(vact_max=1e300), "vact_max"), (dict(lact_max=5e-324), "lact_max"),
-])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        (dict(k=5e-324), "k"),
+        (dict(g=1e308), "g"),
+        (dict(M=1e300), "M"),
+        (dict(k=1e300), "k"),
+        (dict(ell0=1e300), "ell0"),
+        (dict(v_c=1e300), "v_c"),
+        (dict(lc_max=1e300), "lc_max"),
+        (dict(vact_max=1e300), "vact_max"),
+        (dict(lact_max=5e-324), "lact_max"),
+    ],
+)
 def test_aslip_extreme_parameters_raise_parameter_error(kw, name):
     with pytest.raises(ParameterError, match=rf"^{name} = "):
         AslipParams(**kw)
 
 
-@pytest.mark.parametrize("kw", [dict(k=1.0), dict(k=1e9), dict(M=1e4, k=5000.0), dict(g=0.01, k=1e5),
-                                dict(g=1e3, M=1e4)])
+@pytest.mark.parametrize(
+    "kw", [dict(k=1.0), dict(k=1e9), dict(M=1e4, k=5000.0), dict(g=0.01, k=1e5), dict(g=1e3, M=1e4)]
+)
 def test_aslip_relative_stiffness_is_checked_across_fields(kw):
     with pytest.raises(ParameterError, match=r"^k = .* gives gamma = k ell0 / \(M g\) = .* outside \[0\.1, 100000\]"):
         AslipParams(**kw)
@@ -295,7 +393,7 @@ def test_sensor_noise_seed_must_be_an_int(bad):
         SensorNoise(seed=bad)
 
 
-@pytest.mark.parametrize("bad", [-1, 2 ** 32, 10 ** 20])
+@pytest.mark.parametrize("bad", [-1, 2**32, 10**20])
 def test_sensor_noise_seed_range(bad):
     with pytest.raises(ParameterError, match=rf"^seed = {bad} is outside \[0, 4294967295\]"):
         SensorNoise(seed=bad)
@@ -315,7 +413,7 @@ def test_sensor_noise_period():
     for bad in (0.0, 1e-7, 2.0, math.nan):
         with pytest.raises(ParameterError, match=r"^period = "):
             SensorNoise(period=bad)
-    assert SensorNoise(seed=2 ** 32 - 1).seed == 2 ** 32 - 1       # the largest seed numba's np.random.seed takes
+    assert SensorNoise(seed=2**32 - 1).seed == 2**32 - 1  # the largest seed numba's np.random.seed takes
 
 
 # ------------------------------------------------- the values tests and studies use stay valid
@@ -327,12 +425,12 @@ def test_values_used_by_tests_and_studies_are_valid():
         if kw["d"] ** 2 >= 4 * kw["m"] * kw["k"]:
             continue
         ScmParams(**kw)
-    ScmParams(omega=4.84)                 # scm studies, slow motor
+    ScmParams(omega=4.84)  # scm studies, slow motor
     ScmParams(omega=3.0)
     ScmParams(k=4986.9, d=58.85, m=4.4277, theta1=1.08141, omega=58.949)
     ScmParams(theta1=0.0)
-    ScmParams(theta1=math.pi / 2)         # inside the documented closed range (issue 7 item 1 is a kernel fix)
-    AslipParams(M=10.0, k=1962.0)         # aslip studies
+    ScmParams(theta1=math.pi / 2)  # inside the documented closed range (issue 7 item 1 is a kernel fix)
+    AslipParams(M=10.0, k=1962.0)  # aslip studies
     dataclasses.replace(AslipParams.from_gamma(10), lact_max=0.05, vact_max=0.5)
     for gm in (1.5, 10, 20, 30, 40, 50, 75, 100, 150, 200):
         AslipParams.from_gamma(gm)

@@ -1,4 +1,5 @@
 """Fixed points, Jacobians and stability of return maps (any map of the contract)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -9,19 +10,18 @@ from scipy import optimize
 
 from ..maps import ReturnMap, SupportsJacobian
 
-__all__ = ["FixedPoint", "find_fixed_point", "scalar_fixed_points", "map_jacobian", "eigenvalues",
-           "central_step"]
+__all__ = ["FixedPoint", "find_fixed_point", "scalar_fixed_points", "map_jacobian", "eigenvalues", "central_step"]
 
 
 @dataclass(frozen=True)
 class FixedPoint:
     """A fixed point ``P(state, control) = state`` with its provenance."""
 
-    state: Any            #: the fixed state
-    control: Any          #: the control it was found for
-    residual: float       #: ``|P(state) - state|``
-    converged: bool       #: whether the root finder reported success
-    raw: Any = None       #: the raw scipy result
+    state: Any  #: the fixed state
+    control: Any  #: the control it was found for
+    residual: float  #: ``|P(state) - state|``
+    converged: bool  #: whether the root finder reported success
+    raw: Any = None  #: the raw scipy result
 
 
 def central_step(x: float, scale: float = 1.0) -> float:
@@ -44,8 +44,9 @@ def _next_scalar(map_: ReturnMap, y: float, u: Any) -> float:
     return float(s.state)
 
 
-def scalar_fixed_points(map_: ReturnMap, control: Any, lo: float, hi: float, n: int = 400,
-                        grid: np.ndarray | None = None) -> list[FixedPoint]:
+def scalar_fixed_points(
+    map_: ReturnMap, control: Any, lo: float, hi: float, n: int = 400, grid: np.ndarray | None = None
+) -> list[FixedPoint]:
     """All fixed points of a one-dimensional map in [lo, hi] (scan + brentq).
 
     Parameters
@@ -64,20 +65,34 @@ def scalar_fixed_points(map_: ReturnMap, control: Any, lo: float, hi: float, n: 
     ys = np.linspace(lo, hi, n) if grid is None else np.asarray(grid, dtype=float)
     n = ys.size
     b = map_.step_batch(ys, np.full(n, control, dtype=float))
-    g = np.where(b.ok, np.asarray(b.state.filled(0.0)) - ys, np.nan)   # NaN only marks failed scan points
+    g = np.where(b.ok, np.asarray(b.state.filled(0.0)) - ys, np.nan)  # NaN only marks failed scan points
     out = []
     for i in range(n - 1):
         if np.isfinite(g[i]) and np.isfinite(g[i + 1]) and (g[i] == 0.0 or g[i] * g[i + 1] < 0.0):
-            res = optimize.brentq(lambda y: _next_scalar(map_, y, control) - y, ys[i], ys[i + 1],
-                                  xtol=1e-14, rtol=4 * np.finfo(float).eps, full_output=True)
+            res = optimize.brentq(
+                lambda y: _next_scalar(map_, y, control) - y,
+                ys[i],
+                ys[i + 1],
+                xtol=1e-14,
+                rtol=4 * np.finfo(float).eps,
+                full_output=True,
+            )
             y0, r = res
-            out.append(FixedPoint(state=y0, control=control,
-                                  residual=abs(_next_scalar(map_, y0, control) - y0), converged=r.converged, raw=r))
+            out.append(
+                FixedPoint(
+                    state=y0,
+                    control=control,
+                    residual=abs(_next_scalar(map_, y0, control) - y0),
+                    converged=r.converged,
+                    raw=r,
+                )
+            )
     return out
 
 
-def find_fixed_point(map_: ReturnMap, control: Any, guess: Any,
-                     bracket: tuple[float, float] | None = None) -> FixedPoint:
+def find_fixed_point(
+    map_: ReturnMap, control: Any, guess: Any, bracket: tuple[float, float] | None = None
+) -> FixedPoint:
     """Fixed point of ``map_`` under ``control`` near ``guess``.
 
     Scalar maps use a bracketed search (``bracket`` or a window around
@@ -106,9 +121,11 @@ def find_fixed_point(map_: ReturnMap, control: Any, guess: Any,
     def resid(s: np.ndarray) -> np.ndarray:
         st = map_.step(s, control)
         return (np.asarray(st.state, dtype=float) - s) if st.ok else np.full_like(s, 1e3)
+
     r = optimize.root(resid, g, method="hybr", options=dict(xtol=1e-12))
-    return FixedPoint(state=r.x, control=control, residual=float(np.max(np.abs(resid(r.x)))),
-                      converged=bool(r.success), raw=r)
+    return FixedPoint(
+        state=r.x, control=control, residual=float(np.max(np.abs(resid(r.x)))), converged=bool(r.success), raw=r
+    )
 
 
 def map_jacobian(map_: ReturnMap, state: Any, control: Any = None) -> tuple[np.ndarray, np.ndarray]:
@@ -152,6 +169,7 @@ def map_jacobian(map_: ReturnMap, state: Any, control: Any = None) -> tuple[np.n
             else:
                 cols.append((P(other, vec + e) - P(other, vec - e)) / (2 * h))
         return np.column_stack(cols)
+
     return jac(x, u, True), jac(u, x, False)
 
 

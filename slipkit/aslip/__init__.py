@@ -9,9 +9,21 @@ YuLiCaiMap                              Yu–Li–Cai map of the passive SLIP (F
 trajectory, AslipTrajectory             time series of one jump (x, y, ℓ, θ, ℓ_act, spring force)
 AslipStep, AslipStepBatch               results
 """
+
 from .maps import AslipApproxMap, AslipExactMap, AslipStep, AslipStepBatch, SensorNoise, YuLiCaiMap
 from .params import ActiveApex, AslipControl, AslipParams
 from .trajectory import AslipTrajectory, trajectory
 
-__all__ = ["AslipParams", "ActiveApex", "AslipControl", "AslipExactMap", "AslipApproxMap", "YuLiCaiMap",
-           "AslipStep", "AslipStepBatch", "SensorNoise", "trajectory", "AslipTrajectory"]
+__all__ = [
+    "AslipParams",
+    "ActiveApex",
+    "AslipControl",
+    "AslipExactMap",
+    "AslipApproxMap",
+    "YuLiCaiMap",
+    "AslipStep",
+    "AslipStepBatch",
+    "SensorNoise",
+    "trajectory",
+    "AslipTrajectory",
+]

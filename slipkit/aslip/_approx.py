@@ -36,6 +36,7 @@ The approximate take-off time is the root of the spring deflection
 δ = ℓ - ℓ0 - ℓ_c - ℓ_nl(θ̃, θ̃̇, ℓ) on the approximate solution (sampled bracket +
 Illinois).  Failures (reversal ẋ <= 0, bottom-out) are checked at the samples.
 """
+
 from __future__ import annotations
 
 import math
@@ -53,7 +54,7 @@ METHOD_PAPER = 0
 METHOD_IMPROVED = 1
 METHOD_YLC = 2
 
-N_SAMPLES = 10      # samples per segment for the take-off bracket, failure checks and the work quadrature
+N_SAMPLES = 10  # samples per segment for the take-off bracket, failure checks and the work quadrature
 _PI = math.pi
 
 
@@ -64,8 +65,7 @@ def hold_coeffs(r, eps, zeta, method):
         e2 = min(eps * eps, 0.999999)
         sq = math.sqrt(1.0 - e2)
         rho = (1.0 - sq) / eps if eps != 0.0 else 0.0
-        return (-1.0 + (1.0 + zeta) / sq, 2.0 * rho * (1.0 + zeta) / sq,
-                -2.0 * rho * rho * (1.0 + zeta) / sq)
+        return (-1.0 + (1.0 + zeta) / sq, 2.0 * rho * (1.0 + zeta) / sq, -2.0 * rho * rho * (1.0 + zeta) / sq)
     return zeta, eps * (1.0 + zeta), 0.0
 
 
@@ -98,13 +98,16 @@ def ramp_coeffs(kappa, xi, zeta, method, psi_a, psi_b):
     D = 1.0 + xi * a
     et = (kappa + xi * b) / D
     n0 = 1.0 + zeta / D
-    n1 = -xi * b / D            # numerator / D = n0 - n1 cos ψ
+    n1 = -xi * b / D  # numerator / D = n0 - n1 cos ψ
     if method == METHOD_IMPROVED:
         e2 = min(et * et, 0.999999)
         sq = math.sqrt(1.0 - e2)
         rho = (1.0 - sq) / et if et != 0.0 else 0.0
-        return (-1.0 + (n0 + rho * n1) / sq, (2.0 * rho * n0 + (1.0 + rho * rho) * n1) / sq,
-                -(2.0 * rho * rho * n0 + rho * n1) / sq)
+        return (
+            -1.0 + (n0 + rho * n1) / sq,
+            (2.0 * rho * n0 + (1.0 + rho * rho) * n1) / sq,
+            -(2.0 * rho * rho * n0 + rho * n1) / sq,
+        )
     # paper: first order in ε̃; corrected δ̃ = κ/(κ - ξ) + ζ/D, Q = ε̃ δ̃ = n1 + n0 ε̃
     return zeta / D, n1 + n0 * et, 0.0
 
@@ -127,8 +130,9 @@ def mathieu_setup(u0, du0, L, Q1, Q2, beta):
     k2p = Q2 * cp * e2 / complex(4.0, -4.0 * lam)
     k2m = Q2 * cm * e2 / complex(4.0, 4.0 * lam)
     wp0 = (k1p + k1m + k2p + k2m).real
-    dwp0 = (k1p * complex(lam, 1.0) + k1m * complex(-lam, 1.0) + k2p * complex(lam, 2.0)
-            + k2m * complex(-lam, 2.0)).real
+    dwp0 = (
+        k1p * complex(lam, 1.0) + k1m * complex(-lam, 1.0) + k2p * complex(lam, 2.0) + k2m * complex(-lam, 2.0)
+    ).real
     dp = 0.5 * (-wp0 - dwp0 / lam)
     dm = 0.5 * (-wp0 + dwp0 / lam)
     return lam, cp + dp, cm + dm, k1p, k1m, k2p, k2m
@@ -146,8 +150,13 @@ def mathieu_eval(s, lam, ap, am, k1p, k1m, k2p, k2m):
     z2p = k2p * ep * e2
     z2m = k2m * em * e2
     u = ap * ep + am * em + (z1p + z1m + z2p + z2m).real
-    du = (lam * (ap * ep - am * em) + (z1p * complex(lam, 1.0)).real + (z1m * complex(-lam, 1.0)).real
-          + (z2p * complex(lam, 2.0)).real + (z2m * complex(-lam, 2.0)).real)
+    du = (
+        lam * (ap * ep - am * em)
+        + (z1p * complex(lam, 1.0)).real
+        + (z1m * complex(-lam, 1.0)).real
+        + (z2p * complex(lam, 2.0)).real
+        + (z2m * complex(-lam, 2.0)).real
+    )
     return u, du
 
 
@@ -290,8 +299,9 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             dl_prev = dl
             tau_prev = tau
         if found:
-            a_, b_, fa_, fb_ = _takeoff_root(tau_lo, tau_hi, f_lo, f_hi, (r0, u, A, B, w, mc, lc_now, P),
-                                             1e-15 * (t + tau_hi))
+            a_, b_, fa_, fb_ = _takeoff_root(
+                tau_lo, tau_hi, f_lo, f_hi, (r0, u, A, B, w, mc, lc_now, P), 1e-15 * (t + tau_hi)
+            )
             tto = closest(a_, b_, fa_, fb_)
             sl, sld, sth, sthd = _seg_state(tto, r0, u, A, B, w, mc)
             out.work_abs = wabs
@@ -376,21 +386,21 @@ def validity(out, st, x_a, y_a, dx_a, P):
     """
     M, k, lc_max, lact_max, g = P[0], P[4], P[6], P[7], P[9]
     if out.reached_bottom > 0.5 and not (math.isfinite(out.t_bottom) and math.isfinite(out.theta_bottom)):
-        out.reached_bottom = 0.0         # the bottom fields are not defined: never leave NaN unmasked
+        out.reached_bottom = 0.0  # the bottom fields are not defined: never leave NaN unmasked
         return S.OUTSIDE_VALIDITY
     if st == S.NO_LIFTOFF and out.t_takeoff > 0.0 and not (out.takeoff[1] > 0.0 and 0.0 < out.theta_takeoff < _PI):
-        return S.OUTSIDE_VALIDITY        # the approximate take-off lies below the ground (takeoff_to_apex)
+        return S.OUTSIDE_VALIDITY  # the approximate take-off lies below the ground (takeoff_to_apex)
     if st == S.OK or st == S.LIFTOFF_VELOCITY_NONPOSITIVE:
         if not (out.takeoff[1] > 0.0 and 0.0 < out.theta_takeoff < _PI and out.t_takeoff > 0.0):
             return S.OUTSIDE_VALIDITY
         e_scale = M * g * y_a + 0.5 * M * dx_a * dx_a + 0.5 * k * (lc_max + lact_max) ** 2
         wa = out.work_abs
         ws = out.work_signed
-        if not (math.isfinite(wa) and math.isfinite(ws) and abs(wa) <= 100.0 * e_scale
-                and abs(ws) <= 100.0 * e_scale):
+        if not (math.isfinite(wa) and math.isfinite(ws) and abs(wa) <= 100.0 * e_scale and abs(ws) <= 100.0 * e_scale):
             return S.OUTSIDE_VALIDITY
-    if st == S.OK and not (math.isfinite(out.apex[0]) and out.apex[1] > 0.0 and math.isfinite(out.apex[1])
-                           and math.isfinite(out.apex[2])):
+    if st == S.OK and not (
+        math.isfinite(out.apex[0]) and out.apex[1] > 0.0 and math.isfinite(out.apex[1]) and math.isfinite(out.apex[2])
+    ):
         return S.OUTSIDE_VALIDITY
     return st
 

@@ -6,6 +6,7 @@ Flight (ballistic), the touchdown state in polar coordinates about the foot,
 take-off → apex bookkeeping.  Stance frame: foot at the origin, hip at
 ℓ(cos θ, sin θ), θ counter-clockwise from +x.
 """
+
 from __future__ import annotations
 
 import math
@@ -75,7 +76,7 @@ def seg_bottom(A, B, u, w):
         return math.inf
     phi = math.atan2(B, A)
     x = phi + math.pi - math.asin(q)
-    x = x - _TWO_PI * math.floor(x / _TWO_PI)       # smallest representative > 0
+    x = x - _TWO_PI * math.floor(x / _TWO_PI)  # smallest representative > 0
     if x <= 1e-14:
         x += _TWO_PI
     return x / w
@@ -89,7 +90,7 @@ def schedule_next(lc_now, target, v_c):
         return 0.0, 0.0
     dur = abs(d) / v_c
     if not dur > 0.0:
-        return 0.0, 0.0          # a distance so small its ramp time underflows: nothing to ramp
+        return 0.0, 0.0  # a distance so small its ramp time underflows: nothing to ramp
     return (v_c if d > 0.0 else -v_c), dur
 
 
@@ -140,11 +141,10 @@ def takeoff_to_apex(out, t, l, ld, th, thd, x_f, g):
     out.takeoff_polar[0] = l
     out.takeoff_polar[1] = ld
     out.takeoff_polar[2] = thd
-    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(dx) and math.isfinite(dy)
-            and math.isfinite(t)):
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(dx) and math.isfinite(dy) and math.isfinite(t)):
         return S.NONFINITE
     if not (y > 0.0 and 0.0 < th < math.pi):
-        return S.NO_LIFTOFF      # the body passed the ground (a ground crossing too brief for the guard)
+        return S.NO_LIFTOFF  # the body passed the ground (a ground crossing too brief for the guard)
     if not (dx > 0.0):
         return S.NEGATIVE_FORWARD_SPEED
     if not (dy > 0.0):

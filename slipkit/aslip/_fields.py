@@ -34,6 +34,7 @@ reversal ẋ ↓, bottom-out δ - (ℓ_k,min - ℓ_k0) ↓, body on the ground y
 terminal), and the kink of |P_act| = k(-δ)|ℓ̇_act| (ℓ̇_act crossing 0: RESTART, so
 the ∫|P_act| quadrature never steps across it; only with work tracking).
 """
+
 from __future__ import annotations
 
 import math
@@ -65,9 +66,9 @@ SEG_FLIGHT_DOWN = 1
 SEG_FLIGHT_UP = 2
 
 # negative reset codes (stop)
-STOP_TMAX = -1            # no take-off within t_max
+STOP_TMAX = -1  # no take-off within t_max
 STOP_TAKEOFF_SAMPLE = -2  # the spring unloads at a sample instant of the noisy law
-STOP_BOTTOM_OUT = -3      # the spring bottoms out at a sample instant
+STOP_BOTTOM_OUT = -3  # the spring bottoms out at a sample instant
 
 _TERMINAL_GUARDS = (
     Guard("takeoff", +1, TERMINAL, "spring deflection δ = ℓ - ℓ0 - ℓ_act reaches 0: take-off", rates=True),
@@ -81,11 +82,31 @@ FAST = HybridSystem(
     name="aslip-stance-pfl",
     state=("theta", "thetadot", "work_abs", "work_signed"),
     n_err=2,
-    params=("mode", "t_end") + P_NAMES + ("w", "t_seg", "r0", "u", "A", "B", "lc_start", "dur", "at_bottom",
-                                          "pre_bottom", "target", "lc2", "t_max", "t_bottom", "theta_bottom",
-                                          "foot_x") + FLIGHT_SLOTS,
-    modes=(Mode("stance", _TERMINAL_GUARDS, "PFL stance, closed-form ℓ per ℓ_c segment"),
-           Mode("stance_work", _TERMINAL_GUARDS + (_KINK,), "the same, with the |P_act| kink guard")),
+    params=("mode", "t_end")
+    + P_NAMES
+    + (
+        "w",
+        "t_seg",
+        "r0",
+        "u",
+        "A",
+        "B",
+        "lc_start",
+        "dur",
+        "at_bottom",
+        "pre_bottom",
+        "target",
+        "lc2",
+        "t_max",
+        "t_bottom",
+        "theta_bottom",
+        "foot_x",
+    )
+    + FLIGHT_SLOTS,
+    modes=(
+        Mode("stance", _TERMINAL_GUARDS, "PFL stance, closed-form ℓ per ℓ_c segment"),
+        Mode("stance_work", _TERMINAL_GUARDS + (_KINK,), "the same, with the |P_act| kink guard"),
+    ),
 )
 
 _SAT_GUARDS = (
@@ -102,16 +123,43 @@ FULL = HybridSystem(
     name="aslip-stance-full",
     state=("ell", "elldot", "theta", "thetadot", "l_act", "work_abs", "work_signed"),
     n_err=4,
-    params=("mode", "t_end") + P_NAMES + ("w", "lc_seg", "u", "t_seg", "seg_end", "target", "lc2", "act", "sat",
-                                          "gain", "held", "next_sample", "period", "sig_th", "sig_thd", "sig_l",
-                                          "t_max", "t_bottom", "theta_bottom", "regime", "reg_t0", "reg_la0",
-                                          "reg_e0", "work", "foot_x")
+    params=("mode", "t_end")
+    + P_NAMES
+    + (
+        "w",
+        "lc_seg",
+        "u",
+        "t_seg",
+        "seg_end",
+        "target",
+        "lc2",
+        "act",
+        "sat",
+        "gain",
+        "held",
+        "next_sample",
+        "period",
+        "sig_th",
+        "sig_thd",
+        "sig_l",
+        "t_max",
+        "t_bottom",
+        "theta_bottom",
+        "regime",
+        "reg_t0",
+        "reg_la0",
+        "reg_e0",
+        "work",
+        "foot_x",
+    )
     + FLIGHT_SLOTS,
     # the saturation guards are tested only in the saturated modes, the bottom only before it
-    modes=(Mode("compression", _TERMINAL_GUARDS + (_KINK, _BOTTOM), "before the bottom"),
-           Mode("decompression", _TERMINAL_GUARDS + (_KINK,), "after the bottom"),
-           Mode("compression_sat", _FULL_COMMON + (_BOTTOM,), "saturated actuator, before the bottom"),
-           Mode("decompression_sat", _FULL_COMMON, "saturated actuator, after the bottom")),
+    modes=(
+        Mode("compression", _TERMINAL_GUARDS + (_KINK, _BOTTOM), "before the bottom"),
+        Mode("decompression", _TERMINAL_GUARDS + (_KINK,), "after the bottom"),
+        Mode("compression_sat", _FULL_COMMON + (_BOTTOM,), "saturated actuator, before the bottom"),
+        Mode("decompression_sat", _FULL_COMMON, "saturated actuator, after the bottom"),
+    ),
 )
 
 PASSIVE = HybridSystem(
@@ -119,40 +167,52 @@ PASSIVE = HybridSystem(
     state=("ell", "elldot", "theta", "thetadot"),
     n_err=4,
     params=("mode", "t_end") + P_NAMES + ("t_max", "t_bottom", "theta_bottom", "foot_x") + FLIGHT_SLOTS,
-    modes=(Mode("compression", _TERMINAL_GUARDS + (Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: the bottom"),),
-                "passive SLIP stance (ℓ_act ≡ 0) before the bottom"),
-           Mode("decompression", _TERMINAL_GUARDS, "after the bottom")),
+    modes=(
+        Mode(
+            "compression",
+            _TERMINAL_GUARDS + (Guard("bottom", +1, SWITCH, "ℓ̇ crosses 0 upward: the bottom"),),
+            "passive SLIP stance (ℓ_act ≡ 0) before the bottom",
+        ),
+        Mode("decompression", _TERMINAL_GUARDS, "after the bottom"),
+    ),
 )
 
 # -------------------------------------------------------------- slot indices
 _F = FAST.slots()
-F_MODE, F_TEND, F_M, F_ELL0, F_ELLK0, F_ELLKMIN, F_K = (_F[n] for n in ("mode", "t_end", "M", "ell0", "ellk0",
-                                                                     "ellk_min", "k"))
+F_MODE, F_TEND, F_M, F_ELL0, F_ELLK0, F_ELLKMIN, F_K = (
+    _F[n] for n in ("mode", "t_end", "M", "ell0", "ellk0", "ellk_min", "k")
+)
 F_VC, F_G, F_W, F_TSEG, F_R0, F_U, F_A, F_B = (_F[n] for n in ("v_c", "g", "w", "t_seg", "r0", "u", "A", "B"))
-F_LC0, F_DUR, F_ATB, F_PRE, F_TARGET, F_LC2, F_TMAX = (_F[n] for n in ("lc_start", "dur", "at_bottom", "pre_bottom",
-                                                                    "target", "lc2", "t_max"))
+F_LC0, F_DUR, F_ATB, F_PRE, F_TARGET, F_LC2, F_TMAX = (
+    _F[n] for n in ("lc_start", "dur", "at_bottom", "pre_bottom", "target", "lc2", "t_max")
+)
 F_TB, F_THB, F_FOOT, F_FL = _F["t_bottom"], _F["theta_bottom"], _F["foot_x"], _F["fl0"]
 FAST_STANCE, FAST_STANCE_WORK = FAST.mode("stance"), FAST.mode("stance_work")
 F_ROFF = FAST.rate_offset
 N_FAST_G = 2 * FAST.rate_offset
 
 _U = FULL.slots()
-U_MODE, U_TEND, U_M, U_ELL0, U_ELLK0, U_ELLKMIN, U_K = (_U[n] for n in ("mode", "t_end", "M", "ell0", "ellk0",
-                                                                     "ellk_min", "k"))
+U_MODE, U_TEND, U_M, U_ELL0, U_ELLK0, U_ELLKMIN, U_K = (
+    _U[n] for n in ("mode", "t_end", "M", "ell0", "ellk0", "ellk_min", "k")
+)
 U_VC, U_LAMAX, U_VAMAX, U_G, U_W = (_U[n] for n in ("v_c", "lact_max", "vact_max", "g", "w"))
-U_LCSEG, U_U, U_TSEG, U_SEGEND, U_TARGET, U_LC2, U_ACT, U_SAT = (_U[n] for n in ("lc_seg", "u", "t_seg", "seg_end",
-                                                                              "target", "lc2", "act", "sat"))
-U_GAIN, U_HELD, U_NEXT, U_PERIOD, U_SIGTH, U_SIGTHD, U_SIGL = (_U[n] for n in ("gain", "held", "next_sample",
-                                                                            "period", "sig_th", "sig_thd", "sig_l"))
-U_TMAX, U_TB, U_THB, U_REGIME, U_WORK, U_FOOT, U_FL = (_U[n] for n in ("t_max", "t_bottom", "theta_bottom", "regime",
-                                                                    "work", "foot_x", "fl0"))
+U_LCSEG, U_U, U_TSEG, U_SEGEND, U_TARGET, U_LC2, U_ACT, U_SAT = (
+    _U[n] for n in ("lc_seg", "u", "t_seg", "seg_end", "target", "lc2", "act", "sat")
+)
+U_GAIN, U_HELD, U_NEXT, U_PERIOD, U_SIGTH, U_SIGTHD, U_SIGL = (
+    _U[n] for n in ("gain", "held", "next_sample", "period", "sig_th", "sig_thd", "sig_l")
+)
+U_TMAX, U_TB, U_THB, U_REGIME, U_WORK, U_FOOT, U_FL = (
+    _U[n] for n in ("t_max", "t_bottom", "theta_bottom", "regime", "work", "foot_x", "fl0")
+)
 U_RT0, U_RLA0, U_RE0 = _U["reg_t0"], _U["reg_la0"], _U["reg_e0"]
 FULL_COMPRESSION, FULL_DECOMPRESSION = FULL.mode("compression"), FULL.mode("decompression")
 FULL_COMPRESSION_SAT, FULL_DECOMPRESSION_SAT = FULL.mode("compression_sat"), FULL.mode("decompression_sat")
 U_ROFF = FULL.rate_offset
 N_FULL_G = 2 * FULL.rate_offset
-G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND, G_KINK = (FULL.guard("compression", n) for n in
-                                                         ("takeoff", "reversal", "bottom_out", "ground", "kink"))
+G_TAKEOFF, G_REVERSAL, G_BOTTOM_OUT, G_GROUND, G_KINK = (
+    FULL.guard("compression", n) for n in ("takeoff", "reversal", "bottom_out", "ground", "kink")
+)
 G_SAT_A, G_SAT_B, G_SAT_C, G_SAT_D = (FULL.guard("compression_sat", n) for n in ("sat_a", "sat_b", "sat_c", "sat_d"))
 G_BOTTOM = FULL.guard("compression", "bottom")
 G_BOTTOM_SAT = FULL.guard("compression_sat", "bottom")
@@ -167,7 +227,7 @@ REG_VPOS = 1
 REG_VNEG = 2
 REG_HPOS = 3
 REG_HNEG = 4
-_HYST = 1e-12            # relative hysteresis of the regime switches
+_HYST = 1e-12  # relative hysteresis of the regime switches
 
 # observed quantities of a trajectory sample
 OBS = ("x", "y", "ell", "theta", "l_act", "l_c", "phase")
@@ -214,7 +274,7 @@ def rhs_fast(t, z, p, out):
     out[0] = thd
     out[1] = thdd
     dl = l - p[F_ELL0] - la
-    out[2] = -p[F_K] * dl * abs(lad)      # |P_act| = k(-δ)|ℓ̇_act|: smooth through take-off (δ = 0)
+    out[2] = -p[F_K] * dl * abs(lad)  # |P_act| = k(-δ)|ℓ̇_act|: smooth through take-off (δ = 0)
     out[3] = -p[F_K] * dl * lad
 
 
@@ -229,8 +289,9 @@ def guards_fast(t, z, p, out):
 @njit(cache=True, error_model="numpy")
 def fast_plan(p, t, l, ld, lc_now):
     """Plan the ℓ_c segment starting at t from leg state (ℓ, ℓ̇) and ℓ_c = lc_now into p."""
-    u, dur, r0, A, B, t_end, at_bottom = plan_segment(t, l, ld, lc_now, p[F_TARGET], p[F_PRE] > 0.5, p[F_TMAX],
-                                                      p[F_ELL0], p[F_VC], p[F_W])
+    u, dur, r0, A, B, t_end, at_bottom = plan_segment(
+        t, l, ld, lc_now, p[F_TARGET], p[F_PRE] > 0.5, p[F_TMAX], p[F_ELL0], p[F_VC], p[F_W]
+    )
     p[F_TSEG] = t
     p[F_R0] = r0
     p[F_U] = u
@@ -258,7 +319,7 @@ def reset_fast(ev, t, z, p):
         lc_now = p[F_TARGET] if (dur > 0.0 and t >= t_seg + dur) else p[F_LC0] + u * (t - t_seg)
         p[F_TARGET] = p[F_LC2]
     else:
-        lc_now = p[F_TARGET]          # ramp completed
+        lc_now = p[F_TARGET]  # ramp completed
     fast_plan(p, t, l, ld, lc_now)
     return 0
 
@@ -393,7 +454,7 @@ def _full_terms(t, z, p):
         la = 0.0
         lad = 0.0
     elif sat == SAT_NOISY:
-        la = p[U_HELD] + lc          # ℓ_nl held from the last (noisy) sample, ℓ_c continuous
+        la = p[U_HELD] + lc  # ℓ_nl held from the last (noisy) sample, ℓ_c continuous
         lad = lcd
     else:
         nl = (M / k) * (g * sth - l * thd * thd)
@@ -444,7 +505,7 @@ def rhs_full(t, z, p, out):
     out[1] = ldd
     out[2] = thd
     out[3] = thdd
-    out[4] = 0.0                          # ℓ_act is closed form in every mode (slot kept for the layout)
+    out[4] = 0.0  # ℓ_act is closed form in every mode (slot kept for the layout)
     dl = l - p[U_ELL0] - la
     out[5] = -k * dl * abs(lad)
     out[6] = -k * dl * lad
@@ -454,7 +515,7 @@ def rhs_full(t, z, p, out):
 def _sat_guards(la, v, cmd, p, out, o):
     lmax = p[U_LAMAX]
     vmax = p[U_VAMAX]
-    hv = _HYST * vmax                     # position limits need none: ℓ_act is clamped on entering a hold
+    hv = _HYST * vmax  # position limits need none: ℓ_act is clamped on entering a hold
     reg = int(p[U_REGIME])
     a = -1.0
     b = -1.0
@@ -515,10 +576,10 @@ def reset_full(ev, t, z, p):
         if int(p[U_SAT]) == SAT_NOISY and t >= p[U_NEXT] and t < min(p[U_SEGEND], p[U_TMAX]):
             # sample instant of the noisy PFL law: new held ℓ_nl; δ may jump across a guard here
             return _noisy_sample(t, z, p)
-        p[U_LCSEG] = p[U_TARGET]          # ramp completed
+        p[U_LCSEG] = p[U_TARGET]  # ramp completed
         p[U_TSEG] = t
         full_schedule(p, t)
-        settle_regime(p, t, z)            # ℓ̇_c jumps: so does v
+        settle_regime(p, t, z)  # ℓ̇_c jumps: so does v
         return 0
     mode = int(p[U_MODE])
     if (ev == G_BOTTOM and mode == FULL_COMPRESSION) or (ev == G_BOTTOM_SAT and mode == FULL_COMPRESSION_SAT):
@@ -527,7 +588,7 @@ def reset_full(ev, t, z, p):
         p[U_LCSEG] = p[U_LCSEG] + p[U_U] * (t - p[U_TSEG])
         p[U_TSEG] = t
         p[U_TARGET] = p[U_LC2]
-        p[U_MODE] = mode + 1              # the same actuator model, after the bottom
+        p[U_MODE] = mode + 1  # the same actuator model, after the bottom
         full_schedule(p, t)
         settle_regime(p, t, z)
         return 0

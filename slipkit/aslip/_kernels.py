@@ -17,6 +17,7 @@ bottom (ℓ̇ crosses 0 upward) the target becomes ℓ_c2 and the ramp restarts 
 wherever ℓ_c has got to.  The actuator is pre-positioned in flight: ℓ_act(TD) =
 ℓ_nl,TD (the spring is pre-loaded), so the stance starts with δ = -ℓ_nl,TD.
 """
+
 from __future__ import annotations
 
 import math
@@ -55,7 +56,7 @@ def _status_of_run(code, ev):
         return S.NEGATIVE_FORWARD_SPEED
     if ev == H.G_BOTTOM_OUT:
         return S.SPRING_BOTTOM_OUT
-    return S.NO_LIFTOFF                 # ground
+    return S.NO_LIFTOFF  # ground
 
 
 @njit(cache=True, error_model="numpy")
@@ -111,8 +112,9 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
             la0 = lact_max
         if sat == SAT_NOISY:
             np.random.seed(seed)
-            la0 = l_nl(th_td + nz[0] * np.random.randn(), thd0 + nz[1] * np.random.randn(),
-                       ell0 + nz[2] * np.random.randn(), P)
+            la0 = l_nl(
+                th_td + nz[0] * np.random.randn(), thd0 + nz[1] * np.random.randn(), ell0 + nz[2] * np.random.randn(), P
+            )
             if la0 <= 0.0:
                 # the first (noisy) sample puts the spring at rest or in tension at once: as at any sample
                 # instant (δ jumps to >= 0), the foot leaves right away; the body keeps its energy, the
@@ -121,7 +123,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
                 out.preload_energy = e_exact
                 out.work_abs = 2.0 * e_exact + 0.5 * k * la0 * la0
                 out.work_signed = 0.0
-                st = takeoff_to_apex(out, 0.0, ell0, ld0, th_td, thd0, x_f, g)   # falling: never OK
+                st = takeoff_to_apex(out, 0.0, ell0, ld0, th_td, thd0, x_f, g)  # falling: never OK
                 out.status = st
                 return st
     e_pre = 0.5 * k * la0 * la0
@@ -161,8 +163,9 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         z = np.array([ell0, ld0, th_td, thd0])
         W = np.empty((WS_ROWS, 4))
         G = np.empty((3, H.N_PASSIVE_G))
-        rc, ev, t1, hn, ns = H.run_passive(p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G,
-                                            rec, segs, cnt)
+        rc, ev, t1, hn, ns = H.run_passive(
+            p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G, rec, segs, cnt
+        )
         t_b = p[H.S_TB]
         th_b = p[H.S_THB]
         if _is_takeoff(rc, ev):
@@ -189,8 +192,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         z = np.array([th_td, thd0, e_pre, e_pre])
         W = np.empty((WS_ROWS, 4))
         G = np.empty((3, H.N_FAST_G))
-        rc, ev, t1, hn, ns = H.run_fast(p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G,
-                                                rec, segs, cnt)
+        rc, ev, t1, hn, ns = H.run_fast(p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G, rec, segs, cnt)
         t_b = p[H.F_TB]
         th_b = p[H.F_THB]
         if _is_takeoff(rc, ev):
@@ -235,8 +237,9 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         n_err = 7 if sat == SAT_LIMITS else 4
         W = np.empty((WS_ROWS, 7))
         G = np.empty((3, H.N_FULL_G))
-        rc, ev, t1, hn, ns = H.run_full(p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G,
-                                                rec, segs, cnt, n_err)
+        rc, ev, t1, hn, ns = H.run_full(
+            p, 0.0, z, rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, W, G, rec, segs, cnt, n_err
+        )
         t_b = p[H.U_TB]
         th_b = p[H.U_THB]
         if _is_takeoff(rc, ev):
@@ -251,8 +254,9 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
         out.theta_bottom = th_b
     out.work_abs = wa
     out.work_signed = ws
-    if st == S.OK and not (math.isfinite(wa) and math.isfinite(ws) and math.isfinite(out.apex[0])
-                           and math.isfinite(out.apex[1])):
+    if st == S.OK and not (
+        math.isfinite(wa) and math.isfinite(ws) and math.isfinite(out.apex[0]) and math.isfinite(out.apex[1])
+    ):
         st = S.NONFINITE
     if st == S.OK or st == S.LIFTOFF_VELOCITY_NONPOSITIVE:
         _flight_up(p, a_fl, out, g, segs, cnt)
@@ -267,8 +271,27 @@ def stride_rows(S_, U, seeds, P, act, sat, fast, work, rtol, atol, nz, out):
     segs = np.zeros((0, 1))
     cnt = np.zeros(3, dtype=np.int64)
     for i in range(S_.shape[0]):
-        stride(S_[i, 0], S_[i, 1], S_[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, work, rtol, atol, nz,
-               seeds[i], out[i], rec, segs, cnt)
+        stride(
+            S_[i, 0],
+            S_[i, 1],
+            S_[i, 2],
+            U[i, 0],
+            U[i, 1],
+            U[i, 2],
+            P,
+            act,
+            sat,
+            fast,
+            work,
+            rtol,
+            atol,
+            nz,
+            seeds[i],
+            out[i],
+            rec,
+            segs,
+            cnt,
+        )
     return out
 
 
@@ -279,8 +302,27 @@ def stride_rows_par(S_, U, seeds, P, act, sat, fast, work, rtol, atol, nz, out):
     segs = np.zeros((0, 1))
     cnt = np.zeros(3, dtype=np.int64)
     for i in prange(S_.shape[0]):
-        stride(S_[i, 0], S_[i, 1], S_[i, 2], U[i, 0], U[i, 1], U[i, 2], P, act, sat, fast, work, rtol, atol, nz,
-               seeds[i], out[i], rec, segs, cnt)
+        stride(
+            S_[i, 0],
+            S_[i, 1],
+            S_[i, 2],
+            U[i, 0],
+            U[i, 1],
+            U[i, 2],
+            P,
+            act,
+            sat,
+            fast,
+            work,
+            rtol,
+            atol,
+            nz,
+            seeds[i],
+            out[i],
+            rec,
+            segs,
+            cnt,
+        )
     return out
 
 

@@ -26,6 +26,7 @@ Failed jumps.  From the first failing jump of a candidate on, its d and height
 residuals are ``FAIL_RES`` (10 m) and its speed residual too, so a failing sequence
 costs more than any feasible one the planner sees.
 """
+
 from __future__ import annotations
 
 import math
@@ -49,8 +50,9 @@ def jump(x, y, dx, th, l1, l2, h, P, method, only_nl, rec):
 
 
 @njit(cache=True, error_model="numpy")
-def foothold_row(x0, y0, dx0, u, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
-                 rec, r, xe):
+def foothold_row(
+    x0, y0, dx0, u, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd, rec, r, xe
+):
     """Residuals of eq. (19) for one control sequence u (3N) into r (2N + 1); returns the first failing jump (N: none).
 
     ``xe`` (4) receives the last apex reached (x, y, ẋ) and the index of the last aimed foothold.
@@ -94,21 +96,61 @@ def foothold_row(x0, y0, dx0, u, N, P, method, only_nl, edges, heights, F, j_pre
 
 
 @njit(cache=True, error_model="numpy")
-def foothold_rows(x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
-                  recs, R, nfail, XE):
+def foothold_rows(
+    x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd, recs, R, nfail, XE
+):
     """:func:`foothold_row` for every row of U (B, 3N) into R (B, 2N + 1), nfail (B,) and XE (B, 4), serial."""
     for b in range(U.shape[0]):
-        nfail[b] = foothold_row(x0, y0, dx0, U[b], N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des,
-                                sw_y, sw_xd, recs[b], R[b], XE[b])
+        nfail[b] = foothold_row(
+            x0,
+            y0,
+            dx0,
+            U[b],
+            N,
+            P,
+            method,
+            only_nl,
+            edges,
+            heights,
+            F,
+            j_prev,
+            skip,
+            y_des,
+            sw_y,
+            sw_xd,
+            recs[b],
+            R[b],
+            XE[b],
+        )
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def foothold_rows_par(x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
-                      recs, R, nfail, XE):
+def foothold_rows_par(
+    x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd, recs, R, nfail, XE
+):
     """:func:`foothold_rows` on all threads."""
     for b in prange(U.shape[0]):
-        nfail[b] = foothold_row(x0, y0, dx0, U[b], N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des,
-                                sw_y, sw_xd, recs[b], R[b], XE[b])
+        nfail[b] = foothold_row(
+            x0,
+            y0,
+            dx0,
+            U[b],
+            N,
+            P,
+            method,
+            only_nl,
+            edges,
+            heights,
+            F,
+            j_prev,
+            skip,
+            y_des,
+            sw_y,
+            sw_xd,
+            recs[b],
+            R[b],
+            XE[b],
+        )
 
 
 @njit(cache=True, error_model="numpy")
@@ -227,8 +269,9 @@ def foothold_rows_args(U, args, R, nfail):
     pattern is the first failing jump).  ``args`` = (x0, y0, ẋ0, N, P, method, only_nl, edges, heights, F,
     j_prev, skip, y_des, √w_y, √w_ẋ, recs, XE)."""
     x0, y0, dx0, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd, recs, XE = args
-    foothold_rows(x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd,
-                  recs, R, nfail, XE)
+    foothold_rows(
+        x0, y0, dx0, U, N, P, method, only_nl, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd, recs, R, nfail, XE
+    )
 
 
 #: projected Levenberg–Marquardt on the eq. (19) residuals of a control sequence (shared algorithm)

@@ -31,6 +31,7 @@ Model (seeds/001 eqs. (2)-(4); ``slipkit/aslip/_kernels.py``, ``AslipExactMap``)
 
 Unsaturated actuator, ideal sensing only.
 """
+
 from __future__ import annotations
 
 import math
@@ -53,25 +54,37 @@ _ACTUATIONS = ("pfl", "pfl_only", "none")
 class BaselineJump:
     """Outcome of :func:`solve_ivp_jump` (times on the touchdown clock, t = 0 at touchdown)."""
 
-    status: StepStatus      #: OK or why the jump failed
-    apex: np.ndarray        #: next apex (x, y, ẋ); NaN unless OK
-    t_touchdown: float      #: flight time from the apex to touchdown [s] (NaN if no touchdown)
-    t_bottom: float         #: time of the bottom, ℓ̇ = 0 [s] (NaN if not reached)
-    t_takeoff: float        #: take-off time [s] (NaN if no take-off)
+    status: StepStatus  #: OK or why the jump failed
+    apex: np.ndarray  #: next apex (x, y, ẋ); NaN unless OK
+    t_touchdown: float  #: flight time from the apex to touchdown [s] (NaN if no touchdown)
+    t_bottom: float  #: time of the bottom, ℓ̇ = 0 [s] (NaN if not reached)
+    t_takeoff: float  #: take-off time [s] (NaN if no take-off)
 
     @property
     def ok(self) -> bool:
         return self.status == StepStatus.OK
 
 
-def _result(status: StepStatus, apex: Any = None, t_touchdown: float = math.nan, t_bottom: float = math.nan,
-            t_takeoff: float = math.nan) -> BaselineJump:
+def _result(
+    status: StepStatus,
+    apex: Any = None,
+    t_touchdown: float = math.nan,
+    t_bottom: float = math.nan,
+    t_takeoff: float = math.nan,
+) -> BaselineJump:
     a = np.full(3, np.nan) if apex is None else np.asarray(apex, float)
     return BaselineJump(StepStatus(status), a, t_touchdown, t_bottom, t_takeoff)
 
 
-def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, actuation: str = "pfl",
-                   rtol: float = 1e-10, atol: float = 1e-12, method: str = "DOP853") -> BaselineJump:
+def solve_ivp_jump(
+    apex: Any,
+    control: Any,
+    params: AslipParams | None = None,
+    actuation: str = "pfl",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    method: str = "DOP853",
+) -> BaselineJump:
     """One apex-to-apex jump of the active SLIP with plain ``solve_ivp`` (the timing baseline).
 
     Parameters
@@ -116,10 +129,10 @@ def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, a
         return _result(StepStatus.APEX_BELOW_TOUCHDOWN)
     t_fall = math.sqrt(2.0 * (y_a - y_td) / g)
     vx, vy = dx_a, -g * t_fall
-    xr = ell0 * math.cos(th_td)                # hip relative to the foot
+    xr = ell0 * math.cos(th_td)  # hip relative to the foot
     x_foot = x_a + dx_a * t_fall - xr
     ld0 = (xr * vx + y_td * vy) / ell0
-    thd0 = (xr * vy - y_td * vx) / ell0 ** 2
+    thd0 = (xr * vy - y_td * vx) / ell0**2
 
     def l_nl(l: float, th: float, thd: float) -> float:
         return M / k * (g * math.sin(th) - l * thd * thd)
@@ -132,8 +145,12 @@ def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, a
     def rhs(t: float, z: np.ndarray, c0: float, u: float, t0: float) -> list[float]:
         l, ld, th, thd = z
         la = l_act(t, z, c0, u, t0)
-        return [ld, -k / M * (l - ell0 - la) - g * math.sin(th) + l * thd * thd,
-                thd, -2.0 * ld * thd / l - g * math.cos(th) / l]
+        return [
+            ld,
+            -k / M * (l - ell0 - la) - g * math.sin(th) + l * thd * thd,
+            thd,
+            -2.0 * ld * thd / l - g * math.cos(th) / l,
+        ]
 
     def takeoff(t: float, z: np.ndarray, *seg: float) -> float:
         return z[0] - ell0 - l_act(t, z, *seg)
@@ -151,13 +168,13 @@ def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, a
         return z[1]
 
     directions: list[tuple[Any, int]] = [(takeoff, 1), (reverse, -1), (bottom_out, -1), (ground, -1), (bottom, 1)]
-    for ev, d in directions:                   # solve_ivp reads these attributes of an event function
+    for ev, d in directions:  # solve_ivp reads these attributes of an event function
         ev.terminal, ev.direction = True, d
 
     la0 = 0.0 if actuation == "none" else l_nl(ell0, th_td, thd0)
     if la0 < 0.0:
         return _result(StepStatus.SPRING_TENSION_AT_TOUCHDOWN, t_touchdown=t_fall)
-    if la0 == 0.0 and ld0 >= 0.0:              # the unloaded leg would not be compressed
+    if la0 == 0.0 and ld0 >= 0.0:  # the unloaded leg would not be compressed
         return _result(StepStatus.LEG_FORCE_NONPOSITIVE, t_touchdown=t_fall)
 
     # stance: one solve_ivp call per ℓ_c ramp or hold
@@ -178,10 +195,10 @@ def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, a
         sol = solve_ivp(rhs, (t, t_end), z, method=method, rtol=rtol, atol=atol, events=events, args=(c0, u, t))
         if sol.status == -1:
             return _result(StepStatus.SOLVER_FAILED, t_touchdown=t_fall, t_bottom=t_bottom)
-        if sol.status == 0:                        # segment end reached
+        if sol.status == 0:  # segment end reached
             if t_end >= t_max:
                 return _result(StepStatus.NO_LIFTOFF, t_touchdown=t_fall, t_bottom=t_bottom)
-            t, z, c0 = t_end, sol.y[:, -1], target   # ramp completed: hold
+            t, z, c0 = t_end, sol.y[:, -1], target  # ramp completed: hold
             continue
         fired = [(te[0], i) for i, te in enumerate(sol.t_events) if te.size]
         t_ev, i = min(fired)
@@ -196,7 +213,7 @@ def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, a
             return _result(StepStatus.SPRING_BOTTOM_OUT, t_touchdown=t_fall, t_bottom=t_bottom)
         if events[i] is ground:
             return _result(StepStatus.NO_LIFTOFF, t_touchdown=t_fall, t_bottom=t_bottom)
-        break                                      # take-off
+        break  # take-off
 
     l, ld, th, thd = z_ev
     x, y = x_foot + l * math.cos(th), l * math.sin(th)
@@ -205,6 +222,5 @@ def solve_ivp_jump(apex: Any, control: Any, params: AslipParams | None = None, a
     if not vx > 0.0:
         return _result(StepStatus.NEGATIVE_FORWARD_SPEED, t_touchdown=t_fall, t_bottom=t_bottom, t_takeoff=t_ev)
     if not vy > 0.0:
-        return _result(StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE, t_touchdown=t_fall, t_bottom=t_bottom,
-                       t_takeoff=t_ev)
+        return _result(StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE, t_touchdown=t_fall, t_bottom=t_bottom, t_takeoff=t_ev)
     return _result(StepStatus.OK, (x + vx * vy / g, y + vy * vy / (2.0 * g), vx), t_fall, t_bottom, t_ev)

@@ -1,4 +1,5 @@
 """Symmetric stances: the touchdown angle that puts the leg vertical at the bottom."""
+
 from __future__ import annotations
 
 import math
@@ -10,8 +11,13 @@ from .maps import AslipMapBase
 __all__ = ["symmetric_touchdown_angle"]
 
 
-def symmetric_touchdown_angle(map_: AslipMapBase, apex: np.ndarray, lo: float = math.radians(90.0),
-                              hi: float = math.radians(150.0), iters: int = 40) -> np.ma.MaskedArray:
+def symmetric_touchdown_angle(
+    map_: AslipMapBase,
+    apex: np.ndarray,
+    lo: float = math.radians(90.0),
+    hi: float = math.radians(150.0),
+    iters: int = 40,
+) -> np.ma.MaskedArray:
     """θ_TD per apex row such that θ(t_bottom) = π/2 (a symmetric stance), by a batched Illinois iteration.
 
     With the leg length symmetric about the bottom (passive SLIP, or PFL with ℓ_c ≡ 0)
@@ -39,6 +45,7 @@ def symmetric_touchdown_angle(map_: AslipMapBase, apex: np.ndarray, lo: float = 
         b = map_.step_batch(S[rows], np.column_stack([th, np.zeros(len(rows)), np.zeros(len(rows))]))
         tb = b.theta_bottom
         return np.where(np.ma.getmaskarray(tb), np.inf, tb.filled(0.0) - math.pi / 2)  # no bottom: leg too steep
+
     allr = np.arange(n)
     a = np.full(n, lo)
     c = np.full(n, hi)

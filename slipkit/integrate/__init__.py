@@ -10,6 +10,7 @@
   :func:`~slipkit.integrate.hybrid.make_sampler`).
 * :mod:`slipkit.integrate.roots` — the one compiled bracketing root finder (Illinois).
 """
+
 from ._kernels import EVENT, MAX_STEPS, REACHED_END, STEP_UNDERFLOW, WS_ROWS, Integrator, make_integrator
 
 __all__ = ["make_integrator", "Integrator", "WS_ROWS", "REACHED_END", "EVENT", "MAX_STEPS", "STEP_UNDERFLOW"]

@@ -28,6 +28,7 @@ All kernels compile with ``error_model="numpy"``: a division by zero gives inf
 or NaN (caught by the error norm, a non-finite step is rejected) instead of a
 Python exception that a parallel batch cannot carry.
 """
+
 from __future__ import annotations
 
 from typing import Any, NamedTuple
@@ -43,8 +44,8 @@ N_EXT = _c.N_STAGES_EXTENDED
 A = np.ascontiguousarray(_c.A[:N_STAGES, :N_STAGES])
 B = np.ascontiguousarray(_c.B)
 C = np.ascontiguousarray(_c.C[:N_STAGES])
-A_EXTRA = np.ascontiguousarray(_c.A[N_STAGES + 1:])
-C_EXTRA = np.ascontiguousarray(_c.C[N_STAGES + 1:])
+A_EXTRA = np.ascontiguousarray(_c.A[N_STAGES + 1 :])
+C_EXTRA = np.ascontiguousarray(_c.C[N_STAGES + 1 :])
 D_DENSE = np.ascontiguousarray(_c.D)
 E3 = np.ascontiguousarray(_c.E3)
 E5 = np.ascontiguousarray(_c.E5)
@@ -89,7 +90,7 @@ def error_norm(K, h, y, y_new, rtol, atol, n):
     if e5 == 0.0 and e3 == 0.0:
         return 0.0
     en = abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
-    if not (en < np.inf):       # NaN or inf: reject the step
+    if not (en < np.inf):  # NaN or inf: reject the step
         return np.inf
     return en
 
@@ -101,8 +102,6 @@ def crossed(g0, g1, direction):
     if direction < 0:
         return g0 > 0.0 and g1 <= 0.0
     return (g0 < 0.0 and g1 >= 0.0) or (g0 > 0.0 and g1 <= 0.0)
-
-
 
 
 class Integrator(NamedTuple):
@@ -122,6 +121,7 @@ def make_integrator(rhs, events):
     with direct calls and caches on disk (a function passed as an argument
     would be a dynamic global and defeat the cache).
     """
+
     @njit(cache=True, error_model="numpy")
     def rk_step(t, y, h, args, K, ytmp, y_new):
         """One DOP853 step of size ``h`` from (t, y) with K[0] = f(t, y) already set.
@@ -276,7 +276,7 @@ def make_integrator(rhs, events):
     def _record(rec, cnt, seg, t, y, h, F):
         i = cnt[0]
         if i >= rec.shape[0]:
-            cnt[2] = 1                 # overflow: the caller sees an incomplete record
+            cnt[2] = 1  # overflow: the caller sees an incomplete record
             return
         n = y.shape[0]
         rec[i, 0] = seg
@@ -290,8 +290,27 @@ def make_integrator(rhs, events):
         cnt[0] = i + 1
 
     @njit(cache=True, error_model="numpy")
-    def integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step, n_err, W, G,
-                     rec, cnt, seg, bump, roff):
+    def integrate_ws(
+        n_events,
+        directions,
+        t0,
+        y0,
+        t_end,
+        args,
+        rtol,
+        atol,
+        h0,
+        max_steps,
+        max_step,
+        n_err,
+        W,
+        G,
+        rec,
+        cnt,
+        seg,
+        bump,
+        roff,
+    ):
         """``integrate`` with caller-provided workspace: W (WS_ROWS x n), G (3 x max(n_events, 1)).
 
         The returned state is a row of W: copy it before W is reused.  With ``rec`` of
@@ -307,9 +326,9 @@ def make_integrator(rhs, events):
         recording = rec.shape[0] > 0
         n = y0.shape[0]
         ne = n if n_err < 0 else n_err
-        K = W[0:N_STAGES + 1]
-        KX = W[N_STAGES + 1:N_STAGES + 4]
-        F = W[N_STAGES + 4:N_STAGES + 11]
+        K = W[0 : N_STAGES + 1]
+        KX = W[N_STAGES + 1 : N_STAGES + 4]
+        F = W[N_STAGES + 4 : N_STAGES + 11]
         ytmp = W[N_STAGES + 11]
         y = W[N_STAGES + 12]
         y_new = W[N_STAGES + 13]
@@ -350,12 +369,12 @@ def make_integrator(rhs, events):
                     if en == 0.0:
                         fac = MAX_FACTOR
                     else:
-                        fac = min(MAX_FACTOR, SAFETY * en ** ERR_EXPONENT)
+                        fac = min(MAX_FACTOR, SAFETY * en**ERR_EXPONENT)
                     if rejected:
                         fac = min(1.0, fac)
                     h_next = h * fac
                     break
-                h_abs = h * max(MIN_FACTOR, SAFETY * en ** ERR_EXPONENT)
+                h_abs = h * max(MIN_FACTOR, SAFETY * en**ERR_EXPONENT)
                 rejected = True
                 last = False
                 if h_abs < min_step:
@@ -440,8 +459,7 @@ def make_integrator(rhs, events):
         return MAX_STEPS, t, y, -1, steps, h_abs
 
     @njit(cache=True, error_model="numpy")
-    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf,
-                  n_err=-1):
+    def integrate(n_events, directions, t0, y0, t_end, args, rtol, atol, h0, max_steps, max_step=np.inf, n_err=-1):
         """Integrate from ``t0`` until ``t_end`` or the first event.
 
         ``max_step`` caps the step size (use it so that a guard cannot cross
@@ -456,11 +474,27 @@ def make_integrator(rhs, events):
         W = np.empty((WS_ROWS, n))
         # ``events`` may write more guards than the n_events tested: room for 32 (no rates here)
         G = np.empty((3, 2 * max(n_events, 32)))
-        code, t, y, ev, steps, hn = integrate_ws(n_events, directions, t0, y0, t_end, args, rtol, atol, h0,
-                                                 max_steps, max_step, n_err, W, G, np.zeros((0, 1)),
-                                                 np.zeros(3, dtype=np.int64), 0,
-                                                 np.zeros(max(n_events, 1), dtype=np.int64), max(n_events, 32))
+        code, t, y, ev, steps, hn = integrate_ws(
+            n_events,
+            directions,
+            t0,
+            y0,
+            t_end,
+            args,
+            rtol,
+            atol,
+            h0,
+            max_steps,
+            max_step,
+            n_err,
+            W,
+            G,
+            np.zeros((0, 1)),
+            np.zeros(3, dtype=np.int64),
+            0,
+            np.zeros(max(n_events, 1), dtype=np.int64),
+            max(n_events, 32),
+        )
         return code, t, y.copy(), ev, steps, hn
 
     return Integrator(integrate, integrate_ws, rk_step, _dense_eval)
-

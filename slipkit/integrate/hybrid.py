@@ -35,6 +35,7 @@ its own kinds.  :func:`make_sampler` then evaluates the run at any times through
 the model's ``observe(kind, t, y, p, out)``: a trajectory is read from the same
 run as the step, never from a second implementation of the dispatch.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -45,9 +46,26 @@ from numba import njit
 
 from ._kernels import EVENT, MAX_STEPS, REACHED_END, REC_HEAD, WS_ROWS, make_integrator, rec_width
 
-__all__ = ["Guard", "Mode", "HybridSystem", "Driver", "make_driver", "make_sampler", "append_segment",
-           "TERMINAL", "RESTART", "SWITCH", "END", "NUMERIC", "SEG_HEAD",
-           "R_TERMINAL", "R_STOPPED", "R_MAX_STEPS", "R_UNDERFLOW", "R_MAX_RESTARTS"]
+__all__ = [
+    "Guard",
+    "Mode",
+    "HybridSystem",
+    "Driver",
+    "make_driver",
+    "make_sampler",
+    "append_segment",
+    "TERMINAL",
+    "RESTART",
+    "SWITCH",
+    "END",
+    "NUMERIC",
+    "SEG_HEAD",
+    "R_TERMINAL",
+    "R_STOPPED",
+    "R_MAX_STEPS",
+    "R_UNDERFLOW",
+    "R_MAX_RESTARTS",
+]
 
 # guard kinds
 TERMINAL = 0
@@ -61,8 +79,8 @@ NUMERIC = 0
 SEG_HEAD = 3
 
 # run() return codes
-R_TERMINAL = 0       # a TERMINAL guard fired (its index is returned)
-R_STOPPED = 1        # reset returned a negative code (returned as the event)
+R_TERMINAL = 0  # a TERMINAL guard fired (its index is returned)
+R_STOPPED = 1  # reset returned a negative code (returned as the event)
 R_MAX_STEPS = 2
 R_UNDERFLOW = 3
 R_MAX_RESTARTS = 4
@@ -193,15 +211,18 @@ class HybridSystem:
 
     def record_buffers(self, max_steps: int = 0, max_segments: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(step records, segment records, counters) for a recorded run; zeros: no recording."""
-        return (np.zeros((max_steps, rec_width(self.n_state))), np.zeros((max_segments, SEG_HEAD + self.n_params)),
-                np.zeros(3, dtype=np.int64))
+        return (
+            np.zeros((max_steps, rec_width(self.n_state))),
+            np.zeros((max_segments, SEG_HEAD + self.n_params)),
+            np.zeros(3, dtype=np.int64),
+        )
 
 
 class Driver(NamedTuple):
     """The compiled pieces of one hybrid system."""
 
-    run: Any            #: run(p, t, y, rtol, atol, h0, hmax, max_steps, max_restarts, W, G, rec, segs, cnt[, n_err])
-    integrator: Any     #: the underlying :class:`slipkit.integrate.Integrator`
+    run: Any  #: run(p, t, y, rtol, atol, h0, hmax, max_steps, max_restarts, W, G, rec, segs, cnt[, n_err])
+    integrator: Any  #: the underlying :class:`slipkit.integrate.Integrator`
 
 
 @njit(cache=True)
@@ -250,8 +271,27 @@ def make_driver(system: HybridSystem, rhs, guards, reset) -> Driver:
         while True:
             mode = int(p[0])
             seg = append_segment(segs, cnt, NUMERIC, t, t, p)
-            code, t1, yw, ev, ns, h0 = integrate_ws(NG[mode], DIRS[mode], t, y, p[1], p, rtol, atol, h0,
-                                                    max_steps - steps, hmax, ne, W, G, rec, cnt, seg, RATES[mode], ROFF)
+            code, t1, yw, ev, ns, h0 = integrate_ws(
+                NG[mode],
+                DIRS[mode],
+                t,
+                y,
+                p[1],
+                p,
+                rtol,
+                atol,
+                h0,
+                max_steps - steps,
+                hmax,
+                ne,
+                W,
+                G,
+                rec,
+                cnt,
+                seg,
+                RATES[mode],
+                ROFF,
+            )
             for i in range(n):
                 y[i] = yw[i]
             t = t1
@@ -303,13 +343,13 @@ def make_sampler(system: HybridSystem, dense_eval, observe, n_obs: int):
         F = np.empty((7, n))
         y0 = np.empty(n)
         if ns == 0:
-            return out                 # nothing recorded
+            return out  # nothing recorded
         for i in range(ts.shape[0]):
             t = ts[i]
             while s < ns - 1 and segs[s, 2] < t:
                 s += 1
             kind = int(segs[s, 0])
-            p = segs[s, SEG_HEAD:SEG_HEAD + n_p]
+            p = segs[s, SEG_HEAD : SEG_HEAD + n_p]
             tt = min(max(t, segs[s, 1]), segs[s, 2])
             if kind == NUMERIC and nk > 0:
                 while k < nk - 1 and (rec[k, 0] < s or (rec[k, 0] == s and rec[k, 1] + rec[k, 2] < tt)):

@@ -11,6 +11,7 @@ It returns ``(a, b, fa, fb)``; event location takes ``b`` (the first point known
 to be past the crossing), closed-form event times take whichever end has the
 smaller ``|f|``.
 """
+
 from __future__ import annotations
 
 from numba import njit
@@ -27,9 +28,10 @@ def make_illinois(f):
     on opposite sides (``fb`` may be 0) and stops when ``b - a <= xtol`` or after
     200 iterations.
     """
+
     @njit(cache=True, error_model="numpy")
     def illinois(a, b, fa, fb, args, xtol):
-        neg = fa < 0.0           # the b side is "f >= 0" when fa < 0, "f <= 0" otherwise
+        neg = fa < 0.0  # the b side is "f >= 0" when fa < 0, "f <= 0" otherwise
         side = 0
         for _ in range(MAX_ITER):
             if b - a <= xtol:
@@ -38,7 +40,7 @@ def make_illinois(f):
             if not (a < x < b):
                 x = 0.5 * (a + b)
             fx = f(x, args)
-            if fx != fx:                      # NaN: give up (the caller sees a NaN bracket end)
+            if fx != fx:  # NaN: give up (the caller sees a NaN bracket end)
                 b = x
                 fb = fx
                 break
@@ -55,6 +57,7 @@ def make_illinois(f):
                     fb *= 0.5
                 side = 1
         return a, b, fa, fb
+
     return illinois
 
 

@@ -1,4 +1,5 @@
 """Figure helpers (matplotlib, Agg backend).  Plotting never integrates: it draws study data."""
+
 from __future__ import annotations
 
 from pathlib import Path

@@ -8,9 +8,20 @@ ScmApproxMap                     approximate analytic map f̂ (Sec. III, correct
 ScmStep, ScmStepBatch            results of ``step`` and ``step_batch``
 trajectory, ScmTrajectory        time series of one stride (Fig. 2)
 """
+
 from .maps import ScmApproxMap, ScmExactMap, ScmStep, ScmStepBatch
 from .params import ScmApex, ScmControl, ScmParams, crank_radius
 from .trajectory import ScmTrajectory, trajectory
 
-__all__ = ["ScmParams", "ScmApex", "ScmControl", "crank_radius", "ScmExactMap", "ScmApproxMap",
-           "ScmStep", "ScmStepBatch", "trajectory", "ScmTrajectory"]
+__all__ = [
+    "ScmParams",
+    "ScmApex",
+    "ScmControl",
+    "crank_radius",
+    "ScmExactMap",
+    "ScmApproxMap",
+    "ScmStep",
+    "ScmStepBatch",
+    "trajectory",
+    "ScmTrajectory",
+]

@@ -21,6 +21,7 @@ of :data:`slipkit.scm._layout.OUTPUTS` by field name; with record buffers a run
 keeps its closed-form segments and the numeric phase's dense output, from which
 :func:`slipkit.scm.trajectory` samples the stride (the same dispatch as the step).
 """
+
 from __future__ import annotations
 
 import math
@@ -47,9 +48,9 @@ from ..integrate.roots import closest, make_illinois
 from ..status import StepStatus as S
 
 # methods
-EXACT_AUTO = 0      # closed form when l1 == l2 and not resonant, else integrate phase 1
-EXACT_NUMERIC = 1   # always integrate phase 1
-APPROX = 2          # Section III: instantaneous crank (r jumps to r2 at touchdown)
+EXACT_AUTO = 0  # closed form when l1 == l2 and not resonant, else integrate phase 1
+EXACT_NUMERIC = 1  # always integrate phase 1
+APPROX = 2  # Section III: instantaneous crank (r jumps to r2 at touchdown)
 
 _EPS = 2.220446049250313e-16
 
@@ -278,15 +279,44 @@ CRANK = HybridSystem(
     name="scm-moving-crank",
     state=("y", "ydot"),
     n_err=2,
-    params=("mode", "t_end", "k", "d", "m", "l0", "l1", "l2", "g", "theta1", "omega",
-            "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9"),
-    modes=(Mode("moving_crank", (
-        Guard("bottom", +1, TERMINAL, "ẏ crosses 0 upward: the bottom, the crank locks", rates=True),
-        # the leg unloads: h crosses a tiny threshold upward (h is exactly 0 at touchdown when d = 0,
-        # and Drake's rule would ignore a guard that starts at zero, dips and comes back within one step)
-        Guard("unload", +1, TERMINAL, "h = k(y - l0 - r) + d ẏ rises through 0: the leg would pull", rates=True),
-        Guard("bottom_out", -1, TERMINAL, "the spring length y - r reaches 0", rates=True),
-    ), "the crank moves from θ1 toward θ2 at |ω| until θ2 (the mode's end time t*)"),),
+    params=(
+        "mode",
+        "t_end",
+        "k",
+        "d",
+        "m",
+        "l0",
+        "l1",
+        "l2",
+        "g",
+        "theta1",
+        "omega",
+        "c0",
+        "c1",
+        "c2",
+        "c3",
+        "c4",
+        "c5",
+        "c6",
+        "c7",
+        "c8",
+        "c9",
+    ),
+    modes=(
+        Mode(
+            "moving_crank",
+            (
+                Guard("bottom", +1, TERMINAL, "ẏ crosses 0 upward: the bottom, the crank locks", rates=True),
+                # the leg unloads: h crosses a tiny threshold upward (h is exactly 0 at touchdown when d = 0,
+                # and Drake's rule would ignore a guard that starts at zero, dips and comes back within one step)
+                Guard(
+                    "unload", +1, TERMINAL, "h = k(y - l0 - r) + d ẏ rises through 0: the leg would pull", rates=True
+                ),
+                Guard("bottom_out", -1, TERMINAL, "the spring length y - r reaches 0", rates=True),
+            ),
+            "the crank moves from θ1 toward θ2 at |ω| until θ2 (the mode's end time t*)",
+        ),
+    ),
 )
 N_CRANK_P = CRANK.n_params
 N_CRANK_G = 2 * CRANK.rate_offset
@@ -331,13 +361,13 @@ def _events(t, z, p, out):
 
 @njit(cache=True, error_model="numpy")
 def _reset(ev, t, z, p):
-    return -1          # the crank reached θ2 (the mode's end): the numeric phase is over
+    return -1  # the crank reached θ2 (the mode's end): the numeric phase is over
 
 
 @njit(cache=True, error_model="numpy")
 def _observe(kind, t, z, p, row):
     """(y, ẏ, θ) of a recorded segment at t (touchdown clock)."""
-    c = p[_CF:_CF + 10]
+    c = p[_CF : _CF + 10]
     g, th1 = p[8], p[9]
     if kind == NUMERIC:
         row[0] = z[0]
@@ -435,7 +465,7 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt
         r_l = crank_r(theta2, l1, l2)
         out.theta_lock = theta2
         out.crank_reached = 1.0
-        h0 = k * (r1 - r_l) + d * v_td      # y_td - l0 - r2 without the round-off of l0 + r1 - l0
+        h0 = k * (r1 - r_l) + d * v_td  # y_td - l0 - r2 without the round-off of l0 + r1 - l0
         # leg force -h must be > 0 just after touchdown: h(0) < 0, or h(0) = 0 and falling
         if h0 > 0.0 or (h0 == 0.0 and k * v_td - d * g >= 0.0):
             out.status = S.LEG_FORCE_NONPOSITIVE
@@ -512,8 +542,23 @@ def stride(y_a, theta2, P, method, newton_steps, rtol, atol, out, rec, segs, cnt
     apex = y_lo + v_lo * v_lo / (2.0 * g)
     out.apex = apex
     if recording:
-        _record(segs, cnt, prec, SEG_FLIGHT_UP, t0 + tau_lo, t0 + tau_lo + v_lo / g, y_lo, v_lo, t0 + tau_lo, th_l,
-                0.0, 0.0, 0.0, 0.0, 0.0)
+        _record(
+            segs,
+            cnt,
+            prec,
+            SEG_FLIGHT_UP,
+            t0 + tau_lo,
+            t0 + tau_lo + v_lo / g,
+            y_lo,
+            v_lo,
+            t0 + tau_lo,
+            th_l,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        )
     if apex <= y_td:
         out.status = S.NEXT_APEX_BELOW_TOUCHDOWN
         return S.NEXT_APEX_BELOW_TOUCHDOWN

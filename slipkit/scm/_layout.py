@@ -2,6 +2,7 @@
 
 Parameter tuple ``P = (k, d, m, l0, l1, l2, g, theta1, omega)`` (``ScmParams._kernel_args``).
 """
+
 from __future__ import annotations
 
 from ..outputs import Out, OutputSpec, statuses_except
@@ -10,18 +11,22 @@ from ..status import StepStatus as S
 __all__ = ["OUTPUTS"]
 
 _TOUCHED = statuses_except(S.APEX_BELOW_TOUCHDOWN, S.NOT_COMPUTED)
-_BOTTOM = frozenset({S.OK, S.NO_LIFTOFF, S.LIFTOFF_VELOCITY_NONPOSITIVE, S.NEXT_APEX_BELOW_TOUCHDOWN,
-                     S.SPRING_BOTTOM_OUT})
+_BOTTOM = frozenset(
+    {S.OK, S.NO_LIFTOFF, S.LIFTOFF_VELOCITY_NONPOSITIVE, S.NEXT_APEX_BELOW_TOUCHDOWN, S.SPRING_BOTTOM_OUT}
+)
 _LIFTOFF = frozenset({S.OK, S.LIFTOFF_VELOCITY_NONPOSITIVE, S.NEXT_APEX_BELOW_TOUCHDOWN})
 
-OUTPUTS = OutputSpec("scm", [
-    Out("apex", "next apex height [m]", frozenset({S.OK})),
-    Out("y_liftoff", "height at lift-off [m]", _LIFTOFF),
-    Out("v_liftoff", "vertical velocity at lift-off [m/s]", _LIFTOFF),
-    Out("t_touchdown", "fall time apex -> touchdown [s]", _TOUCHED),
-    Out("t_bottom", "touchdown -> bottom (ẏ = 0) [s]", _BOTTOM),
-    Out("t_liftoff", "touchdown -> lift-off [s]", _LIFTOFF),
-    Out("theta_lock", "crank angle held from the lock to lift-off [rad]", _BOTTOM),
-    Out("crank_reached", "whether the crank reached θ2 before the bottom", _BOTTOM, kind="b"),
-    Out("t_star", "time the crank needs to reach θ2 [s]", hidden=True),
-])
+OUTPUTS = OutputSpec(
+    "scm",
+    [
+        Out("apex", "next apex height [m]", frozenset({S.OK})),
+        Out("y_liftoff", "height at lift-off [m]", _LIFTOFF),
+        Out("v_liftoff", "vertical velocity at lift-off [m/s]", _LIFTOFF),
+        Out("t_touchdown", "fall time apex -> touchdown [s]", _TOUCHED),
+        Out("t_bottom", "touchdown -> bottom (ẏ = 0) [s]", _BOTTOM),
+        Out("t_liftoff", "touchdown -> lift-off [s]", _LIFTOFF),
+        Out("theta_lock", "crank angle held from the lock to lift-off [rad]", _BOTTOM),
+        Out("crank_reached", "whether the crank reached θ2 before the bottom", _BOTTOM, kind="b"),
+        Out("t_star", "time the crank needs to reach θ2 [s]", hidden=True),
+    ],
+)

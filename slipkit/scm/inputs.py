@@ -1,4 +1,5 @@
 """The records the SLIP-SCM maps take (declared in ``model.py``, read by generic tools such as sweeps)."""
+
 from ..models import ModelInputs
 from .params import ScmApex, ScmControl, ScmParams
 

@@ -1,4 +1,5 @@
 """Exact and approximate apex-to-apex maps of the SLIP-SCM hopper."""
+
 from __future__ import annotations
 
 import math
@@ -44,10 +45,12 @@ Y_BOUND = 1e5
 def _reals(name: str, a: Any) -> np.ndarray:
     arr = np.asarray(a)
     if arr.dtype.kind not in "fiu":
-        raise ParameterTypeError(f"{name} must hold real numbers, got dtype {arr.dtype} "
-                        f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})")
+        raise ParameterTypeError(
+            f"{name} must hold real numbers, got dtype {arr.dtype} "
+            f"({'bools are not numbers' if arr.dtype.kind == 'b' else 'no strings, complex or objects'})"
+        )
     if arr.ndim == 2 and arr.shape[1] == 1:
-        arr = arr[:, 0]                 # a column of one-dimensional states (as the generic controllers pass)
+        arr = arr[:, 0]  # a column of one-dimensional states (as the generic controllers pass)
     if arr.ndim > 1:
         raise ParameterError(f"{name} has shape {arr.shape}; expected a scalar, a 1-d array or an (N, 1) column")
     return np.ascontiguousarray(arr.reshape(-1), dtype=np.float64)
@@ -78,8 +81,9 @@ class _ScmMap(ReturnMap):
             theta2 = theta2.reshape(())
         if isinstance(theta2, float) and 0.0 <= theta2 <= math.pi / 2:
             return float(theta2)
-        return check_value("theta2", theta2, 0.0, math.pi / 2, "[]", "rad", "ScmControl, paper eq. 5",
-                           "pass radians, not degrees")
+        return check_value(
+            "theta2", theta2, 0.0, math.pi / 2, "[]", "rad", "ScmControl, paper eq. 5", "pass radians, not degrees"
+        )
 
     @staticmethod
     def _y(y_apex: Any) -> float:
@@ -109,8 +113,9 @@ class _ScmMap(ReturnMap):
         bad = ~((th >= 0.0) & (th <= math.pi / 2))
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise ParameterError(f"theta2[{i}] = {th[i]:g} rad is outside [0, pi/2] "
-                                 "(ScmControl, paper eq. 5); pass radians, not degrees")
+            raise ParameterError(
+                f"theta2[{i}] = {th[i]:g} rad is outside [0, pi/2] (ScmControl, paper eq. 5); pass radians, not degrees"
+            )
         return y, th
 
     # -- stepping ----------------------------------------------------------
@@ -139,14 +144,14 @@ class _ScmMap(ReturnMap):
             Capacity of the record of the numeric phase (doubled and re-run on overflow).
         """
         y, th = self._validate(y_apex, theta2)
-        max_steps = check_int("max_steps", max_steps, 1, 10 ** 8, "record")
+        max_steps = check_int("max_steps", max_steps, 1, 10**8, "record")
         while True:
             rec, segs, cnt = K.CRANK.record_buffers(max_steps, 64)
             out = OUTPUTS.new(1)
             K.stride_record(y, th, self._P, self._method, self._newton, self.rtol, self.atol, out, rec, segs, cnt)
             if cnt[2] == 0:
                 break
-            max_steps *= 2                          # overflow: a longer record, the same run again
+            max_steps *= 2  # overflow: a longer record, the same run again
         return OUTPUTS.make_step(ScmStep, out), (rec, segs, cnt)
 
     def step(self, y_apex: Any, theta2: Any) -> ScmStep:
@@ -274,8 +279,9 @@ class ScmExactMap(_ScmMap):
     map_id = "scm-exact"
     is_exact = True
 
-    def __init__(self, params: ScmParams | None = None, rtol: float = RTOL, atol: float = ATOL,
-                 numeric: bool = False) -> None:
+    def __init__(
+        self, params: ScmParams | None = None, rtol: float = RTOL, atol: float = ATOL, numeric: bool = False
+    ) -> None:
         super().__init__(params)
         self.rtol = check_value("rtol", rtol, 1e-15, 1e-3, "[]", "", "ScmExactMap")
         self.atol = check_value("atol", atol, 1e-300, 1.0, "[]", "", "ScmExactMap")
@@ -321,8 +327,14 @@ class ScmApproxMap(_ScmMap):
     def __init__(self, params: ScmParams | None = None, newton_steps: int | None = None) -> None:
         super().__init__(params)
         if newton_steps is not None:
-            newton_steps = check_int("newton_steps", newton_steps, 1, 100, "ScmApproxMap",
-                                     "None gives the converged root; 1 is the paper's eq. 13")
+            newton_steps = check_int(
+                "newton_steps",
+                newton_steps,
+                1,
+                100,
+                "ScmApproxMap",
+                "None gives the converged root; 1 is the paper's eq. 13",
+            )
         self.newton_steps = newton_steps
         self._method = K.APPROX
         self._newton = -1 if newton_steps is None else int(newton_steps)

@@ -1,4 +1,5 @@
 """Parameters, state and control of the SLIP-SCM hopper."""
+
 from __future__ import annotations
 
 import math
@@ -57,27 +58,75 @@ class ScmParams:
     where (l1/l2) sin θ > 1).
     """
 
-    k: float = param(2500.0, unit="N/m", range=(1.0, 1e7), closed="[]", source="Table II",
-                     why="paper 2500; tests draw 800-5000; 1 N/m (a rubber band) to 1e7 N/m (steel-stiff)")
-    d: float = param(10.0, unit="N s/m", range=(0.0, 1e6), closed="[]", source="Table II (d̄)",
-                     why="d̄ >= 0 (dissipation); the binding bound is d̄ < 2 sqrt(m k) (under-damped, below), "
-                         "the cap only keeps d̄² finite")
-    m: float = param(3.0, unit="kg", range=(1e-3, 1e3), closed="[]", source="Table II",
-                     why="paper 3 kg; tests draw 1-6 kg; 1 g (insect robot) to 1 t")
-    l0: float = param(0.2, unit="m", range=(1e-3, 100.0), closed="[]", source="Table II",
-                      why="paper 0.2 m; 1 mm to 100 m")
-    l1: float = param(0.1, unit="m", range=(1e-4, 100.0), closed="[]", source="Table II (crank arm)",
-                      why="paper 0.1 m; tests draw 0.05-0.1 m; 0.1 mm to 100 m (and l1 <= l2, below)")
-    l2: float = param(0.1, unit="m", range=(1e-4, 100.0), closed="[]", source="Table II (connecting rod)",
-                      why="paper 0.1 m; 0.1 mm to 100 m")
-    g: float = param(9.81, unit="m/s^2", range=(1e-2, 1e3), closed="[]", source="standard gravity",
-                     why="g > 0 for a finite flight; 1e-3 g (a small moon) to 100 g")
-    theta1: float = param(math.radians(45.0), unit="rad", range=(0.0, math.pi / 2), closed="[]",
-                          source="PAPER-NOTES default (not in the paper)",
-                          why="the crank angles of eq. 5 lie in [0, pi/2]", hint="pass radians, not degrees")
-    omega: float = param(74.32, unit="rad/s", range=(1e-3, 1e4), closed="[]",
-                         source="PAPER-NOTES default (|ω|, not in the paper)",
-                         why="studies use 4.84 and 74.32, tests 3-150; 1e4 rad/s is about 95 000 rpm")
+    k: float = param(
+        2500.0,
+        unit="N/m",
+        range=(1.0, 1e7),
+        closed="[]",
+        source="Table II",
+        why="paper 2500; tests draw 800-5000; 1 N/m (a rubber band) to 1e7 N/m (steel-stiff)",
+    )
+    d: float = param(
+        10.0,
+        unit="N s/m",
+        range=(0.0, 1e6),
+        closed="[]",
+        source="Table II (d̄)",
+        why="d̄ >= 0 (dissipation); the binding bound is d̄ < 2 sqrt(m k) (under-damped, below), "
+        "the cap only keeps d̄² finite",
+    )
+    m: float = param(
+        3.0,
+        unit="kg",
+        range=(1e-3, 1e3),
+        closed="[]",
+        source="Table II",
+        why="paper 3 kg; tests draw 1-6 kg; 1 g (insect robot) to 1 t",
+    )
+    l0: float = param(
+        0.2, unit="m", range=(1e-3, 100.0), closed="[]", source="Table II", why="paper 0.2 m; 1 mm to 100 m"
+    )
+    l1: float = param(
+        0.1,
+        unit="m",
+        range=(1e-4, 100.0),
+        closed="[]",
+        source="Table II (crank arm)",
+        why="paper 0.1 m; tests draw 0.05-0.1 m; 0.1 mm to 100 m (and l1 <= l2, below)",
+    )
+    l2: float = param(
+        0.1,
+        unit="m",
+        range=(1e-4, 100.0),
+        closed="[]",
+        source="Table II (connecting rod)",
+        why="paper 0.1 m; 0.1 mm to 100 m",
+    )
+    g: float = param(
+        9.81,
+        unit="m/s^2",
+        range=(1e-2, 1e3),
+        closed="[]",
+        source="standard gravity",
+        why="g > 0 for a finite flight; 1e-3 g (a small moon) to 100 g",
+    )
+    theta1: float = param(
+        math.radians(45.0),
+        unit="rad",
+        range=(0.0, math.pi / 2),
+        closed="[]",
+        source="PAPER-NOTES default (not in the paper)",
+        why="the crank angles of eq. 5 lie in [0, pi/2]",
+        hint="pass radians, not degrees",
+    )
+    omega: float = param(
+        74.32,
+        unit="rad/s",
+        range=(1e-3, 1e4),
+        closed="[]",
+        source="PAPER-NOTES default (|ω|, not in the paper)",
+        why="studies use 4.84 and 74.32, tests 3-150; 1e4 rad/s is about 95 000 rpm",
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -89,11 +138,13 @@ class ScmParams:
             raise ParameterError(
                 f"d = {self.d:g} N s/m makes the stance over-damped: need d^2 < 4 m k = "
                 f"{crit * crit:g}, i.e. d in [0, {crit:g}) for m = {self.m:g} kg, k = {self.k:g} N/m "
-                "(ScmParams, paper Sec. III-A); lower d or raise m k")
+                "(ScmParams, paper Sec. III-A); lower d or raise m k"
+            )
         if self.l1 > self.l2:
             raise ParameterError(
                 f"l1 = {self.l1:g} m > l2 = {self.l2:g} m: the slider-crank locks where "
-                "(l1/l2) sin θ > 1; allowed l1 in (0, l2] (ScmParams, eq. 4)")
+                "(l1/l2) sin θ > 1; allowed l1 in (0, l2] (ScmParams, eq. 4)"
+            )
 
     # derived quantities (never stored)
     @property
@@ -109,7 +160,7 @@ class ScmParams:
     @property
     def wd(self) -> float:
         """Damped frequency w0 sqrt(1 - ξ²) [rad/s]."""
-        return self.w0 * math.sqrt(1.0 - self.xi ** 2)
+        return self.w0 * math.sqrt(1.0 - self.xi**2)
 
     @property
     def r1(self) -> float:

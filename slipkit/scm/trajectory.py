@@ -1,4 +1,5 @@
 """Time series of one SLIP-SCM stride (paper Fig. 2)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,16 +18,15 @@ __all__ = ["trajectory", "ScmTrajectory"]
 class ScmTrajectory:
     """One stride sampled in time.  ``t`` runs from the starting apex (t = 0)."""
 
-    t: np.ndarray         #: time from the starting apex [s]
-    y: np.ndarray         #: body height [m]
-    ydot: np.ndarray      #: vertical velocity [m/s]
-    theta: np.ndarray     #: crank angle [rad]
-    phase: np.ndarray     #: 0 descent, 1 stance, 2 ascent
-    step: ScmStep         #: the stride's events and next apex
+    t: np.ndarray  #: time from the starting apex [s]
+    y: np.ndarray  #: body height [m]
+    ydot: np.ndarray  #: vertical velocity [m/s]
+    theta: np.ndarray  #: crank angle [rad]
+    phase: np.ndarray  #: 0 descent, 1 stance, 2 ascent
+    step: ScmStep  #: the stride's events and next apex
 
 
-def trajectory(map_: ScmExactMap | ScmApproxMap, y_apex: float, theta2: float,
-               n: int = 400) -> ScmTrajectory:
+def trajectory(map_: ScmExactMap | ScmApproxMap, y_apex: float, theta2: float, n: int = 400) -> ScmTrajectory:
     """Sample one stride of ``map_`` from ``y_apex`` with crank target ``theta2``.
 
     The crank angle is θ1 in the descent; in stance it follows the map's model
@@ -55,15 +55,25 @@ def trajectory(map_: ScmExactMap | ScmApproxMap, y_apex: float, theta2: float,
     """
     if not isinstance(map_, (ScmExactMap, ScmApproxMap)):
         raise ValueError("trajectory() needs an ScmExactMap or an ScmApproxMap")
-    n = check_int("n", n, 2, 10 ** 7, "trajectory samples per phase")
+    n = check_int("n", n, 2, 10**7, "trajectory samples per phase")
     st, (rec, segs, cnt) = map_.record(y_apex, theta2)
     if st.status is not StepStatus.OK:
         raise ValueError(f"the stride fails: {st.status.name} ({st.status.message})")
     g = map_.params.g
     # touchdown clock: descent [-t_td, 0), stance [0, t_lo], ascent (t_lo, t_lo + v_lo/g]
-    tc = np.concatenate([np.linspace(-st.t_touchdown, 0.0, n, endpoint=False), np.linspace(0.0, st.t_liftoff, n),
-                         st.t_liftoff + np.linspace(0.0, st.v_liftoff / g, n + 1)[1:]])
+    tc = np.concatenate(
+        [
+            np.linspace(-st.t_touchdown, 0.0, n, endpoint=False),
+            np.linspace(0.0, st.t_liftoff, n),
+            st.t_liftoff + np.linspace(0.0, st.v_liftoff / g, n + 1)[1:],
+        ]
+    )
     obs = K.sample_run(tc, rec, segs, cnt, np.zeros((tc.size, 3)))
     return ScmTrajectory(
-        t=tc + st.t_touchdown, y=obs[:, 0].copy(), ydot=obs[:, 1].copy(), theta=obs[:, 2].copy(),
-        phase=np.concatenate([np.zeros(n, int), np.ones(n, int), np.full(n, 2)]), step=st)
+        t=tc + st.t_touchdown,
+        y=obs[:, 0].copy(),
+        ydot=obs[:, 1].copy(),
+        theta=obs[:, 2].copy(),
+        phase=np.concatenate([np.zeros(n, int), np.ones(n, int), np.full(n, 2)]),
+        step=st,
+    )

@@ -20,6 +20,7 @@ mark in the report is never hand-written:
 
 ``result.json`` is strict JSON: a NaN or infinity anywhere in it is written as ``null``.
 """
+
 from __future__ import annotations
 
 import csv
@@ -48,10 +49,10 @@ _RunT = TypeVar("_RunT", bound="Callable[..., StudyResult]")
 class Verdict(str, Enum):  # noqa: UP042 -- not StrEnum: str() / format() of a member stay "Verdict.X" (unchanged)
     """How one of our numbers stands against the paper's (the mark in the report)."""
 
-    REPRODUCED = "reproduced"    #: the paper's number or claim holds for ours, by the stated criterion
-    DIFFERS = "differs"          #: it does not; the comparison's note says why
+    REPRODUCED = "reproduced"  #: the paper's number or claim holds for ours, by the stated criterion
+    DIFFERS = "differs"  #: it does not; the comparison's note says why
     FIGURE_ONLY = "figure only"  #: the paper shows it only in a figure: no number to compare with
-    OURS_ONLY = "ours only"      #: the paper reports no such number (a check of our own)
+    OURS_ONLY = "ours only"  #: the paper reports no such number (a check of our own)
 
 
 @dataclass
@@ -72,15 +73,22 @@ class Comparison:
     def __post_init__(self) -> None:
         self.verdict = Verdict(self.verdict)
         if self.verdict in (Verdict.REPRODUCED, Verdict.DIFFERS) and not self.criterion:
-            raise ValueError(f"comparison {self.quantity!r}: a {self.verdict.value!r} verdict needs the criterion "
-                             "tested")
+            raise ValueError(
+                f"comparison {self.quantity!r}: a {self.verdict.value!r} verdict needs the criterion tested"
+            )
         if self.verdict is Verdict.DIFFERS and not self.note:
             raise ValueError(f"comparison {self.quantity!r}: a 'differs' verdict needs a note giving the reason")
 
     def as_dict(self) -> dict[str, str]:
         """The record as plain strings (``result.json``)."""
-        return dict(quantity=self.quantity, paper=self.paper, ours=self.ours, verdict=self.verdict.value,
-                    criterion=self.criterion, note=self.note)
+        return dict(
+            quantity=self.quantity,
+            paper=self.paper,
+            ours=self.ours,
+            verdict=self.verdict.value,
+            criterion=self.criterion,
+            note=self.note,
+        )
 
 
 @dataclass
@@ -97,8 +105,9 @@ class StudyResult:
     extras: dict[str, Any] = field(default_factory=dict)
     elapsed_s: float = 0.0
 
-    def check(self, quantity: str, paper: str, ours: str, *, holds: Any, criterion: str, note: str = "",
-              why_not: str = "") -> Comparison:
+    def check(
+        self, quantity: str, paper: str, ours: str, *, holds: Any, criterion: str, note: str = "", why_not: str = ""
+    ) -> Comparison:
         """Add a comparison whose verdict is ``holds`` (computed by the study from its numbers).
 
         Parameters
@@ -119,8 +128,11 @@ class StudyResult:
             raise TypeError(f"holds = {holds!r} must be a bool computed from the study's numbers")
         ok = bool(holds)
         text = note if ok else "; ".join(t for t in (why_not, note) if t)
-        return self._add(Comparison(quantity, paper, ours, text, criterion=criterion,
-                                    verdict=Verdict.REPRODUCED if ok else Verdict.DIFFERS))
+        return self._add(
+            Comparison(
+                quantity, paper, ours, text, criterion=criterion, verdict=Verdict.REPRODUCED if ok else Verdict.DIFFERS
+            )
+        )
 
     def figure_only(self, quantity: str, ours: str, note: str = "", paper: str = "(figure only)") -> Comparison:
         """Add a row the paper shows only in a figure (no number to compare with).
@@ -169,10 +181,19 @@ class StudyResult:
                 for i in range(n):
                     w.writerow([_cell(a[i]) if i < len(a) else "" for a in arrs])
             paths.append(p)
-        meta = dict(study=self.study_id, slipkit_version=__version__, python=platform.python_version(),
-                    numpy=np.__version__, seed=self.seed, params=self.params, config=self.config,
-                    elapsed_s=self.elapsed_s, extras=self.extras,
-                    comparisons=[c.as_dict() for c in self.comparisons], decisions=self.decisions)
+        meta = dict(
+            study=self.study_id,
+            slipkit_version=__version__,
+            python=platform.python_version(),
+            numpy=np.__version__,
+            seed=self.seed,
+            params=self.params,
+            config=self.config,
+            elapsed_s=self.elapsed_s,
+            extras=self.extras,
+            comparisons=[c.as_dict() for c in self.comparisons],
+            decisions=self.decisions,
+        )
         p = folder / "result.json"
         p.write_text(json.dumps(jsonable(meta), indent=2, allow_nan=False))
         paths.append(p)
@@ -201,7 +222,7 @@ def jsonable(v: Any) -> Any:
     if v is None or isinstance(v, (bool, str)):
         return v
     if isinstance(v, np.ndarray):
-        return jsonable(v.tolist())          # masked entries of a MaskedArray become None
+        return jsonable(v.tolist())  # masked entries of a MaskedArray become None
     if isinstance(v, np.generic):
         return jsonable(v.item())
     if isinstance(v, float):
@@ -233,7 +254,7 @@ class Study:
 
     study_id: str
     title: str
-    source: str                                   #: the paper figure / section reproduced
+    source: str  #: the paper figure / section reproduced
     #: ``run(quick)``, or ``run(quick, paper_size=False)`` for a study with a paper-sized mode
     #: (:func:`takes_paper_size`)
     run: Callable[..., StudyResult]
@@ -243,8 +264,7 @@ class Study:
 _STUDIES: dict[str, Study] = {}
 
 
-def register(study_id: str, title: str, source: str,
-             plot: Callable[[StudyResult], Any]) -> Callable[[_RunT], _RunT]:
+def register(study_id: str, title: str, source: str, plot: Callable[[StudyResult], Any]) -> Callable[[_RunT], _RunT]:
     """Decorator registering ``run(quick) -> StudyResult`` as a study.
 
     Parameters
@@ -258,11 +278,13 @@ def register(study_id: str, title: str, source: str,
     plot : callable
         ``plot(result) -> Figure``.
     """
+
     def deco(run: _RunT) -> _RunT:
         if study_id in _STUDIES:
             raise ValueError(f"study {study_id!r} registered twice")
         _STUDIES[study_id] = Study(study_id, title, source, run, plot)
         return run
+
     return deco
 
 
@@ -273,6 +295,7 @@ def studies() -> dict[str, Study]:
     studies registered outside a model package come last.
     """
     from ..models import model_specs
+
     specs = model_specs()
     for spec in specs:
         spec.import_studies()
@@ -283,7 +306,8 @@ def studies() -> dict[str, Study]:
             if mod == spec.package or mod.startswith(spec.package + "."):
                 return i
         return len(specs)
-    return {st.study_id: st for st in sorted(_STUDIES.values(), key=rank)}   # sorted() is stable
+
+    return {st.study_id: st for st in sorted(_STUDIES.values(), key=rank)}  # sorted() is stable
 
 
 def get_study(study_id: str) -> Study:
@@ -305,8 +329,9 @@ def takes_paper_size(st: Study) -> bool:
     return "paper_size" in inspect.signature(st.run).parameters
 
 
-def run_study(study_id: str, out: Path | str, quick: bool = False,
-              paper_size: bool = False) -> tuple[StudyResult, Path]:
+def run_study(
+    study_id: str, out: Path | str, quick: bool = False, paper_size: bool = False
+) -> tuple[StudyResult, Path]:
     """Run one study, write its data and figure under ``out/<id>/``; return (result, folder).
 
     Parameters
@@ -332,6 +357,7 @@ def run_study(study_id: str, out: Path | str, quick: bool = False,
     folder = Path(out) / study_id
     res.write(folder)
     from ..plotting import save_figure
+
     fig = st.plot(res)
     save_figure(fig, folder / "figure.png")
     return res, folder

@@ -8,6 +8,7 @@ so the file opens anywhere without the folder next to it and loads nothing
 from the network.  No Markdown library is needed: the content is structured
 data (comparison records), not Markdown text to convert.
 """
+
 from __future__ import annotations
 
 import base64
@@ -80,6 +81,7 @@ def _table(head: list[str], rows: list[list[str]]) -> list[str]:
 
 def _verdict_cell(v: Verdict) -> str:
     from .report import MARKS
+
     return f'<td class="v {_CLASS[v]}">{_e(MARKS[v])}</td>'
 
 
@@ -94,38 +96,77 @@ def render_html(report: "Report", out: Path | str) -> str:
         The report's folder.
     """
     from .report import INTRO, MARKS, reason
+
     out = Path(out)
     td = lambda text: f"<td>{_e(text)}</td>"  # noqa: E731
-    b = ["<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
-         '<meta name="viewport" content="width=device-width, initial-scale=1">', f"<title>{_e(report.title)}</title>",
-         f"<style>{_CSS}</style>", "</head>", "<body>", f"<h1>{_e(report.title)}</h1>",
-         f'<p class="meta">Settings: {_e(report.settings)}.</p>', f"<p>{_e(INTRO)}</p>",
-         '<h2 id="summary">Summary</h2>']
+    b = [
+        "<!DOCTYPE html>",
+        '<html lang="en">',
+        "<head>",
+        '<meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{_e(report.title)}</title>",
+        f"<style>{_CSS}</style>",
+        "</head>",
+        "<body>",
+        f"<h1>{_e(report.title)}</h1>",
+        f'<p class="meta">Settings: {_e(report.settings)}.</p>',
+        f"<p>{_e(INTRO)}</p>",
+        '<h2 id="summary">Summary</h2>',
+    ]
     counts = report.counts()
-    b.append('<p class="counts">' + "".join(f'<span class="badge {_CLASS[v]}">{_e(MARKS[v])}: {counts[v]}</span>'
-                                           for v in Verdict) + "</p>")
-    rows = [[f'<td class="study"><a href="#{_e(e.anchor)}">{_e(e.study.study_id)}</a></td>', td(c.quantity),
-             td(c.paper), td(c.ours), _verdict_cell(c.verdict), td(reason(c))] for e, c in report.summary()]
-    b += ['<div id="summary-table">'] + _table(["study", "quantity", "paper", "ours", "verdict", "criterion / reason"],
-                                                rows) + ["</div>"]
+    b.append(
+        '<p class="counts">'
+        + "".join(f'<span class="badge {_CLASS[v]}">{_e(MARKS[v])}: {counts[v]}</span>' for v in Verdict)
+        + "</p>"
+    )
+    rows = [
+        [
+            f'<td class="study"><a href="#{_e(e.anchor)}">{_e(e.study.study_id)}</a></td>',
+            td(c.quantity),
+            td(c.paper),
+            td(c.ours),
+            _verdict_cell(c.verdict),
+            td(reason(c)),
+        ]
+        for e, c in report.summary()
+    ]
+    b += (
+        ['<div id="summary-table">']
+        + _table(["study", "quantity", "paper", "ours", "verdict", "criterion / reason"], rows)
+        + ["</div>"]
+    )
     if report.animations:
         b += ['<h2 id="animations">Animations</h2>', '<div class="anims">']
         for a in report.animations:
-            b += ["<figure>", f'<img class="animation" alt="{_e(a.model)}" src="{data_uri(out / a.path)}">',
-                  f"<figcaption><b>{_e(a.model)}</b>: {_e(a.caption)}</figcaption>", "</figure>"]
+            b += [
+                "<figure>",
+                f'<img class="animation" alt="{_e(a.model)}" src="{data_uri(out / a.path)}">',
+                f"<figcaption><b>{_e(a.model)}</b>: {_e(a.caption)}</figcaption>",
+                "</figure>",
+            ]
         b.append("</div>")
     for e in report.entries:
         st, res = e.study, e.result
-        b += [f'<h2 id="{_e(e.anchor)}">{_e(st.study_id)} — {_e(st.title)}</h2>',
-              f'<p class="meta">Reproduces: {_e(st.source)}. Run time {res.elapsed_s:.2f} s.</p>',
-              f'<figure><img class="figure" alt="{_e(st.study_id)}" src="{data_uri(out / e.folder / "figure.png")}">'
-              "</figure>"]
+        b += [
+            f'<h2 id="{_e(e.anchor)}">{_e(st.study_id)} — {_e(st.title)}</h2>',
+            f'<p class="meta">Reproduces: {_e(st.source)}. Run time {res.elapsed_s:.2f} s.</p>',
+            f'<figure><img class="figure" alt="{_e(st.study_id)}" src="{data_uri(out / e.folder / "figure.png")}">'
+            "</figure>",
+        ]
         if res.comparisons:
-            b += _table(["quantity", "paper", "ours", "verdict", "criterion", "note"],
-                        [[td(c.quantity), td(c.paper), td(c.ours), _verdict_cell(c.verdict), td(c.criterion),
-                          td(c.note)] for c in res.comparisons])
+            b += _table(
+                ["quantity", "paper", "ours", "verdict", "criterion", "note"],
+                [
+                    [td(c.quantity), td(c.paper), td(c.ours), _verdict_cell(c.verdict), td(c.criterion), td(c.note)]
+                    for c in res.comparisons
+                ],
+            )
         if res.decisions:
-            b += ["<p>Decisions:</p>", '<ul class="decisions">'] + [f"<li>{_e(d)}</li>" for d in res.decisions] \
+            b += (
+                ["<p>Decisions:</p>", '<ul class="decisions">']
+                + [f"<li>{_e(d)}</li>" for d in res.decisions]
                 + ["</ul>"]
+            )
     b += ["</body>", "</html>", ""]
     return "\n".join(b)

@@ -25,6 +25,7 @@ work_signed = ΔE between the apexes (E = M g y + M ẋ²/2) holds for this law 
 
 Statuses as in ``aslip_saturated_reference`` (StepStatus names as strings).
 """
+
 import math
 
 import numpy as np
@@ -45,14 +46,31 @@ def _ramp(c0, target, t0, v_c):
         return (lambda t: c0), (lambda t: 0.0), t0
     sgn = 1.0 if target > c0 else -1.0
     t_end = t0 + abs(target - c0) / v_c
-    if not t_end > t0:          # a ramp shorter than the clock's resolution (ℓ_c1 = 1e-298, say)
+    if not t_end > t0:  # a ramp shorter than the clock's resolution (ℓ_c1 = 1e-298, say)
         return (lambda t: target), (lambda t: 0.0), t0
     return (lambda t: c0 + sgn * v_c * (t - t0)), (lambda t: sgn * v_c), t_end
 
 
-def noisy_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=15696.0, v_c=0.5, g=9.81,
-               actuation="pfl", sigma_theta=0.1, sigma_thetadot=0.1, sigma_ell=0.01, period=1e-3,
-               noise_rng=None, rtol=RTOL, atol=ATOL, max_periods=4.0):
+def noisy_jump(
+    apex,
+    control,
+    M=80.0,
+    ell0=1.0,
+    ellk0=0.5,
+    ellk_min=0.05,
+    k=15696.0,
+    v_c=0.5,
+    g=9.81,
+    actuation="pfl",
+    sigma_theta=0.1,
+    sigma_thetadot=0.1,
+    sigma_ell=0.01,
+    period=1e-3,
+    noise_rng=None,
+    rtol=RTOL,
+    atol=ATOL,
+    max_periods=4.0,
+):
     """One jump under the sampled PFL law; a dict like ``saturated_jump``'s."""
     x_a, y_a, dx_a = map(float, apex)
     th_td, lc1, lc2 = map(float, control)
@@ -71,13 +89,13 @@ def noisy_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=1569
     xr = ell0 * math.cos(th_td)
     x_foot = x_a + dx_a * tf - xr
     ld0 = (xr * vx + y_td * vy) / ell0
-    thd0 = (xr * vy - y_td * vx) / ell0 ** 2
-    l_nl_td = M / k * (g * math.sin(th_td) - ell0 * thd0 ** 2)
+    thd0 = (xr * vy - y_td * vx) / ell0**2
+    l_nl_td = M / k * (g * math.sin(th_td) - ell0 * thd0**2)
     out.update(t_touchdown=tf, foot_x=x_foot, l_nl_td=l_nl_td)
     if l_nl_td < 0.0:
         out["status"] = "SPRING_TENSION_AT_TOUCHDOWN"
         return out
-    out["preload_energy"] = 0.5 * k * l_nl_td ** 2
+    out["preload_energy"] = 0.5 * k * l_nl_td**2
     t_max = max_periods * 2.0 * math.pi / om
     dmin = ellk_min - ellk0
 
@@ -90,27 +108,38 @@ def noisy_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=1569
         l, ld, th, thd = z[0], z[1], z[2], z[3]
         delta = l - ell0 - act(t)
         p_act = -k * delta * seg["lcd"](t)
-        return [ld, -k / M * delta - g * math.sin(th) + l * thd * thd,
-                thd, (-2.0 * ld * thd - g * math.cos(th)) / l, abs(p_act), p_act]
+        return [
+            ld,
+            -k / M * delta - g * math.sin(th) + l * thd * thd,
+            thd,
+            (-2.0 * ld * thd - g * math.cos(th)) / l,
+            abs(p_act),
+            p_act,
+        ]
 
     def e_bottom(t, z):
         return z[1]
+
     e_bottom.terminal, e_bottom.direction = True, 1
 
     def e_takeoff(t, z):
         return z[0] - ell0 - act(t)
+
     e_takeoff.terminal, e_takeoff.direction = True, 1
 
     def e_reverse(t, z):
         return z[1] * math.cos(z[2]) - z[0] * z[3] * math.sin(z[2])
+
     e_reverse.terminal, e_reverse.direction = True, -1
 
     def e_bottomout(t, z):
         return z[0] - ell0 - act(t) - dmin
+
     e_bottomout.terminal, e_bottomout.direction = True, -1
 
     def e_ground(t, z):
         return z[0] * math.sin(z[2])
+
     e_ground.terminal, e_ground.direction = True, -1
 
     def sample(z):
@@ -125,7 +154,7 @@ def noisy_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=1569
     t = 0.0
     lc, lcd, t_end = _ramp(0.0, lc1, 0.0, v_c)
     seg.update(lc=lc, lcd=lcd, t_end=t_end)
-    j = 0                       # index of the next sample instant
+    j = 0  # index of the next sample instant
     takeoff = None
     while True:
         t_next = j * period
@@ -135,7 +164,7 @@ def noisy_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=1569
             seg["H"] = sample(z)
             d_after = z[0] - ell0 - act(t)
             # a jump to δ >= 0 is a take-off here: the spring unloads at δ = 0, so book the work to 0
-            jw = 0.5 * k * (min(d_after, 0.0) ** 2 - d_before ** 2)
+            jw = 0.5 * k * (min(d_after, 0.0) ** 2 - d_before**2)
             z[4] += abs(jw)
             z[5] += jw
             j += 1
@@ -153,8 +182,9 @@ def noisy_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=1569
             out["status"] = "NO_LIFTOFF"
             return out
         evs = [e_takeoff, e_reverse, e_bottomout, e_ground] + ([e_bottom] if seg["phase"] == 0 else [])
-        sol = solve_ivp(rhs, (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, events=evs,
-                        first_step=min(t_stop - t, period))
+        sol = solve_ivp(
+            rhs, (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, events=evs, first_step=min(t_stop - t, period)
+        )
         if sol.status == -1:
             out["status"] = "REFERENCE_FAILED"
             return out
@@ -200,8 +230,13 @@ def noisy_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=1569
     x, y = x_foot + l * math.cos(th), l * math.sin(th)
     vx = ld * math.cos(th) - l * thd * math.sin(th)
     vy = ld * math.sin(th) + l * thd * math.cos(th)
-    out.update(t_takeoff=t, takeoff=(x, y, vx, vy), theta_takeoff=float(th),
-               work_abs=float(z[4]) + out["preload_energy"], work_signed=float(z[5]) + out["preload_energy"])
+    out.update(
+        t_takeoff=t,
+        takeoff=(x, y, vx, vy),
+        theta_takeoff=float(th),
+        work_abs=float(z[4]) + out["preload_energy"],
+        work_signed=float(z[5]) + out["preload_energy"],
+    )
     if vy <= 0.0:
         out["status"] = "LIFTOFF_VELOCITY_NONPOSITIVE"
         return out

@@ -5,6 +5,7 @@ the origin, ℓ = ℓ0 at touchdown, ℓ_act(TD) = ℓ_nl,TD, ℓ_c ramps from 0
 ℓ_c1 at v_c, at the bottom (ℓ̇ = 0 upward) toward ℓ_c2 from where it is, take-off
 when ℓ - ℓ0 - ℓ_act crosses 0 upward.  Unsaturated actuator only.
 """
+
 import math
 
 import numpy as np
@@ -14,8 +15,7 @@ RTOL = 1e-12
 ATOL = 1e-12
 
 
-def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, actuation="pfl",
-                   rtol=RTOL, atol=ATOL):
+def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, actuation="pfl", rtol=RTOL, atol=ATOL):
     """Next apex (x, y, xdot) and take-off time, or None if the jump fails."""
     x_a, y_a, dx_a = apex
     th_td, lc1, lc2 = control
@@ -29,7 +29,7 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
     xr = ell0 * math.cos(th_td)
     x_foot = x_a + dx_a * tf - xr
     ld0 = (xr * vx + y_td * vy) / ell0
-    thd0 = (xr * vy - y_td * vx) / ell0 ** 2
+    thd0 = (xr * vy - y_td * vx) / ell0**2
 
     def lact(t, z, lc):
         if actuation == "none":
@@ -39,8 +39,13 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
     def make_rhs(lc):
         def rhs(t, z):
             l, ld, th, thd = z
-            return [ld, -k / M * (l - ell0 - lact(t, z, lc)) - g * math.sin(th) + l * thd ** 2,
-                    thd, -2 * ld * thd / l - g * math.cos(th) / l]
+            return [
+                ld,
+                -k / M * (l - ell0 - lact(t, z, lc)) - g * math.sin(th) + l * thd**2,
+                thd,
+                -2 * ld * thd / l - g * math.cos(th) / l,
+            ]
+
         return rhs
 
     def ramp(c0, target, t0):
@@ -49,10 +54,12 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
 
         def lc(t):
             return target if t >= t_end else c0 + sgn * v_c * (t - t0)
+
         return lc, t_end
 
     def bottom(t, z):
         return z[1]
+
     bottom.terminal, bottom.direction = True, 1
 
     z = np.array([ell0, ld0, th_td, thd0])
@@ -62,17 +69,20 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
     # take-off: the spring returns to rest (crossing upward) at any time in stance, also before the bottom
     def takeoff(tt, zz):
         return zz[0] - ell0 - lact(tt, zz, lc_fun)
+
     takeoff.terminal, takeoff.direction = True, 1
 
     def reverse(tt, zz):
         return zz[1] * math.cos(zz[2]) - zz[0] * zz[3] * math.sin(zz[2])
+
     reverse.terminal, reverse.direction = True, -1
     # compression: stop at the ramp end (kink) and at the bottom
     early = False
     while True:
         t_stop = t_ramp if t_ramp > t else t + 5.0
-        sol = solve_ivp(make_rhs(lc_fun), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol,
-                        events=[bottom, takeoff, reverse])
+        sol = solve_ivp(
+            make_rhs(lc_fun), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, events=[bottom, takeoff, reverse]
+        )
         if sol.t_events[2].size:
             return None
         if sol.t_events[1].size:
@@ -87,8 +97,9 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
     lc_fun, t_ramp = ramp(lc_b, lc2, t)
     while not early:
         t_stop = t_ramp if t_ramp > t else t + 5.0
-        sol = solve_ivp(make_rhs(lc_fun), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol,
-                        events=[takeoff, reverse])
+        sol = solve_ivp(
+            make_rhs(lc_fun), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, events=[takeoff, reverse]
+        )
         if sol.t_events[1].size:
             return None
         if sol.t_events[0].size:
@@ -103,4 +114,4 @@ def reference_jump(apex, control, M=80.0, ell0=1.0, k=15696.0, v_c=0.5, g=9.81, 
     vy = ld * math.sin(th) + l * thd * math.cos(th)
     if vy <= 0 or vx <= 0:
         return None
-    return dict(apex=np.array([x + vx * vy / g, y + vy ** 2 / (2 * g), vx]), t_takeoff=t)
+    return dict(apex=np.array([x + vx * vy / g, y + vy**2 / (2 * g), vx]), t_takeoff=t)

@@ -30,6 +30,7 @@ LEG_FORCE_NONPOSITIVE; ẋ crossing 0 downward -> NEGATIVE_FORWARD_SPEED; spring
 periods (2π/ω each) or y crossing 0 -> NO_LIFTOFF; ẏ <= 0 at take-off ->
 LIFTOFF_VELOCITY_NONPOSITIVE.
 """
+
 import math
 
 import numpy as np
@@ -56,14 +57,30 @@ def _ramp(c0, target, t0, v_c):
         return (lambda t: c0), (lambda t: 0.0), t0
     sgn = 1.0 if target > c0 else -1.0
     t_end = t0 + abs(target - c0) / v_c
-    if not t_end > t0:          # a ramp shorter than the clock's resolution (ℓ_c1 = 1e-298, say)
+    if not t_end > t0:  # a ramp shorter than the clock's resolution (ℓ_c1 = 1e-298, say)
         return (lambda t: target), (lambda t: 0.0), t0
     return (lambda t: c0 + sgn * v_c * (t - t0)), (lambda t: sgn * v_c), t_end
 
 
-def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=15696.0, v_c=0.5,
-                   lact_max=0.1, vact_max=1.0, g=9.81, actuation="pfl", gain=None, rtol=RTOL, atol=ATOL,
-                   max_periods=4.0, dense=False):
+def saturated_jump(
+    apex,
+    control,
+    M=80.0,
+    ell0=1.0,
+    ellk0=0.5,
+    ellk_min=0.05,
+    k=15696.0,
+    v_c=0.5,
+    lact_max=0.1,
+    vact_max=1.0,
+    g=9.81,
+    actuation="pfl",
+    gain=None,
+    rtol=RTOL,
+    atol=ATOL,
+    max_periods=4.0,
+    dense=False,
+):
     """One jump of the saturated active SLIP.
 
     Returns a dict with ``status`` (StepStatus name) and, where defined, ``apex``
@@ -93,8 +110,8 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
     xr = ell0 * math.cos(th_td)
     x_foot = x_a + dx_a * tf - xr
     ld0 = (xr * vx + y_td * vy) / ell0
-    thd0 = (xr * vy - y_td * vx) / ell0 ** 2
-    l_nl_td = 0.0 if passive else M / k * (g * math.sin(th_td) - ell0 * thd0 ** 2)
+    thd0 = (xr * vy - y_td * vx) / ell0**2
+    l_nl_td = 0.0 if passive else M / k * (g * math.sin(th_td) - ell0 * thd0**2)
     out.update(t_touchdown=tf, foot_x=x_foot, l_nl_td=l_nl_td)
     if not passive and l_nl_td < 0.0:
         out["status"] = "SPRING_TENSION_AT_TOUCHDOWN"
@@ -102,7 +119,7 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
     if passive and ld0 >= 0.0:
         out["status"] = "LEG_FORCE_NONPOSITIVE"
         return out
-    out["preload_energy"] = 0.5 * k * l_nl_td ** 2
+    out["preload_energy"] = 0.5 * k * l_nl_td**2
     t_max = max_periods * 2.0 * math.pi / om
 
     # ---- the law, as functions of (t, z, mode)
@@ -128,11 +145,11 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
             return seg["pc"] * L, 0.0
         return q_of(t, z), lnl_dot(z) + seg["lcd"](t)
 
-    def law_u(t, z):          # unclipped rate command
+    def law_u(t, z):  # unclipped rate command
         r, rd = r_rdot(t, z)
         return rd + G * (r - z[4])
 
-    def law_v(t, z):          # rate command after the rate clip (before the position hold)
+    def law_v(t, z):  # rate command after the rate clip (before the position hold)
         rc = seg["rc"]
         return rc * V if rc != 0 else law_u(t, z)
 
@@ -148,9 +165,15 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
         delta = l - ell0 - a
         ad = act_rate(t, z)
         p_act = -k * delta * ad
-        return [ld, -k / M * delta - g * math.sin(th) + l * thd * thd,
-                thd, (-2.0 * ld * thd - g * math.cos(th)) / l,
-                ad, abs(p_act), p_act]
+        return [
+            ld,
+            -k / M * delta - g * math.sin(th) + l * thd * thd,
+            thd,
+            (-2.0 * ld * thd - g * math.cos(th)) / l,
+            ad,
+            abs(p_act),
+            p_act,
+        ]
 
     # ---- event functions
     def ev(fun, direction, kind):
@@ -218,8 +241,12 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
             seg["hold"] = 0
 
     def events_for():
-        evs = [ev(e_takeoff, 1, "takeoff"), ev(e_reverse, -1, "reverse"), ev(e_bottomout, -1, "bottomout"),
-               ev(e_ground, -1, "ground")]
+        evs = [
+            ev(e_takeoff, 1, "takeoff"),
+            ev(e_reverse, -1, "reverse"),
+            ev(e_bottomout, -1, "bottomout"),
+            ev(e_ground, -1, "ground"),
+        ]
         if seg["phase"] == 0:
             evs.append(ev(e_bottom, 1, "bottom"))
         if passive:
@@ -234,7 +261,7 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
         if hold == 0:
             if rc == 0:
                 evs += [ev(e_uhi, 1, "rate_on+"), ev(e_ulo, -1, "rate_on-")]
-                if pc == 0:        # with r clipped, u = G(±L - ℓ_act) keeps its sign
+                if pc == 0:  # with r clipped, u = G(±L - ℓ_act) keeps its sign
                     evs.append(ev(e_kink, seg["knext"], "kink"))
             elif rc == 1:
                 evs.append(ev(e_uhi, -1, "rate_off"))
@@ -266,11 +293,13 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
     stalls = 0
     pieces = []
     if dense:
+
         def dense_fun(tt):
             for t0, f in reversed(pieces):
                 if tt >= t0:
                     return f(tt)
             return pieces[0][1](tt)
+
         out["dense"] = dense_fun
     while True:
         out["segments"] += 1
@@ -286,8 +315,17 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
         # the tracking term G (r - ℓ_act) is stiff (G = 40 ω): where it acts, keep the explicit steps
         # inside DOP853's stability interval (|h λ| = 2 < ~6), or ℓ_act rings around r at the 1e-9 level
         stiff = not passive and seg["rc"] == 0 and seg["hold"] == 0 and G > 0
-        sol = solve_ivp(rhs, (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, events=evs,
-                        dense_output=dense, max_step=2.0 / G if stiff else math.inf)
+        sol = solve_ivp(
+            rhs,
+            (t, t_stop),
+            z,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=evs,
+            dense_output=dense,
+            max_step=2.0 / G if stiff else math.inf,
+        )
         if sol.status == -1:
             out["status"] = "REFERENCE_FAILED"
             return out
@@ -387,8 +425,13 @@ def saturated_jump(apex, control, M=80.0, ell0=1.0, ellk0=0.5, ellk_min=0.05, k=
     x, y = x_foot + l * math.cos(th), l * math.sin(th)
     vx = ld * math.cos(th) - l * thd * math.sin(th)
     vy = ld * math.sin(th) + l * thd * math.cos(th)
-    out.update(t_takeoff=t, takeoff=(x, y, vx, vy), theta_takeoff=float(th),
-               work_abs=float(z[5]) + out["preload_energy"], work_signed=float(z[6]) + out["preload_energy"])
+    out.update(
+        t_takeoff=t,
+        takeoff=(x, y, vx, vy),
+        theta_takeoff=float(th),
+        work_abs=float(z[5]) + out["preload_energy"],
+        work_signed=float(z[6]) + out["preload_energy"],
+    )
     if vy <= 0.0:
         out["status"] = "LIFTOFF_VELOCITY_NONPOSITIVE"
         return out

@@ -15,6 +15,7 @@ Stance (foot pinned), I_s = M ℓ² + m ℓ_l² + J_l:
 Touchdown: the general impulse solution [M -Jᵀ; J 0] of the foot's plastic impact (numpy).
 Events by ``solve_ivp`` (terminal, then restarted), including the kinks of the saturations.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,10 +28,34 @@ ATOL = 1e-12
 
 
 class Ref:
-    def __init__(self, M=10.0, m=1.0, J=10.0, J_l=1.0, ell0=1.0, ell_l=0.5, ellk0=0.5, ellk_min=0.05, k=1962.0,
-                 v_c=0.5, u_max=20.0, tau_max=50.0, b=50.0, f=5.0, kappa=68.8, m_eff=10.0, g=9.81, kp_flight=750.0,
-                 kd_flight=60.0, omega_leg=40.0, retract=0.1, omega_act=80.0, kp_att=40.0, kd_att=20.0,
-                 actuator="pid"):
+    def __init__(
+        self,
+        M=10.0,
+        m=1.0,
+        J=10.0,
+        J_l=1.0,
+        ell0=1.0,
+        ell_l=0.5,
+        ellk0=0.5,
+        ellk_min=0.05,
+        k=1962.0,
+        v_c=0.5,
+        u_max=20.0,
+        tau_max=50.0,
+        b=50.0,
+        f=5.0,
+        kappa=68.8,
+        m_eff=10.0,
+        g=9.81,
+        kp_flight=750.0,
+        kd_flight=60.0,
+        omega_leg=40.0,
+        retract=0.1,
+        omega_act=80.0,
+        kp_att=40.0,
+        kd_att=20.0,
+        actuator="pid",
+    ):
         self.__dict__.update(locals())
         del self.__dict__["self"]
 
@@ -58,11 +83,15 @@ class Ref:
         xd, yd, phid, thd, ld = qd
         r = l - ll
         s, c = math.sin(th), math.cos(th)
-        return np.array([-m * (2 * ld * thd * s + r * thd * thd * c),
-                         -(M + m) * g - m * (r * thd * thd * s - 2 * ld * thd * c),
-                         tau,
-                         -tau - 2 * m * r * ld * thd + m * g * r * c,
-                         m * r * thd * thd + m * g * s])
+        return np.array(
+            [
+                -m * (2 * ld * thd * s + r * thd * thd * c),
+                -(M + m) * g - m * (r * thd * thd * s - 2 * ld * thd * c),
+                tau,
+                -tau - 2 * m * r * ld * thd + m * g * r * c,
+                m * r * thd * thd + m * g * s,
+            ]
+        )
 
     def flight_rhs(self, t, z, up, th_td):
         q, qd = z[:5], z[5:]
@@ -110,7 +139,7 @@ class Ref:
             e = lnl + lc - la
             ed = lnld + lc_rate - lad
             w = self.omega_act
-            a = 3 * w * w * e + 3 * w * ed + w ** 3 * ie
+            a = 3 * w * w * e + 3 * w * ed + w**3 * ie
             sg = math.tanh(lad / 0.01)
             uu = -(self.m_eff * (a + self.f * sg) + self.b * lad) / self.kappa
             u = min(max(uu, -self.u_max), self.u_max)
@@ -123,8 +152,20 @@ class Ref:
     def stance_rhs(self, t, z, lc_rate):
         d = self.stance_parts(z, lc_rate)
         pid = self.actuator == "pid"
-        return np.array([z[3], z[4], z[5], d["thdd"], d["ldd"], d["phidd"], z[7] if pid else 0.0,
-                         d["ladd"] if pid else 0.0, d["e"] if pid else 0.0, lc_rate])
+        return np.array(
+            [
+                z[3],
+                z[4],
+                z[5],
+                d["thdd"],
+                d["ldd"],
+                d["phidd"],
+                z[7] if pid else 0.0,
+                d["ladd"] if pid else 0.0,
+                d["e"] if pid else 0.0,
+                lc_rate,
+            ]
+        )
 
     # ---------------------------------------------------------------- one jump
     def jump(self, com_apex, th_td, lc1, lc2):
@@ -142,8 +183,16 @@ class Ref:
                 evs = list(stop_events)
                 # a kink of the saturation: the next crossing is the opposite of the current side
                 tsat.terminal, tsat.direction = True, (-1 if on else 1)
-                sol = solve_ivp(self.flight_rhs, (t, t_end), z, method="DOP853", rtol=RTOL, atol=ATOL,
-                                events=evs + [tsat], args=(up, th_td))
+                sol = solve_ivp(
+                    self.flight_rhs,
+                    (t, t_end),
+                    z,
+                    method="DOP853",
+                    rtol=RTOL,
+                    atol=ATOL,
+                    events=evs + [tsat],
+                    args=(up, th_td),
+                )
                 z, t = sol.y[:, -1], sol.t[-1]
                 hit = [i for i, te in enumerate(sol.t_events) if len(te)]
                 if not hit:
@@ -174,13 +223,13 @@ class Ref:
         qd_post = np.linalg.solve(K, np.r_[A @ z[5:], 0, 0])[:5]
         foot_x = q[0] - q[4] * c
         th, l, phi = q[3], q[4], q[2]
-        vr = qd_post[0] * c + qd_post[1] * s        # the body's velocity relative to the pinned foot
+        vr = qd_post[0] * c + qd_post[1] * s  # the body's velocity relative to the pinned foot
         thd = qd_post[3]
         ld = qd_post[4]
-        assert abs(vr - ld) < 1e-9                  # consistent: the foot is at rest
+        assert abs(vr - ld) < 1e-9  # consistent: the foot is at rest
         lnl = M / self.k * (g * s - l * thd * thd)
         zs = np.array([th, l, phi, thd, ld, qd_post[2], lnl, 0.0, 0.0, 0.0])
-        self.tau_c = -self.kp_att * phi - self.kd_att * qd_post[2]       # constant attitude torque of the stance
+        self.tau_c = -self.kp_att * phi - self.kd_att * qd_post[2]  # constant attitude torque of the stance
         lc_rate = math.copysign(self.v_c, lc1) if lc1 != 0 else 0.0
         target = lc1
         pre = ld < 0
@@ -205,13 +254,22 @@ class Ref:
             ev_ramp.terminal, ev_ramp.direction = True, 1
             ev_ts = lambda tt, zz, *_: abs(self.stance_parts(zz, lc_rate)["tu"]) - self.tau_max
             ev_ts.terminal, ev_ts.direction = True, (-1 if ts_on else 1)
-            ev_is = lambda tt, zz, *_: (abs(self.stance_parts(zz, lc_rate)["uu"]) - self.u_max) \
-                if self.actuator == "pid" else -1.0
+            ev_is = lambda tt, zz, *_: (
+                (abs(self.stance_parts(zz, lc_rate)["uu"]) - self.u_max) if self.actuator == "pid" else -1.0
+            )
             ev_is.terminal, ev_is.direction = True, (-1 if is_on else 1)
             ev_rev = lambda tt, zz, *_: zz[4] * math.cos(zz[0]) - zz[1] * zz[3] * math.sin(zz[0])
             ev_rev.terminal, ev_rev.direction = True, -1
-            sol = solve_ivp(self.stance_rhs, (t, t_max), zs, method="DOP853", rtol=RTOL, atol=ATOL,
-                            events=[ev_bottom, ev_to, ev_ramp, ev_ts, ev_is, ev_rev], args=(lc_rate,))
+            sol = solve_ivp(
+                self.stance_rhs,
+                (t, t_max),
+                zs,
+                method="DOP853",
+                rtol=RTOL,
+                atol=ATOL,
+                events=[ev_bottom, ev_to, ev_ramp, ev_ts, ev_is, ev_rev],
+                args=(lc_rate,),
+            )
             hit = [i for i, te in enumerate(sol.t_events) if len(te)]
             if not hit:
                 return "no liftoff", None, {}
@@ -247,5 +305,16 @@ class Ref:
         if what != "end":
             return "scuff", None, {}
         cm = self.com(z)
-        return "ok", np.array([cm[0], cm[1], cm[2]]), dict(t_touchdown=t_td, t_bottom=t_bottom, t_takeoff=t_to - t_td,
-                                                           theta_touchdown=th_real, phi=z[2], theta=z[3], ell=z[4])
+        return (
+            "ok",
+            np.array([cm[0], cm[1], cm[2]]),
+            dict(
+                t_touchdown=t_td,
+                t_bottom=t_bottom,
+                t_takeoff=t_to - t_td,
+                theta_touchdown=th_real,
+                phi=z[2],
+                theta=z[3],
+                ell=z[4],
+            ),
+        )

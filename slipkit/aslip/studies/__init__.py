@@ -24,10 +24,20 @@ module                id                      reproduces (seeds/001)
 
 A module ``a_b`` registers the id ``aslip-a-b``.
 """
+
 # the import order is the studies' registration order (the report and `slipkit study list` follow it)
 # isort: off
-from .helpers import (DEG, SEED, cost_of_transport, errors_by_gamma, fig6_params, lnl_demand, params_dict,
-                      percentage_errors, sample_jumps)
+from .helpers import (
+    DEG,
+    SEED,
+    cost_of_transport,
+    errors_by_gamma,
+    fig6_params,
+    lnl_demand,
+    params_dict,
+    percentage_errors,
+    sample_jumps,
+)
 from .leglength import aslip_leglength
 from .reachable import aslip_reachable
 from .energy import aslip_energy
@@ -43,8 +53,27 @@ from .rough_terrain import aslip_rough_terrain
 from .footholds import aslip_footholds
 # isort: on
 
-__all__ = ["aslip_leglength", "aslip_reachable", "aslip_energy", "aslip_feasibility", "aslip_errors", "aslip_noise",
-           "aslip_cot", "aslip_timing", "aslip_adaptive", "aslip_foothold_horizon", "aslip_terrain_recovery",
-           "aslip_rough_terrain", "aslip_footholds",
-           "DEG", "SEED", "params_dict", "fig6_params", "sample_jumps", "percentage_errors", "lnl_demand",
-           "errors_by_gamma", "cost_of_transport"]
+__all__ = [
+    "aslip_leglength",
+    "aslip_reachable",
+    "aslip_energy",
+    "aslip_feasibility",
+    "aslip_errors",
+    "aslip_noise",
+    "aslip_cot",
+    "aslip_timing",
+    "aslip_adaptive",
+    "aslip_foothold_horizon",
+    "aslip_terrain_recovery",
+    "aslip_rough_terrain",
+    "aslip_footholds",
+    "DEG",
+    "SEED",
+    "params_dict",
+    "fig6_params",
+    "sample_jumps",
+    "percentage_errors",
+    "lnl_demand",
+    "errors_by_gamma",
+    "cost_of_transport",
+]

@@ -1,4 +1,5 @@
 """aslip-adaptive: adaptive apex control on flat terrain (Sec. V-A/B, eqs. (16)-(18), Figs. 14-15)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,8 +23,15 @@ def _plot_adaptive(res: StudyResult):
     for r, meth in enumerate(("paper", "improved")):
         for c, n in enumerate((1, 3, 6, 9)):
             J = np.asarray(t[f"{meth}_J{n}"]).reshape(ny, nx)
-            cs = axs[r, c].pcolormesh(np.asarray(t["dx"]).reshape(ny, nx), np.asarray(t["y"]).reshape(ny, nx),
-                                      np.log10(np.maximum(J, 1e-4)), shading="nearest", cmap="magma", vmin=-4, vmax=2)
+            cs = axs[r, c].pcolormesh(
+                np.asarray(t["dx"]).reshape(ny, nx),
+                np.asarray(t["y"]).reshape(ny, nx),
+                np.log10(np.maximum(J, 1e-4)),
+                shading="nearest",
+                cmap="magma",
+                vmin=-4,
+                vmax=2,
+            )
             axs[r, c].set_title(f"{meth}: J after {n} jump{'s' if n > 1 else ''}", fontsize=9)
             axs[r, c].set_xlabel("ẋ [m/s]")
         axs[r, 0].set_ylabel("y [m]")
@@ -42,18 +50,33 @@ def _plot_adaptive(res: StudyResult):
     return fig
 
 
-@register("aslip-adaptive", "Adaptive apex control on flat terrain",
-          "seeds/001 Sec. V-A/B, eqs. (16)-(18), Figs. 14-15", _plot_adaptive)
+@register(
+    "aslip-adaptive",
+    "Adaptive apex control on flat terrain",
+    "seeds/001 Sec. V-A/B, eqs. (16)-(18), Figs. 14-15",
+    _plot_adaptive,
+)
 def aslip_adaptive(quick: bool = False) -> StudyResult:
     from ...control import AdaptiveApexController, run_jumps
+
     p = AslipParams()
     ny, nx = (3, 3) if quick else (8, 8)
     Y, X = np.meshgrid(np.linspace(1.15, 2.5, ny), np.linspace(0.5, 3.0, nx), indexing="ij")
     plant = AslipExactMap(p)
-    res = StudyResult("aslip-adaptive", params=params_dict(p),
-                      config=dict(grid=[ny, nx], y=[1.15, 2.5], dx=[0.5, 3.0], sigma=[0.8, 0.8], jumps=9,
-                                  theta_bounds_deg=[90, 135], plant="exact map (ideal PFL)",
-                                  start="initial apex = desired apex (the controller must hold it)"))
+    res = StudyResult(
+        "aslip-adaptive",
+        params=params_dict(p),
+        config=dict(
+            grid=[ny, nx],
+            y=[1.15, 2.5],
+            dx=[0.5, 3.0],
+            sigma=[0.8, 0.8],
+            jumps=9,
+            theta_bounds_deg=[90, 135],
+            plant="exact map (ideal PFL)",
+            start="initial apex = desired apex (the controller must hold it)",
+        ),
+    )
     res.extras["shape"] = [ny, nx]
     cols: dict[str, np.ndarray] = dict(y=Y.ravel(), dx=X.ravel())
     for meth in ("paper", "improved"):
@@ -62,7 +85,7 @@ def aslip_adaptive(quick: bool = False) -> StudyResult:
         fails = 0
         for i, (y, dx) in enumerate(zip(Y.ravel(), X.ravel())):
             log = run_jumps(plant, AdaptiveApexController(planner), (0.0, y, dx), (y, dx), 9)
-            J[i, :len(log.cost)] = log.cost
+            J[i, : len(log.cost)] = log.cost
             fails += int(len(log.cost) < 9)
         for n in (1, 3, 6, 9):
             cols[f"{meth}_J{n}"] = J[:, n - 1]
@@ -72,28 +95,45 @@ def aslip_adaptive(quick: bool = False) -> StudyResult:
         j9max = float(np.nanmax(j9)) if np.isfinite(j9).any() else float("inf")
         why = []
         if fails:
-            why.append(f"{fails} run(s) stop on a failed jump: the grid corners are outside the set a jump can hold "
-                       "with θ_TD ∈ [90°, 135°], |ℓ_c| ≤ 0.05 m")
+            why.append(
+                f"{fails} run(s) stop on a failed jump: the grid corners are outside the set a jump can hold "
+                "with θ_TD ∈ [90°, 135°], |ℓ_c| ≤ 0.05 m"
+            )
         if j9max > FIG14_J9 * (1 + FIG14_BAND):
-            why.append(f"{ny * nx - held.sum()} state(s) not within 1 % after 9 jumps"
-                       + ("; the paper map's own prediction errors are 5-14x the improved map's (aslip-errors)"
-                          if meth == "paper" else ""))
-        res.check(f"max J after 1 jump → after 9 jumps [%], planning on the {meth} map", "≈ 70 → ≈ 0.3 (Fig. 14)",
-                  f"{np.nanmax(j1):.2f} → {np.nanmax(j9):.3g} (median {np.nanmedian(j9):.2g}); "
-                  f"{held.sum()} of {ny * nx} states held within 1 %",
-                  holds=not why, criterion=f"every run completes 9 jumps and max J after 9 <= {FIG14_J9:g} % "
-                  f"+ {FIG14_BAND:.0%} (read off Fig. 14)", why_not="; ".join(why))
+            why.append(
+                f"{ny * nx - held.sum()} state(s) not within 1 % after 9 jumps"
+                + (
+                    "; the paper map's own prediction errors are 5-14x the improved map's (aslip-errors)"
+                    if meth == "paper"
+                    else ""
+                )
+            )
+        res.check(
+            f"max J after 1 jump → after 9 jumps [%], planning on the {meth} map",
+            "≈ 70 → ≈ 0.3 (Fig. 14)",
+            f"{np.nanmax(j1):.2f} → {np.nanmax(j9):.3g} (median {np.nanmedian(j9):.2g}); "
+            f"{held.sum()} of {ny * nx} states held within 1 %",
+            holds=not why,
+            criterion=f"every run completes 9 jumps and max J after 9 <= {FIG14_J9:g} % "
+            f"+ {FIG14_BAND:.0%} (read off Fig. 14)",
+            why_not="; ".join(why),
+        )
     for yc, dxc in ((2.4, 2.8), (1.8, 1.6), (1.3, 0.8)):
-        log = run_jumps(plant, AdaptiveApexController(AslipApproxMap(p, method="improved")), (0.0, yc, dxc),
-                        (yc, dxc), 9)
-        res.tables[f"fig15_{yc}_{dxc}"] = dict(jump=np.arange(1, len(log.cost) + 1), J=log.cost,
-                                               dy=log.apex[1:, 1] - yc, ddx=log.apex[1:, 2] - dxc)
+        log = run_jumps(
+            plant, AdaptiveApexController(AslipApproxMap(p, method="improved")), (0.0, yc, dxc), (yc, dxc), 9
+        )
+        res.tables[f"fig15_{yc}_{dxc}"] = dict(
+            jump=np.arange(1, len(log.cost) + 1), J=log.cost, dy=log.apex[1:, 1] - yc, ddx=log.apex[1:, 2] - dxc
+        )
         done = len(log.cost) == 9
-        res.check(f"Fig. 15 case {{{yc}, {dxc}}}: J after jumps 1, 9 [%] (improved planner)", "errors converge to zero",
-                  f"{log.cost[0]:.3g}, {log.cost[-1]:.2g}" if done else f"stopped: {log.status[-1].name}",
-                  holds=bool(done and log.cost[-1] < FIG15_J9 and log.cost[-1] < log.cost[0]),
-                  criterion=f"9 jumps done, J after 9 < {FIG15_J9:g} % and below J after 1",
-                  why_not="the run stopped on a failed jump" if not done else "J does not fall below the threshold")
+        res.check(
+            f"Fig. 15 case {{{yc}, {dxc}}}: J after jumps 1, 9 [%] (improved planner)",
+            "errors converge to zero",
+            f"{log.cost[0]:.3g}, {log.cost[-1]:.2g}" if done else f"stopped: {log.status[-1].name}",
+            holds=bool(done and log.cost[-1] < FIG15_J9 and log.cost[-1] < log.cost[0]),
+            criterion=f"9 jumps done, J after 9 < {FIG15_J9:g} % and below J after 1",
+            why_not="the run stopped on a failed jump" if not done else "J does not fall below the threshold",
+        )
     res.tables["fig14"] = cols
     res.decisions += [
         "Controller: batched coarse scan (9 x 9 x 9 over θ_TD ∈ [90°, 135°], ℓ_c1, ℓ_c2 ∈ ±0.05 m) plus the previous "
@@ -101,5 +141,6 @@ def aslip_adaptive(quick: bool = False) -> StudyResult:
         "any feasible control; an unreachable plan is searched again from a twice-finer scan; the adapted target "
         "does not wind up (after an unreachable plan it only moves toward the goal).",
         "Adaptive update (eqs. 17-18, σ1 = σ2 = 0.8) from the first observed jump on; the plant is the exact map.",
-        "Fig. 14's grid is not given: initial = desired apex on y ∈ [1.15, 2.5] m, ẋ ∈ [0.5, 3] m/s, γ = 20."]
+        "Fig. 14's grid is not given: initial = desired apex on y ∈ [1.15, 2.5] m, ẋ ∈ [0.5, 3] m/s, γ = 20.",
+    ]
     return res

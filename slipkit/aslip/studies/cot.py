@@ -1,4 +1,5 @@
 """aslip-cot: cost of transport of PFL and of the two-element strategy (Sec. IV-D, eq. (15), Fig. 13)."""
+
 from __future__ import annotations
 
 import math
@@ -17,16 +18,22 @@ def _plot_cot(res: StudyResult):
     fig, ax = figure(1, 2, width=11, height=4.5)
     a = res.tables["fig13a"]
     ny, nx = res.extras["shape_a"]
-    cs = ax[0].pcolormesh(np.asarray(a["dx"]).reshape(ny, nx), np.asarray(a["y"]).reshape(ny, nx),
-                          np.asarray(a["cot"]).reshape(ny, nx), shading="nearest", cmap="viridis")
+    cs = ax[0].pcolormesh(
+        np.asarray(a["dx"]).reshape(ny, nx),
+        np.asarray(a["y"]).reshape(ny, nx),
+        np.asarray(a["cot"]).reshape(ny, nx),
+        shading="nearest",
+        cmap="viridis",
+    )
     fig.colorbar(cs, ax=ax[0], label="cost of transport")
     ax[0].set_xlabel("ẋ_a [m/s]")
     ax[0].set_ylabel("y_a [m]")
     ax[0].set_title("Fig. 13(a): symmetric jumps, ℓ_c = 0")
     b = res.tables["fig13b"]
     n = int(round(math.sqrt(len(b["lc1"]))))
-    cs = ax[1].contourf(np.asarray(b["lc1"]).reshape(n, n), np.asarray(b["lc2"]).reshape(n, n),
-                        np.asarray(b["cot"]).reshape(n, n), 20)
+    cs = ax[1].contourf(
+        np.asarray(b["lc1"]).reshape(n, n), np.asarray(b["lc2"]).reshape(n, n), np.asarray(b["cot"]).reshape(n, n), 20
+    )
     fig.colorbar(cs, ax=ax[1], label="cost of transport")
     ax[1].set_xlabel("ℓ_c1 [m]")
     ax[1].set_ylabel("ℓ_c2 [m]")
@@ -34,8 +41,12 @@ def _plot_cot(res: StudyResult):
     return fig
 
 
-@register("aslip-cot", "Cost of transport of PFL and of the two-element strategy",
-          "seeds/001 Sec. IV-D, eq. (15), Fig. 13", _plot_cot)
+@register(
+    "aslip-cot",
+    "Cost of transport of PFL and of the two-element strategy",
+    "seeds/001 Sec. IV-D, eq. (15), Fig. 13",
+    _plot_cot,
+)
 def aslip_cot(quick: bool = False) -> StudyResult:
     p = AslipParams()
     ny, nx = (8, 8) if quick else (31, 31)
@@ -57,17 +68,26 @@ def aslip_cot(quick: bool = False) -> StudyResult:
     res.extras["shape_a"] = [ny, nx]
     res.tables["fig13a"] = dict(y=Y.ravel(), dx=X.ravel(), cot=cot_a.filled(np.nan))
     res.tables["fig13b"] = dict(lc1=L1.ravel(), lc2=L2.ravel(), cot=cot_b.filled(np.nan))
-    res.check("Fig. 13(a) max cost of transport (PFL only, symmetric jumps)", "< 0.21",
-              f"{cot_a.max():.3f} (median {np.ma.median(cot_a):.3f}; {cot_a.count()} of {len(S)} jumps)",
-              holds=bool(cot_a.max() < 0.21), criterion="our largest value < 0.21 (the figure's colour-bar top)",
-              why_not="our jumps cost more than the paper's figure shows")
-    res.check("Fig. 13(b) max cost of transport (PFL + ℓ_c1, ℓ_c2)", "< 0.26",
-              f"{cot_b.max():.3f} (min {cot_b.min():.3f}; {cot_b.count()} of {n * n} jumps)",
-              holds=bool(cot_b.max() < 0.26), criterion="our largest value < 0.26 (the figure's colour-bar top)",
-              why_not="our jumps cost more than the paper's figure shows")
+    res.check(
+        "Fig. 13(a) max cost of transport (PFL only, symmetric jumps)",
+        "< 0.21",
+        f"{cot_a.max():.3f} (median {np.ma.median(cot_a):.3f}; {cot_a.count()} of {len(S)} jumps)",
+        holds=bool(cot_a.max() < 0.21),
+        criterion="our largest value < 0.21 (the figure's colour-bar top)",
+        why_not="our jumps cost more than the paper's figure shows",
+    )
+    res.check(
+        "Fig. 13(b) max cost of transport (PFL + ℓ_c1, ℓ_c2)",
+        "< 0.26",
+        f"{cot_b.max():.3f} (min {cot_b.min():.3f}; {cot_b.count()} of {n * n} jumps)",
+        holds=bool(cot_b.max() < 0.26),
+        criterion="our largest value < 0.26 (the figure's colour-bar top)",
+        why_not="our jumps cost more than the paper's figure shows",
+    )
     res.decisions += [
         "W_act,tot = ∫|P_act| dt + k ℓ_nl,TD²/2 (unsigned power, plus the pre-load put in during flight), "
         "P_act = -k(ℓ_k - ℓ_k0) ℓ̇_act; d = the apex-to-apex distance.",
         "Fig. 13(b)'s θ_TD = 78° is in the paper's other angle convention: 180° - 78° = 102° here.",
-        "Table I parameters (γ = 20); unsaturated PFL."]
+        "Table I parameters (γ = 20); unsaturated PFL.",
+    ]
     return res

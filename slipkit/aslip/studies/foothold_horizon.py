@@ -1,4 +1,5 @@
 """aslip-foothold-horizon: foothold error and planning time vs horizon N (Sec. V-C, eq. 19, Figs. 16-17)."""
+
 from __future__ import annotations
 
 import math
@@ -32,6 +33,7 @@ def foothold_segments(plant, planner, n_jumps, seg, rng, lo, hi, terrain=None, y
     """``n_jumps`` jumps in segments of ``seg`` (fresh footholds and start each segment; a failed jump ends its
     segment).  Returns (errors [m], plan times [s], Counter of failure statuses, the first segment's log)."""
     from ...control import run_footholds
+
     errs, times, first = [], [], None
     fails: Counter[str] = Counter()
     done = 0
@@ -83,10 +85,15 @@ def _plot(res: StudyResult):
     return fig
 
 
-@register("aslip-foothold-horizon", "Foothold planning: error and planning time vs horizon",
-          "seeds/001 Sec. V-C, eq. (19), Figs. 16-17", _plot)
+@register(
+    "aslip-foothold-horizon",
+    "Foothold planning: error and planning time vs horizon",
+    "seeds/001 Sec. V-C, eq. (19), Figs. 16-17",
+    _plot,
+)
 def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> StudyResult:
     from ...control import FootholdPlanner
+
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
     horizons = (1, 2, 3, 4, 5, 6)
@@ -101,20 +108,42 @@ def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> Stu
         n_jumps = {"improved": 20, "paper": 20} if quick else {"improved": 2000, "paper": 500}
         exact_cfg = {2: 4} if quick else {1: 30, 2: 30}
     seg = 100
-    res = StudyResult("aslip-foothold-horizon", params=params_dict(p), seed=SEED,
-                      config=dict(terrain="flat", spacing_ell0=[0.3, 1.0], start=list(START), y_des=Y_DES,
-                                  w_y=0.8, w_xd=1.0, skip=False, horizons=list(horizons),
-                                  jumps_per_N=n_jumps, jumps_exact_planner=exact_cfg,
-                                  segment=seg, plant="exact map with actuator saturation", paper_size=paper_size,
-                                  first_foothold="where the start apex lands with θ_TD = 100°"))
-    rows: dict[str, list[Any]] = dict(map=[], N=[], jumps=[], mean_error_cm=[], median_error_cm=[],
-                                      mean_plan_time_s=[], median_plan_time_s=[], failed_segments=[])
+    res = StudyResult(
+        "aslip-foothold-horizon",
+        params=params_dict(p),
+        seed=SEED,
+        config=dict(
+            terrain="flat",
+            spacing_ell0=[0.3, 1.0],
+            start=list(START),
+            y_des=Y_DES,
+            w_y=0.8,
+            w_xd=1.0,
+            skip=False,
+            horizons=list(horizons),
+            jumps_per_N=n_jumps,
+            jumps_exact_planner=exact_cfg,
+            segment=seg,
+            plant="exact map with actuator saturation",
+            paper_size=paper_size,
+            first_foothold="where the start apex lands with θ_TD = 100°",
+        ),
+    )
+    rows: dict[str, list[Any]] = dict(
+        map=[],
+        N=[],
+        jumps=[],
+        mean_error_cm=[],
+        median_error_cm=[],
+        mean_plan_time_s=[],
+        median_plan_time_s=[],
+        failed_segments=[],
+    )
     summary = {}
     for meth in ("paper", "improved"):
         for N in horizons:
             pl = FootholdPlanner(AslipApproxMap(p, method=meth), horizon=N)
-            e, t, fails, _ = foothold_segments(plant, pl, n_jumps[meth], seg, np.random.default_rng(SEED + N), 0.3,
-                                               1.0)
+            e, t, fails, _ = foothold_segments(plant, pl, n_jumps[meth], seg, np.random.default_rng(SEED + N), 0.3, 1.0)
             summary[(meth, N)] = (e, t, fails)
     for N, n in exact_cfg.items():
         pl = FootholdPlanner(AslipExactMap(p, saturation=True, track_work=False), horizon=N)
@@ -142,46 +171,65 @@ def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> Stu
     ex2 = summary.get(("exact", 2))
     im6, pa6 = summary[("improved", 6)], summary[("paper", 6)]
     e_ex = 100 * float(np.mean(ex2[0])) if ex2 is not None and len(ex2[0]) else None
-    res.check("mean foothold error, numeric (exact-map) planner, N = 2 [cm]", "3.64 (10,000 jumps)",
-              f"{e_ex:.2f} over {len(ex2[0])} jumps" if ex2 is not None and e_ex is not None else "n/a",
-              holds=e_ex is not None and e_ex <= 3.64 * (1 + ERROR_BAND),
-              criterion=f"ours <= the paper's + {ERROR_BAND:.0%}",
-              why_not="a larger error" if e_ex is not None else "no jump was run",
-              note="the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
-                   "time budget (--paper-size: 500); it plans on the plant's own model, so its error is the "
-                   "horizon's alone")
-    best = min(((N, float(np.mean(summary[("improved", N)][0]))) for N in horizons
-                if len(summary[("improved", N)][0])), key=lambda v: v[1])
+    res.check(
+        "mean foothold error, numeric (exact-map) planner, N = 2 [cm]",
+        "3.64 (10,000 jumps)",
+        f"{e_ex:.2f} over {len(ex2[0])} jumps" if ex2 is not None and e_ex is not None else "n/a",
+        holds=e_ex is not None and e_ex <= 3.64 * (1 + ERROR_BAND),
+        criterion=f"ours <= the paper's + {ERROR_BAND:.0%}",
+        why_not="a larger error" if e_ex is not None else "no jump was run",
+        note="the exact-map planner is rolled out through step_batch (not compiled): only a few jumps fit the "
+        "time budget (--paper-size: 500); it plans on the plant's own model, so its error is the "
+        "horizon's alone",
+    )
+    best = min(
+        ((N, float(np.mean(summary[("improved", N)][0]))) for N in horizons if len(summary[("improved", N)][0])),
+        key=lambda v: v[1],
+    )
     e6 = 100 * float(np.mean(im6[0]))
-    res.check("mean foothold error, approximate planner, N = 6 [cm]", "0.45 (10,000 jumps)",
-              f"improved {e6:.3f}, paper {100 * np.mean(pa6[0]):.2f} over {len(im6[0])} / {len(pa6[0])} jumps",
-              holds=e6 <= 0.45 * (1 + ERROR_BAND),
-              criterion=f"improved map's error <= the paper's + {ERROR_BAND:.0%}",
-              why_not=f"N = 6 is past this planner's best horizon (N = {best[0]}: {100 * best[1]:.3f} cm, next row)",
-              note=(f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N (the paper's size, --paper-size); "
-                    if paper_size else f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole "
-                    "`slipkit reproduce` must stay under 15 min (`slipkit study run aslip-foothold-horizon "
-                    "--paper-size` runs the paper's 10,000 per map and N, ~1 h); ")
-                   + "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)")
+    res.check(
+        "mean foothold error, approximate planner, N = 6 [cm]",
+        "0.45 (10,000 jumps)",
+        f"improved {e6:.3f}, paper {100 * np.mean(pa6[0]):.2f} over {len(im6[0])} / {len(pa6[0])} jumps",
+        holds=e6 <= 0.45 * (1 + ERROR_BAND),
+        criterion=f"improved map's error <= the paper's + {ERROR_BAND:.0%}",
+        why_not=f"N = 6 is past this planner's best horizon (N = {best[0]}: {100 * best[1]:.3f} cm, next row)",
+        note=(
+            f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N (the paper's size, --paper-size); "
+            if paper_size
+            else f"{n_jumps['improved']} / {n_jumps['paper']} jumps per N, not 10,000: the whole "
+            "`slipkit reproduce` must stay under 15 min (`slipkit study run aslip-foothold-horizon "
+            "--paper-size` runs the paper's 10,000 per map and N, ~1 h); "
+        )
+        + "the faithful (paper) map's 10-20 % low-speed ẋ errors compound over the horizon (PAPER-NOTES)",
+    )
     by_n = [float(np.mean(summary[("improved", N)][0])) for N in horizons]
-    res.check("error vs horizon, improved map", "decreases with N (Figs. 16-17)",
-              ", ".join(f"N={N}: {100 * e:.3f}" for N, e in zip(horizons, by_n)) + f" cm; best N = {best[0]}",
-              holds=bool(np.all(np.diff(by_n) <= 0)), criterion="the mean error never grows with N",
-              why_not="not monotone beyond the best N: eq. (19) trades the first jump's foothold (the only one "
-                      "executed) against the heights and footholds of later jumps; more iterations do not change it")
+    res.check(
+        "error vs horizon, improved map",
+        "decreases with N (Figs. 16-17)",
+        ", ".join(f"N={N}: {100 * e:.3f}" for N, e in zip(horizons, by_n)) + f" cm; best N = {best[0]}",
+        holds=bool(np.all(np.diff(by_n) <= 0)),
+        criterion="the mean error never grows with N",
+        why_not="not monotone beyond the best N: eq. (19) trades the first jump's foothold (the only one "
+        "executed) against the heights and footholds of later jumps; more iterations do not change it",
+    )
     t6 = 1e3 * float(np.median(im6[1]))
     t2 = 1e3 * float(np.median(ex2[1])) if ex2 is not None and len(ex2[1]) else None
-    res.check("median planning time per jump [ms]: approximate N = 6 vs numeric N = 2", "≈ 50 (N = 6); numeric "
-              "only N = 2 fits t << 0.5 s",
-              f"improved N = 6: {t6:.1f}; exact N = 2: " + (f"{t2:.0f}" if t2 is not None else "n/a"),
-              holds=t6 <= 50 * (1 + ERROR_BAND) and t2 is not None and t2 < 500,
-              criterion=f"approximate N = 6 <= 50 ms + {ERROR_BAND:.0%} and numeric N = 2 < 500 ms",
-              why_not="slower planning on this machine",
-              note="2-core machine shared with other jobs; compiled batch rollouts (one call = costs and Jacobian)")
+    res.check(
+        "median planning time per jump [ms]: approximate N = 6 vs numeric N = 2",
+        "≈ 50 (N = 6); numeric only N = 2 fits t << 0.5 s",
+        f"improved N = 6: {t6:.1f}; exact N = 2: " + (f"{t2:.0f}" if t2 is not None else "n/a"),
+        holds=t6 <= 50 * (1 + ERROR_BAND) and t2 is not None and t2 < 500,
+        criterion=f"approximate N = 6 <= 50 ms + {ERROR_BAND:.0%} and numeric N = 2 < 500 ms",
+        why_not="slower planning on this machine",
+        note="2-core machine shared with other jobs; compiled batch rollouts (one call = costs and Jacobian)",
+    )
     fails_tot = {k: sum(v[2].values()) for k, v in summary.items()}
-    res.ours_only("failed segments (a jump failed on the plant), by map and N",
-                  ", ".join(f"{m} N={n}: {c}" for (m, n), c in sorted(fails_tot.items()) if c) or "none",
-                  "statuses in extras; a failure ends a 100-jump segment, the next starts afresh")
+    res.ours_only(
+        "failed segments (a jump failed on the plant), by map and N",
+        ", ".join(f"{m} N={n}: {c}" for (m, n), c in sorted(fails_tot.items()) if c) or "none",
+        "statuses in extras; a failure ends a 100-jump segment, the next starts afresh",
+    )
     res.decisions += [
         "Fig. 17's set-up is not given: start apex (0, 1.4 m, 1.0 m/s), y_des = 1.4 m (Fig. 21's value), "
         "w_y = 0.8, w_ẋ = 1 (Fig. 21's), no skipping (each jump aims at the next foothold); the first desired "
@@ -189,9 +237,12 @@ def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> Stu
         "Runs are 100-jump segments with fresh footholds; a failed jump ends its segment and is counted by status; "
         f"This run: {n_jumps['improved']:,} jumps per N on the improved map, {n_jumps['paper']:,} on the paper map, "
         + ", ".join(f"{n} for the exact-map planner at N = {N}" for N, n in exact_cfg.items())
-        + (" (the paper's 10,000 per approximate map and N: --paper-size)." if paper_size else
-           "; full mode is smaller than the paper's 10,000 per (map, N) to keep `slipkit reproduce` under 15 min, "
-           "`--paper-size` runs the paper's 10,000 (about 1 h on this machine)."),
+        + (
+            " (the paper's 10,000 per approximate map and N: --paper-size)."
+            if paper_size
+            else "; full mode is smaller than the paper's 10,000 per (map, N) to keep `slipkit reproduce` "
+            "under 15 min, `--paper-size` runs the paper's 10,000 (about 1 h on this machine)."
+        ),
         "Optimiser: projected Levenberg–Marquardt on eq. (19) with a forward-difference Jacobian, receding "
         "horizon, shifted warm start; cold starts from a greedy sequence and a constant-control scan.",
     ]

@@ -1,4 +1,5 @@
 """aslip-footholds: landing on feasible footholds on uneven terrain, skipping allowed (Sec. VI-C, Fig. 21)."""
+
 from __future__ import annotations
 
 from collections import Counter
@@ -45,20 +46,34 @@ def _plot(res: StudyResult):
     return fig
 
 
-@register("aslip-footholds", "Hopping on feasible footholds on uneven terrain", "seeds/001 Sec. VI-C, Fig. 21",
-          _plot)
+@register("aslip-footholds", "Hopping on feasible footholds on uneven terrain", "seeds/001 Sec. VI-C, Fig. 21", _plot)
 def aslip_footholds(quick: bool = False) -> StudyResult:
     from ...control import FootholdPlanner, run_footholds
+
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
     n_steps = 20 if quick else 50
     seeds = [SEED] if quick else [SEED + i for i in range(6)]
-    res = StudyResult("aslip-footholds", params=params_dict(p), seed=SEED,
-                      config=dict(spacing_m=[0.6, 1.2], w_y=0.8, w_xd=1.0, horizon=N, steps=n_steps, skip=True,
-                                  y_des=Y_DES, start=list(START), terrain_heights=list(HEIGHTS),
-                                  terrain_widths=list(WIDTHS), terrains=len(seeds),
-                                  planner="FootholdPlanner(improved approximate map), knows the terrain",
-                                  plant="exact map with actuator saturation"))
+    res = StudyResult(
+        "aslip-footholds",
+        params=params_dict(p),
+        seed=SEED,
+        config=dict(
+            spacing_m=[0.6, 1.2],
+            w_y=0.8,
+            w_xd=1.0,
+            horizon=N,
+            steps=n_steps,
+            skip=True,
+            y_des=Y_DES,
+            start=list(START),
+            terrain_heights=list(HEIGHTS),
+            terrain_widths=list(WIDTHS),
+            terrains=len(seeds),
+            planner="FootholdPlanner(improved approximate map), knows the terrain",
+            plant="exact map with actuator saturation",
+        ),
+    )
     errs: list[np.ndarray] = []
     times: list[float] = []
     fails: Counter[str] = Counter()
@@ -76,10 +91,17 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
         times += list(log.plan_time)
         skipped += int(np.sum(np.diff(np.concatenate([[-1], log.aimed])) - 1))
         if k == 0:
-            res.tables["fig21"] = dict(jump=np.arange(1, n + 1), foot_x=log.foot_x, ground=log.ground,
-                                       error=log.error, aimed=log.aimed, xdot=log.apex[1:n + 1, 2],
-                                       y_rel=log.apex[1:n + 1, 1] - log.ground, apex_x=log.apex[1:n + 1, 0],
-                                       apex_y=log.apex[1:n + 1, 1])
+            res.tables["fig21"] = dict(
+                jump=np.arange(1, n + 1),
+                foot_x=log.foot_x,
+                ground=log.ground,
+                error=log.error,
+                aimed=log.aimed,
+                xdot=log.apex[1 : n + 1, 2],
+                y_rel=log.apex[1 : n + 1, 1] - log.ground,
+                apex_x=log.apex[1 : n + 1, 0],
+                apex_y=log.apex[1 : n + 1, 1],
+            )
             xs = np.concatenate([[0.0], terr.edges])
             res.tables["terrain"] = dict(x=xs, h=terr.height(xs))
             upto = F[F <= (log.foot_x[-1] if n else F[0]) + 1.5]
@@ -88,19 +110,27 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
     e0 = errs[0]
     allerr = np.concatenate(errs)
     res.extras.update(failures=dict(fails), skipped_footholds=skipped, median_plan_time_s=float(np.median(times)))
-    res.check(f"mean foothold error over {n_steps} steps, N = 4, skipping allowed [cm]", "2.05",
-              f"{100 * np.mean(e0):.2f} (first terrain, {len(e0)} steps); {100 * np.mean(allerr):.2f} over "
-              f"{len(seeds)} terrain(s), {len(allerr)} steps",
-              holds=bool(100 * np.mean(allerr) <= 2.05 * 1.25), criterion="ours (all terrains) <= the paper's + 25 %",
-              why_not="larger foothold errors",
-              note=f"{skipped} desired footholds skipped; failed runs: {dict(fails) or 'none'}; median planning time "
-                f"{1e3 * np.median(times):.1f} ms (paper's budget 0.05 s)")
+    res.check(
+        f"mean foothold error over {n_steps} steps, N = 4, skipping allowed [cm]",
+        "2.05",
+        f"{100 * np.mean(e0):.2f} (first terrain, {len(e0)} steps); {100 * np.mean(allerr):.2f} over "
+        f"{len(seeds)} terrain(s), {len(allerr)} steps",
+        holds=bool(100 * np.mean(allerr) <= 2.05 * 1.25),
+        criterion="ours (all terrains) <= the paper's + 25 %",
+        why_not="larger foothold errors",
+        note=f"{skipped} desired footholds skipped; failed runs: {dict(fails) or 'none'}; median planning time "
+        f"{1e3 * np.median(times):.1f} ms (paper's budget 0.05 s)",
+    )
     y_rel = np.asarray(res.tables["fig21"]["y_rel"])
-    res.check("apex height above the terrain (first terrain) [m]", f"≈ y_des = {Y_DES}",
-              f"mean {np.mean(y_rel):.3f}, range [{np.min(y_rel):.3f}, {np.max(y_rel):.3f}]" if len(y_rel) else "-",
-              holds=bool(len(y_rel) and abs(np.mean(y_rel) - Y_DES) <= 0.05 * Y_DES),
-              criterion="mean within 5 % of y_des", why_not="the height is traded against the foothold error",
-              note="w_y = 0.8 trades height against foothold error")
+    res.check(
+        "apex height above the terrain (first terrain) [m]",
+        f"≈ y_des = {Y_DES}",
+        f"mean {np.mean(y_rel):.3f}, range [{np.min(y_rel):.3f}, {np.max(y_rel):.3f}]" if len(y_rel) else "-",
+        holds=bool(len(y_rel) and abs(np.mean(y_rel) - Y_DES) <= 0.05 * Y_DES),
+        criterion="mean within 5 % of y_des",
+        why_not="the height is traded against the foothold error",
+        note="w_y = 0.8 trades height against foothold error",
+    )
     res.decisions += [
         f"Uneven terrain: blocks U{WIDTHS} m wide, heights U{HEIGHTS} m (not given); desired footholds from where "
         "the start apex lands with θ_TD = 100°, spacings U(0.6, 1.2) m; the planner knows the terrain.",

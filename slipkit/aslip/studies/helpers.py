@@ -2,6 +2,7 @@
 
 Sampling, percentage errors, actuator demand, cost of transport.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -14,8 +15,17 @@ from ..maps import AslipApproxMap, AslipExactMap
 from ..params import AslipParams
 from ..trajectory import trajectory
 
-__all__ = ["DEG", "SEED", "params_dict", "fig6_params", "sample_jumps", "percentage_errors", "lnl_demand",
-           "errors_by_gamma", "cost_of_transport"]
+__all__ = [
+    "DEG",
+    "SEED",
+    "params_dict",
+    "fig6_params",
+    "sample_jumps",
+    "percentage_errors",
+    "lnl_demand",
+    "errors_by_gamma",
+    "cost_of_transport",
+]
 
 DEG = math.pi / 180.0
 SEED = 20130506
@@ -39,9 +49,14 @@ def fig6_params() -> AslipParams:
     return AslipParams(M=10.0, k=1962.0)
 
 
-def sample_jumps(n: int, rng: np.random.Generator, y: tuple[float, float] = (1.0, 1.8),
-                 dx: tuple[float, float] = (0.5, 3.0), th: tuple[float, float] = (90.0, 135.0),
-                 lc: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+def sample_jumps(
+    n: int,
+    rng: np.random.Generator,
+    y: tuple[float, float] = (1.0, 1.8),
+    dx: tuple[float, float] = (0.5, 3.0),
+    th: tuple[float, float] = (90.0, 135.0),
+    lc: float = 0.05,
+) -> tuple[np.ndarray, np.ndarray]:
     """n random apex states (x = 0, y, ẋ) and controls (θ_TD, ℓ_c1, ℓ_c2), uniform in the given ranges.
 
     Parameters
@@ -77,10 +92,14 @@ def percentage_errors(exact, approx, ell0: float = 1.0, tau: float = 1.0) -> dic
     pe = 100.0 * d / ell0
     pe[:, 2] *= tau
     disagree = exact.ok != approx.ok
-    return dict(mean=pe.mean(axis=0) if both.any() else np.full(3, np.nan),
-                std=pe.std(axis=0) if both.any() else np.full(3, np.nan),
-                n_compared=int(both.sum()), n_status_disagree=int(disagree.sum()),
-                exact_status=exact.status_counts(), approx_status=approx.status_counts())
+    return dict(
+        mean=pe.mean(axis=0) if both.any() else np.full(3, np.nan),
+        std=pe.std(axis=0) if both.any() else np.full(3, np.nan),
+        n_compared=int(both.sum()),
+        n_status_disagree=int(disagree.sum()),
+        exact_status=exact.status_counts(),
+        approx_status=approx.status_counts(),
+    )
 
 
 def lnl_demand(m: AslipExactMap, S: np.ndarray, U: np.ndarray, n: int = 40) -> tuple[np.ndarray, np.ndarray]:

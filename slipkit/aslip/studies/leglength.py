@@ -1,4 +1,5 @@
 """aslip-leglength: closed-form leg length under PFL, eqs. (5)-(6), vs integration of (3) (Figs. 4-5)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -32,14 +33,22 @@ def _plot_leglength(res: StudyResult):
     return fig
 
 
-@register("aslip-leglength", "Closed-form leg length under PFL vs integration",
-          "seeds/001 Sec. III-A, eqs. (5)-(6), Figs. 4-5", _plot_leglength)
+@register(
+    "aslip-leglength",
+    "Closed-form leg length under PFL vs integration",
+    "seeds/001 Sec. III-A, eqs. (5)-(6), Figs. 4-5",
+    _plot_leglength,
+)
 def aslip_leglength(quick: bool = False) -> StudyResult:
     gammas = [10, 20, 50, 100, 200] if not quick else [20, 200]
     n = 40 if quick else 300
     rng = np.random.default_rng(SEED)
-    res = StudyResult("aslip-leglength", seed=SEED, params=params_dict(AslipParams()),
-                      config=dict(gammas=gammas, n_per_gamma=n, samples_per_stance=60, rtol=1e-12))
+    res = StudyResult(
+        "aslip-leglength",
+        seed=SEED,
+        params=params_dict(AslipParams()),
+        config=dict(gammas=gammas, n_per_gamma=n, samples_per_stance=60, rtol=1e-12),
+    )
     errs = []
     for gm in gammas:
         p = AslipParams.from_gamma(gm)
@@ -57,10 +66,17 @@ def aslip_leglength(quick: bool = False) -> StudyResult:
     tr = trajectory(AslipExactMap(AslipParams()), (0.0, 1.4, 2.0), (103 * DEG, 0.03, -0.02), n=200)
     st = tr.phase == 1
     res.tables["example"] = dict(t=tr.t[st] - tr.step.t_touchdown, ell=tr.ell[st], l_act=tr.l_act[st], l_c=tr.l_c[st])
-    res.check("max leg-length error, closed form vs integration of (3)", "exact (“(5) and (6) are exact solutions”)",
-              f"{max(errs):.1e} m", holds=max(errs) <= EXACT_TOL, criterion=f"<= {EXACT_TOL:g} m (integration of (3) "
-              "at rtol 1e-12 is the reference)", why_not="the closed form departs from the integrated stance",
-              note="PAPER-NOTES: ~1e-10; integration at rtol 1e-12")
-    res.decisions += ["Signed ℓ_c ramp from its current value, local time per segment (PAPER-NOTES).",
-                      "Example: apex (0, 1.4, 2), θ_TD = 103°, ℓ_c1 = 0.03 m, ℓ_c2 = -0.02 m, Table I, γ = 20."]
+    res.check(
+        "max leg-length error, closed form vs integration of (3)",
+        "exact (“(5) and (6) are exact solutions”)",
+        f"{max(errs):.1e} m",
+        holds=max(errs) <= EXACT_TOL,
+        criterion=f"<= {EXACT_TOL:g} m (integration of (3) at rtol 1e-12 is the reference)",
+        why_not="the closed form departs from the integrated stance",
+        note="PAPER-NOTES: ~1e-10; integration at rtol 1e-12",
+    )
+    res.decisions += [
+        "Signed ℓ_c ramp from its current value, local time per segment (PAPER-NOTES).",
+        "Example: apex (0, 1.4, 2), θ_TD = 103°, ℓ_c1 = 0.03 m, ℓ_c2 = -0.02 m, Table I, γ = 20.",
+    ]
     return res

@@ -1,4 +1,5 @@
 """aslip-noise: approximation errors with sensor noise (Sec. IV-C, Fig. 12)."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -35,9 +36,20 @@ def aslip_noise(quick: bool = False) -> StudyResult:
     gammas = [20, 100, 200] if quick else [20, 30, 50, 75, 100, 150, 200]
     n = 400 if quick else 60000
     noise = SensorNoise(sigma_theta=0.1, sigma_thetadot=0.1, sigma_ell=0.01, period=1e-3, seed=SEED)
-    res = StudyResult("aslip-noise", seed=SEED, params=params_dict(AslipParams()),
-                      config=dict(gammas=gammas, n_per_gamma=n, apex_noise="uniform ±1 % of each value",
-                                  pfl_noise=dataclasses.asdict(noise), y=[1, 1.8], dx=[0.5, 3], theta_deg=[90, 135]))
+    res = StudyResult(
+        "aslip-noise",
+        seed=SEED,
+        params=params_dict(AslipParams()),
+        config=dict(
+            gammas=gammas,
+            n_per_gamma=n,
+            apex_noise="uniform ±1 % of each value",
+            pfl_noise=dataclasses.asdict(noise),
+            y=[1, 1.8],
+            dx=[0.5, 3],
+            theta_deg=[90, 135],
+        ),
+    )
     cols: dict[str, list] = {"gamma": gammas}
     for gm in gammas:
         p = AslipParams.from_gamma(gm)
@@ -59,14 +71,18 @@ def aslip_noise(quick: bool = False) -> StudyResult:
         for meth in ("paper", "improved"):
             c = [cols[f"{meth}_clean_{j}"][gi] for j in range(3)]
             z = [cols[f"{meth}_noisy_{j}"][gi] for j in range(3)]
-            res.check(f"γ = {gammas[gi]}, {meth}: mean PE_x, PE_y, PE_ẋ [%] clean → noisy",
-                      "noise degrades, accuracy stays good", ", ".join(f"{a:.2f}→{b:.2f}" for a, b in zip(c, z)),
-                      holds=all(b - a <= NOISE_BAND_PP for a, b in zip(c, z)),
-                      criterion=f"each noisy mean at most {NOISE_BAND_PP:g} percentage points above the clean one",
-                      why_not="the noise costs more than that here")
+            res.check(
+                f"γ = {gammas[gi]}, {meth}: mean PE_x, PE_y, PE_ẋ [%] clean → noisy",
+                "noise degrades, accuracy stays good",
+                ", ".join(f"{a:.2f}→{b:.2f}" for a, b in zip(c, z)),
+                holds=all(b - a <= NOISE_BAND_PP for a, b in zip(c, z)),
+                criterion=f"each noisy mean at most {NOISE_BAND_PP:g} percentage points above the clean one",
+                why_not="the noise costs more than that here",
+            )
     res.decisions += [
         "The plant runs the PFL law from θ, θ̇, ℓ sampled at 1000 Hz with Gaussian noise (σ = 0.1, 0.1, 0.01) and "
         "a zero-order hold of ℓ_nl (ℓ_c stays continuous); the approximation predicts from the apex seen with "
         "uniform ±1 % noise on each coordinate (x = 0 stays 0). Seeds fixed; row i uses seed + i.",
-        "The ideal-sensing curve uses the ideal (continuous) PFL law."]
+        "The ideal-sensing curve uses the ideal (continuous) PFL law.",
+    ]
     return res

@@ -1,4 +1,5 @@
 """aslip-reachable: apex states reachable in one jump (Figs. 6-7)."""
+
 from __future__ import annotations
 
 import math
@@ -55,8 +56,11 @@ def aslip_reachable(quick: bool = False) -> StudyResult:
     S = np.tile([0.0, 1.4, 2.0], (n * n, 1))
     U = np.column_stack([np.full(n * n, 103 * DEG), L1.ravel(), L2.ravel()])
     b = m.step_batch(S, U)
-    res = StudyResult("aslip-reachable", params=params_dict(p6),
-                      config=dict(apex=[0, 1.4, 2.0], theta_td_deg=103, lc_grid=n, fig7_theta_deg=[85, 170]))
+    res = StudyResult(
+        "aslip-reachable",
+        params=params_dict(p6),
+        config=dict(apex=[0, 1.4, 2.0], theta_td_deg=103, lc_grid=n, fig7_theta_deg=[85, 170]),
+    )
     A = b.apex.filled(np.nan)
     res.tables["fig6"] = dict(lc1=L1.ravel(), lc2=L2.ravel(), x=A[:, 0], y=A[:, 1], dx=A[:, 2], status=b.status)
     # Fig. 7: θ_TD in [85°, 170°], ℓ_c in ±0.05 ℓ0, γ = 20, apex {0, 1.4 ℓ0, 2 ℓ0/τ}
@@ -69,19 +73,29 @@ def aslip_reachable(quick: bool = False) -> StudyResult:
     U7 = np.column_stack([T.ravel(), A1.ravel(), A2.ravel()])
     b7 = AslipExactMap(p7).step_batch(np.tile([0.0, 1.4, 2.0], (len(U7), 1)), U7)
     ok = b7.ok
-    res.tables["fig7"] = dict(theta_td=U7[ok, 0], lc1=U7[ok, 1], lc2=U7[ok, 2], x=b7.apex.data[ok, 0],
-                              y=b7.apex.data[ok, 1], dx=b7.apex.data[ok, 2])
+    res.tables["fig7"] = dict(
+        theta_td=U7[ok, 0],
+        lc1=U7[ok, 1],
+        lc2=U7[ok, 2],
+        x=b7.apex.data[ok, 0],
+        y=b7.apex.data[ok, 1],
+        dx=b7.apex.data[ok, 2],
+    )
     res.extras["fig6_status"] = b.status_counts()
     res.extras["fig7_status"] = b7.status_counts()
     y, dx = A[:, 1], A[:, 2]
     res.figure_only("Fig. 6 reachable y range [m]", f"{np.nanmin(y):.3f} … {np.nanmax(y):.3f}")
     res.figure_only("Fig. 6 reachable ẋ range [m/s]", f"{np.nanmin(dx):.3f} … {np.nanmax(dx):.3f}")
     th_ok = np.degrees(U7[ok, 0])
-    res.figure_only("Fig. 7 θ_TD with a successful jump [deg]",
-                    f"{th_ok.min():.0f} … {th_ok.max():.0f} ({ok.sum()} of {len(ok)} jumps succeed)",
-                    "the caption's θ_TD ∈ [85°, 170°] is the range of inputs; the others reverse or fail: counted "
-                    "in result.json", paper="85 … 170 shown")
-    res.decisions += ["Fig. 6 with the caption's M = 10 kg, k = 1962 N/m (γ = 20); θ_TD = 103° (> 90°: foot ahead).",
-                      "Fig. 7's caption range ℓ_c ∈ [-0.05 ℓ0, 0.5 ℓ0] is read as ±0.05 ℓ0 (Table I's ℓ_c bound).",
-                      "Unsaturated PFL actuator (the caption's ±0.05 m is the ℓ_c bound)."]
+    res.figure_only(
+        "Fig. 7 θ_TD with a successful jump [deg]",
+        f"{th_ok.min():.0f} … {th_ok.max():.0f} ({ok.sum()} of {len(ok)} jumps succeed)",
+        "the caption's θ_TD ∈ [85°, 170°] is the range of inputs; the others reverse or fail: counted in result.json",
+        paper="85 … 170 shown",
+    )
+    res.decisions += [
+        "Fig. 6 with the caption's M = 10 kg, k = 1962 N/m (γ = 20); θ_TD = 103° (> 90°: foot ahead).",
+        "Fig. 7's caption range ℓ_c ∈ [-0.05 ℓ0, 0.5 ℓ0] is read as ±0.05 ℓ0 (Table I's ℓ_c bound).",
+        "Unsaturated PFL actuator (the caption's ±0.05 m is the ℓ_c bound).",
+    ]
     return res

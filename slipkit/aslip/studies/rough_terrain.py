@@ -1,4 +1,5 @@
 """aslip-rough-terrain: hopping on rough terrain with faulty height estimates (Sec. VI-B, Fig. 20)."""
+
 from __future__ import annotations
 
 from collections import Counter
@@ -51,16 +52,27 @@ def _plot(res: StudyResult):
 @register("aslip-rough-terrain", "Rough terrain with faulty height estimates", "seeds/001 Sec. VI-B, Fig. 20", _plot)
 def aslip_rough_terrain(quick: bool = False) -> StudyResult:
     from ...control import ApexController, run_jumps
+
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
     pm = AslipApproxMap(p, method="improved")
     n_jumps = 15 if quick else 40
     seeds = [SEED] if quick else [SEED + i for i in range(8)]
-    res = StudyResult("aslip-rough-terrain", params=params_dict(p), seed=SEED,
-                      config=dict(target=list(TARGET), heights=list(HEIGHTS), widths=list(WIDTHS),
-                                  estimate_error=EST_ERROR, jumps=n_jumps, terrains=len(seeds),
-                                  planner="ApexController(improved approximate map, solver='lm')",
-                                  plant="exact map with actuator saturation"))
+    res = StudyResult(
+        "aslip-rough-terrain",
+        params=params_dict(p),
+        seed=SEED,
+        config=dict(
+            target=list(TARGET),
+            heights=list(HEIGHTS),
+            widths=list(WIDTHS),
+            estimate_error=EST_ERROR,
+            jumps=n_jumps,
+            terrains=len(seeds),
+            planner="ApexController(improved approximate map, solver='lm')",
+            plant="exact map with actuator saturation",
+        ),
+    )
     means: dict[str, list[float]] = {"plain": [], "update": []}
     pes: dict[str, list[Any]] = {"plain": [], "update": []}
     fails: dict[str, Counter[str]] = {"plain": Counter(), "update": Counter()}
@@ -69,24 +81,41 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
         terr = rough(2.5 * n_jumps + 10, seed=sd, width=WIDTHS, heights=HEIGHTS, start=1.0)
         est = terr.perturbed(EST_ERROR, seed=sd + 1)
         for name, upd in (("plain", False), ("update", True)):
-            log = run_jumps(plant, ApexController(pm, solver="lm"), (0.0, TARGET[0], TARGET[1]), TARGET, n_jumps,
-                            terrain=terr, estimate=est, stance_update=upd)
+            log = run_jumps(
+                plant,
+                ApexController(pm, solver="lm"),
+                (0.0, TARGET[0], TARGET[1]),
+                TARGET,
+                n_jumps,
+                terrain=terr,
+                estimate=est,
+                stance_update=upd,
+            )
             n = len(log.cost)
             if n < n_jumps:
                 fails[name][log.status[-1].name] += 1
             means[name] += list(log.cost)
             risers[name] += log.risers
-            pe_y = 100 * np.abs(log.apex[1:n + 1, 1] - log.ground[:n] - TARGET[0]) / TARGET[0]
-            pe_x = 100 * np.abs(log.apex[1:n + 1, 2] - TARGET[1]) / TARGET[1]
+            pe_y = 100 * np.abs(log.apex[1 : n + 1, 1] - log.ground[:n] - TARGET[0]) / TARGET[0]
+            pe_x = 100 * np.abs(log.apex[1 : n + 1, 2] - TARGET[1]) / TARGET[1]
             pes[name] += list(np.maximum(pe_y, pe_x))
             if k == 0:
-                res.tables[f"fig20_{name}"] = dict(jump=np.arange(1, n + 1), PE_y=pe_y, PE_xd=pe_x, J=log.cost,
-                                                   foot_x=log.foot_x[:n], ground=log.ground[:n],
-                                                   ground_plan=log.ground_plan[:n], apex_x=log.apex[1:n + 1, 0],
-                                                   apex_y=log.apex[1:n + 1, 1])
+                res.tables[f"fig20_{name}"] = dict(
+                    jump=np.arange(1, n + 1),
+                    PE_y=pe_y,
+                    PE_xd=pe_x,
+                    J=log.cost,
+                    foot_x=log.foot_x[:n],
+                    ground=log.ground[:n],
+                    ground_plan=log.ground_plan[:n],
+                    apex_x=log.apex[1 : n + 1, 0],
+                    apex_y=log.apex[1 : n + 1, 1],
+                )
                 dh = np.abs(np.diff(np.concatenate([[0.0], log.ground[:n]])))
-                res.extras["first_terrain"] = dict(max_landing_height=float(np.max(np.abs(log.ground[:n]))),
-                                                   max_height_change=float(dh.max()) if n else None)
+                res.extras["first_terrain"] = dict(
+                    max_landing_height=float(np.max(np.abs(log.ground[:n]))),
+                    max_height_change=float(dh.max()) if n else None,
+                )
             if k == 0 and name == "plain":
                 xs = np.concatenate([[0.0], terr.edges])
                 res.tables["terrain"] = dict(x=xs, h=terr.height(xs), h_est=est.height(xs))
@@ -95,30 +124,47 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
         res.extras[f"{name}_riser_landings"] = risers[name]
     ft = res.extras["first_terrain"]
     mh, mc = ft["max_landing_height"], ft["max_height_change"]
-    res.check("terrain: largest landing height, largest height change between landings [m]", "0.26, 0.46",
-              f"{mh:.2f}, {mc:.2f} (first terrain)" if mc is not None else "no landing",
-              holds=mc is not None and abs(mh - 0.26) <= 0.25 * 0.26 and abs(mc - 0.46) <= 0.25 * 0.46,
-              criterion="both within 25 % of Fig. 20's", why_not="our terrain is drawn by our own generator",
-              note=f"blocks U{WIDTHS} m wide, heights U{HEIGHTS} m (the paper's generator is not given)")
+    res.check(
+        "terrain: largest landing height, largest height change between landings [m]",
+        "0.26, 0.46",
+        f"{mh:.2f}, {mc:.2f} (first terrain)" if mc is not None else "no landing",
+        holds=mc is not None and abs(mh - 0.26) <= 0.25 * 0.26 and abs(mc - 0.46) <= 0.25 * 0.46,
+        criterion="both within 25 % of Fig. 20's",
+        why_not="our terrain is drawn by our own generator",
+        note=f"blocks U{WIDTHS} m wide, heights U{HEIGHTS} m (the paper's generator is not given)",
+    )
     u = res.tables["fig20_update"]
     done = len(u["PE_y"]) > 0
-    res.check("PE_y, PE_ẋ per jump, with the ℓ_c2 update (first terrain) [%]", "both <= 4, PE_ẋ > PE_y on average",
-              f"max {np.max(u['PE_y']):.2f}, {np.max(u['PE_xd']):.2f}; mean {np.mean(u['PE_y']):.2f}, "
-              f"{np.mean(u['PE_xd']):.2f}" if done else "no jump completed",
-              holds=bool(done and max(np.max(u["PE_y"]), np.max(u["PE_xd"])) <= 4.0
-                         and np.mean(u["PE_xd"]) > np.mean(u["PE_y"])),
-              criterion="every PE <= 4 % and mean PE_ẋ > mean PE_y",
-              why_not=("no jump completed" if not done else
-                       "the bound holds but mean PE_ẋ <= mean PE_y: the terrain is not the paper's (first row)"
-                       if max(np.max(u["PE_y"]), np.max(u["PE_xd"])) <= 4.0 else "some jump's PE exceeds 4 %"),
-              note=f"height estimates off by U(±{EST_ERROR}) m per block")
+    res.check(
+        "PE_y, PE_ẋ per jump, with the ℓ_c2 update (first terrain) [%]",
+        "both <= 4, PE_ẋ > PE_y on average",
+        f"max {np.max(u['PE_y']):.2f}, {np.max(u['PE_xd']):.2f}; mean {np.mean(u['PE_y']):.2f}, "
+        f"{np.mean(u['PE_xd']):.2f}"
+        if done
+        else "no jump completed",
+        holds=bool(
+            done and max(np.max(u["PE_y"]), np.max(u["PE_xd"])) <= 4.0 and np.mean(u["PE_xd"]) > np.mean(u["PE_y"])
+        ),
+        criterion="every PE <= 4 % and mean PE_ẋ > mean PE_y",
+        why_not=(
+            "no jump completed"
+            if not done
+            else "the bound holds but mean PE_ẋ <= mean PE_y: the terrain is not the paper's (first row)"
+            if max(np.max(u["PE_y"]), np.max(u["PE_xd"])) <= 4.0
+            else "some jump's PE exceeds 4 %"
+        ),
+        note=f"height estimates off by U(±{EST_ERROR}) m per block",
+    )
     jp, ju = float(np.mean(means["plain"])), float(np.mean(means["update"]))
-    res.check("mean J (eq. 16) per jump [%]: without → with the ℓ_c2 update", "significantly smaller with it",
-              f"{jp:.2f} → {ju:.2f} over {len(seeds)} terrain(s) "
-              f"({len(means['plain'])} / {len(means['update'])} jumps)",
-              holds=ju <= 0.75 * jp, criterion="at least 25 % smaller with the update",
-              why_not="the update gains less on this terrain",
-              note=f"failed runs without / with: {dict(fails['plain']) or 'none'} / {dict(fails['update']) or 'none'}")
+    res.check(
+        "mean J (eq. 16) per jump [%]: without → with the ℓ_c2 update",
+        "significantly smaller with it",
+        f"{jp:.2f} → {ju:.2f} over {len(seeds)} terrain(s) ({len(means['plain'])} / {len(means['update'])} jumps)",
+        holds=ju <= 0.75 * jp,
+        criterion="at least 25 % smaller with the update",
+        why_not="the update gains less on this terrain",
+        note=f"failed runs without / with: {dict(fails['plain']) or 'none'} / {dict(fails['update']) or 'none'}",
+    )
     res.decisions += [
         f"Rough terrain: blocks U{WIDTHS} m wide with heights U{HEIGHTS} m (flat before x = 1 m); the estimate "
         f"is the terrain with every block off by U(±{EST_ERROR}) m (Fig. 20's estimate error is not given).",

@@ -1,5 +1,6 @@
 """aslip-terrain-recovery: recovery from unexpected terrain steps, with and without the in-stance update
 (Sec. VI-A, Figs. 18-19)."""
+
 from __future__ import annotations
 
 from collections import Counter
@@ -63,36 +64,60 @@ def _plot(res: StudyResult):
     return fig
 
 
-@register("aslip-terrain-recovery", "Recovery from unexpected terrain steps (in-stance ℓ_c2 update)",
-          "seeds/001 Sec. VI-A, Figs. 18-19", _plot)
+@register(
+    "aslip-terrain-recovery",
+    "Recovery from unexpected terrain steps (in-stance ℓ_c2 update)",
+    "seeds/001 Sec. VI-A, Figs. 18-19",
+    _plot,
+)
 def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
     from ...control import AdaptiveApexController, ApexController, run_jumps
+
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
     pm = AslipApproxMap(p, method="improved")
     ny, nx = (3, 3) if quick else (7, 7)
     Y, X = np.meshgrid(np.linspace(1.0, 2.5, ny), np.linspace(0.5, 3.0, nx), indexing="ij")
-    res = StudyResult("aslip-terrain-recovery", params=params_dict(p),
-                      config=dict(grid=[ny, nx], y=[1.0, 2.5], dx=[0.5, 3.0], steps=list(STEPS), max_jumps=MAX_JUMPS,
-                                  planner="ApexController(improved approximate map, solver='lm')",
-                                  plant="exact map with actuator saturation",
-                                  target="initial apex (y, ẋ) relative to the new ground",
-                                  blank="cells whose start apex is below ℓ0 above the raised ground"))
+    res = StudyResult(
+        "aslip-terrain-recovery",
+        params=params_dict(p),
+        config=dict(
+            grid=[ny, nx],
+            y=[1.0, 2.5],
+            dx=[0.5, 3.0],
+            steps=list(STEPS),
+            max_jumps=MAX_JUMPS,
+            planner="ApexController(improved approximate map, solver='lm')",
+            plant="exact map with actuator saturation",
+            target="initial apex (y, ẋ) relative to the new ground",
+            blank="cells whose start apex is below ℓ0 above the raised ground",
+        ),
+    )
     res.extras["shape"] = [ny, nx]
     cols: dict[str, np.ndarray] = dict(y=Y.ravel(), dx=X.ravel())
     worst, counts = {}, {}
-    for upd_name, upd, ctl in (("plain", False, ApexController), ("update", True, ApexController),
-                               ("adaptive", True, AdaptiveApexController)):
+    for upd_name, upd, ctl in (
+        ("plain", False, ApexController),
+        ("update", True, ApexController),
+        ("adaptive", True, AdaptiveApexController),
+    ):
         for dh in STEPS:
             n_rec = np.full(ny * nx, np.nan)
             fails: Counter[str] = Counter()
             blank, never = 0, 0
             for i, (y, dx) in enumerate(zip(Y.ravel(), X.ravel())):
                 if y - dh < p.ell0:
-                    blank += 1          # the leg has no room to swing over the raised ground (Fig. 18(c, d))
+                    blank += 1  # the leg has no room to swing over the raised ground (Fig. 18(c, d))
                     continue
-                log = run_jumps(plant, ctl(pm, solver="lm"), (0.0, y, dx), (y, dx), MAX_JUMPS,
-                                terrain=step(EDGE, dh), stance_update=upd)
+                log = run_jumps(
+                    plant,
+                    ctl(pm, solver="lm"),
+                    (0.0, y, dx),
+                    (y, dx),
+                    MAX_JUMPS,
+                    terrain=step(EDGE, dh),
+                    stance_update=upd,
+                )
                 k = recovery_jumps(log.cost, MAX_JUMPS)
                 if len(log.cost) < MAX_JUMPS:
                     fails[log.status[-1].name] += 1
@@ -103,51 +128,84 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
             cols[f"{upd_name}_{dh:+.1f}"] = n_rec
             worst[(upd_name, dh)] = np.nanmax(n_rec) if np.isfinite(n_rec).any() else None
             counts[(upd_name, dh)] = (int(np.isfinite(n_rec).sum()), blank, never, dict(fails))
-            res.extras[f"{upd_name}_{dh:+.1f}"] = dict(recovered=int(np.isfinite(n_rec).sum()), blank=blank,
-                                                        not_recovered=never, failures=dict(fails),
-                                                        worst=worst[(upd_name, dh)],
-                                                        median=float(np.nanmedian(n_rec)) if np.isfinite(n_rec).any()
-                                                        else None)
+            res.extras[f"{upd_name}_{dh:+.1f}"] = dict(
+                recovered=int(np.isfinite(n_rec).sum()),
+                blank=blank,
+                not_recovered=never,
+                failures=dict(fails),
+                worst=worst[(upd_name, dh)],
+                median=float(np.nanmedian(n_rec)) if np.isfinite(n_rec).any() else None,
+            )
     res.tables["fig18"] = cols
     for dh in STEPS:
         a, b, c = counts[("plain", dh)], counts[("update", dh)], counts[("adaptive", dh)]
         cells = ny * nx - b[1]
         wb = worst[("update", dh)]
-        why = ([f"{cells - b[0]} of {cells} cells do not recover with the update (failures: {b[3] or 'none'}; "
-                f"not within 1 % after {MAX_JUMPS} jumps: {b[2]})"] if b[0] < cells else []) \
-            + ([f"the slowest recovery takes {wb:g} jumps"] if wb is not None and wb > FIG18_WORST else [])
-        res.check(f"Δh = {dh:+.1f} m: worst jumps to 1 % (plain → + ℓ_c2 update → adaptive + update)",
-                  f"<= {FIG18_WORST} (Fig. 18)",
-                  f"{worst[('plain', dh)]} → {wb} → {worst[('adaptive', dh)]}; recovered "
-                  f"{a[0]} → {b[0]} → {c[0]} of {ny * nx - a[1]} cells",
-                  holds=not why and b[0] > 0, criterion=f"with the ℓ_c2 update (Sec. VI-A) every cell recovers, in "
-                  f"<= {FIG18_WORST} jumps", why_not="; ".join(why) or "no cell recovers",
-                  note=f"failures {a[3] or 'none'} → {b[3] or 'none'} → {c[3] or 'none'}; not within 1 % after "
-                    f"{MAX_JUMPS} jumps: {a[2]} → {b[2]} → {c[2]} (the plain controller's steady bias on the "
-                    f"saturating plant is near 1 %); {a[1]} blank cells")
+        why = (
+            [
+                f"{cells - b[0]} of {cells} cells do not recover with the update (failures: {b[3] or 'none'}; "
+                f"not within 1 % after {MAX_JUMPS} jumps: {b[2]})"
+            ]
+            if b[0] < cells
+            else []
+        ) + ([f"the slowest recovery takes {wb:g} jumps"] if wb is not None and wb > FIG18_WORST else [])
+        res.check(
+            f"Δh = {dh:+.1f} m: worst jumps to 1 % (plain → + ℓ_c2 update → adaptive + update)",
+            f"<= {FIG18_WORST} (Fig. 18)",
+            f"{worst[('plain', dh)]} → {wb} → {worst[('adaptive', dh)]}; recovered "
+            f"{a[0]} → {b[0]} → {c[0]} of {ny * nx - a[1]} cells",
+            holds=not why and b[0] > 0,
+            criterion=f"with the ℓ_c2 update (Sec. VI-A) every cell recovers, in <= {FIG18_WORST} jumps",
+            why_not="; ".join(why) or "no cell recovers",
+            note=f"failures {a[3] or 'none'} → {b[3] or 'none'} → {c[3] or 'none'}; not within 1 % after "
+            f"{MAX_JUMPS} jumps: {a[2]} → {b[2]} → {c[2]} (the plain controller's steady bias on the "
+            f"saturating plant is near 1 %); {a[1]} blank cells",
+        )
     # Fig. 19: y = 2 m, ẋ = 1.3 m/s, unforeseen drop of 0.6 m
     for upd_name, upd, margin in (("plain", False, 0.0), ("update", True, 0.0), ("margin", True, 0.6)):
-        log = run_jumps(plant, ApexController(pm, solver="lm", drop_margin=margin), (0.0, 2.0, 1.3), (2.0, 1.3),
-                        MAX_JUMPS, terrain=step(EDGE, -0.6), stance_update=upd)
+        log = run_jumps(
+            plant,
+            ApexController(pm, solver="lm", drop_margin=margin),
+            (0.0, 2.0, 1.3),
+            (2.0, 1.3),
+            MAX_JUMPS,
+            terrain=step(EDGE, -0.6),
+            stance_update=upd,
+        )
         n = len(log.cost)
-        rel_y = log.apex[1:n + 1, 1] - log.ground[:n]
+        rel_y = log.apex[1 : n + 1, 1] - log.ground[:n]
         res.tables[f"fig19_{upd_name}"] = dict(
-            jump=np.arange(1, n + 1), PE_y=100 * np.abs(rel_y - 2.0) / 2.0,
-            PE_xd=100 * np.abs(log.apex[1:n + 1, 2] - 1.3) / 1.3, J=log.cost, foot_x=log.foot_x[:n],
-            ground=log.ground[:n], apex_x=log.apex[1:n + 1, 0], apex_y=log.apex[1:n + 1, 1])
+            jump=np.arange(1, n + 1),
+            PE_y=100 * np.abs(rel_y - 2.0) / 2.0,
+            PE_xd=100 * np.abs(log.apex[1 : n + 1, 2] - 1.3) / 1.3,
+            J=log.cost,
+            foot_x=log.foot_x[:n],
+            ground=log.ground[:n],
+            apex_x=log.apex[1 : n + 1, 0],
+            apex_y=log.apex[1 : n + 1, 1],
+        )
         k = recovery_jumps(log.cost, MAX_JUMPS)
-        label = {"plain": "without ℓ_c2 update", "update": "with ℓ_c2 update",
-                 "margin": "with ℓ_c2 update and a 0.6 m bottom-out margin (drop_margin, beyond the paper)"}[upd_name]
-        res.check(f"Fig. 19 (y = 2, ẋ = 1.3, drop 0.6 m), {label}",
-                  "within 1 % in 5 jumps",
-                  (f"within 1 % after {k} jumps" if k else "not within 1 %")
-                  + (f"; stopped at jump {n + 1}: {log.status[-1].name}" if n < MAX_JUMPS else ""),
-                  holds=k is not None and k <= 5, criterion="eq. (16) <= 1 % within 5 jumps",
-                  why_not="PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it "
-                  "lands 0.6 m lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)"
-                  if margin == 0.0 else "a landing 0.6 m lower still fails",
-                  note="" if margin == 0.0 else "every planned control must also survive landing 0.6 m lower (used "
-                  "here only: applied to every jump it also restricts steady tracking)")
+        label = {
+            "plain": "without ℓ_c2 update",
+            "update": "with ℓ_c2 update",
+            "margin": "with ℓ_c2 update and a 0.6 m bottom-out margin (drop_margin, beyond the paper)",
+        }[upd_name]
+        res.check(
+            f"Fig. 19 (y = 2, ẋ = 1.3, drop 0.6 m), {label}",
+            "within 1 % in 5 jumps",
+            (f"within 1 % after {k} jumps" if k else "not within 1 %")
+            + (f"; stopped at jump {n + 1}: {log.status[-1].name}" if n < MAX_JUMPS else ""),
+            holds=k is not None and k <= 5,
+            criterion="eq. (16) <= 1 % within 5 jumps",
+            why_not="PAPER-NOTES: a jump planned for flat ground typically bottoms the spring out when it "
+            "lands 0.6 m lower; the ℓ_c2 update cannot help (bottom-out comes before the bottom)"
+            if margin == 0.0
+            else "a landing 0.6 m lower still fails",
+            note=""
+            if margin == 0.0
+            else "every planned control must also survive landing 0.6 m lower (used "
+            "here only: applied to every jump it also restricts steady tracking)",
+        )
     res.decisions += [
         "Fig. 18's grid: y ∈ [1, 2.5] m × ẋ ∈ [0.5, 3] m/s (Table I), start apex = the target relative to the "
         "new ground; the step's edge is just ahead of the start apex, so the first landing is on the new ground "

@@ -1,4 +1,5 @@
 """aslip-timing: per-stance time of the approximate map, the compiled exact map and plain solve_ivp (Sec. V)."""
+
 from __future__ import annotations
 
 import math
@@ -24,8 +25,9 @@ def _plot_timing(res: StudyResult):
     return fig
 
 
-@register("aslip-timing", "Per-stance time: approximate vs exact vs solve_ivp", "seeds/001 Sec. V (timing)",
-          _plot_timing)
+@register(
+    "aslip-timing", "Per-stance time: approximate vs exact vs solve_ivp", "seeds/001 Sec. V (timing)", _plot_timing
+)
 def aslip_timing(quick: bool = False) -> StudyResult:
     rng = np.random.default_rng(SEED)
     n = 2000 if quick else 60000
@@ -42,9 +44,12 @@ def aslip_timing(quick: bool = False) -> StudyResult:
             fn()
             best = min(best, time.perf_counter() - t0)
         return best
-    for label, m in (("approximate, paper (batch)", AslipApproxMap(p)),
-                     ("approximate, improved (batch)", AslipApproxMap(p, method="improved")),
-                     ("exact, compiled (batch)", AslipExactMap(p))):
+
+    for label, m in (
+        ("approximate, paper (batch)", AslipApproxMap(p)),
+        ("approximate, improved (batch)", AslipApproxMap(p, method="improved")),
+        ("exact, compiled (batch)", AslipExactMap(p)),
+    ):
         rows.append((label, timed(lambda: m.step_batch(S, U)) / n))
     ex = AslipExactMap(p)
     k = min(n, 2000)
@@ -55,24 +60,52 @@ def aslip_timing(quick: bool = False) -> StudyResult:
     ivp_t = (time.perf_counter() - t0) / n_ivp
     rows.append(("solve_ivp DOP853 rtol 1e-10 (Python)", ivp_t))
     res = StudyResult("aslip-timing", seed=SEED, params=params_dict(p), config=dict(n=n, n_solve_ivp=n_ivp, cores=2))
-    res.tables["timing"] = dict(method=np.array([r[0] for r in rows]),
-                                seconds_per_stance=np.array([r[1] for r in rows]))
+    res.tables["timing"] = dict(
+        method=np.array([r[0] for r in rows]), seconds_per_stance=np.array([r[1] for r in rows])
+    )
     d = dict(rows)
     ta, te = d["approximate, paper (batch)"], d["exact, compiled (batch)"]
     other = "another machine and language: only 'at least as fast' is tested"
-    res.check("approximate map, per stance", "9.42e-5 s (Matlab, i7)", f"{ta:.2e} s", holds=ta <= 9.42e-5,
-              criterion="ours <= the paper's time", why_not="slower than the paper's Matlab", note=other)
-    res.check("exact map, per stance", "0.0259 s (ode45)", f"{te:.2e} s (compiled, batched)", holds=te <= 0.0259,
-              criterion="ours <= the paper's time", why_not="slower than the paper's ode45", note=other)
-    res.check("solve_ivp per stance", "0.0259 s (ode45)", f"{ivp_t:.2e} s", holds=ivp_t <= 0.0259,
-              criterion="ours <= the paper's time", why_not="slower than the paper's ode45", note=other)
-    res.check("speed-up approximate vs numerical", "> 250x",
-              f"{ivp_t / ta:,.0f}x vs solve_ivp; {te / ta:.0f}x vs our compiled exact map", holds=ivp_t / ta > 250,
-              criterion="solve_ivp time / approximate time > 250",
-              why_not="the approximate map's advantage over a plain solve_ivp jump is smaller on this machine",
-              note="the compiled exact map narrows the gap (second figure)")
-    res.decisions += ["Times are minima over repeats after a warm-up (compilation excluded), on this machine's "
-                      "2 cores; the solve_ivp row is slipkit.aslip.baseline.solve_ivp_jump: the jump written as an "
-                      "ode45 user writes it (full state, Python right-hand side, terminal events, one call per ℓ_c "
-                      "segment), timed once per stance in Python."]
+    res.check(
+        "approximate map, per stance",
+        "9.42e-5 s (Matlab, i7)",
+        f"{ta:.2e} s",
+        holds=ta <= 9.42e-5,
+        criterion="ours <= the paper's time",
+        why_not="slower than the paper's Matlab",
+        note=other,
+    )
+    res.check(
+        "exact map, per stance",
+        "0.0259 s (ode45)",
+        f"{te:.2e} s (compiled, batched)",
+        holds=te <= 0.0259,
+        criterion="ours <= the paper's time",
+        why_not="slower than the paper's ode45",
+        note=other,
+    )
+    res.check(
+        "solve_ivp per stance",
+        "0.0259 s (ode45)",
+        f"{ivp_t:.2e} s",
+        holds=ivp_t <= 0.0259,
+        criterion="ours <= the paper's time",
+        why_not="slower than the paper's ode45",
+        note=other,
+    )
+    res.check(
+        "speed-up approximate vs numerical",
+        "> 250x",
+        f"{ivp_t / ta:,.0f}x vs solve_ivp; {te / ta:.0f}x vs our compiled exact map",
+        holds=ivp_t / ta > 250,
+        criterion="solve_ivp time / approximate time > 250",
+        why_not="the approximate map's advantage over a plain solve_ivp jump is smaller on this machine",
+        note="the compiled exact map narrows the gap (second figure)",
+    )
+    res.decisions += [
+        "Times are minima over repeats after a warm-up (compilation excluded), on this machine's "
+        "2 cores; the solve_ivp row is slipkit.aslip.baseline.solve_ivp_jump: the jump written as an "
+        "ode45 user writes it (full state, Python right-hand side, terminal events, one call per ℓ_c "
+        "segment), timed once per stance in Python."
+    ]
     return res

@@ -5,6 +5,7 @@ One module per study (``run`` and ``plot``, registered by id with
 this order: ``stride`` (scm-stride), ``accuracy`` (scm-accuracy),
 ``deadbeat`` (scm-deadbeat), ``stability`` (scm-stability).
 """
+
 # the import order is the studies' registration order (the report and `slipkit study list` follow it)
 # isort: off
 from .helpers import DEG, SLOW_OMEGA, params_dict
@@ -14,5 +15,14 @@ from .deadbeat import deadbeat_reference, scm_deadbeat
 from .stability import scm_stability
 # isort: on
 
-__all__ = ["scm_stride", "scm_accuracy", "scm_deadbeat", "scm_stability", "accuracy", "deadbeat_reference",
-           "DEG", "SLOW_OMEGA", "params_dict"]
+__all__ = [
+    "scm_stride",
+    "scm_accuracy",
+    "scm_deadbeat",
+    "scm_stability",
+    "accuracy",
+    "deadbeat_reference",
+    "DEG",
+    "SLOW_OMEGA",
+    "params_dict",
+]

@@ -1,4 +1,5 @@
 """scm-stride: one stride, exact vs approximate (Fig. 2)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -36,12 +37,18 @@ def scm_stride(quick: bool = False) -> StudyResult:
     for name, mp in (("exact", ScmExactMap(p)), ("approx", ScmApproxMap(p))):
         tr = trajectory(mp, y0, th2, n=100 if quick else 400)
         res.tables[name] = dict(t=tr.t, y=tr.y, ydot=tr.ydot, theta=tr.theta, phase=tr.phase)
-        res.extras[name] = dict(apex=tr.step.apex, v_liftoff=tr.step.v_liftoff, t_bottom=tr.step.t_bottom,
-                                t_liftoff=tr.step.t_liftoff)
+        res.extras[name] = dict(
+            apex=tr.step.apex, v_liftoff=tr.step.v_liftoff, t_bottom=tr.step.t_bottom, t_liftoff=tr.step.t_liftoff
+        )
     ex, ap = res.extras["exact"], res.extras["approx"]
-    res.figure_only("next apex [m]", f"exact {ex['apex']:.4f}, f̂ {ap['apex']:.4f}",
-                    f"E_ap = {100 * abs(ex['apex'] - ap['apex']) / ex['apex']:.2f} %")
+    res.figure_only(
+        "next apex [m]",
+        f"exact {ex['apex']:.4f}, f̂ {ap['apex']:.4f}",
+        f"E_ap = {100 * abs(ex['apex'] - ap['apex']) / ex['apex']:.2f} %",
+    )
     res.figure_only("lift-off velocity [m/s]", f"exact {ex['v_liftoff']:.4f}, f̂ {ap['v_liftoff']:.4f}")
-    res.decisions += ["Initial apex 0.6 m and θ2 = 24° (the paper does not give Fig. 2's inputs).",
-                      "θ1 = 45°, |ω| = 74.32 rad/s (PAPER-NOTES calibration); f̂ with converged lift-off time."]
+    res.decisions += [
+        "Initial apex 0.6 m and θ2 = 24° (the paper does not give Fig. 2's inputs).",
+        "θ1 = 45°, |ω| = 74.32 rad/s (PAPER-NOTES calibration); f̂ with converged lift-off time.",
+    ]
     return res
