@@ -28,6 +28,7 @@ frames in descent, stance and ascent, so the short stance plays in slow motion
 (the caption says so); the hopper's frames are uniform in time.  Defaults keep a
 GIF at a few hundred kB (12 fps, 320 x 240 px frames: about 350-390 kB for three jumps).
 """
+
 from __future__ import annotations
 
 import math
@@ -55,11 +56,11 @@ class Scene:
     """What one animation draws: per-frame series (``data``, all of length ``n``) and static ``info``."""
 
     model: str
-    t: np.ndarray                                      #: time of each frame from the first apex [s]
-    data: dict[str, np.ndarray]                        #: per-frame series by name
+    t: np.ndarray  #: time of each frame from the first apex [s]
+    data: dict[str, np.ndarray]  #: per-frame series by name
     info: dict[str, Any] = field(default_factory=dict)  #: parameters, terrain, the frame title
-    jumps: int = 0                                     #: jumps (strides) completed
-    stopped: StepStatus | None = None                  #: status of the jump that ended the run early, if any
+    jumps: int = 0  #: jumps (strides) completed
+    stopped: StepStatus | None = None  #: status of the jump that ended the run early, if any
 
     @property
     def n(self) -> int:
@@ -78,6 +79,7 @@ class AnimationResult:
 
 def _vec(name: str, value: Any, size: int, what: str) -> tuple[float, ...]:
     from .control._common import check_vector
+
     return check_vector(name, value, size, what)
 
 
@@ -95,14 +97,19 @@ def _in_box(m: Any, u: tuple, names: tuple[str, ...], deg: bool) -> None:
         if a - 1e-12 <= v <= b + 1e-12:
             continue
         if i == 0:
-            rng = (f"[{math.degrees(a):g}°, {math.degrees(b):g}°]" if deg else
-                   f"[{a:g}, {b:g}] rad ([{math.degrees(a):g}°, {math.degrees(b):g}°])")
+            rng = (
+                f"[{math.degrees(a):g}°, {math.degrees(b):g}°]"
+                if deg
+                else f"[{a:g}, {b:g}] rad ([{math.degrees(a):g}°, {math.degrees(b):g}°])"
+            )
             val = f"{math.degrees(v):g}°" if deg else f"{v:g} rad"
         else:
             rng, val = f"[{a:g}, {b:g}] m", f"{v:g} m"
-        raise ParameterError(f"control[{i}] ({names[i]}) = {val} is outside {rng}, the range of "
-                             f"{type(m).__name__}.control_bounds()" + ("; angles in degrees" if deg and i == 0 else
-                                                                    "; pass radians" if i == 0 else ""))
+        raise ParameterError(
+            f"control[{i}] ({names[i]}) = {val} is outside {rng}, the range of "
+            f"{type(m).__name__}.control_bounds()"
+            + ("; angles in degrees" if deg and i == 0 else "; pass radians" if i == 0 else "")
+        )
 
 
 def _frame_rows(n_samples: int, per_jump: int) -> np.ndarray:
@@ -111,12 +118,13 @@ def _frame_rows(n_samples: int, per_jump: int) -> np.ndarray:
 
 def _concat(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """The jumps one after the other; a jump's first frame (the previous one's last apex) is dropped."""
-    return {k: np.concatenate([p[k][1 if j else 0:] for j, p in enumerate(parts)]) for k in parts[0]}
+    return {k: np.concatenate([p[k][1 if j else 0 :] for j, p in enumerate(parts)]) for k in parts[0]}
 
 
 def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int, deg: bool = False) -> Scene:
     from .scm import ScmExactMap, ScmParams
     from .scm.trajectory import trajectory
+
     p = ScmParams()
     y = 0.6 if start is None else _vec("start", start, 1, "apex height y [m] (scm)")[0]
     unit = "deg" if deg else "rad"
@@ -131,8 +139,10 @@ def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int, deg: bool = 
         st = m.step(y, th2)
         if not st.ok:
             if j == 0:
-                raise ParameterError(f"start = {y!r} m, control = {_show((th2,), deg)}: the first stride fails "
-                                     f"({st.status.name}: {st.status.message})")
+                raise ParameterError(
+                    f"start = {y!r} m, control = {_show((th2,), deg)}: the first stride fails "
+                    f"({st.status.name}: {st.status.message})"
+                )
             stopped = st.status
             break
         tr = trajectory(m, y, th2, n=200)
@@ -142,9 +152,14 @@ def _scm_scene(start: Any, control: Any, jumps: int, per_jump: int, deg: bool = 
         y = float(st.apex)
         done += 1
     d = _concat(parts)
-    return Scene("scm", d.pop("t"), d, dict(l0=p.l0, l1=p.l1, l2=p.l2, theta2=th2,
-                                            title=f"SLIP-SCM, θ2 = {math.degrees(th2):.0f}° (stance slowed)"),
-                 done, stopped)
+    return Scene(
+        "scm",
+        d.pop("t"),
+        d,
+        dict(l0=p.l0, l1=p.l1, l2=p.l2, theta2=th2, title=f"SLIP-SCM, θ2 = {math.degrees(th2):.0f}° (stance slowed)"),
+        done,
+        stopped,
+    )
 
 
 _NAMES3 = ("θ_TD", "ℓ_c1", "ℓ_c2")
@@ -158,10 +173,12 @@ def _control3(control: Any, deg: bool) -> tuple | None:
     return (math.radians(u[0]), u[1], u[2]) if deg else u
 
 
-def _aslip_runs(plant: Any, planner: Any, start: tuple, control: Any, jumps: int,
-                terrain: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepStatus | None]:
+def _aslip_runs(
+    plant: Any, planner: Any, start: tuple, control: Any, jumps: int, terrain: Any = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepStatus | None]:
     """(apexes, controls, grounds, stopped) of up to ``jumps`` jumps: planned (``control`` None) or fixed."""
     from .control import ApexController, run_jumps
+
     if control is None:
         target = (start[1], start[2])
         kw = dict(terrain=terrain, estimate=terrain, stance_update=True) if terrain is not None else {}
@@ -190,10 +207,12 @@ def _first_fail(start: Any, control: Any, stopped: StepStatus | None, deg: bool 
     return ParameterError(f"start = {tuple(start)!r}, {what}: the first jump fails ({st.name}: {st.message})")
 
 
-def _aslip_scene(model: str, start: Any, control: Any, jumps: int, per_jump: int, seed: int,
-                 deg: bool = False) -> Scene:
+def _aslip_scene(
+    model: str, start: Any, control: Any, jumps: int, per_jump: int, seed: int, deg: bool = False
+) -> Scene:
     from .aslip import AslipApproxMap, AslipExactMap, AslipParams
     from .aslip.trajectory import trajectory
+
     p = AslipParams()
     dflt = (0.0, 1.4, 2.0) if model == "aslip" else (0.0, 1.4, 1.5)
     s0 = dflt if start is None else _vec("start", start, 3, "apex (x [m], y [m], ẋ [m/s])")
@@ -201,6 +220,7 @@ def _aslip_scene(model: str, start: Any, control: Any, jumps: int, per_jump: int
     terr = None
     if model == "terrain":
         from .terrain import rough
+
         terr = rough(2.5 * jumps + 3.0, seed=seed, width=(0.8, 2.0), heights=(-0.15, 0.2), start=1.0)
     plant = AslipExactMap(p, saturation=True)
     if u0 is not None:
@@ -213,21 +233,37 @@ def _aslip_scene(model: str, start: Any, control: Any, jumps: int, per_jump: int
         tr = trajectory(plant, (a[0], a[1] - h, a[2]), tuple(u), n=120)
         i = _frame_rows(tr.t.size, per_jump)
         foot = np.where(tr.phase[i] == 1, tr.step.foot_x, np.nan)
-        parts.append(dict(t=tr.t[i] + t_off, x=tr.x[i], y=tr.y[i] + h, ell=tr.ell[i], theta=tr.theta[i],
-                          l_act=tr.l_act[i], force=tr.spring_force[i], phase=tr.phase[i], ground=np.full(i.size, h),
-                          foot=foot))
+        parts.append(
+            dict(
+                t=tr.t[i] + t_off,
+                x=tr.x[i],
+                y=tr.y[i] + h,
+                ell=tr.ell[i],
+                theta=tr.theta[i],
+                l_act=tr.l_act[i],
+                force=tr.spring_force[i],
+                phase=tr.phase[i],
+                ground=np.full(i.size, h),
+                foot=foot,
+            )
+        )
         t_off += tr.t[-1]
     d = _concat(parts)
-    cap = ("active SLIP on rough terrain" if model == "terrain" else
-           "active SLIP, " + ("apex controller" if u0 is None else "fixed control"))
-    return Scene(model, d.pop("t"), d, dict(ell0=p.ell0, k=p.k, terrain=terr, title=cap + " (stance slowed)"),
-                 len(A), stopped)
+    cap = (
+        "active SLIP on rough terrain"
+        if model == "terrain"
+        else "active SLIP, " + ("apex controller" if u0 is None else "fixed control")
+    )
+    return Scene(
+        model, d.pop("t"), d, dict(ell0=p.ell0, k=p.k, terrain=terr, title=cap + " (stance slowed)"), len(A), stopped
+    )
 
 
 def _hopper_scene(start: Any, control: Any, jumps: int, per_jump: int, deg: bool = False) -> Scene:
     from .hopper import HopperApproxMap, HopperExactMap, HopperParams
     from .hopper.params import HopperApex
     from .hopper.trajectory import trajectory
+
     p = HopperParams()
     c = (0.0, 1.3, 1.5) if start is None else _vec("start", start, 3, "COM apex (x [m], y [m], ẋ [m/s])")
     s0 = np.array(HopperApex.from_com(c[0], c[1], c[2], p.ell0))
@@ -243,17 +279,35 @@ def _hopper_scene(start: Any, control: Any, jumps: int, per_jump: int, deg: bool
         tr = trajectory(plant, a, tuple(u), n=400)
         i = _frame_rows(tr.t.size, per_jump)
         stance = tr.mode[i] == 1
-        parts.append(dict(t=tr.t[i] + t_off, xb=tr.xb[i], yb=tr.yb[i], phi=tr.phi[i], theta=tr.theta[i],
-                          ell=tr.ell[i], ell_act=tr.ell_act[i], force=tr.F_s[i], phase=stance.astype(int),
-                          foot=np.where(stance, tr.step.foot_x, np.nan)))
+        parts.append(
+            dict(
+                t=tr.t[i] + t_off,
+                xb=tr.xb[i],
+                yb=tr.yb[i],
+                phi=tr.phi[i],
+                theta=tr.theta[i],
+                ell=tr.ell[i],
+                ell_act=tr.ell_act[i],
+                force=tr.F_s[i],
+                phase=stance.astype(int),
+                foot=np.where(stance, tr.step.foot_x, np.nan),
+            )
+        )
         t_off += tr.t[-1]
     d = _concat(parts)
     cap = "planar hopper, " + ("apex controller" if u0 is None else "fixed control")
     return Scene("hopper", d.pop("t"), d, dict(ell0=p.ell0, ell_l=p.ell_l, ellk0=p.ellk0, title=cap), len(A), stopped)
 
 
-def scene(model: str, start: Any = None, control: Any = None, jumps: int | None = None, frames_per_jump: int = 36,
-          seed: int | None = None, degrees: bool = False) -> Scene:
+def scene(
+    model: str,
+    start: Any = None,
+    control: Any = None,
+    jumps: int | None = None,
+    frames_per_jump: int = 36,
+    seed: int | None = None,
+    degrees: bool = False,
+) -> Scene:
     """The frames of an animation, without drawing them (see :func:`animate` for the arguments).
 
     Parameters
@@ -277,9 +331,11 @@ def scene(model: str, start: Any = None, control: Any = None, jumps: int | None 
     jumps = (1 if model == "scm" else 3) if jumps is None else check_int("jumps", jumps, 1, 50, "animate")
     per = check_int("frames_per_jump", frames_per_jump, 4, 400, "animate")
     if seed is not None and model != "terrain":
-        raise ParameterError(f"seed = {seed!r}: only the terrain animation is seeded (its rough terrain); model "
-                             f"{model!r} is deterministic, so leave seed out")
-    seed = check_int("seed", 0 if seed is None else seed, 0, 2 ** 32 - 1, "animate (terrain)")
+        raise ParameterError(
+            f"seed = {seed!r}: only the terrain animation is seeded (its rough terrain); model "
+            f"{model!r} is deterministic, so leave seed out"
+        )
+    seed = check_int("seed", 0 if seed is None else seed, 0, 2**32 - 1, "animate (terrain)")
     if not isinstance(degrees, bool):
         raise ParameterError(f"degrees = {degrees!r} must be True or False")
     if model == "scm":
@@ -287,8 +343,10 @@ def scene(model: str, start: Any = None, control: Any = None, jumps: int | None 
     if model == "hopper":
         return _hopper_scene(start, control, jumps, per, degrees)
     if model == "terrain" and control is not None:
-        raise ParameterError("control: the terrain animation plans every jump on the terrain (apex controller); "
-                             "use model 'aslip' for a fixed control")
+        raise ParameterError(
+            "control: the terrain animation plans every jump on the terrain (apex controller); "
+            "use model 'aslip' for a fixed control"
+        )
     return _aslip_scene(model, start, control, jumps, per, seed, degrees)
 
 
@@ -313,9 +371,18 @@ def _check_out(out: Path | str) -> Path:
 DEFAULT_DPI = 80
 
 
-def animate(model: str, out: Path | str, start: Any = None, control: Any = None, jumps: int | None = None,
-            fps: int = 12, dpi: int = DEFAULT_DPI, frames_per_jump: int = 36, seed: int | None = None,
-            degrees: bool = False) -> AnimationResult:
+def animate(
+    model: str,
+    out: Path | str,
+    start: Any = None,
+    control: Any = None,
+    jumps: int | None = None,
+    fps: int = 12,
+    dpi: int = DEFAULT_DPI,
+    frames_per_jump: int = 36,
+    seed: int | None = None,
+    degrees: bool = False,
+) -> AnimationResult:
     """Animate a run of ``model`` into ``out`` (``.gif`` through Pillow, ``.mp4`` through ffmpeg).
 
     Parameters
@@ -359,6 +426,7 @@ def animate(model: str, out: Path | str, start: Any = None, control: Any = None,
     dpi = check_int("dpi", dpi, 20, 300, "animate")
     sc = scene(model, start, control, jumps, frames_per_jump, seed, degrees)
     from .plotting.animation import write_animation
+
     write_animation(sc, path, fps=fps, dpi=dpi)
     return AnimationResult(path, sc.n, sc.jumps, sc.stopped)
 
@@ -371,22 +439,58 @@ def report_animations(model_name: str) -> list[tuple[str, str, Callable[[Path, b
     model_name : str
         A model package name (``scm``, ``aslip``, ``hopper``); the active SLIP also gets ``terrain``.
     """
+
     def maker(name: str, jumps: int, quick_jumps: int) -> Callable[[Path, bool], Path]:
         def make(path: Path, quick: bool) -> Path:
             path.parent.mkdir(parents=True, exist_ok=True)
             per = 16 if quick else 30
-            return animate(name, path, jumps=quick_jumps if quick else jumps, fps=10, dpi=70 if quick else DEFAULT_DPI,
-                           frames_per_jump=per).path
+            return animate(
+                name,
+                path,
+                jumps=quick_jumps if quick else jumps,
+                fps=10,
+                dpi=70 if quick else DEFAULT_DPI,
+                frames_per_jump=per,
+            ).path
+
         return make
+
     slow = "descent, stance and ascent get the same number of frames (the short stance plays slowed)"
-    table = {"scm": [("scm", f"SLIP-SCM strides from a 0.6 m apex, θ2 = 24°: body, crank arm (orange), rod, spring "
-                             f"(red when compressed); {slow}", 2, 1)],
-             "aslip": [("aslip", "active-SLIP jumps (exact map with saturation), each planned by the apex controller "
-                                 f"on the improved map: body, series actuator (grey), spring (red under load), "
-                                 f"footholds (x); {slow}", 4, 2),
-                       ("terrain", "active-SLIP jumps over seeded rough terrain, planned on the terrain with the "
-                                   f"in-stance ℓ_c2 update; {slow}", 5, 3)],
-             "hopper": [("hopper", "the planar hopper (simulator) with leg mass (green) and body attitude, each jump "
-                                   "planned by the apex controller on the approximate map; frames uniform in time",
-                         3, 2)]}
+    table = {
+        "scm": [
+            (
+                "scm",
+                f"SLIP-SCM strides from a 0.6 m apex, θ2 = 24°: body, crank arm (orange), rod, spring "
+                f"(red when compressed); {slow}",
+                2,
+                1,
+            )
+        ],
+        "aslip": [
+            (
+                "aslip",
+                "active-SLIP jumps (exact map with saturation), each planned by the apex controller "
+                f"on the improved map: body, series actuator (grey), spring (red under load), "
+                f"footholds (x); {slow}",
+                4,
+                2,
+            ),
+            (
+                "terrain",
+                "active-SLIP jumps over seeded rough terrain, planned on the terrain with the "
+                f"in-stance ℓ_c2 update; {slow}",
+                5,
+                3,
+            ),
+        ],
+        "hopper": [
+            (
+                "hopper",
+                "the planar hopper (simulator) with leg mass (green) and body attitude, each jump "
+                "planned by the apex controller on the approximate map; frames uniform in time",
+                3,
+                2,
+            )
+        ],
+    }
     return [(n, cap, maker(n, j, qj)) for n, cap, j, qj in table.get(model_name, [])]

@@ -4,6 +4,7 @@
 Usage errors (an unknown study id, ``--only`` without ids, an ``--out`` that is
 not a writable folder) print one line on stderr and return 2 before any study runs.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,8 +19,9 @@ __all__ = ["main"]
 
 
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="slipkit",
-                                 description="SLIP-family hopping models: maps, controllers, paper studies")
+    ap = argparse.ArgumentParser(
+        prog="slipkit", description="SLIP-family hopping models: maps, controllers, paper studies"
+    )
     ap.add_argument("--version", action="version", version=f"slipkit {__version__}")
     sub = ap.add_subparsers(dest="cmd", required=True)
     st = sub.add_parser("study", help="list or run one study")
@@ -29,12 +31,17 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("study_id")
     run.add_argument("--out", default="results", help="output folder (default: results)")
     run.add_argument("--quick", action="store_true", help="smaller sample sizes")
-    run.add_argument("--paper-size", action="store_true",
-                     help="the paper's sample sizes where full mode is smaller "
-                          "(e.g. 10,000 foothold jumps per map and N)")
-    rep = sub.add_parser("reproduce", help="run every study and write report.md and report.html",
-                         description="Run every study and write OUT/report.md and OUT/report.html (the same "
-                                     "report in one self-contained file: figures and animations embedded).")
+    run.add_argument(
+        "--paper-size",
+        action="store_true",
+        help="the paper's sample sizes where full mode is smaller (e.g. 10,000 foothold jumps per map and N)",
+    )
+    rep = sub.add_parser(
+        "reproduce",
+        help="run every study and write report.md and report.html",
+        description="Run every study and write OUT/report.md and OUT/report.html (the same "
+        "report in one self-contained file: figures and animations embedded).",
+    )
     rep.add_argument("--out", default="results", help="output folder (default: results)")
     rep.add_argument("--quick", action="store_true", help="smaller sample sizes (under 2 minutes)")
     rep.add_argument("--only", nargs="*", default=None, help="run only these study ids")
@@ -46,28 +53,48 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--serial", action="store_true", help="no Dask: compute the chunks in this process")
     sw.add_argument("--in-process", action="store_true", help="LocalCluster workers as threads of this process")
     _animate_parser(sub)
-    rep.add_argument("--paper-size", action="store_true",
-                     help="the paper's sample sizes where full mode is smaller (much longer than 15 minutes)")
+    rep.add_argument(
+        "--paper-size",
+        action="store_true",
+        help="the paper's sample sizes where full mode is smaller (much longer than 15 minutes)",
+    )
     return ap
 
 
 def _animate_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from .animate import MODELS
-    an = sub.add_parser("animate", help="animate a run of a model into a GIF (or MP4 with ffmpeg)",
-                        description="Animate a run of MODEL into FILE (.gif through Pillow; .mp4 needs ffmpeg). "
-                                    "Angles on the command line are in degrees.")
+
+    an = sub.add_parser(
+        "animate",
+        help="animate a run of a model into a GIF (or MP4 with ffmpeg)",
+        description="Animate a run of MODEL into FILE (.gif through Pillow; .mp4 needs ffmpeg). "
+        "Angles on the command line are in degrees.",
+    )
     an.add_argument("model", metavar="MODEL", help=f"one of: {', '.join(MODELS)}")
     an.add_argument("--out", required=True, metavar="FILE", help="output file, .gif or .mp4, in an existing folder")
-    an.add_argument("--start", nargs="+", type=float, default=None, metavar="V",
-                    help="start apex: scm: y [m]; aslip, terrain: x y xdot [m, m, m/s]; hopper: COM x y xdot")
-    an.add_argument("--control", nargs="+", type=float, default=None, metavar="V",
-                    help="fixed control of every jump, inside the map's planning box: scm: theta2 [deg] in [15, "
-                         "45]; aslip, hopper: theta_TD [deg] in [90, 135] (hopper [90, 125]), l_c1 l_c2 [m] "
-                         "(default: planned by the apex controller)")
+    an.add_argument(
+        "--start",
+        nargs="+",
+        type=float,
+        default=None,
+        metavar="V",
+        help="start apex: scm: y [m]; aslip, terrain: x y xdot [m, m, m/s]; hopper: COM x y xdot",
+    )
+    an.add_argument(
+        "--control",
+        nargs="+",
+        type=float,
+        default=None,
+        metavar="V",
+        help="fixed control of every jump, inside the map's planning box: scm: theta2 [deg] in [15, "
+        "45]; aslip, hopper: theta_TD [deg] in [90, 135] (hopper [90, 125]), l_c1 l_c2 [m] "
+        "(default: planned by the apex controller)",
+    )
     an.add_argument("--jumps", type=int, default=None, help="jumps (strides) to run, 1-50 (default 1 for scm, else 3)")
     an.add_argument("--fps", type=int, default=12, help="frames per second (default 12)")
-    an.add_argument("--dpi", type=int, default=None,
-                    help="resolution of the 4 x 3 inch frames (default 80: 320 x 240 px)")
+    an.add_argument(
+        "--dpi", type=int, default=None, help="resolution of the 4 x 3 inch frames (default 80: 320 x 240 px)"
+    )
     an.add_argument("--frames-per-jump", type=int, default=36, help="frames per jump (default 36)")
     an.add_argument("--seed", type=int, default=None, help="seed of the rough terrain (terrain only; default 0)")
 
@@ -75,10 +102,20 @@ def _animate_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def _animate(args: argparse.Namespace) -> int:
     from .animate import DEFAULT_DPI, animate
     from .errors import ParameterError
-    try:                                     # degrees on the command line, and in the messages
-        r = animate(args.model, args.out, start=args.start, control=args.control, jumps=args.jumps, fps=args.fps,
-                    dpi=DEFAULT_DPI if args.dpi is None else args.dpi, frames_per_jump=args.frames_per_jump,
-                    seed=args.seed, degrees=True)
+
+    try:  # degrees on the command line, and in the messages
+        r = animate(
+            args.model,
+            args.out,
+            start=args.start,
+            control=args.control,
+            jumps=args.jumps,
+            fps=args.fps,
+            dpi=DEFAULT_DPI if args.dpi is None else args.dpi,
+            frames_per_jump=args.frames_per_jump,
+            seed=args.seed,
+            degrees=True,
+        )
     except ParameterError as e:
         return _fail(str(e))
     stop = f"; stopped early: {r.stopped.name}" if r.stopped is not None else ""
@@ -114,6 +151,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.cmd == "animate":
         return _animate(args)
     from .studies import get_study, reproduce, run_study, studies
+
     if args.cmd == "study" and args.study_cmd == "list":
         for s in studies().values():
             print(f"{s.study_id:<22} {s.title}  [{s.source}]")
@@ -165,6 +203,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except ImportError as e:
         return _fail(f"sweep needs the sweep extra (pip install -e '.[sweep]'): {e}")
     from .sweep import SpecError, SweepError, load_spec, run
+
     if args.workers is not None and args.workers < 1:
         return _fail(f"--workers {args.workers}: needs at least 1")
     try:
@@ -172,16 +211,24 @@ def _sweep(args: argparse.Namespace) -> int:
     except SpecError as e:
         return _fail(str(e))
     try:
-        res = run(spec, args.out, scheduler=args.scheduler, workers=args.workers, serial=args.serial,
-                  in_process=args.in_process)
-    except SpecError as e:                   # a bad row found by the up-front check of every row
+        res = run(
+            spec,
+            args.out,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            serial=args.serial,
+            in_process=args.in_process,
+        )
+    except SpecError as e:  # a bad row found by the up-front check of every row
         return _fail(str(e))
     except SweepError as e:
         print(f"slipkit: {e}", file=sys.stderr)
         return 1
-    print(f"sweep {spec.map_id}: {res.n_rows} rows in {res.n_chunks} chunks ({len(res.computed)} computed, "
-          f"{res.skipped} already done) in {res.elapsed_s:.2f} s ({res.rows_per_s:,.0f} rows/s; start-up "
-          f"{res.startup_s:.2f} s) -> {res.out}")
+    print(
+        f"sweep {spec.map_id}: {res.n_rows} rows in {res.n_chunks} chunks ({len(res.computed)} computed, "
+        f"{res.skipped} already done) in {res.elapsed_s:.2f} s ({res.rows_per_s:,.0f} rows/s; start-up "
+        f"{res.startup_s:.2f} s) -> {res.out}"
+    )
     return 0
 
 

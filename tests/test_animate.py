@@ -1,4 +1,5 @@
 """slipkit animate: each model to a small GIF (quick settings), decodable, more than one frame; bad input named."""
+
 from __future__ import annotations
 
 import math
@@ -26,16 +27,18 @@ def test_each_model_animates_to_a_gif(model, tmp_path):
 
 def test_scene_follows_the_trajectory_api():
     from slipkit.scm import ScmExactMap, ScmParams
+
     sc = scene("scm", start=0.55, control=math.radians(30), frames_per_jump=10)
     st = ScmExactMap(ScmParams()).step(0.55, math.radians(30))
     assert sc.data["y"][0] == pytest.approx(0.55) and sc.data["y"][-1] == pytest.approx(st.apex, rel=1e-9)
-    assert sc.data["theta"].min() == pytest.approx(math.radians(30))      # the crank reaches θ2 in stance
+    assert sc.data["theta"].min() == pytest.approx(math.radians(30))  # the crank reaches θ2 in stance
     sc = scene("aslip", control=(math.radians(103), 0.02, -0.01), jumps=1, frames_per_jump=10)
     assert sc.data["phase"].tolist().count(1) > 0 and sc.data["force"].max() > 0
 
 
 def test_fixed_control_stops_at_the_first_failed_jump():
     from slipkit.status import StepStatus
+
     # a fixed control that keeps adding energy: the run ends on a failed jump, the jumps before it are shown
     sc = scene("aslip", start=(0.0, 1.4, 2.0), control=(math.radians(103), 0.05, 0.05), jumps=50, frames_per_jump=4)
     assert 1 <= sc.jumps < 50 and isinstance(sc.stopped, StepStatus) and sc.stopped is not StepStatus.OK
@@ -44,13 +47,21 @@ def test_fixed_control_stops_at_the_first_failed_jump():
         scene("aslip", start=(0.0, 1.4, 2.0), control=(math.radians(110), 0.02, -0.01), jumps=2)
 
 
-@pytest.mark.parametrize("kw, name", [
-    (dict(model="walker"), "model"), (dict(model="scm", jumps=0), "jumps"), (dict(model="scm", jumps=51), "jumps"),
-    (dict(model="aslip", start=(1.4, 2.0)), "start"), (dict(model="hopper", control=(1.7, 0.0)), "control"),
-    (dict(model="terrain", control=(1.8, 0.0, 0.0)), "control"), (dict(model="scm", fps=0), "fps"),
-    (dict(model="scm", dpi=5), "dpi"), (dict(model="scm", frames_per_jump=2), "frames_per_jump"),
-    (dict(model="scm", start=0.1), "start"),
-])
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        (dict(model="walker"), "model"),
+        (dict(model="scm", jumps=0), "jumps"),
+        (dict(model="scm", jumps=51), "jumps"),
+        (dict(model="aslip", start=(1.4, 2.0)), "start"),
+        (dict(model="hopper", control=(1.7, 0.0)), "control"),
+        (dict(model="terrain", control=(1.8, 0.0, 0.0)), "control"),
+        (dict(model="scm", fps=0), "fps"),
+        (dict(model="scm", dpi=5), "dpi"),
+        (dict(model="scm", frames_per_jump=2), "frames_per_jump"),
+        (dict(model="scm", start=0.1), "start"),
+    ],
+)
 def test_bad_input_names_the_parameter(kw, name, tmp_path):
     with pytest.raises(ParameterError, match=name):
         animate(out=tmp_path / "a.gif", **kw)
@@ -61,6 +72,7 @@ def test_bad_file_name(tmp_path, monkeypatch):
     with pytest.raises(ParameterError, match=r"out = .*\.png.*\.gif or \.mp4"):
         animate("scm", tmp_path / "a.png")
     import shutil
+
     monkeypatch.setattr(shutil, "which", lambda name: None)
     with pytest.raises(ParameterError, match="ffmpeg"):
         animate("scm", tmp_path / "a.mp4")
@@ -68,8 +80,25 @@ def test_bad_file_name(tmp_path, monkeypatch):
 
 def test_cli_animate(tmp_path, capsys):
     out = tmp_path / "s.gif"
-    assert main(["animate", "scm", "--out", str(out), "--control", "30", "--fps", "5", "--dpi", "25",
-                 "--frames-per-jump", "5"]) == 0
+    assert (
+        main(
+            [
+                "animate",
+                "scm",
+                "--out",
+                str(out),
+                "--control",
+                "30",
+                "--fps",
+                "5",
+                "--dpi",
+                "25",
+                "--frames-per-jump",
+                "5",
+            ]
+        )
+        == 0
+    )
     assert "5 frames, 1 jump(s)" in capsys.readouterr().out and out.exists()
     assert main(["animate", "walker", "--out", str(out)]) == 2
     assert "model = 'walker'" in capsys.readouterr().err
@@ -98,8 +127,11 @@ def test_cli_reports_degrees_and_checks_the_planning_box(tmp_path, capsys):
 
 
 def test_library_controls_are_radians_and_checked_against_the_box(tmp_path):
-    with pytest.raises(ParameterError, match=r"control\[0\] \(θ2\) = 1.5708 rad is outside \[0.261799, 0.785398\] "
-                                             r"rad \(\[15°, 45°\]\)"):
+    with pytest.raises(
+        ParameterError,
+        match=r"control\[0\] \(θ2\) = 1.5708 rad is outside \[0.261799, 0.785398\] "
+        r"rad \(\[15°, 45°\]\)",
+    ):
         animate("scm", tmp_path / "a.gif", control=math.radians(90))
     with pytest.raises(ParameterError, match=r"θ_TD\) = 0.5° is outside \[90°, 135°\]"):
         scene("aslip", control=(0.5, 0.0, 0.0), degrees=True)

@@ -1,4 +1,5 @@
 """Gymnasium environments (slipkit.envs): API conformance, determinism, rules, and vector == single rows."""
+
 import importlib
 import inspect
 import math
@@ -28,7 +29,7 @@ from slipkit.terrain import step as step_terrain
 ROOT = Path(__file__).resolve().parents[1]
 #: the one warning check_env gives for our physical-unit action boxes (documented: wrap with RescaleAction)
 NORMALISED_HINT = "symmetric and normalized space"
-HOLD = (math.radians(100.0), 0.0, 0.0)      # one jump from (1.4 m, 2 m/s) that succeeds
+HOLD = (math.radians(100.0), 0.0, 0.0)  # one jump from (1.4 m, 2 m/s) that succeeds
 PLANT = AslipExactMap(track_work=False)
 
 
@@ -58,7 +59,7 @@ def test_ids_are_registered_on_import_and_the_entry_point_registers_them():
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             fn()
-            fn()                                    # idempotent: no "Overriding environment" warning
+            fn()  # idempotent: no "Overriding environment" warning
         assert set(E.ENV_IDS) <= set(gym.envs.registry)
     finally:
         gym.envs.registry.update(saved)
@@ -151,15 +152,15 @@ def test_scm_reward_and_truncation_at_the_step_limit():
 def test_failed_strides_terminate_with_the_status_in_info():
     env = E.ActiveSlipEnv(max_steps=50)
     env.reset(seed=0, options={"start": (1.2, 1.0)})
-    u = (math.radians(135.0), 0.0, 0.0)                  # foot far ahead at low speed: the hopper falls back
+    u = (math.radians(135.0), 0.0, 0.0)  # foot far ahead at low speed: the hopper falls back
     assert PLANT.step((0.0, 1.2, 1.0), u).status is StepStatus.NEGATIVE_FORWARD_SPEED
     obs, r, te, tr, info = env.step(u)
     assert te and not tr and info["status"] == "NEGATIVE_FORWARD_SPEED"
     assert info["status_code"] == int(StepStatus.NEGATIVE_FORWARD_SPEED) and "cost" not in info
-    assert r == -E.FAIL_COST * 50                         # the failure and every stride the episode still had
-    assert np.array_equal(obs[:2], [1.2, 1.0])            # no next apex: the observation before the stride
+    assert r == -E.FAIL_COST * 50  # the failure and every stride the episode still had
+    assert np.array_equal(obs[:2], [1.2, 1.0])  # no next apex: the observation before the stride
     scm = E.SlipScmEnv()
-    scm.reset(seed=0, options={"start": 0.3})             # below the touchdown height 0.341 m
+    scm.reset(seed=0, options={"start": 0.3})  # below the touchdown height 0.341 m
     obs, r, te, tr, info = scm.step([math.radians(30.0)])
     assert te and info["status"] == "APEX_BELOW_TOUCHDOWN" and info["status_code"] == 1
 
@@ -179,7 +180,7 @@ def test_out_of_box_actions_are_clipped_or_rejected():
     rej.reset(seed=4)
     with pytest.raises(ParameterError, match=r"theta_td = 2\.61799 is outside \[1\.5708, 2\.35619\]"):
         rej.step(bad)
-    rej.step(np.clip(bad, lo, hi))                        # in-box actions pass
+    rej.step(np.clip(bad, lo, hi))  # in-box actions pass
     for mode in ("clip", "reject"):
         env = E.SlipScmEnv(action_mode=mode)
         env.reset(seed=0)
@@ -213,8 +214,9 @@ def test_bad_arguments_name_themselves():
         with pytest.raises(ParameterError, match="terrain_bound"):
             E.ActiveSlipTerrainEnv(terrain_bound=bad)
     # NumPy scalars are numbers like any other
-    env = E.ActiveSlipTerrainEnv(terrain_length=np.int64(50), terrain_bound=np.float32(0.5),
-                                 offsets=np.array([0, 1], dtype=np.int32))
+    env = E.ActiveSlipTerrainEnv(
+        terrain_length=np.int64(50), terrain_bound=np.float32(0.5), offsets=np.array([0, 1], dtype=np.int32)
+    )
     assert env.terrain_length == 50.0 and env.terrain_bound == 0.5 and env.offsets.tolist() == [0.0, 1.0]
 
 
@@ -255,12 +257,12 @@ def test_render_draws_the_stride(env_id):
     after = env.render()
     for img in (before, after):
         assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
-        assert img.std() > 1.0                          # something is drawn
+        assert img.std() > 1.0  # something is drawn
     assert not np.array_equal(before, after)
-    env.step([math.radians(60.0)] if scm else (math.radians(135.0), 0.0, 0.0))   # clipped / failing
+    env.step([math.radians(60.0)] if scm else (math.radians(135.0), 0.0, 0.0))  # clipped / failing
     assert env.render().shape == after.shape
     with pytest.warns(UserWarning, match="render_mode=None"):
-        assert E.SlipScmEnv().render() is None          # render_mode None: nothing drawn
+        assert E.SlipScmEnv().render() is None  # render_mode None: nothing drawn
 
 
 # -- vector env --------------------------------------------------------------------------------------------------------
@@ -284,7 +286,7 @@ def test_vector_env_equals_single_envs_row_by_row_with_autoreset():
     r1 = None
     for k in range(8):
         A = _actions(rng, n, lo, hi)
-        A[: n // 2] = hold(r1[0][: n // 2] if k else o1[: n // 2])   # half the rows hold: episodes also truncate
+        A[: n // 2] = hold(r1[0][: n // 2] if k else o1[: n // 2])  # half the rows hold: episodes also truncate
         r1, r2 = vec.step(A), ref.step(A)
         assert data_equivalence(r1, r2, exact=True), f"step {k}"
         seen.update(s for s in r1[4].get("status", []) if s is not None)
@@ -306,8 +308,9 @@ def test_vector_env_via_make_vec_and_its_errors():
     with pytest.raises(ParameterError, match=r"\(3, 3\)"):
         vec.step(np.zeros((2, 3)))
     with pytest.raises(ParameterError, match="render_mode = 'rgb_array': ActiveSlipVectorEnv does not render"):
-        gym.make_vec("slipkit/ActiveSlip-v0", num_envs=2, vectorization_mode="vector_entry_point",
-                     render_mode="rgb_array")
+        gym.make_vec(
+            "slipkit/ActiveSlip-v0", num_envs=2, vectorization_mode="vector_entry_point", render_mode="rgb_array"
+        )
     assert E.ActiveSlipVectorEnv(2, render_mode=None).num_envs == 2
     rej = E.ActiveSlipVectorEnv(2, action_mode="reject")
     rej.reset(seed=0)
@@ -332,8 +335,9 @@ def _public():
 def test_every_public_parameter_is_documented(qual, func, doc):
     sig = inspect.signature(func)
     for n in (p for p in sig.parameters if p not in ("self", "cls")):
-        assert doc and (re.search(rf"(^|\n)\s*{n}\b[^\n]*:", doc) or
-                        re.search(rf"(^|\n)\s*[\w, ]*\b{n}\b[\w, ]*:", doc)), f"{qual}: {n!r} undocumented"
+        assert doc and (
+            re.search(rf"(^|\n)\s*{n}\b[^\n]*:", doc) or re.search(rf"(^|\n)\s*[\w, ]*\b{n}\b[\w, ]*:", doc)
+        ), f"{qual}: {n!r} undocumented"
 
 
 def test_readme_example_runs_and_the_controller_beats_the_random_policy(capsys):
@@ -344,5 +348,5 @@ def test_readme_example_runs_and_the_controller_beats_the_random_policy(capsys):
     out = capsys.readouterr().out
     rand, apex = ns["random_result"], ns["apex_result"]
     assert "random:" in out and "apex controller:" in out
-    assert apex[1] == 20 and apex[2] == "OK"               # the controller hops the whole episode
+    assert apex[1] == 20 and apex[2] == "OK"  # the controller hops the whole episode
     assert apex[0] > -100.0 and apex[0] > rand[0] + 1000.0

@@ -1,5 +1,6 @@
 """report.html: self-contained, the same content as report.md, a summary with computed verdicts; checked in a
 real headless browser where one is installed."""
+
 from __future__ import annotations
 
 import base64
@@ -57,18 +58,21 @@ class _Page(HTMLParser):
 def report(tmp_path_factory):
     import contextlib
     import io
+
     out = tmp_path_factory.mktemp("report")
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
         assert main(["reproduce", "--out", str(out), "--quick", "--only", *STUDIES]) == 0
     # the command names both files it wrote
-    assert f"report: {out / 'report.md'}" in printed.getvalue() and f"report: {out / 'report.html'}" in \
-        printed.getvalue(), printed.getvalue()
+    assert (
+        f"report: {out / 'report.md'}" in printed.getvalue() and f"report: {out / 'report.html'}" in printed.getvalue()
+    ), printed.getvalue()
     return out
 
 
 def test_html_is_self_contained_and_decodes(report):
     from PIL import Image
+
     text = (report / "report.html").read_text(encoding="utf-8")
     page = _Page()
     page.feed(text)
@@ -91,7 +95,7 @@ def test_summary_lists_every_comparison_with_the_verdict_of_result_json(report):
     summary = text.split('<div id="summary-table">')[1].split("</div>")[0]
     page = _Page()
     page.feed(summary)
-    rows = [page.cells[i:i + 6] for i in range(0, len(page.cells), 6)]
+    rows = [page.cells[i : i + 6] for i in range(0, len(page.cells), 6)]
     want = []
     for s in STUDIES:
         for c in json.loads((report / s / "result.json").read_text())["comparisons"]:
@@ -107,8 +111,10 @@ def test_summary_lists_every_comparison_with_the_verdict_of_result_json(report):
 
 def test_verdicts_are_computed_and_a_difference_needs_a_reason():
     res = StudyResult("t")
-    assert res.check("q", "1.0", "1.05", holds=abs(1.05 - 1.0) <= 0.1, criterion="within 10 %").verdict \
+    assert (
+        res.check("q", "1.0", "1.05", holds=abs(1.05 - 1.0) <= 0.1, criterion="within 10 %").verdict
         is Verdict.REPRODUCED
+    )
     c = res.check("q", "1.0", "1.5", holds=abs(1.5 - 1.0) <= 0.1, criterion="within 10 %", why_not="too big")
     assert c.verdict is Verdict.DIFFERS and c.note == "too big"
     with pytest.raises(ValueError, match="reason"):
@@ -127,11 +133,12 @@ def test_html_escapes_the_text(tmp_path):
     from slipkit.studies.base import Study
     from slipkit.studies.html import render_html
     from slipkit.studies.report import Report, ReportEntry
+
     res = StudyResult("x")
     res.ours_only("<script>alert(1)</script>", "a & b")
     st = Study("x", "t <b>", "s", lambda q: res, lambda r: None)
     rep = Report("T", "quick", [ReportEntry(st, res, Path("x"))])
-    with pytest.raises(FileNotFoundError):          # the figure is embedded, so it must exist
+    with pytest.raises(FileNotFoundError):  # the figure is embedded, so it must exist
         render_html(rep, tmp_path)
     (tmp_path / "x").mkdir()
     Image.new("RGB", (4, 4)).save(tmp_path / "x" / "figure.png")
@@ -166,11 +173,23 @@ window.addEventListener('load', () => {
 def test_report_opens_in_a_headless_browser(report, tmp_path):
     # a copy with a tiny check script, alone in its folder: nothing next to it can be loaded
     page = tmp_path / "page.html"
-    page.write_text((report / "report.html").read_text(encoding="utf-8").replace("</body>", _CHECK_JS + "</body>"),
-                    encoding="utf-8")
-    cmd = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-           "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={tmp_path / 'prof'}",
-           "--virtual-time-budget=5000", "--dump-dom", page.as_uri()]
+    page.write_text(
+        (report / "report.html").read_text(encoding="utf-8").replace("</body>", _CHECK_JS + "</body>"), encoding="utf-8"
+    )
+    cmd = [
+        _chromium(),
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        f"--user-data-dir={tmp_path / 'prof'}",
+        "--virtual-time-budget=5000",
+        "--dump-dom",
+        page.as_uri(),
+    ]
     dom = subprocess.run(cmd, capture_output=True, text=True, timeout=120).stdout
     m = re.search(r'<pre id="slipkit-check">(.*?)</pre>', dom)
     assert m, "the check script did not run: " + dom[:200]
@@ -178,11 +197,13 @@ def test_report_opens_in_a_headless_browser(report, tmp_path):
     n_rows = sum(len(json.loads((report / s / "result.json").read_text())["comparisons"]) for s in STUDIES)
     assert got == dict(images=len(STUDIES) + 1, broken=0, summary_rows=n_rows)
     shot = tmp_path / "shot.png"
-    subprocess.run(cmd[:-2] + ["--window-size=1200,1600", f"--screenshot={shot}", page.as_uri()],
-                   capture_output=True, timeout=120)
+    subprocess.run(
+        cmd[:-2] + ["--window-size=1200,1600", f"--screenshot={shot}", page.as_uri()], capture_output=True, timeout=120
+    )
     from PIL import Image
+
     with Image.open(shot) as im:
-        assert im.size == (1200, 1600) and im.convert("L").getextrema()[0] < 128   # not a blank page
+        assert im.size == (1200, 1600) and im.convert("L").getextrema()[0] < 128  # not a blank page
 
 
 class _Tty(io.StringIO):
@@ -192,6 +213,7 @@ class _Tty(io.StringIO):
 
 def test_progress_shows_on_a_terminal_only(tmp_path):
     from slipkit.studies import reproduce
+
     quiet, tty = io.StringIO(), _Tty()
     reproduce(tmp_path / "a", quick=True, only=["scm-stride"], stream=quiet, animations=False)
     reproduce(tmp_path / "b", quick=True, only=["scm-stride"], stream=tty, animations=False)

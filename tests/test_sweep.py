@@ -1,4 +1,5 @@
 """Sweeps on Dask: spec errors, a real LocalCluster, a run killed with SIGKILL and resumed, bit for bit as serial."""
+
 from __future__ import annotations
 
 import json
@@ -64,41 +65,62 @@ def serial(tmp_path_factory):
 
 
 # ---------------------------------------------------------------- the spec
-@pytest.mark.parametrize("text, key", [
-    ('map = "aslip-exact"\nfoo = 1', "foo"),
-    ('map = "nope"', "map"),
-    ('chunk_rows = 10', "map"),
-    ('map = "aslip-exact"\nchunk_rows = "big"', "chunk_rows"),
-    ('map = "aslip-exact"\nchunk_rows = 0', "chunk_rows"),
-    ('map = "aslip-exact"\n[params]\nspring = 3.0', "params.spring"),
-    ('map = "aslip-exact"\n[params]\nM = -1.0\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8', "params.M"),
-    ('map = "aslip-exact"\n[options]\nactuation = "pfl"\n[params]\nM = "heavy"\n[state]\ny=1.2\ndx=1.0\n'
-     '[control]\ntheta_td=1.8', "params.M"),
-    ('map = "aslip-exact"\n[options]\ntrack_work = true\nactuation = 3\n[state]\ny=1.2\ndx=1.0\n'
-     '[control]\ntheta_td=1.8', "options.actuation"),
-    ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
-     'M = { values = [-3.0, 80.0] }', "axes.params.M"),
-    ('map = "aslip-exact"\n[options]\nwarp = true', "options.warp"),
-    ('map = "aslip-exact"\n[state]\nz = 1.0', "state.z"),
-    ('map = "aslip-exact"\n[state]\ny = "high"', "state.y"),
-    ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0', "control.theta_td"),
-    ('map = "aslip-exact"\n[axes.state]\ny = { linspace = [1.0, 2.0] }', "axes.state.y.linspace"),
-    ('map = "aslip-exact"\n[axes.state]\ny = { linspace = [1.0, 2.0, 3], step = 1 }', "axes.state.y.step"),
-    ('map = "aslip-exact"\n[axes.state]\ny = [1.0, 2.0]', "axes.state.y"),
-    ('map = "aslip-exact"\n[axes.wind]\ny = { values = [1.0] }', "axes.wind"),
-    ('map = "aslip-exact"\n[axes.params]\nkk = { values = [1.0] }', "axes.params.kk"),
-    ('map = "aslip-exact"\n[axes.state]\ny = { uniform = [2.0, 1.0] }', "axes.state.y.uniform"),
-    ('map = "aslip-exact"\n[state]\ny = 1.2\n[axes.state]\ny = { values = [1.0] }', "axes.state.y"),
-    ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[axes.control]\ntheta_td = { uniform = [1.6, 2.0] }', "samples"),
-    ('map = "aslip-exact"\nsamples = 5\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8', "samples"),
-    ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[axes.control]\ntheta_td = { linspace = [90, 200, 3] }',
-     "axes.control.theta_td"),
-    (('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
-      'M = { values = [80.0, -3.0] }'), "axes.params.M"),
-    ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[options]\nactuation = "magic"',
-     "options.actuation"),
-    ('map = = 1', "(toml)"),
-])
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ('map = "aslip-exact"\nfoo = 1', "foo"),
+        ('map = "nope"', "map"),
+        ("chunk_rows = 10", "map"),
+        ('map = "aslip-exact"\nchunk_rows = "big"', "chunk_rows"),
+        ('map = "aslip-exact"\nchunk_rows = 0', "chunk_rows"),
+        ('map = "aslip-exact"\n[params]\nspring = 3.0', "params.spring"),
+        ('map = "aslip-exact"\n[params]\nM = -1.0\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8', "params.M"),
+        (
+            'map = "aslip-exact"\n[options]\nactuation = "pfl"\n[params]\nM = "heavy"\n[state]\ny=1.2\ndx=1.0\n'
+            "[control]\ntheta_td=1.8",
+            "params.M",
+        ),
+        (
+            'map = "aslip-exact"\n[options]\ntrack_work = true\nactuation = 3\n[state]\ny=1.2\ndx=1.0\n'
+            "[control]\ntheta_td=1.8",
+            "options.actuation",
+        ),
+        (
+            'map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
+            "M = { values = [-3.0, 80.0] }",
+            "axes.params.M",
+        ),
+        ('map = "aslip-exact"\n[options]\nwarp = true', "options.warp"),
+        ('map = "aslip-exact"\n[state]\nz = 1.0', "state.z"),
+        ('map = "aslip-exact"\n[state]\ny = "high"', "state.y"),
+        ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0', "control.theta_td"),
+        ('map = "aslip-exact"\n[axes.state]\ny = { linspace = [1.0, 2.0] }', "axes.state.y.linspace"),
+        ('map = "aslip-exact"\n[axes.state]\ny = { linspace = [1.0, 2.0, 3], step = 1 }', "axes.state.y.step"),
+        ('map = "aslip-exact"\n[axes.state]\ny = [1.0, 2.0]', "axes.state.y"),
+        ('map = "aslip-exact"\n[axes.wind]\ny = { values = [1.0] }', "axes.wind"),
+        ('map = "aslip-exact"\n[axes.params]\nkk = { values = [1.0] }', "axes.params.kk"),
+        ('map = "aslip-exact"\n[axes.state]\ny = { uniform = [2.0, 1.0] }', "axes.state.y.uniform"),
+        ('map = "aslip-exact"\n[state]\ny = 1.2\n[axes.state]\ny = { values = [1.0] }', "axes.state.y"),
+        ('map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[axes.control]\ntheta_td = { uniform = [1.6, 2.0] }', "samples"),
+        ('map = "aslip-exact"\nsamples = 5\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8', "samples"),
+        (
+            'map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[axes.control]\ntheta_td = { linspace = [90, 200, 3] }',
+            "axes.control.theta_td",
+        ),
+        (
+            (
+                'map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[axes.params]\n'
+                "M = { values = [80.0, -3.0] }"
+            ),
+            "axes.params.M",
+        ),
+        (
+            'map = "aslip-exact"\n[state]\ny=1.2\ndx=1.0\n[control]\ntheta_td=1.8\n[options]\nactuation = "magic"',
+            "options.actuation",
+        ),
+        ("map = = 1", "(toml)"),
+    ],
+)
 def test_malformed_spec_names_the_key(text, key):
     with pytest.raises(SpecError) as e:
         parse_spec(text)
@@ -106,25 +128,40 @@ def test_malformed_spec_names_the_key(text, key):
     assert key in str(e.value)
 
 
-@pytest.mark.parametrize("text, key, row", [
-    # the 212th draw of N(1.9, 0.6) is 3.29 rad > pi: found before chunk 0 runs, with its global row
-    ('map = "aslip-exact"\nsamples = 20000\nchunk_rows = 4096\n[state]\ny = 1.3\ndx = 1.5\n'
-     '[axes.control]\ntheta_td = { normal = [1.9, 0.6] }', "axes.control.theta_td", 211),
-    # the same draws behind a grid axis: row = grid index * samples + sample
-    ('map = "aslip-exact"\nsamples = 300\nchunk_rows = 100\n[state]\ndx = 1.5\n[axes.state]\n'
-     'y = { values = [1.2, 1.3] }\n[axes.control]\ntheta_td = { normal = [1.9, 0.6] }', "axes.control.theta_td", 211),
-    # a model parameter drawn negative in sample 3 (chunk 1): refused before chunk 0 is written
-    ('map = "aslip-exact"\nchunk_rows = 3\nsamples = 5\nseed = 1\n[axes.state]\ny = { values = [1.2, 1.3] }\n'
-     'dx = { values = [1.0] }\n[axes.control]\ntheta_td = { values = [1.9] }\n[axes.params]\n'
-     'k = { normal = [16000.0, 50000.0] }', "axes.params.k", 3),
-])
+@pytest.mark.parametrize(
+    "text, key, row",
+    [
+        # the 212th draw of N(1.9, 0.6) is 3.29 rad > pi: found before chunk 0 runs, with its global row
+        (
+            'map = "aslip-exact"\nsamples = 20000\nchunk_rows = 4096\n[state]\ny = 1.3\ndx = 1.5\n'
+            "[axes.control]\ntheta_td = { normal = [1.9, 0.6] }",
+            "axes.control.theta_td",
+            211,
+        ),
+        # the same draws behind a grid axis: row = grid index * samples + sample
+        (
+            'map = "aslip-exact"\nsamples = 300\nchunk_rows = 100\n[state]\ndx = 1.5\n[axes.state]\n'
+            "y = { values = [1.2, 1.3] }\n[axes.control]\ntheta_td = { normal = [1.9, 0.6] }",
+            "axes.control.theta_td",
+            211,
+        ),
+        # a model parameter drawn negative in sample 3 (chunk 1): refused before chunk 0 is written
+        (
+            'map = "aslip-exact"\nchunk_rows = 3\nsamples = 5\nseed = 1\n[axes.state]\ny = { values = [1.2, 1.3] }\n'
+            "dx = { values = [1.0] }\n[axes.control]\ntheta_td = { values = [1.9] }\n[axes.params]\n"
+            "k = { normal = [16000.0, 50000.0] }",
+            "axes.params.k",
+            3,
+        ),
+    ],
+)
 def test_every_row_is_checked_before_any_chunk(tmp_path, text, key, row):
-    sp = parse_spec(text)                     # the extremes pass: only a full pass over the rows finds it
+    sp = parse_spec(text)  # the extremes pass: only a full pass over the rows finds it
     with pytest.raises(SpecError) as e:
         sweep.run(sp, tmp_path / "o", serial=True)
     assert e.value.key == key and f"row {row}" in str(e.value), str(e.value)
     assert not (tmp_path / "o").exists() or not list((tmp_path / "o").glob("chunk-*")), "a chunk was written"
-    cols = sp.rows(row, row + 1)              # the row named is bad, every row before it is good
+    cols = sp.rows(row, row + 1)  # the row named is bad, every row before it is good
     if key == "axes.params.k":
         with pytest.raises(ParameterError):
             sp.make_map({"k": float(cols[key[5:]][0])})
@@ -149,9 +186,11 @@ def test_cli_malformed_spec_exit_2(tmp_path, capsys):
 
 
 def test_rows_do_not_depend_on_the_chunking():
-    base = 'map = "aslip-exact"\nsamples = 300\nseed = 4\n[state]\ndx = 1.5\n[control]\nlc1 = 0.0\n[axes.state]\n' \
-           'y = { values = [1.2, 1.4] }\n[axes.control]\ntheta_td = { uniform = [95, 120], deg = true }\n' \
-           'lc2 = { choice = [-0.01, 0.0, 0.02] }\n[axes.params]\nk = { normal = [15000.0, 500.0] }\n'
+    base = (
+        'map = "aslip-exact"\nsamples = 300\nseed = 4\n[state]\ndx = 1.5\n[control]\nlc1 = 0.0\n[axes.state]\n'
+        "y = { values = [1.2, 1.4] }\n[axes.control]\ntheta_td = { uniform = [95, 120], deg = true }\n"
+        "lc2 = { choice = [-0.01, 0.0, 0.02] }\n[axes.params]\nk = { normal = [15000.0, 500.0] }\n"
+    )
     a = parse_spec(base + "")
     b = parse_spec(base.replace("seed = 4", "seed = 4\nchunk_rows = 7"))
     assert a.n_rows == b.n_rows == 600 and len(b.chunks) > len(a.chunks)
@@ -169,10 +208,12 @@ def test_rows_do_not_depend_on_the_chunking():
 
 # ---------------------------------------------------------------- the rows are the map's
 def test_rows_equal_the_maps_own_results(tmp_path):
-    text = 'map = "aslip-exact"\nchunk_rows = 7\nsamples = 3\n[params]\nM = 70.0\n[control]\nlc2 = 0.0\n' \
-           '[axes.state]\ny = { values = [1.1, 1.5] }\ndx = { values = [1.0, 2.0] }\n' \
-           '[axes.control]\ntheta_td = { values = [1.7, 1.9] }\nlc1 = { uniform = [-0.02, 0.02] }\n' \
-           '[axes.params]\nk = { values = [12000.0, 16000.0] }\n'
+    text = (
+        'map = "aslip-exact"\nchunk_rows = 7\nsamples = 3\n[params]\nM = 70.0\n[control]\nlc2 = 0.0\n'
+        "[axes.state]\ny = { values = [1.1, 1.5] }\ndx = { values = [1.0, 2.0] }\n"
+        "[axes.control]\ntheta_td = { values = [1.7, 1.9] }\nlc1 = { uniform = [-0.02, 0.02] }\n"
+        "[axes.params]\nk = { values = [12000.0, 16000.0] }\n"
+    )
     sp = parse_spec(text)
     sweep.run(sp, tmp_path, serial=True)
     t = sweep.load(tmp_path)
@@ -180,8 +221,10 @@ def test_rows_equal_the_maps_own_results(tmp_path):
     d = t.to_pydict()
     for r in range(t.num_rows):
         m = AslipExactMap(AslipParams(M=70.0, k=d["params.k"][r]))
-        s = m.step((d["state.x"][r], d["state.y"][r], d["state.dx"][r]),
-                   (d["control.theta_td"][r], d["control.lc1"][r], d["control.lc2"][r]))
+        s = m.step(
+            (d["state.x"][r], d["state.y"][r], d["state.dx"][r]),
+            (d["control.theta_td"][r], d["control.lc1"][r], d["control.lc2"][r]),
+        )
         assert d["status"][r] == int(s.status)
         assert d["apex.y"][r] == (s.apex.y if s.ok else None)
         assert d["work_abs"][r] == s.work_abs
@@ -190,15 +233,18 @@ def test_rows_equal_the_maps_own_results(tmp_path):
 
 
 def test_random_parameter_axes_and_scm(tmp_path):
-    text = ('map = "scm-exact"\nsamples = 40\nchunk_rows = 16\n[axes.state]\ny = { linspace = [0.45, 0.7, 3] }\n'
-            '[axes.control]\ntheta2 = { uniform = [15, 45], deg = true }\n'
-            '[axes.params]\nk = { uniform = [2000, 3000] }\n')
+    text = (
+        'map = "scm-exact"\nsamples = 40\nchunk_rows = 16\n[axes.state]\ny = { linspace = [0.45, 0.7, 3] }\n'
+        "[axes.control]\ntheta2 = { uniform = [15, 45], deg = true }\n"
+        "[axes.params]\nk = { uniform = [2000, 3000] }\n"
+    )
     sp = parse_spec(text)
     sweep.run(sp, tmp_path / "a", serial=True)
     sweep.run(sp, tmp_path / "b", in_process=True, workers=2)
     a, b = sweep.load(tmp_path / "a"), sweep.load(tmp_path / "b")
     assert bits(a) == bits(b) and a.num_rows == 120
     from slipkit.scm import ScmParams
+
     for r in (0, 57, 119):
         row = a.slice(r, 1).to_pylist()[0]
         s = ScmExactMap(ScmParams(k=row["params.k"])).step(row["state.y"], row["control.theta2"])
@@ -217,7 +263,7 @@ def test_dask_partial_resume_bit_for_bit(tmp_path, serial):
     before = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in out.glob("chunk-*.parquet")}
     r2 = sweep.run(sp, out, in_process=True, workers=2)
     assert r2.complete and r2.skipped == 5 and sorted(r2.computed) == list(range(5, 40))
-    for name, st in before.items():          # the finished chunks were not written again
+    for name, st in before.items():  # the finished chunks were not written again
         p = out / name
         assert (p.stat().st_ino, p.stat().st_mtime_ns) == st
     m = json.loads((out / MANIFEST).read_text())
@@ -226,7 +272,7 @@ def test_dask_partial_resume_bit_for_bit(tmp_path, serial):
     full = sweep.load(out, verify=True)
     assert full.num_rows == sp.n_rows == 4000
     assert bits(full) == bits(ref)
-    for i in range(40):                       # the chunk files themselves are byte-identical
+    for i in range(40):  # the chunk files themselves are byte-identical
         assert (out / f"chunk-{i:06d}.parquet").read_bytes() == (ref_dir / f"chunk-{i:06d}.parquet").read_bytes()
     # a third run computes nothing
     r3 = sweep.run(sp, out, serial=True)
@@ -254,7 +300,7 @@ def test_orphan_chunk_file_is_adopted_not_recomputed(tmp_path, serial):
     m = json.loads((tmp_path / MANIFEST).read_text())
     del m["done"]["1"]
     (tmp_path / MANIFEST).write_text(json.dumps(m))
-    (tmp_path / ".chunk-000002.parquet.tmp-999").write_bytes(b"half a file")   # an interrupted write
+    (tmp_path / ".chunk-000002.parquet.tmp-999").write_bytes(b"half a file")  # an interrupted write
     r = sweep.run(sp, tmp_path, serial=True)
     assert r.skipped == 2 and 1 not in r.computed and not list(tmp_path.glob(".*tmp*"))
     assert bits(sweep.load(tmp_path)) == bits(ref)
@@ -268,7 +314,7 @@ def test_other_spec_into_the_same_folder_is_refused(tmp_path):
 
 
 def test_unreachable_scheduler_fails_fast_naming_it(tmp_path):
-    with socket.socket() as s:                # a port nobody listens on
+    with socket.socket() as s:  # a port nobody listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     addr = f"tcp://127.0.0.1:{port}"
@@ -284,6 +330,7 @@ class _FakeServer:
 
     def __init__(self, reply: bytes | None) -> None:
         import threading
+
         self.sock = socket.socket()
         self.sock.bind(("127.0.0.1", 0))
         self.sock.listen()
@@ -310,10 +357,13 @@ class _FakeServer:
         self.sock.close()
 
 
-@pytest.mark.parametrize("reply, why", [
-    (None, "accepted the connection but gave no Dask handshake"),
-    (b"HTTP/1.0 400 Bad request\r\nContent-Type: text/html\r\n\r\n<html>nope</html>" * 4, "Dask"),
-])
+@pytest.mark.parametrize(
+    "reply, why",
+    [
+        (None, "accepted the connection but gave no Dask handshake"),
+        (b"HTTP/1.0 400 Bad request\r\nContent-Type: text/html\r\n\r\n<html>nope</html>" * 4, "Dask"),
+    ],
+)
 def test_a_port_that_is_not_a_dask_scheduler_fails_fast(tmp_path, reply, why):
     with _FakeServer(reply) as srv:
         t0 = time.perf_counter()
@@ -326,15 +376,17 @@ def test_a_port_that_is_not_a_dask_scheduler_fails_fast(tmp_path, reply, why):
 @pytest.mark.parametrize("addr", ["foo://bar", "tcp://:::", "not an address"])
 def test_malformed_scheduler_address_no_hang_no_traceback(tmp_path, addr):
     """One line naming the address, no traceback, and no half-made Client timing out at exit."""
-    code = ("import sys, time; from slipkit import sweep; from slipkit.sweep import SweepError, parse_spec\n"
-            f"spec = parse_spec({SPEC!r})\n"
-            "t0 = time.perf_counter()\n"
-            "try:\n"
-            f"    sweep.run(spec, {str(tmp_path / 'o')!r}, scheduler={addr!r}, connect_timeout=1.0)\n"
-            "except SweepError as e:\n"
-            "    print('ERR', e, flush=True)\n"
-            "print('T', time.perf_counter() - t0, flush=True)\n"
-            "sys.stderr.flush()\n")
+    code = (
+        "import sys, time; from slipkit import sweep; from slipkit.sweep import SweepError, parse_spec\n"
+        f"spec = parse_spec({SPEC!r})\n"
+        "t0 = time.perf_counter()\n"
+        "try:\n"
+        f"    sweep.run(spec, {str(tmp_path / 'o')!r}, scheduler={addr!r}, connect_timeout=1.0)\n"
+        "except SweepError as e:\n"
+        "    print('ERR', e, flush=True)\n"
+        "print('T', time.perf_counter() - t0, flush=True)\n"
+        "sys.stderr.flush()\n"
+    )
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
@@ -348,11 +400,12 @@ def test_local_cluster_leaves_port_8787_alone(tmp_path):
     import warnings
 
     from slipkit.sweep.runner import _connect
+
     busy = socket.socket()
     try:
         busy.bind(("127.0.0.1", 8787))
         busy.listen()
-    except OSError:                           # already busy: all the better for the check
+    except OSError:  # already busy: all the better for the check
         pass
     try:
         with warnings.catch_warnings(record=True) as w:
@@ -371,6 +424,7 @@ def test_local_cluster_leaves_port_8787_alone(tmp_path):
 
 def test_existing_scheduler(tmp_path, serial):
     from distributed import LocalCluster
+
     _, ref = serial
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cl:
         sweep.run(parse_spec(SPEC), tmp_path, scheduler=cl.scheduler_address)
@@ -380,8 +434,12 @@ def test_existing_scheduler(tmp_path, serial):
 # ---------------------------------------------------------------- kill -9 of the client
 def _cli(spec: Path, out: Path, *extra: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    return subprocess.Popen([sys.executable, "-m", "slipkit", "sweep", str(spec), "--out", str(out), *extra],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    return subprocess.Popen(
+        [sys.executable, "-m", "slipkit", "sweep", str(spec), "--out", str(out), *extra],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
 
 
 def _wait_chunks(proc: subprocess.Popen, out: Path, n: int, timeout: float = 120) -> None:
@@ -426,8 +484,10 @@ def _is_dask_worker(p) -> bool:
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not os.environ.get("SLIPKIT_TEST_WORKER_KILL"), reason="~30 s (worker processes start and load "
-                    "the kernels); set SLIPKIT_TEST_WORKER_KILL=1 to run it")
+@pytest.mark.skipif(
+    not os.environ.get("SLIPKIT_TEST_WORKER_KILL"),
+    reason="~30 s (worker processes start and load the kernels); set SLIPKIT_TEST_WORKER_KILL=1 to run it",
+)
 def test_sigkill_of_a_worker_process_and_of_the_client(tmp_path, serial):
     """Real worker processes: kill -9 one worker mid-run (Dask reruns its task), then kill -9 the client."""
     psutil = pytest.importorskip("psutil")
@@ -453,7 +513,7 @@ def test_sigkill_of_a_worker_process_and_of_the_client(tmp_path, serial):
         psutil.wait_procs(kids, timeout=30)
     finally:
         proc.kill()
-        for k in kids:                       # only the processes this test started, by pid
+        for k in kids:  # only the processes this test started, by pid
             if k.is_running():
                 k.kill()
     n = len(list(out.glob("chunk-*.parquet")))
@@ -467,10 +527,11 @@ def test_sigkill_of_a_worker_process_and_of_the_client(tmp_path, serial):
 def test_readme_sweep_block_is_the_example_file():
     """The spec shown in the README is examples/sweep-aslip.toml, character for character, and it parses."""
     import re
+
     text = (ROOT / "README.md").read_text()
     block = re.search(r"<!-- sweep-example: examples/sweep-aslip.toml -->\s*```toml\n(.*?)```", text, re.DOTALL)
     assert block, "README: the sweep example block is missing"
     example = (ROOT / "examples" / "sweep-aslip.toml").read_text()
     assert block.group(1) == example.rstrip("\n") + "\n"
     sp = parse_spec(block.group(1))
-    assert sp.n_rows == 106_641 and sp.n_rows >= 10 ** 5
+    assert sp.n_rows == 106_641 and sp.n_rows >= 10**5

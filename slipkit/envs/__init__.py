@@ -32,12 +32,13 @@ target every ``target_every`` strides; out-of-box actions clipped (default) or r
 (``action_mode="reject"``, :class:`~slipkit.errors.ParameterError`); ``render_mode="rgb_array"``
 draws the last stride with matplotlib's Agg canvas from the maps' trajectory API.
 """
+
 from __future__ import annotations
 
 try:
     import gymnasium as _gym
-except ImportError as e:                                   # pragma: no cover - exercised without the extra
-    raise ImportError("slipkit.envs needs Gymnasium: pip install -e \".[rl]\" (or pip install gymnasium)") from e
+except ImportError as e:  # pragma: no cover - exercised without the extra
+    raise ImportError('slipkit.envs needs Gymnasium: pip install -e ".[rl]" (or pip install gymnasium)') from e
 
 from ._common import ACTION_MODES, FAIL_COST, OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE
 from .aslip import ActiveSlipEnv, ActiveSlipTerrainEnv
@@ -45,8 +46,19 @@ from .base import StrideEnv
 from .scm import SlipScmEnv
 from .vector import ActiveSlipVectorEnv
 
-__all__ = ["SlipScmEnv", "ActiveSlipEnv", "ActiveSlipTerrainEnv", "ActiveSlipVectorEnv", "StrideEnv",
-           "register_envs", "ENV_IDS", "ACTION_MODES", "FAIL_COST", "OUT_OF_BOUNDS", "OUT_OF_BOUNDS_CODE"]
+__all__ = [
+    "SlipScmEnv",
+    "ActiveSlipEnv",
+    "ActiveSlipTerrainEnv",
+    "ActiveSlipVectorEnv",
+    "StrideEnv",
+    "register_envs",
+    "ENV_IDS",
+    "ACTION_MODES",
+    "FAIL_COST",
+    "OUT_OF_BOUNDS",
+    "OUT_OF_BOUNDS_CODE",
+]
 
 #: registered ids -> (entry point, vector entry point or None)
 ENV_IDS = {

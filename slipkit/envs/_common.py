@@ -2,6 +2,7 @@
 
 Nothing here imports gymnasium, so the checks are usable (and tested) on their own.
 """
+
 from __future__ import annotations
 
 import math
@@ -12,8 +13,19 @@ import numpy as np
 from ..errors import ParameterError
 from ..params import check_int, check_value
 
-__all__ = ["ACTION_MODES", "FAIL_COST", "OUT_OF_BOUNDS", "OUT_OF_BOUNDS_CODE", "check_ranges", "check_options",
-           "clip_or_reject", "clip_or_reject_rows", "cost", "fail_reward", "check_env_args"]
+__all__ = [
+    "ACTION_MODES",
+    "FAIL_COST",
+    "OUT_OF_BOUNDS",
+    "OUT_OF_BOUNDS_CODE",
+    "check_ranges",
+    "check_options",
+    "clip_or_reject",
+    "clip_or_reject_rows",
+    "cost",
+    "fail_reward",
+    "check_env_args",
+]
 
 #: how an out-of-box action is handled: "clip" to the box (``info["action_clipped"]``) or "reject" (ParameterError)
 ACTION_MODES = ("clip", "reject")
@@ -25,21 +37,27 @@ OUT_OF_BOUNDS = "OUT_OF_BOUNDS"
 OUT_OF_BOUNDS_CODE = -1
 
 
-def check_env_args(where: str, max_steps: Any, target_every: Any, action_mode: Any,
-                   fail_cost: Any) -> tuple[int, int | None, str, float]:
+def check_env_args(
+    where: str, max_steps: Any, target_every: Any, action_mode: Any, fail_cost: Any
+) -> tuple[int, int | None, str, float]:
     """Validated (max_steps, target_every, action_mode, fail_cost) of an environment constructor."""
-    ms = check_int("max_steps", max_steps, 1, 10 ** 9, where, "the step limit of an episode (truncation)")
-    te = None if target_every is None else check_int("target_every", target_every, 1, 10 ** 9, where,
-                                                     "strides between target changes, or None (never)")
+    ms = check_int("max_steps", max_steps, 1, 10**9, where, "the step limit of an episode (truncation)")
+    te = (
+        None
+        if target_every is None
+        else check_int("target_every", target_every, 1, 10**9, where, "strides between target changes, or None (never)")
+    )
     if not isinstance(action_mode, str) or action_mode not in ACTION_MODES:
         raise ParameterError(f"action_mode = {action_mode!r}; allowed {list(ACTION_MODES)} ({where})")
-    fc = check_value("fail_cost", fail_cost, 0.0, math.inf, "[)", "% (eq. 16 units)", where,
-                     "cost per stride of a failure")
+    fc = check_value(
+        "fail_cost", fail_cost, 0.0, math.inf, "[)", "% (eq. 16 units)", where, "cost per stride of a failure"
+    )
     return ms, te, action_mode, fc
 
 
-def check_ranges(name: str, value: Any, names: tuple[str, ...], box: tuple[np.ndarray, np.ndarray],
-                 where: str) -> tuple[np.ndarray, np.ndarray]:
+def check_ranges(
+    name: str, value: Any, names: tuple[str, ...], box: tuple[np.ndarray, np.ndarray], where: str
+) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi) arrays of a range per tracked output, ``value`` shaped (m, 2) (or (2,) when m = 1).
 
     Each range must satisfy ``box_lo <= lo <= hi <= box_hi`` (the observation box).
@@ -54,14 +72,17 @@ def check_ranges(name: str, value: Any, names: tuple[str, ...], box: tuple[np.nd
     if arr.shape == (2,) and m == 1:
         arr = arr.reshape(1, 2)
     if arr.shape != (m, 2):
-        raise ParameterError(f"{name} has shape {arr.shape}; expected ({m}, 2): a (lo, hi) pair for each of "
-                             f"{', '.join(names)} ({where})")
+        raise ParameterError(
+            f"{name} has shape {arr.shape}; expected ({m}, 2): a (lo, hi) pair for each of {', '.join(names)} ({where})"
+        )
     blo, bhi = box
     for j, nm in enumerate(names):
         lo, hi = arr[j]
         if not (math.isfinite(lo) and math.isfinite(hi) and blo[j] <= lo <= hi <= bhi[j]):
-            raise ParameterError(f"{name} for {nm} = ({lo:g}, {hi:g}) must satisfy {blo[j]:g} <= lo <= hi <= "
-                                 f"{bhi[j]:g} (inside the observation box; {where})")
+            raise ParameterError(
+                f"{name} for {nm} = ({lo:g}, {hi:g}) must satisfy {blo[j]:g} <= lo <= hi <= "
+                f"{bhi[j]:g} (inside the observation box; {where})"
+            )
     return arr[:, 0].copy(), arr[:, 1].copy()
 
 
@@ -89,8 +110,9 @@ def _action_array(action: Any, d: int, name: str = "action") -> np.ndarray:
     return arr
 
 
-def clip_or_reject(action: Any, lo: np.ndarray, hi: np.ndarray, names: tuple[str, ...],
-                   mode: str) -> tuple[np.ndarray, bool]:
+def clip_or_reject(
+    action: Any, lo: np.ndarray, hi: np.ndarray, names: tuple[str, ...], mode: str
+) -> tuple[np.ndarray, bool]:
     """(control, clipped): ``action`` clipped to [lo, hi] or, with ``mode="reject"``, a ParameterError.
 
     Non-finite entries are always rejected (clipping cannot give them a meaning).
@@ -104,13 +126,16 @@ def clip_or_reject(action: Any, lo: np.ndarray, hi: np.ndarray, names: tuple[str
         return a, False
     if mode == "reject":
         j = int(np.flatnonzero(out)[0])
-        raise ParameterError(f"action {names[j]} = {a[j]:g} is outside [{lo[j]:g}, {hi[j]:g}] (the action space; "
-                             "action_mode='reject'; use action_mode='clip' to clip)")
+        raise ParameterError(
+            f"action {names[j]} = {a[j]:g} is outside [{lo[j]:g}, {hi[j]:g}] (the action space; "
+            "action_mode='reject'; use action_mode='clip' to clip)"
+        )
     return np.clip(a, lo, hi), True
 
 
-def clip_or_reject_rows(actions: np.ndarray, lo: np.ndarray, hi: np.ndarray, names: tuple[str, ...],
-                        mode: str) -> tuple[np.ndarray, np.ndarray]:
+def clip_or_reject_rows(
+    actions: np.ndarray, lo: np.ndarray, hi: np.ndarray, names: tuple[str, ...], mode: str
+) -> tuple[np.ndarray, np.ndarray]:
     """Row-wise :func:`clip_or_reject` for an (n, d) float array: (controls, clipped per row)."""
     if not np.isfinite(actions).all():
         i, j = (int(v[0]) for v in np.nonzero(~np.isfinite(actions)))
@@ -121,8 +146,10 @@ def clip_or_reject_rows(actions: np.ndarray, lo: np.ndarray, hi: np.ndarray, nam
         return actions, rows
     if mode == "reject":
         i, j = (int(v[0]) for v in np.nonzero(out))
-        raise ParameterError(f"actions[{i}] {names[j]} = {actions[i, j]:g} is outside [{lo[j]:g}, {hi[j]:g}] "
-                             "(the action space; action_mode='reject'; use action_mode='clip' to clip)")
+        raise ParameterError(
+            f"actions[{i}] {names[j]} = {actions[i, j]:g} is outside [{lo[j]:g}, {hi[j]:g}] "
+            "(the action space; action_mode='reject'; use action_mode='clip' to clip)"
+        )
     return np.clip(actions, lo, hi), rows
 
 
@@ -145,6 +172,7 @@ def check_render_mode(render_mode: Any, where: str) -> str | None:
 def figure_to_rgb(fig: Any) -> np.ndarray:
     """An (H, W, 3) uint8 array of a matplotlib figure drawn with the Agg canvas (no display)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     canvas = FigureCanvasAgg(fig)
     canvas.draw()
     rgb = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
@@ -154,6 +182,7 @@ def figure_to_rgb(fig: Any) -> np.ndarray:
 def new_figure(width_px: int, height_px: int, dpi: int = 80) -> Any:
     """A matplotlib Figure not attached to pyplot (no global state, no display)."""
     from matplotlib.figure import Figure
+
     return Figure(figsize=(width_px / dpi, height_px / dpi), dpi=dpi)
 
 

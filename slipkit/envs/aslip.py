@@ -1,4 +1,5 @@
 """``slipkit/ActiveSlip-v0`` and ``slipkit/ActiveSlipTerrain-v0``: the active SLIP (seeds/001) on the exact map."""
+
 from __future__ import annotations
 
 import math
@@ -14,8 +15,16 @@ from ..terrain import Piecewise, check_terrain, flat, rough
 from ._common import FAIL_COST
 from .base import StrideEnv
 
-__all__ = ["ActiveSlipEnv", "ActiveSlipTerrainEnv", "aslip_map", "aslip_box", "ACTION_NAMES", "TRACKED_NAMES",
-           "START_RANGE", "TARGET_RANGE"]
+__all__ = [
+    "ActiveSlipEnv",
+    "ActiveSlipTerrainEnv",
+    "aslip_map",
+    "aslip_box",
+    "ACTION_NAMES",
+    "TRACKED_NAMES",
+    "START_RANGE",
+    "TARGET_RANGE",
+]
 
 ACTION_NAMES = ("theta_td", "lc1", "lc2")
 TRACKED_NAMES = ("y", "xdot")
@@ -106,19 +115,49 @@ class ActiveSlipEnv(StrideEnv):
     v0: first version.
     """
 
-    def __init__(self, params: AslipParams | None = None, max_steps: int = 200, target_every: int | None = 25,
-                 action_mode: str = "clip", fail_cost: float = FAIL_COST, start_range: Any = None,
-                 target_range: Any = None, render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        params: AslipParams | None = None,
+        max_steps: int = 200,
+        target_every: int | None = 25,
+        action_mode: str = "clip",
+        fail_cost: float = FAIL_COST,
+        start_range: Any = None,
+        target_range: Any = None,
+        render_mode: str | None = None,
+    ) -> None:
         self.map = aslip_map(params)
         self._init_aslip(max_steps, target_every, action_mode, fail_cost, start_range, target_range, render_mode)
 
-    def _init_aslip(self, max_steps: Any, target_every: Any, action_mode: Any, fail_cost: Any, start_range: Any,
-                    target_range: Any, render_mode: Any, extra_obs: Any = None) -> None:
+    def _init_aslip(
+        self,
+        max_steps: Any,
+        target_every: Any,
+        action_mode: Any,
+        fail_cost: Any,
+        start_range: Any,
+        target_range: Any,
+        render_mode: Any,
+        extra_obs: Any = None,
+    ) -> None:
         p = self.map.params
         sr = _scaled(START_RANGE, p) if start_range is None else start_range
         tr = _scaled(TARGET_RANGE, p) if target_range is None else target_range
-        self._setup(self.map.control_bounds(), ACTION_NAMES, TRACKED_NAMES, aslip_box(p), self.map.tracked_scales,
-                    sr, tr, max_steps, target_every, action_mode, fail_cost, render_mode, extra_obs)
+        self._setup(
+            self.map.control_bounds(),
+            ACTION_NAMES,
+            TRACKED_NAMES,
+            aslip_box(p),
+            self.map.tracked_scales,
+            sr,
+            tr,
+            max_steps,
+            target_every,
+            action_mode,
+            fail_cost,
+            render_mode,
+            extra_obs,
+        )
         self._x = 0.0
         self._ground = 0.0
 
@@ -151,7 +190,7 @@ class ActiveSlipEnv(StrideEnv):
             if L["ok"]:
                 tr = trajectory(self.map, a, tuple(float(v) for v in L["control"]), n=40)
                 ax.plot(tr.x + xw, tr.y + hg, color="C0", lw=1.5)
-                for k in (40, 79):          # touchdown and take-off
+                for k in (40, 79):  # touchdown and take-off
                     hx, hy = tr.x[k] + xw, tr.y[k] + hg
                     fx, fy = hx - tr.ell[k] * math.cos(tr.theta[k]), hy - tr.ell[k] * math.sin(tr.theta[k])
                     ax.plot([fx, hx], [fy, hy], color="C3", lw=2.0)
@@ -160,8 +199,10 @@ class ActiveSlipEnv(StrideEnv):
                 ax.plot([xw], [L["y_world"]], "x", color="C3", ms=10)
                 x0, x1 = xw - 0.5 * p.ell0, xw + 2.0 * p.ell0
             ax.axhline(L["target"][0] + hg, color="k", ls="--", lw=0.8, label="target height")
-            title = (f"jump {self._steps}: θ_TD = {math.degrees(L['control'][0]):.1f}°, "
-                     f"ℓ_c = ({L['control'][1]:.3f}, {L['control'][2]:.3f}) m, {L['status']}")
+            title = (
+                f"jump {self._steps}: θ_TD = {math.degrees(L['control'][0]):.1f}°, "
+                f"ℓ_c = ({L['control'][1]:.3f}, {L['control'][2]:.3f}) m, {L['status']}"
+            )
         self._draw_ground(ax, x0, x1)
         ax.set_xlim(x0, x1)
         ax.set_aspect("equal", adjustable="box")
@@ -233,10 +274,21 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
 
     reset_options = ("start", "target", "terrain")
 
-    def __init__(self, params: AslipParams | None = None, terrain: Piecewise | None = None, offsets: Any = None,
-                 terrain_bound: float | None = None, terrain_length: float | None = None, max_steps: int = 200,
-                 target_every: int | None = 25, action_mode: str = "clip", fail_cost: float = FAIL_COST,
-                 start_range: Any = None, target_range: Any = None, render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        params: AslipParams | None = None,
+        terrain: Piecewise | None = None,
+        offsets: Any = None,
+        terrain_bound: float | None = None,
+        terrain_length: float | None = None,
+        max_steps: int = 200,
+        target_every: int | None = 25,
+        action_mode: str = "clip",
+        fail_cost: float = FAIL_COST,
+        start_range: Any = None,
+        target_range: Any = None,
+        render_mode: str | None = None,
+    ) -> None:
         self.map = aslip_map(params)
         p = self.map.params
         self.terrain = check_terrain("terrain", terrain)
@@ -248,20 +300,33 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
                     raise TypeError
                 off = np.asarray(offsets, dtype=float).reshape(-1)
             except (TypeError, ValueError):
-                raise ParameterError(f"offsets = {offsets!r} is not a sequence of real numbers: give one or more "
-                                     "finite, non-decreasing offsets >= 0 (m)") from None
+                raise ParameterError(
+                    f"offsets = {offsets!r} is not a sequence of real numbers: give one or more "
+                    "finite, non-decreasing offsets >= 0 (m)"
+                ) from None
         if off.size < 1 or not np.isfinite(off).all() or (off < 0).any() or (np.diff(off) < 0).any():
             raise ParameterError(f"offsets = {offsets!r} must be one or more finite, non-decreasing offsets >= 0 (m)")
         self.offsets = off
-        self.terrain_bound = _positive("terrain_bound", p.ell0 if terrain_bound is None else terrain_bound,
-                                       "a positive finite height (m)")
+        self.terrain_bound = _positive(
+            "terrain_bound", p.ell0 if terrain_bound is None else terrain_bound, "a positive finite height (m)"
+        )
         ms = max_steps if isinstance(max_steps, int) and max_steps > 0 else 1
-        self.terrain_length = _positive("terrain_length",
-                                        (3.0 * ms + 10.0) * p.ell0 if terrain_length is None else terrain_length,
-                                        "a positive finite length (m)")
+        self.terrain_length = _positive(
+            "terrain_length",
+            (3.0 * ms + 10.0) * p.ell0 if terrain_length is None else terrain_length,
+            "a positive finite length (m)",
+        )
         k = off.size
-        self._init_aslip(max_steps, target_every, action_mode, fail_cost, start_range, target_range, render_mode,
-                         (np.full(k, -self.terrain_bound), np.full(k, self.terrain_bound)))
+        self._init_aslip(
+            max_steps,
+            target_every,
+            action_mode,
+            fail_cost,
+            start_range,
+            target_range,
+            render_mode,
+            (np.full(k, -self.terrain_bound), np.full(k, self.terrain_bound)),
+        )
         self._terrain = self.terrain if self.terrain is not None else flat(0.0)
 
     def _reset_extra(self, options: dict[str, Any]) -> None:
@@ -269,10 +334,15 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
         self._x = 0.0
         if self.terrain is None:
             # drawn even when options give a terrain, so the random stream does not depend on the options
-            sd = int(self.np_random.integers(2 ** 32))
+            sd = int(self.np_random.integers(2**32))
             (w0, w1), (h0, h1) = TERRAIN_WIDTHS, TERRAIN_HEIGHTS
-            self._terrain = rough(self.terrain_length, seed=sd, width=(p.ell0 * w0, p.ell0 * w1),
-                                  heights=(p.ell0 * h0, p.ell0 * h1), start=p.ell0)
+            self._terrain = rough(
+                self.terrain_length,
+                seed=sd,
+                width=(p.ell0 * w0, p.ell0 * w1),
+                heights=(p.ell0 * h0, p.ell0 * h1),
+                start=p.ell0,
+            )
         else:
             self._terrain = self.terrain
         if "terrain" in options:
@@ -285,12 +355,18 @@ class ActiveSlipTerrainEnv(ActiveSlipEnv):
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
         p = self.map.params
-        y = float(self._current_state[0]) + self._ground    # world apex height
+        y = float(self._current_state[0]) + self._ground  # world apex height
         dx = float(self._current_state[1])
         land = self._terrain.landing(self._x, y, dx, float(u[0]), p.ell0, p.g)
         if not land.clear:
-            return StepStatus.APEX_BELOW_TOUCHDOWN, None, {"info": {"ground": float(land.h), "tripped": False},
-                                                           "draw": {"x": self._x, "y_world": y, "ground": self._ground}}
+            return (
+                StepStatus.APEX_BELOW_TOUCHDOWN,
+                None,
+                {
+                    "info": {"ground": float(land.h), "tripped": False},
+                    "draw": {"x": self._x, "y_world": y, "ground": self._ground},
+                },
+            )
         h = float(land.h)
         s = self.map.step((self._x, y, dx), (float(u[0]), float(u[1]), float(u[2])), ground=h)
         info = {"ground": h, "tripped": bool(land.tripped)}

@@ -1,4 +1,5 @@
 """The one-stride-per-step environment shared by every slipkit model (see :mod:`slipkit.envs`)."""
+
 from __future__ import annotations
 
 from typing import Any, ClassVar
@@ -49,7 +50,7 @@ class StrideEnv(gym.Env):
     * after a failure the observation is the one before the stride (there is no next apex).
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 2}   # gymnasium: an attribute
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 2}  # gymnasium: an attribute
     #: keys ``reset(options=...)`` accepts
     reset_options: ClassVar[tuple[str, ...]] = ("start", "target")
 
@@ -62,13 +63,26 @@ class StrideEnv(gym.Env):
     _box_hi: np.ndarray
     _scales: np.ndarray
 
-    def _setup(self, action_bounds: tuple[np.ndarray, np.ndarray], action_names: tuple[str, ...],
-               tracked_names: tuple[str, ...], box: tuple[np.ndarray, np.ndarray], scales: np.ndarray,
-               start_range: Any, target_range: Any, max_steps: Any, target_every: Any, action_mode: Any,
-               fail_cost: Any, render_mode: Any, extra_obs: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+    def _setup(
+        self,
+        action_bounds: tuple[np.ndarray, np.ndarray],
+        action_names: tuple[str, ...],
+        tracked_names: tuple[str, ...],
+        box: tuple[np.ndarray, np.ndarray],
+        scales: np.ndarray,
+        start_range: Any,
+        target_range: Any,
+        max_steps: Any,
+        target_every: Any,
+        action_mode: Any,
+        fail_cost: Any,
+        render_mode: Any,
+        extra_obs: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         where = type(self).__name__
         self.max_steps, self.target_every, self.action_mode, self.fail_cost = check_env_args(
-            where, max_steps, target_every, action_mode, fail_cost)
+            where, max_steps, target_every, action_mode, fail_cost
+        )
         self.render_mode = check_render_mode(render_mode, where)
         self._act_lo, self._act_hi = (np.asarray(b, dtype=np.float64).reshape(-1).copy() for b in action_bounds)
         self._action_names = action_names
@@ -119,13 +133,16 @@ class StrideEnv(gym.Env):
         arr = np.asarray(value, dtype=float).reshape(-1) if np.asarray(value).dtype.kind in "fiu" else None
         m = len(self._tracked_names)
         if arr is None or arr.shape != (m,):
-            raise ParameterError(f"options[{name!r}] = {value!r} must be {m} real numbers "
-                                 f"({', '.join(self._tracked_names)})")
+            raise ParameterError(
+                f"options[{name!r}] = {value!r} must be {m} real numbers ({', '.join(self._tracked_names)})"
+            )
         inside = (arr >= self._box_lo) & (arr <= self._box_hi)
         if not inside.all():
             j = int(np.flatnonzero(~inside)[0])
-            raise ParameterError(f"options[{name!r}] {self._tracked_names[j]} = {arr[j]:g} is outside "
-                                 f"[{self._box_lo[j]:g}, {self._box_hi[j]:g}] (the observation box)")
+            raise ParameterError(
+                f"options[{name!r}] {self._tracked_names[j]} = {arr[j]:g} is outside "
+                f"[{self._box_lo[j]:g}, {self._box_hi[j]:g}] (the observation box)"
+            )
         return arr
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
@@ -176,11 +193,21 @@ class StrideEnv(gym.Env):
         name, code = status.name, int(status)
         if nxt is not None and not ((nxt >= self._box_lo) & (nxt <= self._box_hi)).all():
             name, code, nxt = OUT_OF_BOUNDS, OUT_OF_BOUNDS_CODE, None
-        info: dict[str, Any] = {"status": name, "status_code": code, "action_clipped": bool(clipped),
-                                "steps": self._steps}
+        info: dict[str, Any] = {
+            "status": name,
+            "status_code": code,
+            "action_clipped": bool(clipped),
+            "steps": self._steps,
+        }
         info.update(pending.get("info", {}))
-        self._last = {"start": start, "control": u, "ok": nxt is not None, "status": name,
-                      "target": self._target.copy(), **pending.get("draw", {})}
+        self._last = {
+            "start": start,
+            "control": u,
+            "ok": nxt is not None,
+            "status": name,
+            "target": self._target.copy(),
+            **pending.get("draw", {}),
+        }
         if nxt is not None:
             j = float(cost(nxt, self._target, self._scales))
             reward = -j

@@ -1,4 +1,5 @@
 """``slipkit/SlipScm-v0``: the SLIP-SCM hopper (seeds/000), one stride per step on the exact map."""
+
 from __future__ import annotations
 
 import math
@@ -72,15 +73,35 @@ class SlipScmEnv(StrideEnv):
     v0: first version.
     """
 
-    def __init__(self, params: ScmParams | None = None, max_steps: int = 200, target_every: int | None = 25,
-                 action_mode: str = "clip", fail_cost: float = FAIL_COST, start_range: Any = (0.45, 0.75),
-                 target_range: Any = (0.5, 0.68), render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        params: ScmParams | None = None,
+        max_steps: int = 200,
+        target_every: int | None = 25,
+        action_mode: str = "clip",
+        fail_cost: float = FAIL_COST,
+        start_range: Any = (0.45, 0.75),
+        target_range: Any = (0.5, 0.68),
+        render_mode: str | None = None,
+    ) -> None:
         self.map = ScmExactMap(params)
         p = self.map.params
         lr = p.l_rest
         box = (np.array([Y_BOX[0] * lr]), np.array([Y_BOX[1] * lr]))
-        self._setup(self.map.control_bounds(), ("theta2",), ("y",), box, self.map.tracked_scales,
-                    start_range, target_range, max_steps, target_every, action_mode, fail_cost, render_mode)
+        self._setup(
+            self.map.control_bounds(),
+            ("theta2",),
+            ("y",),
+            box,
+            self.map.tracked_scales,
+            start_range,
+            target_range,
+            max_steps,
+            target_every,
+            action_mode,
+            fail_cost,
+            render_mode,
+        )
 
     def _stride(self, u: np.ndarray) -> tuple[StepStatus, np.ndarray | None, dict[str, Any]]:
         s = self.map.step(float(self._current_state[0]), float(u[0]))

@@ -1,4 +1,5 @@
 """``ActiveSlipVectorEnv``: many active-SLIP hoppers at once, one ``step_batch`` of the exact map per step."""
+
 from __future__ import annotations
 
 from typing import Any
@@ -17,8 +18,14 @@ from .aslip import ACTION_NAMES, ActiveSlipEnv
 __all__ = ["ActiveSlipVectorEnv"]
 
 #: status names by code (object array, index = code + 1 so that OUT_OF_BOUNDS = -1 is index 0)
-_NAMES = np.array([OUT_OF_BOUNDS] + [StepStatus(c).name if c in StepStatus._value2member_map_ else None
-                                     for c in range(max(int(s) for s in StepStatus) + 1)], dtype=object)
+_NAMES = np.array(
+    [OUT_OF_BOUNDS]
+    + [
+        StepStatus(c).name if c in StepStatus._value2member_map_ else None
+        for c in range(max(int(s) for s in StepStatus) + 1)
+    ],
+    dtype=object,
+)
 
 
 def _uniform_rows(rngs: list, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -63,20 +70,35 @@ class ActiveSlipVectorEnv(VectorEnv):
     # an instance attribute in gymnasium (VectorEnv declares it so): a class-level default here
     metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int, params: Any = None, max_steps: int = 200, target_every: int | None = 25,
-                 action_mode: str = "clip", fail_cost: float = FAIL_COST, start_range: Any = None,
-                 target_range: Any = None, render_mode: str | None = None) -> None:
-        n = check_int("num_envs", num_envs, 1, 10 ** 8, "ActiveSlipVectorEnv")
+    def __init__(
+        self,
+        num_envs: int,
+        params: Any = None,
+        max_steps: int = 200,
+        target_every: int | None = 25,
+        action_mode: str = "clip",
+        fail_cost: float = FAIL_COST,
+        start_range: Any = None,
+        target_range: Any = None,
+        render_mode: str | None = None,
+    ) -> None:
+        n = check_int("num_envs", num_envs, 1, 10**8, "ActiveSlipVectorEnv")
         if render_mode is not None:
-            raise ParameterError(f"render_mode = {render_mode!r}: ActiveSlipVectorEnv does not render (its strides "
-                                 "come from step_batch, without trajectories); leave render_mode None, or render "
-                                 "with ActiveSlipEnv(render_mode='rgb_array') / vectorization_mode='sync'")
+            raise ParameterError(
+                f"render_mode = {render_mode!r}: ActiveSlipVectorEnv does not render (its strides "
+                "come from step_batch, without trajectories); leave render_mode None, or render "
+                "with ActiveSlipEnv(render_mode='rgb_array') / vectorization_mode='sync'"
+            )
         self.env = ActiveSlipEnv(params, max_steps, target_every, action_mode, fail_cost, start_range, target_range)
         e = self.env
         self.map = e.map
         self.num_envs = n
         self.max_steps, self.target_every, self.action_mode, self.fail_cost = (
-            e.max_steps, e.target_every, e.action_mode, e.fail_cost)
+            e.max_steps,
+            e.target_every,
+            e.action_mode,
+            e.fail_cost,
+        )
         self.single_action_space = e.action_space
         self.single_observation_space = e.observation_space
         self.action_space = batch_space(self.single_action_space, n)
@@ -149,8 +171,9 @@ class ActiveSlipVectorEnv(VectorEnv):
         else:
             mask = np.asarray(mask)
             if mask.dtype != np.bool_ or mask.shape != (self.num_envs,) or not mask.any():
-                raise ParameterError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},) "
-                                     "with at least one True")
+                raise ParameterError(
+                    f"options['reset_mask'] must be a bool array of shape ({self.num_envs},) with at least one True"
+                )
         rows = np.flatnonzero(mask)
         self._reset_rows(rows, self._seeds(seed), opts)
         self._started = True
@@ -221,8 +244,14 @@ class ActiveSlipVectorEnv(VectorEnv):
             sc[K] = codes
             ac = np.zeros(n, dtype=bool)
             ac[K] = clipped
-            info = {"status": st, "_status": stepped.copy(), "status_code": sc, "_status_code": stepped.copy(),
-                    "action_clipped": ac, "_action_clipped": stepped.copy()}
+            info = {
+                "status": st,
+                "_status": stepped.copy(),
+                "status_code": sc,
+                "_status_code": stepped.copy(),
+                "action_clipped": ac,
+                "_action_clipped": stepped.copy(),
+            }
             if okrows.size:
                 c = np.zeros(n)
                 c[okrows] = J

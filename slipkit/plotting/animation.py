@@ -2,6 +2,7 @@
 
 Plotting never integrates: the scene holds the sampled run; this module only draws it.
 """
+
 from __future__ import annotations
 
 import math
@@ -67,8 +68,7 @@ def _ground(ax: Any, x0: float, x1: float, terrain: Any = None, h: float = 0.0) 
         ax.plot([xt, xt - 0.08], [ht, ht - 0.08], color=_GROUND, lw=0.8)
 
 
-def _leg(ax: Any, hip: np.ndarray, foot: np.ndarray, act: float, force: float, fscale: float,
-         a0: float) -> None:
+def _leg(ax: Any, hip: np.ndarray, foot: np.ndarray, act: float, force: float, fscale: float, a0: float) -> None:
     """Actuator (grey bar, ``a0 + act`` long from the hip) then the spring to the foot."""
     d = foot - hip
     L = float(np.hypot(*d))
@@ -92,9 +92,9 @@ def _frame_scm(ax: Any, sc: Any, i: int) -> None:
     ymax = float(np.max(d["y"])) + 0.12
     _ground(ax, -0.3, 0.3)
     ax.add_patch(Rectangle((-0.09, y), 0.18, 0.06, color=_BODY, zorder=5))
-    ax.plot([0, 0], [y, slider[1]], color="#cccccc", lw=0.8, ls=":", zorder=1)       # slider guide
-    ax.plot(*np.vstack([[0.0, y], pin]).T, color="#c55a11", lw=3, zorder=6)           # crank arm l1
-    ax.plot(*np.vstack([pin, slider]).T, color=_LEG, lw=2, zorder=6)                  # connecting rod l2
+    ax.plot([0, 0], [y, slider[1]], color="#cccccc", lw=0.8, ls=":", zorder=1)  # slider guide
+    ax.plot(*np.vstack([[0.0, y], pin]).T, color="#c55a11", lw=3, zorder=6)  # crank arm l1
+    ax.plot(*np.vstack([pin, slider]).T, color=_LEG, lw=2, zorder=6)  # connecting rod l2
     ax.add_patch(Circle((0.0, y), 0.012, color="k", zorder=7))
     ax.add_patch(Rectangle((-0.02, slider[1] - 0.01), 0.04, 0.02, color=_ACT, zorder=6))
     sp = spring_points(slider, foot, coils=7, width=0.025)
@@ -123,8 +123,14 @@ def _frame_aslip(ax: Any, sc: Any, i: int) -> None:
     ax.plot(d["x"][: i + 1], d["y"][: i + 1], color=_BODY, lw=0.6, alpha=0.4, zorder=1)
     ax.set_xlim(x0, x1)
     ax.set_ylim(ymin, ymax)
-    ax.text(0.02, 0.97, f"ℓ_act = {100 * d['l_act'][i]:+5.1f} cm  F = {d['force'][i]:5.0f} N",
-            transform=ax.transAxes, va="top", fontsize=7)
+    ax.text(
+        0.02,
+        0.97,
+        f"ℓ_act = {100 * d['l_act'][i]:+5.1f} cm  F = {d['force'][i]:5.0f} N",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=7,
+    )
 
 
 def _frame_hopper(ax: Any, sc: Any, i: int) -> None:
@@ -139,9 +145,16 @@ def _frame_hopper(ax: Any, sc: Any, i: int) -> None:
     _ground(ax, x0, x1)
     seen = d["foot"][: i + 1]
     ax.plot(seen[np.isfinite(seen)], np.zeros(np.isfinite(seen).sum()), "x", color="#c00000", ms=4, zorder=3)
-    _leg(ax, hip, foot, d["ell_act"][i] if d["phase"][i] == 1 else 0.0, d["force"][i], 2.0 * np.max(d["force"]),
-         ell0 - inf["ellk0"])
-    mass = foot + inf["ell_l"] * u                     # the leg's COM, ell_l from the foot
+    _leg(
+        ax,
+        hip,
+        foot,
+        d["ell_act"][i] if d["phase"][i] == 1 else 0.0,
+        d["force"][i],
+        2.0 * np.max(d["force"]),
+        ell0 - inf["ellk0"],
+    )
+    mass = foot + inf["ell_l"] * u  # the leg's COM, ell_l from the foot
     ax.add_patch(Circle(tuple(mass), 0.035 * ell0, color="#548235", zorder=6))
     c, s = math.cos(phi), math.sin(phi)
     R = np.array([[c, -s], [s, c]])
@@ -150,8 +163,14 @@ def _frame_hopper(ax: Any, sc: Any, i: int) -> None:
     ax.plot(d["xb"][: i + 1], d["yb"][: i + 1], color=_BODY, lw=0.6, alpha=0.4, zorder=1)
     ax.set_xlim(x0, x1)
     ax.set_ylim(-0.15 * ell0, float(np.max(d["yb"])) + 0.3 * ell0)
-    ax.text(0.02, 0.97, f"φ = {math.degrees(phi):+5.1f}°  θ = {math.degrees(th):5.1f}°", transform=ax.transAxes,
-            va="top", fontsize=7)
+    ax.text(
+        0.02,
+        0.97,
+        f"φ = {math.degrees(phi):+5.1f}°  θ = {math.degrees(th):5.1f}°",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=7,
+    )
 
 
 _DRAW = {"scm": _frame_scm, "aslip": _frame_aslip, "terrain": _frame_aslip, "hopper": _frame_hopper}

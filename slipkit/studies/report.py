@@ -11,6 +11,7 @@ its own.
 Progress goes through ``tqdm`` to ``stream`` (stderr by default) and is quiet
 when that stream is not a terminal.
 """
+
 from __future__ import annotations
 
 import time
@@ -25,8 +26,12 @@ from .base import Comparison, Study, StudyResult, Verdict, run_study, studies
 __all__ = ["reproduce", "Report", "ReportEntry", "ReportAnimation", "MARKS", "render_markdown"]
 
 #: the mark shown for each verdict (Markdown and HTML)
-MARKS = {Verdict.REPRODUCED: "✔ reproduced", Verdict.DIFFERS: "✘ differs", Verdict.FIGURE_ONLY: "▣ figure only",
-         Verdict.OURS_ONLY: "○ ours only"}
+MARKS = {
+    Verdict.REPRODUCED: "✔ reproduced",
+    Verdict.DIFFERS: "✘ differs",
+    Verdict.FIGURE_ONLY: "▣ figure only",
+    Verdict.OURS_ONLY: "○ ours only",
+}
 
 
 @dataclass(frozen=True)
@@ -82,8 +87,12 @@ def counts_text(counts: dict[Verdict, int]) -> str:
     counts : dict
         :meth:`Report.counts`.
     """
-    words = {Verdict.REPRODUCED: "reproduced", Verdict.DIFFERS: "differ", Verdict.FIGURE_ONLY: "figure only",
-             Verdict.OURS_ONLY: "ours only"}
+    words = {
+        Verdict.REPRODUCED: "reproduced",
+        Verdict.DIFFERS: "differ",
+        Verdict.FIGURE_ONLY: "figure only",
+        Verdict.OURS_ONLY: "ours only",
+    }
     return ", ".join(f"{counts[v]} {words[v]}" for v in Verdict)
 
 
@@ -102,10 +111,12 @@ def reason(c: Comparison) -> str:
     return c.note
 
 
-INTRO = ("Each section: the figure, the paper's numbers next to ours with a verdict, and the decisions that matter. "
-         "Data (CSV/JSON with parameters, seed and version) sits next to each figure. A verdict is computed from "
-         "the numbers by the criterion shown; 'differs' gives the reason, 'figure only' means the paper gives no "
-         "number, 'ours only' is a check the paper does not report.")
+INTRO = (
+    "Each section: the figure, the paper's numbers next to ours with a verdict, and the decisions that matter. "
+    "Data (CSV/JSON with parameters, seed and version) sits next to each figure. A verdict is computed from "
+    "the numbers by the criterion shown; 'differs' gives the reason, 'figure only' means the paper gives no "
+    "number, 'ours only' is a check the paper does not report."
+)
 
 
 def _md_cell(text: str) -> str:
@@ -120,11 +131,25 @@ def render_markdown(report: Report) -> str:
     report : Report
         What to render.
     """
-    lines = [f"# {report.title}", "", f"Settings: {report.settings}.", "", INTRO, "",
-             "## Summary", "", counts_text(report.counts()) + ".", "",
-             "| study | quantity | paper | ours | verdict | criterion / reason |", "|---|---|---|---|---|---|"]
-    lines += [f"| [{e.study.study_id}](#{e.anchor}) | {_md_cell(c.quantity)} | {_md_cell(c.paper)} | "
-              f"{_md_cell(c.ours)} | {MARKS[c.verdict]} | {_md_cell(reason(c))} |" for e, c in report.summary()]
+    lines = [
+        f"# {report.title}",
+        "",
+        f"Settings: {report.settings}.",
+        "",
+        INTRO,
+        "",
+        "## Summary",
+        "",
+        counts_text(report.counts()) + ".",
+        "",
+        "| study | quantity | paper | ours | verdict | criterion / reason |",
+        "|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| [{e.study.study_id}](#{e.anchor}) | {_md_cell(c.quantity)} | {_md_cell(c.paper)} | "
+        f"{_md_cell(c.ours)} | {MARKS[c.verdict]} | {_md_cell(reason(c))} |"
+        for e, c in report.summary()
+    ]
     lines.append("")
     if report.animations:
         lines += ["## Animations", ""]
@@ -132,13 +157,23 @@ def render_markdown(report: Report) -> str:
             lines += [f"![{a.model}]({a.path.as_posix()})", "", f"*{a.model}*: {a.caption}", ""]
     for e in report.entries:
         st, res = e.study, e.result
-        lines += [f'<a id="{e.anchor}"></a>', "", f"## {st.study_id} — {st.title}", "",
-                  f"Reproduces: {st.source}. Run time {res.elapsed_s:.2f} s.", "",
-                  f"![{st.study_id}]({e.folder.as_posix()}/figure.png)", ""]
+        lines += [
+            f'<a id="{e.anchor}"></a>',
+            "",
+            f"## {st.study_id} — {st.title}",
+            "",
+            f"Reproduces: {st.source}. Run time {res.elapsed_s:.2f} s.",
+            "",
+            f"![{st.study_id}]({e.folder.as_posix()}/figure.png)",
+            "",
+        ]
         if res.comparisons:
             lines += ["| quantity | paper | ours | verdict | criterion | note |", "|---|---|---|---|---|---|"]
-            lines += [f"| {_md_cell(c.quantity)} | {_md_cell(c.paper)} | {_md_cell(c.ours)} | {MARKS[c.verdict]} | "
-                      f"{_md_cell(c.criterion)} | {_md_cell(c.note)} |" for c in res.comparisons]
+            lines += [
+                f"| {_md_cell(c.quantity)} | {_md_cell(c.paper)} | {_md_cell(c.ours)} | {MARKS[c.verdict]} | "
+                f"{_md_cell(c.criterion)} | {_md_cell(c.note)} |"
+                for c in res.comparisons
+            ]
             lines.append("")
         if res.decisions:
             lines += ["Decisions:", ""] + [f"- {d}" for d in res.decisions] + [""]
@@ -147,6 +182,7 @@ def render_markdown(report: Report) -> str:
 
 def _model_of(st: Study) -> str | None:
     from ..models import model_specs
+
     mod = getattr(st.run, "__module__", "") or ""
     for spec in model_specs():
         if mod == spec.package or mod.startswith(spec.package + "."):
@@ -154,8 +190,14 @@ def _model_of(st: Study) -> str | None:
     return None
 
 
-def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = None,
-              stream: TextIO | None = None, animations: bool = True, paper_size: bool = False) -> Path:
+def reproduce(
+    out: Path | str,
+    quick: bool = False,
+    only: list[str] | None = None,
+    stream: TextIO | None = None,
+    animations: bool = True,
+    paper_size: bool = False,
+) -> Path:
     """Run every registered study (or ``only`` those); write ``out/report.md`` and ``out/report.html``.
 
     Parameters
@@ -184,6 +226,7 @@ def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = Non
     from tqdm import tqdm
 
     from .html import render_html
+
     stream = sys.stderr if stream is None else stream
     known = studies()
     if only is not None:
@@ -198,11 +241,17 @@ def reproduce(out: Path | str, quick: bool = False, only: list[str] | None = Non
     anims = []
     if animations:
         from ..animate import report_animations
+
         models = list(dict.fromkeys(m for m in map(_model_of, todo) if m is not None))
         anims = [a for m in models for a in report_animations(m)]
-    report = Report(f"slipkit {__version__} — paper reproduction report",
-                    "quick (reduced sample sizes)" if quick else "full, paper sample sizes" if paper_size
-                    else "full (paper sample sizes where they fit the time budget; --paper-size for all)")
+    report = Report(
+        f"slipkit {__version__} — paper reproduction report",
+        "quick (reduced sample sizes)"
+        if quick
+        else "full, paper sample sizes"
+        if paper_size
+        else "full (paper sample sizes where they fit the time budget; --paper-size for all)",
+    )
     t0 = time.perf_counter()
     # disable=None: tqdm stays quiet when the stream is not a terminal
     with tqdm(total=len(todo) + len(anims), file=stream, disable=None, unit="step", dynamic_ncols=True) as bar:

@@ -15,18 +15,19 @@ Example
 >>> res = sweep.run(sweep.load_spec("examples/sweep-aslip.toml"), "out/aslip", workers=2)   # doctest: +SKIP
 >>> t = sweep.load("out/aslip")                                   # doctest: +SKIP
 """
+
 from .runner import SweepResult, chunk_table, run
 from .spec import SpecError, SweepSpec, load_spec, parse_spec
 from .store import SweepError, load
 
 __all__ = [
-           "SpecError",
-           "SweepError",
-           "SweepResult",
-           "SweepSpec",
-           "chunk_table",
-           "load",
-           "load_spec",
-           "parse_spec",
-           "run",
+    "SpecError",
+    "SweepError",
+    "SweepResult",
+    "SweepSpec",
+    "chunk_table",
+    "load",
+    "load_spec",
+    "parse_spec",
+    "run",
 ]

@@ -11,6 +11,7 @@ result is bit for bit the same for any split, worker count, numba thread count,
 interruption and resume (``tests/test_sweep.py`` checks serial against Dask,
 killed and resumed).
 """
+
 from __future__ import annotations
 
 import os
@@ -94,12 +95,13 @@ def _map(spec: SweepSpec, overrides: dict[str, float]) -> Any:
     return m
 
 
-def _records(spec: SweepSpec, cols: dict[str, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any,
-                                                                                frozenset]:
+def _records(
+    spec: SweepSpec, cols: dict[str, np.ndarray], n: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any, frozenset]:
     """Run the rows: (S, U, output records, OutputSpec, disabled options)."""
     pkeys = [a for a in spec.axes if a.target == "params"]
     if not spec.random_params:
-        m = _map(spec, {a.name: float(cols[a.key][0]) for a in pkeys})       # constant within a chunk
+        m = _map(spec, {a.name: float(cols[a.key][0]) for a in pkeys})  # constant within a chunk
         S1, U1 = spec.input_arrays(cols, m.params, n)
         with _KERNEL_LOCK:
             batch = spec.inputs.call(m, S1, U1)
@@ -129,10 +131,20 @@ def _records(spec: SweepSpec, cols: dict[str, np.ndarray], n: int) -> tuple[np.n
     return S, U, data, ospec, disabled
 
 
-def _table(spec: SweepSpec, start: int, stop: int, cols: dict, S: np.ndarray, U: np.ndarray, data: np.ndarray,
-           ospec: Any, disabled: frozenset) -> Any:
+def _table(
+    spec: SweepSpec,
+    start: int,
+    stop: int,
+    cols: dict,
+    S: np.ndarray,
+    U: np.ndarray,
+    data: np.ndarray,
+    ospec: Any,
+    disabled: frozenset,
+) -> Any:
     """The chunk's columnar table: row, state.*, control.*, swept params.*, status, every output field."""
     import pyarrow as pa
+
     names: list[str] = ["row"]
     arrays: list[Any] = [pa.array(np.arange(start, stop, dtype=np.int64))]
     for j, n in enumerate(spec.inputs.state):
@@ -177,6 +189,7 @@ def chunk_table(spec: SweepSpec, i: int) -> Any:
         Chunk index (``spec.chunks[i]`` is its row range).
     """
     from ..errors import ParameterError
+
     start, stop = spec.chunks[i]
     cols = spec.rows(start, stop)
     try:
@@ -190,6 +203,7 @@ def _task(raw: dict, spec_hash: str, i: int, numba_threads: int | None) -> Any:
     """The Dask task: chunk ``i`` of the spec ``raw`` (the spec is rebuilt once per worker process)."""
     if numba_threads:
         import numba
+
         # numba.config sets its attributes at import from the environment: unknown to a type checker
         numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
     return chunk_table(_spec(raw, spec_hash), i)
@@ -211,9 +225,18 @@ def empty_schema(spec: SweepSpec) -> Any:
 
 def _bar(total: int, initial: int, progress: bool | None) -> Any:
     from tqdm import tqdm
+
     disable = not sys.stderr.isatty() if progress is None else not progress
-    return tqdm(total=total, initial=initial, unit="row", unit_scale=True, desc="sweep", disable=disable,
-                smoothing=0.1, dynamic_ncols=True)
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit="row",
+        unit_scale=True,
+        desc="sweep",
+        disable=disable,
+        smoothing=0.1,
+        dynamic_ncols=True,
+    )
 
 
 def _probe(scheduler: str, timeout: float) -> dict:
@@ -232,7 +255,8 @@ def _probe(scheduler: str, timeout: float) -> dict:
 
     async def ask() -> Any:
         from distributed.comm import connect
-        comm = await connect(scheduler, timeout=timeout)    # TCP connect (retried) bounded by timeout
+
+        comm = await connect(scheduler, timeout=timeout)  # TCP connect (retried) bounded by timeout
         try:
             await comm.write({"op": "identity", "reply": True})
             return await comm.read()
@@ -269,8 +293,10 @@ def _probe(scheduler: str, timeout: float) -> dict:
     info = box.get("ok")
     kind = info.get("type") if isinstance(info, dict) else None
     if not isinstance(info, dict) or not isinstance(kind, str) or "Scheduler" not in kind:
-        raise SweepError(f"the process at {scheduler!r} is not a Dask scheduler (it answered as "
-                         f"{kind or type(info).__name__!r}); give the scheduler's address (tcp://host:8786)")
+        raise SweepError(
+            f"the process at {scheduler!r} is not a Dask scheduler (it answered as "
+            f"{kind or type(info).__name__!r}); give the scheduler's address (tcp://host:8786)"
+        )
     return info
 
 
@@ -278,6 +304,7 @@ def _connect(scheduler: str | None, workers: int | None, in_process: bool, timeo
     """(client, cluster or None, worker threads) for an existing scheduler or a new LocalCluster."""
     import dask
     from distributed import Client, LocalCluster
+
     if scheduler is not None:
         if not isinstance(scheduler, str) or not scheduler.strip():
             raise SweepError(f"scheduler {scheduler!r}: give an address such as tcp://host:8786")
@@ -286,23 +313,38 @@ def _connect(scheduler: str | None, workers: int | None, in_process: bool, timeo
             with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
                 client = Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
         except (OSError, TimeoutError, ValueError) as e:
-            raise SweepError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s "
-                             f"({type(e).__name__}: {e})") from None
+            raise SweepError(
+                f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s ({type(e).__name__}: {e})"
+            ) from None
         nthreads = sum(client.nthreads().values()) or 1
         return client, None, nthreads
     n = workers or max(1, os.cpu_count() or 1)
     # dashboard_address=None turns the dashboard off, but the scheduler's HTTP server (health routes) still
     # binds its default :8787 and warns when that port is busy; a free localhost port avoids both
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=not in_process, dashboard_address=None,
-                           scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-                           silence_logs=40)
+    cluster = LocalCluster(
+        n_workers=n,
+        threads_per_worker=1,
+        processes=not in_process,
+        dashboard_address=None,
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+        silence_logs=40,
+    )
     client = Client(cluster, set_as_default=False)
     return client, cluster, n
 
 
-def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, workers: int | None = None,
-        serial: bool = False, in_process: bool = False, connect_timeout: float = CONNECT_TIMEOUT,
-        progress: bool | None = None, max_chunks: int | None = None) -> SweepResult:
+def run(
+    spec: SweepSpec,
+    out: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    serial: bool = False,
+    in_process: bool = False,
+    connect_timeout: float = CONNECT_TIMEOUT,
+    progress: bool | None = None,
+    max_chunks: int | None = None,
+) -> SweepResult:
     """Run (or resume) the sweep ``spec`` into the folder ``out``.
 
     Finished chunks (listed in the manifest, or complete chunk files) are never
@@ -333,12 +375,12 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
     """
     if not isinstance(spec, SweepSpec):
         raise TypeError(f"spec must be a SweepSpec (slipkit.sweep.load_spec), got {type(spec).__name__}")
-    spec.check_rows()                  # every row's inputs, before any chunk (SpecError naming the axis and row)
+    spec.check_rows()  # every row's inputs, before any chunk (SpecError naming the axis and row)
     store = Store(out, spec, empty_schema(spec))
     done = store.done
     todo = [i for i in range(len(spec.chunks)) if i not in done]
     if max_chunks is not None:
-        todo = todo[:max(0, int(max_chunks))]
+        todo = todo[: max(0, int(max_chunks))]
     res = SweepResult(Path(out), spec.n_rows, len(spec.chunks), skipped=len(done))
     rows_done = sum(spec.chunks[i][1] - spec.chunks[i][0] for i in done)
     bar = _bar(spec.n_rows, rows_done, progress)
@@ -362,6 +404,7 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
         cluster_s = time.perf_counter() - tc
         try:
             from distributed import as_completed
+
             numba_threads = None
             if cluster is not None and not in_process:
                 numba_threads = max(1, (os.cpu_count() or 1) // nthreads)
@@ -371,8 +414,9 @@ def run(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, worke
             t0 = time.perf_counter()
             window = max(2, 2 * nthreads)
             queue = list(todo)
-            first = [client.submit(_task, spec.raw, spec.spec_hash, i, numba_threads, pure=False)
-                     for i in queue[:window]]
+            first = [
+                client.submit(_task, spec.raw, spec.spec_hash, i, numba_threads, pure=False) for i in queue[:window]
+            ]
             index = {f.key: i for f, i in zip(first, queue)}
             queue = queue[window:]
             ac = as_completed(first, loop=client.loop)

@@ -32,6 +32,7 @@ the extremes of each axis; :meth:`SweepSpec.check_rows` (which
 random draw outside the map's range (``normal`` draws are unbounded) is reported
 with its axis and global row before anything is computed.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -54,7 +55,7 @@ from ..errors import ParameterError
 __all__ = ["MAX_ROWS", "Axis", "SpecError", "SweepSpec", "load_spec", "parse_spec"]
 
 #: the largest sweep a spec may describe (rows); the row index is an int64
-MAX_ROWS = 2 ** 40
+MAX_ROWS = 2**40
 #: rows per random-draw block (draws depend on the sample index only, not on the chunking)
 DRAW_BLOCK = 65536
 DEFAULT_CHUNK_ROWS = 4096
@@ -98,21 +99,34 @@ def _inputs(model: str) -> MapInputs | None:
     :class:`~slipkit.models.ModelInputs`), so a new model is swept without a change here.
     """
     from ..models import model_specs
+
     spec = next((sp for sp in model_specs() if sp.name == model), None)
     decl = spec.model_inputs() if spec is not None else None
     if decl is None:
         return None
     fields = decl.state._fields, decl.control._fields
     if decl.scalar:
-        return MapInputs(model, decl.params, *fields, dict(decl.defaults),
-                         lambda m, S, U: m.step_batch(S[:, 0], U[:, 0]),
-                         lambda m, S, U: m._validate_batch(S[:, 0], U[:, 0]))
-    return MapInputs(model, decl.params, *fields, dict(decl.defaults),
-                     lambda m, S, U: m.step_batch(S, U), lambda m, S, U: m._validate_batch(S, U))
+        return MapInputs(
+            model,
+            decl.params,
+            *fields,
+            dict(decl.defaults),
+            lambda m, S, U: m.step_batch(S[:, 0], U[:, 0]),
+            lambda m, S, U: m._validate_batch(S[:, 0], U[:, 0]),
+        )
+    return MapInputs(
+        model,
+        decl.params,
+        *fields,
+        dict(decl.defaults),
+        lambda m, S, U: m.step_batch(S, U),
+        lambda m, S, U: m._validate_batch(S, U),
+    )
 
 
 def _model_of(cls: type) -> str:
     from ..models import model_specs
+
     for sp in model_specs():
         if any(c is cls for c in sp.map_classes()):
             return sp.name
@@ -205,8 +219,9 @@ def _numbers(key: str, v: Any, n: int | None = None) -> list[float]:
 def _axis(target: str, name: str, body: Any) -> Axis:
     key = f"axes.{target}.{name}"
     if not isinstance(body, dict):
-        raise SpecError(key, f"an axis is a table such as {{ linspace = [a, b, n] }} or {{ uniform = [lo, hi] }}, "
-                             f"got {body!r}")
+        raise SpecError(
+            key, f"an axis is a table such as {{ linspace = [a, b, n] }} or {{ uniform = [lo, hi] }}, got {body!r}"
+        )
     forms = [k for k in body if k in _GRID + _RANDOM]
     for k in body:
         if k not in _GRID + _RANDOM + ("deg",):
@@ -225,7 +240,7 @@ def _axis(target: str, name: str, body: Any) -> Axis:
         if not isinstance(v, list) or len(v) != 3:
             raise SpecError(fk, f"needs [start, stop, num], got {v!r}")
         a, b = _number(f"{fk}[0]", v[0]), _number(f"{fk}[1]", v[1])
-        n = _int(f"{fk}[2]", v[2], 1, 10 ** 9)
+        n = _int(f"{fk}[2]", v[2], 1, 10**9)
         if form == "geomspace" and (a <= 0 or b <= 0):
             raise SpecError(fk, f"geomspace needs start, stop > 0, got {a}, {b}")
         vals = np.linspace(a, b, n) if form == "linspace" else np.geomspace(a, b, n)
@@ -237,7 +252,7 @@ def _axis(target: str, name: str, body: Any) -> Axis:
             raise SpecError(fk, f"needs std > 0, got {b}")
         vals = np.array([a, b])
     if deg:
-        vals = np.radians(vals)      # grid values, bounds, choices, or a normal's mean and std alike
+        vals = np.radians(vals)  # grid values, bounds, choices, or a normal's mean and std alike
     return Axis(target, name, "grid" if form in _GRID else form, vals, deg)
 
 
@@ -266,6 +281,7 @@ class SweepSpec:
             if k not in _TOP_KEYS:
                 raise SpecError(k, f"unknown key; allowed: {', '.join(_TOP_KEYS)}")
         from ..maps import registry
+
         if "map" not in raw:
             raise SpecError("map", "missing: name a registered map, one of " + ", ".join(sorted(registry())))
         mid = raw["map"]
@@ -281,8 +297,8 @@ class SweepSpec:
         self.inputs = inputs
         if "description" in raw and not isinstance(raw["description"], str):
             raise SpecError("description", f"{raw['description']!r} is not a string")
-        self.chunk_rows = _int("chunk_rows", raw.get("chunk_rows", DEFAULT_CHUNK_ROWS), 1, 10 ** 7)
-        self.seed = _int("seed", raw.get("seed", 0), 0, 2 ** 63 - 1)
+        self.chunk_rows = _int("chunk_rows", raw.get("chunk_rows", DEFAULT_CHUNK_ROWS), 1, 10**7)
+        self.seed = _int("seed", raw.get("seed", 0), 0, 2**63 - 1)
         self.options = self._options(raw.get("options", {}))
         self.fixed_params = self._fixed_params(raw.get("params", {}))
         self.fixed = {}
@@ -302,8 +318,10 @@ class SweepSpec:
                 raise SpecError("samples", "given, but no axis is random (uniform, normal or choice)")
         else:
             if random_axes:
-                raise SpecError("samples", f"missing: axis {random_axes[0].key} is random, so give the number of "
-                                           "draws (samples = N)")
+                raise SpecError(
+                    "samples",
+                    f"missing: axis {random_axes[0].key} is random, so give the number of draws (samples = N)",
+                )
             self.samples = 0
         for target, names in (("state", inputs.state), ("control", inputs.control)):
             for n in names:
@@ -314,16 +332,23 @@ class SweepSpec:
         self.input_grid = [a for a in self.axes if a.is_grid and a.target != "params"]
         self.random = random_axes
         self.random_params = any(a.target == "params" for a in random_axes)
-        self.shape = tuple(len(a.values) for a in self.param_grid + self.input_grid) + \
-            ((self.samples,) if self.samples else ())
+        self.shape = tuple(len(a.values) for a in self.param_grid + self.input_grid) + (
+            (self.samples,) if self.samples else ()
+        )
         self.n_rows = int(np.prod(self.shape, dtype=object)) if self.shape else 1
         if self.n_rows > MAX_ROWS:
             raise SpecError("axes", f"{self.n_rows} rows exceed the limit of {MAX_ROWS}")
-        self.block = int(np.prod(self.shape[len(self.param_grid):], dtype=object)) if self.shape else 1
-        self.chunks = [(b * self.block + s, b * self.block + min(s + self.chunk_rows, self.block))
-                       for b in range(self.n_rows // self.block) for s in range(0, self.block, self.chunk_rows)]
-        self.columns = [f"state.{n}" for n in inputs.state] + [f"control.{n}" for n in inputs.control] + \
-            [a.key for a in self.axes if a.target == "params"]
+        self.block = int(np.prod(self.shape[len(self.param_grid) :], dtype=object)) if self.shape else 1
+        self.chunks = [
+            (b * self.block + s, b * self.block + min(s + self.chunk_rows, self.block))
+            for b in range(self.n_rows // self.block)
+            for s in range(0, self.block, self.chunk_rows)
+        ]
+        self.columns = (
+            [f"state.{n}" for n in inputs.state]
+            + [f"control.{n}" for n in inputs.control]
+            + [a.key for a in self.axes if a.target == "params"]
+        )
         self._check_values()
 
     # -- sections
@@ -331,12 +356,16 @@ class SweepSpec:
         if not isinstance(tab, dict):
             raise SpecError("options", "must be a table of the map's keyword options")
         sig = inspect.signature(self.map_cls.__init__)
-        allowed = [n for n, p in sig.parameters.items() if n not in ("self", "params")
-                   and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+        allowed = [
+            n
+            for n, p in sig.parameters.items()
+            if n not in ("self", "params") and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+        ]
         for k, v in tab.items():
             if k not in allowed:
-                raise SpecError(f"options.{k}", f"not an option of {self.map_cls.__name__}; "
-                                                f"known: {', '.join(allowed)}")
+                raise SpecError(
+                    f"options.{k}", f"not an option of {self.map_cls.__name__}; known: {', '.join(allowed)}"
+                )
             if isinstance(v, (dict, list)):
                 raise SpecError(f"options.{k}", f"{v!r} must be a number, a string or true/false")
         return dict(tab)
@@ -347,8 +376,9 @@ class SweepSpec:
         names = [f.name for f in dataclasses.fields(self.inputs.params_cls)]
         for k, v in tab.items():
             if k not in names:
-                raise SpecError(f"params.{k}", f"not a field of {self.inputs.params_cls.__name__}; "
-                                               f"known: {', '.join(names)}")
+                raise SpecError(
+                    f"params.{k}", f"not a field of {self.inputs.params_cls.__name__}; known: {', '.join(names)}"
+                )
             if isinstance(v, (dict, list)):
                 raise SpecError(f"params.{k}", f"{v!r} must be a number")
         return dict(tab)
@@ -356,8 +386,11 @@ class SweepSpec:
     def _axes(self, tab: Any) -> list[Axis]:
         if not isinstance(tab, dict):
             raise SpecError("axes", "must be a table with sub-tables state, control, params")
-        names = {"state": self.inputs.state, "control": self.inputs.control,
-                 "params": tuple(f.name for f in dataclasses.fields(self.inputs.params_cls))}
+        names = {
+            "state": self.inputs.state,
+            "control": self.inputs.control,
+            "params": tuple(f.name for f in dataclasses.fields(self.inputs.params_cls)),
+        }
         axes = []
         for target, sub in tab.items():
             if target not in _TARGETS:
@@ -366,8 +399,10 @@ class SweepSpec:
                 raise SpecError(f"axes.{target}", "must be a table of axes")
             for name, body in sub.items():
                 if name not in names[target]:
-                    raise SpecError(f"axes.{target}.{name}", f"unknown {target} field of {self.map_id}; known: "
-                                                             f"{', '.join(names[target])}")
+                    raise SpecError(
+                        f"axes.{target}.{name}",
+                        f"unknown {target} field of {self.map_id}; known: {', '.join(names[target])}",
+                    )
                 key = f"{target}.{name}"
                 if key in self.fixed or (target == "params" and name in self.fixed_params):
                     raise SpecError(f"axes.{key}", f"also given as a fixed value in [{target}]; choose one")
@@ -393,6 +428,7 @@ class SweepSpec:
 
     def _check_values(self) -> None:
         """Build the maps and run the map's input checks on the extremes of every axis (names the key)."""
+
         def overrides(extra: dict) -> dict:
             return {**{a.name: float(a.values[0]) for a in self.axes if a.target == "params"}, **extra}
 
@@ -414,16 +450,23 @@ class SweepSpec:
                 params = self.params_for(ov)
             except (ParameterError, TypeError) as e:
                 if key is None:
-                    entries = [(f"params.{k}", {k: v}) for k, v in self.fixed_params.items()] + \
-                              [(f"axes.params.{k}", {k: v}) for k, v in ov.items()]
+                    entries = [(f"params.{k}", {k: v}) for k, v in self.fixed_params.items()] + [
+                        (f"axes.params.{k}", {k: v}) for k, v in ov.items()
+                    ]
                     key = next((k for k, one in entries if fails(pcls, **one)), "params")
                 raise SpecError(key, why(e, pcls)) from None
             try:
                 return self.map_cls(params=params, **self.options)
             except (ParameterError, TypeError) as e:
                 if key is None:
-                    key = next((f"options.{k}" for k, v in self.options.items()
-                                if fails(self.map_cls, params=params, **{k: v})), "options")
+                    key = next(
+                        (
+                            f"options.{k}"
+                            for k, v in self.options.items()
+                            if fails(self.map_cls, params=params, **{k: v})
+                        ),
+                        "options",
+                    )
                 raise SpecError(key, why(e, self.map_cls)) from None
 
         base = build(None, overrides({}))
@@ -455,8 +498,11 @@ class SweepSpec:
             # blame the axis whose own value, once replaced, makes the row pass; else the fixed values
             for a in self.axes:
                 b = a.bounds()
-                if a.target != "params" and b is not None and any(
-                        error({**first, a.key: v}) is None for v in (*b, float(np.median(a.values)))):
+                if (
+                    a.target != "params"
+                    and b is not None
+                    and any(error({**first, a.key: v}) is None for v in (*b, float(np.median(a.values))))
+                ):
                     raise SpecError(f"axes.{a.key}", str(e))
             # else the field the map's message starts with (theta_td[0] = ..., apex.y[0] = ..., y_apex[0] = ...)
             lead = re.match(r"[\w.]+", str(e))
@@ -488,8 +534,10 @@ class SweepSpec:
         a second per few million rows (no stride is computed).
         """
         from ..errors import ParameterError as PE
+
         pcls = self.inputs.params_cls
         first_params = {a.name: float(a.values[0]) for a in self.axes if a.target == "params"}
+
         def bad_param(name: str, v: float) -> Exception | None:
             try:
                 pcls(**{**self.fixed_params, **first_params, name: float(v)})
@@ -506,11 +554,12 @@ class SweepSpec:
                 # a parameter's check is a range: if the smallest and largest draws pass, every draw does
                 if bad_param(a.name, d.min()) is None and bad_param(a.name, d.max()) is None:
                     continue
-                for jb in range(len(j)):              # the first bad draw in sample order (row = sample index)
+                for jb in range(len(j)):  # the first bad draw in sample order (row = sample index)
                     e = bad_param(a.name, d[jb])
                     if e is not None:
-                        raise SpecError(f"axes.{a.key}", f"row {int(j[jb])} (sample {int(j[jb])}, a {a.kind} "
-                                                         f"draw): {e}")
+                        raise SpecError(
+                            f"axes.{a.key}", f"row {int(j[jb])} (sample {int(j[jb])}, a {a.kind} draw): {e}"
+                        )
         maps: dict[tuple, Any] = {}
         pkeys = list(self.param_grid)
         first = {k: self._first(k) for k in self.columns if not k.startswith("params.")}
@@ -535,7 +584,7 @@ class SweepSpec:
                     m = maps[key] = self.make_map({**first_params, **dict(zip((a.name for a in pkeys), key))})
                 if fails(m, cols, stop - start) is None:
                     continue
-                lo, hi = 0, stop - start                  # the first bad row: rows[:hi] fail, rows[:lo] pass
+                lo, hi = 0, stop - start  # the first bad row: rows[:hi] fail, rows[:lo] pass
                 while hi - lo > 1:
                     mid = (lo + hi) // 2
                     if fails(m, {c: v[:mid] for c, v in cols.items()}, mid) is None:
@@ -543,7 +592,7 @@ class SweepSpec:
                     else:
                         hi = mid
                 i = hi - 1
-                row = {c: v[i:i + 1] for c, v in cols.items()}
+                row = {c: v[i : i + 1] for c, v in cols.items()}
                 e = fails(m, row, 1)
                 msg = re.sub(r"\s?\[0\]", "", str(e), count=1)
                 at = f"axes.{self.axes[0].key}" if self.axes else "state"
@@ -556,12 +605,14 @@ class SweepSpec:
 
     def input_arrays(self, cols: dict, params: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
         """(S, U) row arrays of the state and control columns ``cols`` (arrays or scalars)."""
+
         def col(target: str, name: str) -> np.ndarray:
             key = f"{target}.{name}"
             v = cols.get(key, self.inputs.defaults.get(key))
-            if isinstance(v, str):                       # "params.NAME": a model parameter
+            if isinstance(v, str):  # "params.NAME": a model parameter
                 v = getattr(params, v.split(".", 1)[1])
             return np.broadcast_to(np.asarray(v, dtype=np.float64), (n,))
+
         S = np.column_stack([col("state", k) for k in self.inputs.state])
         U = np.column_stack([col("control", k) for k in self.inputs.control])
         return np.ascontiguousarray(S), np.ascontiguousarray(U)

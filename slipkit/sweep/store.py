@@ -17,6 +17,7 @@ file is byte-identical whichever run (serial, Dask, resumed) wrote it.
 
 One client writes an output folder at a time.
 """
+
 from __future__ import annotations
 
 import base64
@@ -86,6 +87,7 @@ def _read_manifest(out: Path) -> dict | None:
 def _chunk_meta(path: Path) -> dict | None:
     """The sweep metadata of a chunk file (None if unreadable or without it)."""
     import pyarrow.parquet as pq
+
     try:
         md = pq.read_schema(path).metadata or {}
         return json.loads(md[_META_KEY])
@@ -107,12 +109,19 @@ def _finished(out: Path, m: dict) -> dict[int, dict]:
         i = int(mt.group(1))
         meta = _chunk_meta(p)
         if meta is None or meta.get("spec_hash") != m["spec_hash"]:
-            raise SweepError(f"{p}: a chunk file that does not belong to this sweep (spec {m['spec_hash'][:12]}); "
-                             "remove it or use another --out")
+            raise SweepError(
+                f"{p}: a chunk file that does not belong to this sweep (spec {m['spec_hash'][:12]}); "
+                "remove it or use another --out"
+            )
         if i >= len(chunks) or [meta["start"], meta["stop"]] != list(chunks[i]):
             raise SweepError(f"{p}: its rows {meta.get('start')}..{meta.get('stop')} are not chunk {i} of this sweep")
-        done[i] = {"file": p.name, "start": meta["start"], "stop": meta["stop"],
-                   "sha256": hashlib.sha256(p.read_bytes()).hexdigest(), "run": None}
+        done[i] = {
+            "file": p.name,
+            "start": meta["start"],
+            "stop": meta["stop"],
+            "sha256": hashlib.sha256(p.read_bytes()).hexdigest(),
+            "run": None,
+        }
     return done
 
 
@@ -131,6 +140,7 @@ class Store:
 
     def __init__(self, out: str | Path, spec: Any, schema: Any) -> None:
         import pyarrow as pa
+
         self.out = Path(out)
         self.spec = spec
         if self.out.exists() and not self.out.is_dir():
@@ -140,22 +150,35 @@ class Store:
         if m is None:
             if any(_CHUNK_RE.match(p.name) for p in self.out.iterdir()):
                 raise SweepError(f"{self.out} holds chunk files but no {MANIFEST}; use an empty folder")
-            m = {"format": FORMAT, "slipkit_version": __version__, "spec_hash": spec.spec_hash, "spec": spec.raw,
-                 "map": spec.map_id, "n_rows": spec.n_rows, "chunk_rows": spec.chunk_rows,
-                 "chunks": [list(c) for c in spec.chunks],
-                 "schema": base64.b64encode(schema.serialize().to_pybytes()).decode(), "runs": 0, "done": {}}
+            m = {
+                "format": FORMAT,
+                "slipkit_version": __version__,
+                "spec_hash": spec.spec_hash,
+                "spec": spec.raw,
+                "map": spec.map_id,
+                "n_rows": spec.n_rows,
+                "chunk_rows": spec.chunk_rows,
+                "chunks": [list(c) for c in spec.chunks],
+                "schema": base64.b64encode(schema.serialize().to_pybytes()).decode(),
+                "runs": 0,
+                "done": {},
+            }
         else:
             if m["spec_hash"] != spec.spec_hash:
                 keys = _differing(m.get("spec", {}), spec.raw)
-                raise SweepError(f"{self.out} holds a different sweep (spec {m['spec_hash'][:12]}, this spec "
-                                 f"{spec.spec_hash[:12]}; differing keys: {', '.join(keys) or '(formatting)'}); "
-                                 "use another --out, or delete the folder to start over")
+                raise SweepError(
+                    f"{self.out} holds a different sweep (spec {m['spec_hash'][:12]}, this spec "
+                    f"{spec.spec_hash[:12]}; differing keys: {', '.join(keys) or '(formatting)'}); "
+                    "use another --out, or delete the folder to start over"
+                )
             if m.get("slipkit_version") != __version__:
-                raise SweepError(f"{self.out} was written by slipkit {m.get('slipkit_version')}, this is "
-                                 f"{__version__}: its rows would not match bit for bit; use another --out")
+                raise SweepError(
+                    f"{self.out} was written by slipkit {m.get('slipkit_version')}, this is "
+                    f"{__version__}: its rows would not match bit for bit; use another --out"
+                )
         for p in self.out.iterdir():
             if _TMP_RE.match(p.name):
-                p.unlink()           # a write that a kill interrupted
+                p.unlink()  # a write that a kill interrupted
         m["done"] = {str(k): v for k, v in sorted(_finished(self.out, m).items())}
         m["runs"] = int(m.get("runs", 0)) + 1
         self.run_id = m["runs"]
@@ -174,19 +197,33 @@ class Store:
         """Write chunk ``i`` atomically, then record it in the manifest."""
         import pyarrow as pa
         import pyarrow.parquet as pq
+
         start, stop = self.spec.chunks[i]
         if table.num_rows != stop - start:
             raise SweepError(f"chunk {i}: {table.num_rows} rows, expected {stop - start}")
-        meta = json.dumps({"spec_hash": self.spec.spec_hash, "chunk": i, "start": start, "stop": stop,
-                           "slipkit_version": __version__}, sort_keys=True).encode()
+        meta = json.dumps(
+            {
+                "spec_hash": self.spec.spec_hash,
+                "chunk": i,
+                "start": start,
+                "stop": stop,
+                "slipkit_version": __version__,
+            },
+            sort_keys=True,
+        ).encode()
         table = table.replace_schema_metadata({_META_KEY: meta})
         buf = pa.BufferOutputStream()
         pq.write_table(table, buf, compression="zstd")
         data = buf.getvalue().to_pybytes()
         name = chunk_name(i)
         _atomic_write(self.out / name, data)
-        self.manifest["done"][str(i)] = {"file": name, "start": start, "stop": stop,
-                                         "sha256": hashlib.sha256(data).hexdigest(), "run": self.run_id}
+        self.manifest["done"][str(i)] = {
+            "file": name,
+            "start": start,
+            "stop": stop,
+            "sha256": hashlib.sha256(data).hexdigest(),
+            "run": self.run_id,
+        }
         self._save()
 
 
@@ -207,6 +244,7 @@ def load(out: str | Path, verify: bool = False) -> Any:
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
+
     folder = Path(out)
     m = _read_manifest(folder)
     if m is None:
@@ -222,8 +260,16 @@ def load(out: str | Path, verify: bool = False) -> Any:
         if t.num_rows != done[i]["stop"] - done[i]["start"]:
             raise SweepError(f"{p}: {t.num_rows} rows, the manifest says {done[i]['stop'] - done[i]['start']}")
         tables.append(t)
-    meta = {b"slipkit.sweep": json.dumps({"spec_hash": m["spec_hash"], "n_rows": m["n_rows"],
-                                          "finished_chunks": len(done), "n_chunks": len(m["chunks"])}).encode()}
+    meta = {
+        b"slipkit.sweep": json.dumps(
+            {
+                "spec_hash": m["spec_hash"],
+                "n_rows": m["n_rows"],
+                "finished_chunks": len(done),
+                "n_chunks": len(m["chunks"]),
+            }
+        ).encode()
+    }
     if not tables:
         return schema.empty_table().replace_schema_metadata(meta)
     return pa.concat_tables(tables).replace_schema_metadata(meta)
