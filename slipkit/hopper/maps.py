@@ -429,7 +429,7 @@ class HopperApproxMap(HopperMapBase):
         apex : HopperApex or sequence of float
             The apex: 9 numbers (a :class:`HopperApex`) or the COM's (x, y, ẋ) (upright, leg at rest).
         control : sequence of float
-            (θ_TD in (0, π), ℓ_c1, ℓ_c2 with |ℓ_c| <= lc_max).
+            (θ_TD in (0, π), ℓ_c1, ℓ_c2 with ``|ℓ_c| <= lc_max``).
         """
         # the lean path: valid float64 rows go straight to the kernel; anything else is validated in full
         if (type(apex) is np.ndarray and type(control) is np.ndarray and apex.shape == (9,) and control.shape == (3,)
