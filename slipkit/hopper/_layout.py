@@ -53,9 +53,9 @@ OUTPUTS = OutputSpec("hopper", [
     Out("takeoff_stance", "stance state (θ, ℓ, φ, θ̇, ℓ̇, φ̇) at take-off", _TAKEOFF, size=6),
     Out("n_torque_sat", "times the hip torque entered its limit ±tau_max in the jump", _ALL),
     Out("n_current_sat", "times the motor current entered its limit ±u_max in stance", _ALL),
-    Out("n_lact_over", "times abs(ℓ_act) went beyond lact_max in stance (counted, not enforced; 0 in the approximate map)",
+    Out("n_lact_over", "times abs(ℓ_act) went beyond lact_max in stance (counted, not enforced; 0 in the approx. map)",
         _ALL),
-    Out("n_vact_over", "times abs(ℓ̇_act) went beyond vact_max in stance (counted, not enforced; 0 in the approximate map)",
+    Out("n_vact_over", "times abs(ℓ̇_act) went beyond vact_max in stance (counted, not enforced; 0 in the approx. map)",
         _ALL),
     # kernel-internal
     Out("reached_bottom", "the stance reached its leg-length minimum", kind="b", hidden=True),
