@@ -33,6 +33,7 @@ from .status import StepStatus
 
 __all__ = ["StepStatus", "Step", "StepBatch", "ReturnMap", "KernelMap", "as_rows", "SupportsJacobian",
            "SupportsTracking", "TrackingMap", "TerrainTrackingMap", "LegParams", "SupportsCompiledPlanning",
+           "SupportsCompiledApexPlanning",
            "register_map", "registry", "check_return_map", "masked"]
 
 
@@ -300,7 +301,27 @@ class TerrainTrackingMap(TrackingMap, Protocol):
 
 
 @runtime_checkable
-class SupportsCompiledPlanning(Protocol):
+class SupportsCompiledApexPlanning(Protocol):
+    """The one-jump part of :class:`SupportsCompiledPlanning`: eq. (16) residuals and their compiled solve.
+
+    What :class:`slipkit.control.ApexController` (``solver="lm"``) needs to plan with no Python per
+    map call, on flat ground (``ground`` 0 and ``margin`` 0 are all a map without terrain has to
+    take; it raises :class:`~slipkit.errors.ParameterError` on others).  Implemented by the
+    active-SLIP approximate maps (inside :class:`SupportsCompiledPlanning`) and by the hopper's
+    approximate map (:class:`slipkit.hopper.HopperApproxMap`, whose apex is its 9-number record or
+    the COM's (x, y, ẋ)).  The methods are those of :class:`SupportsCompiledPlanning`.
+    """
+
+    def apex_residuals(self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0,
+                       margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def solve_apex(self, starts: np.ndarray, levels: np.ndarray, apex: Any, target: Any, ground: float,
+                   margin: float, box: tuple[np.ndarray, np.ndarray], n_starts: int, max_iter: int, ftol: float,
+                   atol: float, reach: float) -> tuple[np.ndarray, float, bool]: ...
+
+
+@runtime_checkable
+class SupportsCompiledPlanning(SupportsCompiledApexPlanning, Protocol):
     """A map with a compiled planning path: many candidate controls per call, no Python per map call.
 
     A capability, not a requirement: the controllers of :mod:`slipkit.control` use it

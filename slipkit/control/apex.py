@@ -56,7 +56,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError
-from ..maps import StepStatus, SupportsCompiledPlanning, TerrainTrackingMap, TrackingMap
+from ..maps import StepStatus, SupportsCompiledApexPlanning, SupportsCompiledPlanning, TerrainTrackingMap, TrackingMap
 from ..params import check_int, check_value
 from ._common import check_count, check_vector, control_box, tracking_map
 from ._kernels import FAIL_RES
@@ -161,6 +161,8 @@ class ApexController:
             raise ParameterError(f"warm_start = {warm_start!r}; allowed True, False or None (the class default)")
         self.warm_start = bool(warm_start)
         self._compiled = isinstance(planning_map, SupportsCompiledPlanning)
+        # the one-jump compiled solve (also on maps without terrain, e.g. the hopper's approximate map)
+        self._apex_compiled = isinstance(planning_map, SupportsCompiledApexPlanning)
         if solver is None:
             solver = "lm" if self._compiled else "nelder-mead"
         if not isinstance(solver, str) or solver not in ("nelder-mead", "lm"):
@@ -272,7 +274,7 @@ class ApexController:
     def _resid(self, apex: np.ndarray, tgt: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (16) residual rows (B, 2) [fractions; ``J = 100 |r|``] and ok (B,) of controls U (B, 3)."""
         U = np.ascontiguousarray(U, dtype=float)
-        if self._compiled:
+        if self._apex_compiled:
             return self.planning_map.apex_residuals(apex, U, tgt, 0.0, self.drop_margin if self._robust else 0.0)
         b = self.planning_map.step_batch(np.repeat(apex[None, :], U.shape[0], axis=0), U)
         R = (self.planning_map.tracked(b) - tgt) / self.scales
@@ -285,7 +287,7 @@ class ApexController:
         """The best plan from the starts ``cands`` (see the class docstring, ``solver``) and its cost [%]."""
         tol = (self.reach_tol / 100.0) ** 2 * 1e-12
         reach = (self.reach_tol / 100.0) ** 2
-        if self._compiled:
+        if self._apex_compiled:
             u, c, found = self.planning_map.solve_apex(cands, levels, apex, tgt, 0.0,
                                                        self.drop_margin if self._robust else 0.0,
                                                        box or (self._lo, self._hi - self._lo), self._n_starts, 60,

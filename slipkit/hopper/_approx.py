@@ -18,11 +18,13 @@ import numpy as np
 from numba import njit, prange
 
 from ..aslip._approx import pfl_stride
+from ..control._kernels import FAIL_RES, make_box_lm, make_start_solve
 from ..status import StepStatus as S
 from ._fields import impact_exact
 from ._layout import IMPACT_EXACT
 
-__all__ = ["approx_stride", "approx_one", "approx_rows", "approx_rows_par", "attitude_deflection", "takeoff_shift"]
+__all__ = ["approx_stride", "approx_one", "approx_rows", "approx_rows_par", "attitude_deflection", "takeoff_shift",
+           "apex_rows_args", "apex_lm", "apex_solve"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -321,3 +323,35 @@ def approx_rows_par(A, U, K, method, impact, use_att, out, arecs):
     for i in prange(A.shape[0]):
         approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, use_att, out[i], arecs[i])
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def apex_rows_args(U, args, R, ok):
+    """Eq. (16) residual rows of one approximate jump per control row U (B, 3), in the shared optimiser's form.
+
+    ``args`` = (a, K, method, impact, use_att, y_t, ẋ_t, sy, sẋ, out, arec): the apex record
+    ``a`` (9), the kernel's parameters and options, the target COM (y, ẋ) and its scales, and
+    one hopper and one active-SLIP scratch record (rows run in turn on them).  R[b] =
+    ((y' - y_t)/sy, (ẋ' - ẋ_t)/sẋ) of the next COM apex, ok[b] = 1 where the jump succeeds;
+    failing rows get (FAIL_RES, FAIL_RES) (as the ``step_batch`` path of the controller).
+    """
+    a, K, method, impact, use_att, y_t, dx_t, sy, sdx, out, arec = args
+    PA = aslip_params(K)
+    rec = out[0]
+    ar = arec[0]
+    for b in range(U.shape[0]):
+        st = approx_stride(a, U[b, 0], U[b, 1], U[b, 2], K, PA, method, impact, use_att, rec, ar)
+        if st == S.OK:
+            R[b, 0] = (rec.apex[1] - y_t) / sy
+            R[b, 1] = (rec.apex[2] - dx_t) / sdx
+            ok[b] = 1
+        else:
+            R[b, 0] = FAIL_RES
+            R[b, 1] = FAIL_RES
+            ok[b] = 0
+
+
+#: projected Levenberg–Marquardt on the eq. (16) residuals of one approximate jump (shared algorithm)
+apex_lm = make_box_lm(apex_rows_args)
+#: multi-start solve of eq. (16) for one approximate jump (:func:`slipkit.control._kernels.make_start_solve`)
+apex_solve = make_start_solve(apex_rows_args, apex_lm)
