@@ -48,6 +48,8 @@ from ._closed import begin_stride, l_nl, plan_segment, seg_eval, takeoff_to_apex
 
 #: internal code of ``pfl_stride(..., t_stop)``: stopped at the sampling time
 SAMPLED = -1
+#: :func:`pfl_run` stopped at the bottom of the stance (not a status)
+AT_BOTTOM = -2
 
 METHOD_PAPER = 0
 METHOD_IMPROVED = 1
@@ -189,10 +191,25 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
 
     ``t_stop >= 0``: write the approximate state at that touchdown-clock time and return SAMPLED.
     """
-    M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
-    code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
+    code, st, x_f = pfl_head(x_a, y_a, dx_a, th_td, lc1, lc2, P, only_nl, out)
     if code != S.OK:
         return code
+    if only_nl:
+        lc2 = 0.0
+    return pfl_run(st, lc2, P, method, out, t_stop, x_f, False)[0]
+
+
+@njit(cache=True, error_model="numpy")
+def pfl_head(x_a, y_a, dx_a, th_td, lc1, lc2, P, only_nl, out):
+    """(code, loop state, x_foot) of :func:`pfl_stride` up to its stance loop (the touchdown, the preload).
+
+    The loop state (see :func:`pfl_run`) is meaningful where code is OK.
+    """
+    M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
+    code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
+    st0 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, True, 0.0)
+    if code != S.OK:
+        return code, st0, x_f
     if only_nl:
         lc1 = 0.0
         lc2 = 0.0
@@ -200,14 +217,12 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
     out.l_nl_td = la0
     if la0 < 0.0:
         out.status = S.SPRING_TENSION_AT_TOUCHDOWN
-        return S.SPRING_TENSION_AT_TOUCHDOWN
+        return S.SPRING_TENSION_AT_TOUCHDOWN, st0, x_f
     if la0 == 0.0 and ld0 >= 0.0:
         out.status = S.LEG_FORCE_NONPOSITIVE
-        return S.LEG_FORCE_NONPOSITIVE
+        return S.LEG_FORCE_NONPOSITIVE, st0, x_f
     e_pre = 0.5 * k * la0 * la0
     out.preload_energy = e_pre
-    w = math.sqrt(k / M)
-    t_max = 4.0 * 2.0 * _PI / w
     t = 0.0
     lc_now = 0.0
     target = lc1
@@ -223,6 +238,21 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
     p_prev = 0.0
     first = True
     dl_prev = -la0
+    return S.OK, (t, l, ld, th, thd, lc_now, target, pre_bottom, wabs, wsgn, p_prev, first, dl_prev), x_f
+
+
+@njit(cache=True, error_model="numpy")
+def pfl_run(st, lc2, P, method, out, t_stop, x_f, stop_at_bottom):
+    """(code, loop state) of the stance loop of :func:`pfl_stride` from the loop state ``st``.
+
+    ``stop_at_bottom``: return (AT_BOTTOM, the state just after the bottom) when the stance
+    reaches it; that state does not depend on ℓ_c2 but for its ``target`` entry, which
+    :func:`pfl_resume` replaces (the stance before the bottom is shared by every ℓ_c2).
+    """
+    M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
+    t, l, ld, th, thd, lc_now, target, pre_bottom, wabs, wsgn, p_prev, first, dl_prev = st
+    w = math.sqrt(k / M)
+    t_max = 4.0 * 2.0 * _PI / w
     while t < t_max:
         u, dur, r0, A, B, t_end, at_bottom = plan_segment(t, l, ld, lc_now, target, pre_bottom, t_max, ell0, v_c, w)
         # angle approximation of this segment
@@ -241,7 +271,7 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
         if not (mc[0] > 0.0 and math.isfinite(mc[0]) and math.isfinite(mc[1]) and math.isfinite(mc[2])):
             # L <= 0: the angle equation is no longer of the form the closed form solves
             out.status = S.OUTSIDE_VALIDITY
-            return S.OUTSIDE_VALIDITY
+            return S.OUTSIDE_VALIDITY, st
         if t_stop >= 0.0 and t_stop <= t_end:
             sl, sld, sth, sthd = _seg_state(t_stop - t, r0, u, A, B, w, mc)
             out.sample[0] = sl
@@ -251,7 +281,7 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             out.sample[5] = lc_now + u * (t_stop - t)
             out.sample[4] = l_nl(sth, sthd, sl, P) + out.sample[5]
             out.status = SAMPLED
-            return SAMPLED
+            return SAMPLED, st
         # samples of the segment
         T = t_end - t
         n = N_SAMPLES if T < t_max - t else 4 * N_SAMPLES
@@ -276,10 +306,10 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             p_prev = pw
             if sld * math.cos(sth) - sl * sthd * math.sin(sth) <= 0.0:
                 out.status = S.NEGATIVE_FORWARD_SPEED
-                return S.NEGATIVE_FORWARD_SPEED
+                return S.NEGATIVE_FORWARD_SPEED, st
             if dl < ellk_min - ellk0:
                 out.status = S.SPRING_BOTTOM_OUT
-                return S.SPRING_BOTTOM_OUT
+                return S.SPRING_BOTTOM_OUT, st
             if dl >= 0.0 and dl_prev < 0.0:
                 found = True
                 tau_lo = tau_prev
@@ -296,9 +326,9 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             sl, sld, sth, sthd = _seg_state(tto, r0, u, A, B, w, mc)
             out.work_abs = wabs
             out.work_signed = wsgn
-            st = takeoff_to_apex(out, t + tto, sl, sld, sth, sthd, x_f, g)
-            out.status = st
-            return st
+            sa = takeoff_to_apex(out, t + tto, sl, sld, sth, sthd, x_f, g)
+            out.status = sa
+            return sa, st
         l, ld, th, thd = _seg_state(T, r0, u, A, B, w, mc)
         if at_bottom:
             pre_bottom = False
@@ -307,11 +337,22 @@ def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=
             out.theta_bottom = th
             lc_now = target if (dur > 0.0 and t_end >= t + dur) else lc_now + u * T
             target = lc2
+            if stop_at_bottom:
+                return AT_BOTTOM, (t_end, l, ld, th, thd, lc_now, target, pre_bottom, wabs, wsgn, p_prev, first,
+                                   dl_prev)
         else:
             lc_now = target
         t = t_end
     out.status = S.NO_LIFTOFF
-    return S.NO_LIFTOFF
+    return S.NO_LIFTOFF, st
+
+
+@njit(cache=True, error_model="numpy")
+def pfl_resume(st, lc2, P, method, out, x_f):
+    """The stance of :func:`pfl_stride` from the state ``st`` :func:`pfl_run` stopped at the bottom, under ℓ_c2."""
+    t, l, ld, th, thd, lc_now, target, pre_bottom, wabs, wsgn, p_prev, first, dl_prev = st
+    return pfl_run((t, l, ld, th, thd, lc_now, lc2, pre_bottom, wabs, wsgn, p_prev, first, dl_prev), lc2, P, method,
+                   out, -1.0, x_f, False)[0]
 
 
 @njit(cache=True, error_model="numpy")

@@ -33,7 +33,8 @@ import math
 from numba import njit, prange
 
 from ..control._kernels import FAIL_RES, LAND_NOT_CLEAR, aim, landing, make_box_lm, make_start_solve
-from ._approx import stride_any
+from ..status import StepStatus as S
+from ._approx import AT_BOTTOM, METHOD_YLC, pfl_head, pfl_resume, pfl_run, stride_any, validity
 
 _GR = 0.5 * (math.sqrt(5.0) - 1.0)
 
@@ -197,14 +198,90 @@ def apex_rows_par(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, 
 
 
 @njit(cache=True, error_model="numpy")
+def _apex_rows_shared(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok):
+    """:func:`apex_rows` (PFL methods), sharing the stance before the bottom among consecutive rows of one (θ_TD, ℓ_c1).
+
+    ℓ_c2 acts only from the bottom on, so a run of rows with the same θ_TD and ℓ_c1 (a scan's
+    ℓ_c2 axis) computes the fall and the compression once (:func:`slipkit.aslip._approx.pfl_run`
+    stopped at the bottom) and resumes from there per row (:func:`~slipkit.aslip._approx.pfl_resume`):
+    the same arithmetic as one :func:`jump` per row, so the same residuals.  A run's rows use the
+    record of its first row.
+    """
+    yh = y - h
+    have = False            # a shared state of (th_s, l1_s) is held
+    final = False           # ... and the jump ended before the bottom (the same result for every ℓ_c2)
+    th_s = 0.0
+    l1_s = 0.0
+    tb = 0.0
+    thb = 0.0
+    x_f = 0.0
+    st = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, True, 0.0)
+    code = 0
+    rec = recs[0]
+    for b in range(U.shape[0]):
+        th, l1, l2 = U[b, 0], U[b, 1], U[b, 2]
+        if only_nl:
+            l2 = 0.0
+        if have and th == th_s and l1 == l1_s:
+            if final:
+                R[b, 0] = R[b - 1, 0]
+                R[b, 1] = R[b - 1, 1]
+                ok[b] = ok[b - 1]
+                continue
+            rec.reached_bottom = 1.0
+            rec.t_bottom = tb
+            rec.theta_bottom = thb
+            code = pfl_resume(st, l2, P, method, rec, x_f)
+        else:
+            rec = recs[b]
+            rec.reached_bottom = 0.0
+            have = False
+            final = False
+            code, st0, x_f = pfl_head(x, yh, dx, th, l1, l2, P, only_nl, rec)
+            if code == S.OK:
+                if st0[7]:
+                    # the stance starts before the bottom: run it to the bottom once for the run of rows
+                    code, st = pfl_run(st0, l2, P, method, rec, -1.0, x_f, True)
+                    have = True
+                    th_s, l1_s = th, l1
+                    if code == AT_BOTTOM:
+                        tb = rec.t_bottom
+                        thb = rec.theta_bottom
+                        code = pfl_resume(st, l2, P, method, rec, x_f)
+                    else:
+                        final = True
+                else:
+                    code = pfl_run(st0, l2, P, method, rec, -1.0, x_f, False)[0]
+            else:
+                # a failure at touchdown: the same for every ℓ_c2
+                have = True
+                final = True
+                th_s, l1_s = th, l1
+        code = validity(rec, code, x, yh, dx, P)
+        rec.status = code
+        if code == 0:
+            R[b, 0] = ((rec.apex[1] + h) - h - y_t) / sy
+            R[b, 1] = (rec.apex[2] - dx_t) / sdx
+            ok[b] = 1
+        else:
+            R[b, 0] = FAIL_RES
+            R[b, 1] = FAIL_RES
+            ok[b] = 0
+
+
+@njit(cache=True, error_model="numpy")
 def apex_rows_args(U, args, R, ok):
     """:func:`apex_rows` in the ``rows(U, args, R, ok)`` form of the shared optimiser (serial).
 
     ``args`` = (x, y, ẋ, h, margin, P, method, only_nl, y_t, ẋ_t, sy, sẋ, recs): with
     ``margin`` > 0 a row also fails unless its jump succeeds on the ground ``h - margin``
-    (a bottom-out margin against unexpected drops).
+    (a bottom-out margin against unexpected drops).  Without a margin, on the PFL methods,
+    consecutive rows of one (θ_TD, ℓ_c1) share their stance before the bottom (:func:`_apex_rows_shared`).
     """
     x, y, dx, h, margin, P, method, only_nl, y_t, dx_t, sy, sdx, recs = args
+    if not margin > 0.0 and method != METHOD_YLC:
+        _apex_rows_shared(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
+        return
     for b in range(U.shape[0]):
         _apex_row(b, x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
         if margin > 0.0 and ok[b] == 1:
