@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..aslip._approx import pfl_stride
+from ..aslip._approx import AT_BOTTOM, pfl_head, pfl_resume, pfl_run, pfl_stride
 from ..control._kernels import FAIL_RES, make_box_lm, make_start_solve
 from ..status import StepStatus as S
 from ._fields import impact_exact
@@ -189,7 +189,18 @@ def approx_stance_samples(a, th, lc1, lc2, K, PA, method, impact, ts, arecs):
 
 @njit(cache=True, error_model="numpy")
 def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
-    M, m, ll, g, ell0, retract = K[0], K[1], K[4], K[5], K[6], K[23]
+    code, tf, x_foot, xv, yv, vx, thd_td, ld_td = approx_pre(a, th, K, impact, out)
+    if code != S.OK:
+        return code
+    arec.reached_bottom = 0.0          # pfl_stride sets it only when the stance reaches its bottom
+    st = pfl_stride(xv, yv, vx, th, lc1, lc2, PA, method, False, arec)
+    return approx_post(st, a, th, lc1, lc2, K, use_att, out, arec, tf, x_foot, thd_td, ld_td)
+
+
+@njit(cache=True, error_model="numpy")
+def approx_pre(a, th, K, impact, out):
+    """(code, t_fall, x_foot, virtual apex x, y, ẋ, θ̇_TD, ℓ̇_TD) of :func:`approx_stride` before the stance."""
+    M, g, ell0 = K[0], K[5], K[6]
     s = math.sin(th)
     code, tf, x_foot, xv, yv, vx, thd_td, ld_td, loss = approx_touchdown(a, th, K, impact)
     out.n_torque_sat = 0.0
@@ -198,11 +209,11 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     out.n_vact_over = 0.0
     if code == S.APEX_BELOW_TOUCHDOWN:
         out.status = code
-        return code
+        return code, tf, x_foot, xv, yv, vx, thd_td, ld_td
     if not (abs(a[3]) < K[27]):
         # the body is already tipped at the apex (K[27] = phi_max), as the exact map
         out.status = S.BODY_TIPPED
-        return S.BODY_TIPPED
+        return S.BODY_TIPPED, tf, x_foot, xv, yv, vx, thd_td, ld_td
     out.impact_loss = loss
     out.t_touchdown = tf
     out.theta_touchdown = th
@@ -216,13 +227,19 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     out.l_nl_td = (M / K[9]) * (g * s - ell0 * thd_td * thd_td)
     if code != S.OK:
         out.status = code
-        return code
+        return code, tf, x_foot, xv, yv, vx, thd_td, ld_td
     if not (vx > 0.0):
         # the body moves backward (or not forward) after touchdown: a reversal, as the exact map reports it
         out.status = S.NEGATIVE_FORWARD_SPEED
-        return S.NEGATIVE_FORWARD_SPEED
-    arec.reached_bottom = 0.0          # pfl_stride sets it only when the stance reaches its bottom
-    st = pfl_stride(xv, yv, vx, th, lc1, lc2, PA, method, False, arec)
+        return S.NEGATIVE_FORWARD_SPEED, tf, x_foot, xv, yv, vx, thd_td, ld_td
+    return S.OK, tf, x_foot, xv, yv, vx, thd_td, ld_td
+
+
+@njit(cache=True, error_model="numpy")
+def approx_post(st, a, th, lc1, lc2, K, use_att, out, arec, tf, x_foot, thd_td, ld_td):
+    """:func:`approx_stride` from the active-SLIP stance's result ``st`` (in ``arec``) on: take-off and apex."""
+    M, m, ll, g, retract = K[0], K[1], K[4], K[5], K[23]
+    ell0 = K[6]
     if arec.reached_bottom > 0.5:
         out.reached_bottom = 1.0
         out.t_bottom = arec.t_bottom
@@ -339,8 +356,39 @@ def apex_rows_args(U, args, R, ok):
     PA = aslip_params(K)
     rec = out[0]
     ar = arec[0]
+    # consecutive rows of one (θ_TD, ℓ_c1) (a scan's ℓ_c2 axis) share the fall, the touchdown and the stance
+    # before the bottom (ℓ_c2 acts from the bottom on): the same arithmetic as approx_stride per row
+    have = False
+    th_s = 0.0
+    l1_s = 0.0
+    pre = (0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    sst = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, True, 0.0)
+    x_f = 0.0
+    tb = 0.0
+    thb = 0.0
     for b in range(U.shape[0]):
-        st = approx_stride(a, U[b, 0], U[b, 1], U[b, 2], K, PA, method, impact, use_att, rec, ar)
+        th, l1, l2 = U[b, 0], U[b, 1], U[b, 2]
+        if not (have and th == th_s and l1 == l1_s):
+            have = False
+            pre = approx_pre(a, th, K, impact, rec)
+            if pre[0] == S.OK:
+                ar.reached_bottom = 0.0
+                code, st0, x_f = pfl_head(pre[3], pre[4], pre[5], th, l1, l2, PA, False, ar)
+                if code == S.OK and st0[7]:
+                    code, sst = pfl_run(st0, l2, PA, method, ar, -1.0, x_f, True)
+                    if code == AT_BOTTOM:
+                        have = True
+                        th_s, l1_s = th, l1
+                        tb = ar.t_bottom
+                        thb = ar.theta_bottom
+        if have:
+            ar.reached_bottom = 1.0
+            ar.t_bottom = tb
+            ar.theta_bottom = thb
+            sp = pfl_resume(sst, l2, PA, method, ar, x_f)
+            st = approx_post(sp, a, th, l1, l2, K, use_att, rec, ar, pre[1], pre[2], pre[6], pre[7])
+        else:
+            st = approx_stride(a, th, l1, l2, K, PA, method, impact, use_att, rec, ar)
         if st == S.OK:
             R[b, 0] = (rec.apex[1] - y_t) / sy
             R[b, 1] = (rec.apex[2] - dx_t) / sdx
