@@ -515,3 +515,29 @@ def test_ramped_pfl_stance_follows_the_closed_form_eq5():
     l_to = closed(s.t_takeoff)
     assert s.takeoff_stance[1] == pytest.approx(l_to[0], abs=1e-8)
     assert s.takeoff_stance[4] == pytest.approx(l_to[1], abs=1e-7)
+
+
+@pytest.mark.parametrize("impact", ["exact", "paper"])
+def test_approx_map_compiled_planning_equals_its_step_batch(impact):
+    # SupportsCompiledApexPlanning: the residual rows (sharing the stance before the bottom along ℓ_c2) are
+    # bitwise those of step_batch, and the compiled solve plans as the step_batch LM path
+    from slipkit.maps import SupportsCompiledApexPlanning, SupportsCompiledPlanning
+    m = HopperApproxMap(impact=impact)
+    assert isinstance(m, SupportsCompiledApexPlanning) and not isinstance(m, SupportsCompiledPlanning)
+    ctl = ApexController(m, solver="lm")
+    G = ctl._grid
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        a = np.array(HopperApex.from_com(0.0, rng.uniform(1.15, 1.5), rng.uniform(0.6, 2.0)))
+        a[3], a[4] = rng.uniform(-0.05, 0.05), rng.uniform(-0.3, 0.3)
+        tgt = (rng.uniform(1.2, 1.45), rng.uniform(0.8, 1.8))
+        R, ok = m.apex_residuals(a, G, tgt)
+        b = m.step_batch(np.repeat(a[None, :], len(G), axis=0), G)
+        assert 0 < ok.sum() and np.array_equal(ok == 1, b.ok)
+        assert np.array_equal(R[ok == 1], ((m.tracked(b) - tgt) / m.tracked_scales)[b.ok])
+        slow = ApexController(m, solver="lm")
+        slow._apex_compiled = False                  # the step_batch path
+        u1, u2 = ctl.control_for(a, tgt), slow.control_for(a, tgt)
+        assert np.allclose(u1, u2, atol=1e-6) and abs(ctl.last_cost - slow.last_cost) < 1e-7
+    with pytest.raises(ParameterError, match="ground"):
+        m.apex_residuals(a, G[:2], (1.3, 1.4), ground=0.1)
