@@ -13,7 +13,10 @@ Three inputs for two targets: the minimiser is not unique.  Ties are broken by t
 search itself, made deterministic.  Two solvers (``solver``): the default on a map
 with a compiled planning path (:class:`~slipkit.maps.SupportsCompiledPlanning`) is a
 multi-start Levenberg–Marquardt from the cheapest points of a batched scan of the
-control box, one compiled call per plan (≈ 0.3 ms), in the adaptive controller first from
+control box, one compiled call per plan (the same on the hopper's approximate map, which has
+the one-jump part of the capability, :class:`~slipkit.maps.SupportsCompiledApexPlanning`; the
+scan dominates the time, and its rows of one (θ_TD, ℓ_c1) share the stance before the bottom),
+in the adaptive controller first from
 the previous reachable plan (``warm_start``: the operating point the adaptation learned
 at stays put), polished by Nelder–Mead when no start reaches; "nelder-mead" (the default on any
 other map) starts a bounded Nelder–Mead at the cheapest point of the same scan plus
@@ -120,7 +123,8 @@ class ApexController:
         were not always enough), each refined by box-constrained Levenberg–Marquardt on the
         two eq. (16) residuals with a forward-difference Jacobian, stopping at the first
         reachable plan.  On a map with the
-        compiled path the whole solve is one compiled call
+        compiled path (:class:`~slipkit.maps.SupportsCompiledApexPlanning`, e.g. the active-SLIP and
+        hopper approximate maps) the whole solve is one compiled call
         (:func:`slipkit.control._kernels.make_start_solve`); on any other map every cost and
         Jacobian is one ``step_batch``.  Ties (3 inputs, 2 targets: a curve of plans reach the
         target) are broken by the start (see ``warm_start``).  When no start reaches the
