@@ -185,18 +185,137 @@ def _deflection(tau, a):
 _takeoff_root = make_illinois(_deflection)
 
 
+# pfl_stride stays one function: split into pfl_head + pfl_run (below, the shared-scan path) it ran ~1.8x slower
+# per jump (measured 2.5 -> 4.5 µs); the split copy is the same arithmetic (tests check bitwise equality)
 @njit(cache=True, error_model="numpy")
 def pfl_stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, method, only_nl, out, t_stop=-1.0):
     """Approximate jump under PFL (``only_nl``: ℓ_c ≡ 0); same output layout as the exact kernel.
 
     ``t_stop >= 0``: write the approximate state at that touchdown-clock time and return SAMPLED.
     """
-    code, st, x_f = pfl_head(x_a, y_a, dx_a, th_td, lc1, lc2, P, only_nl, out)
+    M, ell0, ellk0, ellk_min, k, v_c, lc_max, lact_max, vact_max, g = P
+    code, tf, x_f, ld0, thd0 = begin_stride(out, x_a, y_a, dx_a, th_td, P)
     if code != S.OK:
         return code
     if only_nl:
+        lc1 = 0.0
         lc2 = 0.0
-    return pfl_run(st, lc2, P, method, out, t_stop, x_f, False)[0]
+    la0 = l_nl(th_td, thd0, ell0, P)
+    out.l_nl_td = la0
+    if la0 < 0.0:
+        out.status = S.SPRING_TENSION_AT_TOUCHDOWN
+        return S.SPRING_TENSION_AT_TOUCHDOWN
+    if la0 == 0.0 and ld0 >= 0.0:
+        out.status = S.LEG_FORCE_NONPOSITIVE
+        return S.LEG_FORCE_NONPOSITIVE
+    e_pre = 0.5 * k * la0 * la0
+    out.preload_energy = e_pre
+    w = math.sqrt(k / M)
+    t_max = 4.0 * 2.0 * _PI / w
+    t = 0.0
+    lc_now = 0.0
+    target = lc1
+    pre_bottom = ld0 < 0.0
+    if not pre_bottom:
+        out.reached_bottom = 1.0
+        out.t_bottom = 0.0
+        out.theta_bottom = th_td
+        target = lc2
+    l, ld, th, thd = ell0, ld0, th_td, thd0
+    wabs = e_pre
+    wsgn = e_pre
+    p_prev = 0.0
+    first = True
+    dl_prev = -la0
+    while t < t_max:
+        u, dur, r0, A, B, t_end, at_bottom = plan_segment(t, l, ld, lc_now, target, pre_bottom, t_max, ell0, v_c, w)
+        # angle approximation of this segment
+        c2 = math.hypot(A, B)
+        beta = math.atan2(-B, A)
+        al0 = th - 0.5 * _PI
+        uu0 = l * al0
+        du0 = (ld * al0 + l * thd) / w
+        if u == 0.0:
+            zeta = g / (w * w * r0)
+            L, Q1, Q2 = hold_coeffs(r0, c2 / r0, zeta, method)
+        else:
+            D0 = r0 - u * beta / w
+            L, Q1, Q2 = ramp_coeffs(c2 / D0, u / (w * D0), g / (w * w * D0), method, beta, beta + w * (t_end - t))
+        mc = mathieu_setup(uu0, du0, L, Q1, Q2, beta)
+        if not (mc[0] > 0.0 and math.isfinite(mc[0]) and math.isfinite(mc[1]) and math.isfinite(mc[2])):
+            # L <= 0: the angle equation is no longer of the form the closed form solves
+            out.status = S.OUTSIDE_VALIDITY
+            return S.OUTSIDE_VALIDITY
+        if t_stop >= 0.0 and t_stop <= t_end:
+            sl, sld, sth, sthd = _seg_state(t_stop - t, r0, u, A, B, w, mc)
+            out.sample[0] = sl
+            out.sample[1] = sld
+            out.sample[2] = sth
+            out.sample[3] = sthd
+            out.sample[5] = lc_now + u * (t_stop - t)
+            out.sample[4] = l_nl(sth, sthd, sl, P) + out.sample[5]
+            out.status = SAMPLED
+            return SAMPLED
+        # samples of the segment
+        T = t_end - t
+        n = N_SAMPLES if T < t_max - t else 4 * N_SAMPLES
+        tau_prev = 0.0
+        found = False
+        tau_lo = 0.0
+        tau_hi = 0.0
+        f_lo = 0.0
+        f_hi = 0.0
+        if first:
+            s0l, s0ld, s0th, s0thd = l, ld, th, thd
+            dl0, p0 = _power(s0l, s0ld, s0th, s0thd, lc_now, u, P)
+            p_prev = p0
+            first = False
+        for i in range(1, n + 1):
+            tau = T * i / n
+            sl, sld, sth, sthd = _seg_state(tau, r0, u, A, B, w, mc)
+            dl, pw = _power(sl, sld, sth, sthd, lc_now + u * tau, u, P)
+            dtau = tau - tau_prev
+            wabs += 0.5 * (abs(p_prev) + abs(pw)) * dtau
+            wsgn += 0.5 * (p_prev + pw) * dtau
+            p_prev = pw
+            if sld * math.cos(sth) - sl * sthd * math.sin(sth) <= 0.0:
+                out.status = S.NEGATIVE_FORWARD_SPEED
+                return S.NEGATIVE_FORWARD_SPEED
+            if dl < ellk_min - ellk0:
+                out.status = S.SPRING_BOTTOM_OUT
+                return S.SPRING_BOTTOM_OUT
+            if dl >= 0.0 and dl_prev < 0.0:
+                found = True
+                tau_lo = tau_prev
+                tau_hi = tau
+                f_lo = dl_prev
+                f_hi = dl
+                break
+            dl_prev = dl
+            tau_prev = tau
+        if found:
+            a_, b_, fa_, fb_ = _takeoff_root(tau_lo, tau_hi, f_lo, f_hi, (r0, u, A, B, w, mc, lc_now, P),
+                                             1e-15 * (t + tau_hi))
+            tto = closest(a_, b_, fa_, fb_)
+            sl, sld, sth, sthd = _seg_state(tto, r0, u, A, B, w, mc)
+            out.work_abs = wabs
+            out.work_signed = wsgn
+            st = takeoff_to_apex(out, t + tto, sl, sld, sth, sthd, x_f, g)
+            out.status = st
+            return st
+        l, ld, th, thd = _seg_state(T, r0, u, A, B, w, mc)
+        if at_bottom:
+            pre_bottom = False
+            out.reached_bottom = 1.0
+            out.t_bottom = t_end
+            out.theta_bottom = th
+            lc_now = target if (dur > 0.0 and t_end >= t + dur) else lc_now + u * T
+            target = lc2
+        else:
+            lc_now = target
+        t = t_end
+    out.status = S.NO_LIFTOFF
+    return S.NO_LIFTOFF
 
 
 @njit(cache=True, error_model="numpy")

@@ -187,14 +187,115 @@ def approx_stance_samples(a, th, lc1, lc2, K, PA, method, impact, ts, arecs):
     return code
 
 
+# approx_stride stays one function (as pfl_stride): approx_pre + approx_post below are the shared-scan path's copy
 @njit(cache=True, error_model="numpy")
 def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
-    code, tf, x_foot, xv, yv, vx, thd_td, ld_td = approx_pre(a, th, K, impact, out)
-    if code != S.OK:
+    M, m, ll, g, ell0, retract = K[0], K[1], K[4], K[5], K[6], K[23]
+    s = math.sin(th)
+    code, tf, x_foot, xv, yv, vx, thd_td, ld_td, loss = approx_touchdown(a, th, K, impact)
+    out.n_torque_sat = 0.0
+    out.n_current_sat = 0.0
+    out.n_lact_over = 0.0
+    out.n_vact_over = 0.0
+    if code == S.APEX_BELOW_TOUCHDOWN:
+        out.status = code
         return code
+    if not (abs(a[3]) < K[27]):
+        # the body is already tipped at the apex (K[27] = phi_max), as the exact map
+        out.status = S.BODY_TIPPED
+        return S.BODY_TIPPED
+    out.impact_loss = loss
+    out.t_touchdown = tf
+    out.theta_touchdown = th
+    out.foot_x = x_foot
+    out.touchdown[0] = th
+    out.touchdown[1] = ell0
+    out.touchdown[2] = 0.0
+    out.touchdown[3] = thd_td
+    out.touchdown[4] = ld_td
+    out.touchdown[5] = 0.0
+    out.l_nl_td = (M / K[9]) * (g * s - ell0 * thd_td * thd_td)
+    if code != S.OK:
+        out.status = code
+        return code
+    if not (vx > 0.0):
+        # the body moves backward (or not forward) after touchdown: a reversal, as the exact map reports it
+        out.status = S.NEGATIVE_FORWARD_SPEED
+        return S.NEGATIVE_FORWARD_SPEED
     arec.reached_bottom = 0.0          # pfl_stride sets it only when the stance reaches its bottom
     st = pfl_stride(xv, yv, vx, th, lc1, lc2, PA, method, False, arec)
-    return approx_post(st, a, th, lc1, lc2, K, use_att, out, arec, tf, x_foot, thd_td, ld_td)
+    if arec.reached_bottom > 0.5:
+        out.reached_bottom = 1.0
+        out.t_bottom = arec.t_bottom
+    if not (st == S.OK or st == S.LIFTOFF_VELOCITY_NONPOSITIVE):
+        out.status = st
+        return st
+    l = arec.takeoff_polar[0]
+    ldo = arec.takeoff_polar[1]
+    thdo = arec.takeoff_polar[2]
+    tho = arec.theta_takeoff
+    T = arec.t_takeoff
+    if use_att:
+        # eq. (21) corrected: the constant attitude torque τ_c of the stance deflects the leg angle by θ_φ
+        # (the linear variational equation along the active-SLIP stance, attitude_deflection), and the
+        # deflection moves the take-off (spring at rest: ℓ_nl depends on θ, θ̇) by dT (takeoff_shift)
+        tau_c = attitude_torque(a, th, tf, K)
+        dth, dthd = attitude_deflection(tau_c, T, T, l, ld_td, th, thd_td, tho, thdo, K)
+        tb = arec.t_bottom if arec.reached_bottom > 0.5 else T
+        dT = takeoff_shift(dth, dthd, T, tb, l, ldo, tho, thdo, lc1, lc2, K)
+        if not (abs(dT) <= MAX_SHIFT * T):
+            # the first-order take-off shift is only valid for a small one (the fuzzer found T + dT <= 0)
+            out.status = S.OUTSIDE_VALIDITY
+            return S.OUTSIDE_VALIDITY
+        tho, thdo, l, ldo = (tho + thdo * dT + dth,
+                             thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
+                             l + ldo * dT,
+                             ldo + (l * thdo * thdo - g * math.sin(tho)) * dT)
+        T += dT
+    co = math.cos(tho)
+    so = math.sin(tho)
+    xbo = x_foot + l * co
+    ybo = l * so
+    vxb = ldo * co - l * thdo * so
+    vyb = ldo * so + l * thdo * co
+    xc = (M * xbo + m * (x_foot + ll * co)) / (M + m)
+    yc = (M * ybo + m * ll * so) / (M + m)
+    vxc = (M * vxb - m * ll * thdo * so) / (M + m)
+    vyc = (M * vyb + m * ll * thdo * co) / (M + m)
+    out.t_takeoff = T
+    out.takeoff[0] = xc
+    out.takeoff[1] = yc
+    out.takeoff[2] = vxc
+    out.takeoff[3] = vyc
+    out.takeoff_stance[0] = tho
+    out.takeoff_stance[1] = l
+    out.takeoff_stance[2] = 0.0
+    out.takeoff_stance[3] = thdo
+    out.takeoff_stance[4] = ldo
+    out.takeoff_stance[5] = 0.0
+    if not (math.isfinite(xc) and math.isfinite(yc) and math.isfinite(vxc) and math.isfinite(vyc)):
+        out.status = S.NONFINITE
+        return S.NONFINITE
+    if not (vyc > 0.0):
+        out.status = S.LIFTOFF_VELOCITY_NONPOSITIVE
+        return S.LIFTOFF_VELOCITY_NONPOSITIVE
+    if not (vxc > 0.0):
+        out.status = S.NEGATIVE_FORWARD_SPEED
+        return S.NEGATIVE_FORWARD_SPEED
+    tu = vyc / g
+    out.t_apex = T + tu
+    out.apex[0] = xc + vxc * tu
+    out.apex[1] = yc + 0.5 * vyc * tu
+    out.apex[2] = vxc
+    # the internal state at the apex is not predicted: the nominal one (upright, leg vertical, retracted)
+    out.apex[3] = 0.0
+    out.apex[4] = 0.0
+    out.apex[5] = 0.5 * math.pi
+    out.apex[6] = 0.0
+    out.apex[7] = ell0 - retract
+    out.apex[8] = 0.0
+    out.status = S.OK
+    return S.OK
 
 
 @njit(cache=True, error_model="numpy")
