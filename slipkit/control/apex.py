@@ -13,7 +13,10 @@ Three inputs for two targets: the minimiser is not unique.  Ties are broken by t
 search itself, made deterministic.  Two solvers (``solver``): the default on a map
 with a compiled planning path (:class:`~slipkit.maps.SupportsCompiledPlanning`) is a
 multi-start Levenberg–Marquardt from the cheapest points of a batched scan of the
-control box, one compiled call per plan (≈ 0.3 ms), in the adaptive controller first from
+control box, one compiled call per plan (the same on the hopper's approximate map, which has
+the one-jump part of the capability, :class:`~slipkit.maps.SupportsCompiledApexPlanning`; the
+scan dominates the time, and its rows of one (θ_TD, ℓ_c1) share the stance before the bottom),
+in the adaptive controller first from
 the previous reachable plan (``warm_start``: the operating point the adaptation learned
 at stays put), polished by Nelder–Mead when no start reaches; "nelder-mead" (the default on any
 other map) starts a bounded Nelder–Mead at the cheapest point of the same scan plus
@@ -56,7 +59,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError
-from ..maps import StepStatus, SupportsCompiledPlanning, TerrainTrackingMap, TrackingMap
+from ..maps import StepStatus, SupportsCompiledApexPlanning, SupportsCompiledPlanning, TerrainTrackingMap, TrackingMap
 from ..params import check_int, check_value
 from ._common import check_count, check_vector, control_box, tracking_map
 from ._kernels import FAIL_RES
@@ -120,7 +123,8 @@ class ApexController:
         were not always enough), each refined by box-constrained Levenberg–Marquardt on the
         two eq. (16) residuals with a forward-difference Jacobian, stopping at the first
         reachable plan.  On a map with the
-        compiled path the whole solve is one compiled call
+        compiled path (:class:`~slipkit.maps.SupportsCompiledApexPlanning`, e.g. the active-SLIP and
+        hopper approximate maps) the whole solve is one compiled call
         (:func:`slipkit.control._kernels.make_start_solve`); on any other map every cost and
         Jacobian is one ``step_batch``.  Ties (3 inputs, 2 targets: a curve of plans reach the
         target) are broken by the start (see ``warm_start``).  When no start reaches the
@@ -161,6 +165,8 @@ class ApexController:
             raise ParameterError(f"warm_start = {warm_start!r}; allowed True, False or None (the class default)")
         self.warm_start = bool(warm_start)
         self._compiled = isinstance(planning_map, SupportsCompiledPlanning)
+        # the one-jump compiled solve (also on maps without terrain, e.g. the hopper's approximate map)
+        self._apex_compiled = isinstance(planning_map, SupportsCompiledApexPlanning)
         if solver is None:
             solver = "lm" if self._compiled else "nelder-mead"
         if not isinstance(solver, str) or solver not in ("nelder-mead", "lm"):
@@ -272,7 +278,7 @@ class ApexController:
     def _resid(self, apex: np.ndarray, tgt: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (16) residual rows (B, 2) [fractions; ``J = 100 |r|``] and ok (B,) of controls U (B, 3)."""
         U = np.ascontiguousarray(U, dtype=float)
-        if self._compiled:
+        if self._apex_compiled:
             return self.planning_map.apex_residuals(apex, U, tgt, 0.0, self.drop_margin if self._robust else 0.0)
         b = self.planning_map.step_batch(np.repeat(apex[None, :], U.shape[0], axis=0), U)
         R = (self.planning_map.tracked(b) - tgt) / self.scales
@@ -285,7 +291,7 @@ class ApexController:
         """The best plan from the starts ``cands`` (see the class docstring, ``solver``) and its cost [%]."""
         tol = (self.reach_tol / 100.0) ** 2 * 1e-12
         reach = (self.reach_tol / 100.0) ** 2
-        if self._compiled:
+        if self._apex_compiled:
             u, c, found = self.planning_map.solve_apex(cands, levels, apex, tgt, 0.0,
                                                        self.drop_margin if self._robust else 0.0,
                                                        box or (self._lo, self._hi - self._lo), self._n_starts, 60,

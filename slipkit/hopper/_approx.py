@@ -17,12 +17,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..aslip._approx import pfl_stride
+from ..aslip._approx import AT_BOTTOM, pfl_head, pfl_resume, pfl_run, pfl_stride
+from ..control._kernels import FAIL_RES, make_box_lm, make_start_solve
 from ..status import StepStatus as S
 from ._fields import impact_exact
 from ._layout import IMPACT_EXACT
 
-__all__ = ["approx_stride", "approx_one", "approx_rows", "approx_rows_par", "attitude_deflection", "takeoff_shift"]
+__all__ = ["approx_stride", "approx_one", "approx_rows", "approx_rows_par", "attitude_deflection", "takeoff_shift",
+           "apex_rows_args", "apex_lm", "apex_solve"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -185,6 +187,7 @@ def approx_stance_samples(a, th, lc1, lc2, K, PA, method, impact, ts, arecs):
     return code
 
 
+# approx_stride stays one function (as pfl_stride): approx_pre + approx_post below are the shared-scan path's copy
 @njit(cache=True, error_model="numpy")
 def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
     M, m, ll, g, ell0, retract = K[0], K[1], K[4], K[5], K[6], K[23]
@@ -296,6 +299,123 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
 
 
 @njit(cache=True, error_model="numpy")
+def approx_pre(a, th, K, impact, out):
+    """(code, t_fall, x_foot, virtual apex x, y, ẋ, θ̇_TD, ℓ̇_TD) of :func:`approx_stride` before the stance."""
+    M, g, ell0 = K[0], K[5], K[6]
+    s = math.sin(th)
+    code, tf, x_foot, xv, yv, vx, thd_td, ld_td, loss = approx_touchdown(a, th, K, impact)
+    out.n_torque_sat = 0.0
+    out.n_current_sat = 0.0
+    out.n_lact_over = 0.0
+    out.n_vact_over = 0.0
+    if code == S.APEX_BELOW_TOUCHDOWN:
+        out.status = code
+        return code, tf, x_foot, xv, yv, vx, thd_td, ld_td
+    if not (abs(a[3]) < K[27]):
+        # the body is already tipped at the apex (K[27] = phi_max), as the exact map
+        out.status = S.BODY_TIPPED
+        return S.BODY_TIPPED, tf, x_foot, xv, yv, vx, thd_td, ld_td
+    out.impact_loss = loss
+    out.t_touchdown = tf
+    out.theta_touchdown = th
+    out.foot_x = x_foot
+    out.touchdown[0] = th
+    out.touchdown[1] = ell0
+    out.touchdown[2] = 0.0
+    out.touchdown[3] = thd_td
+    out.touchdown[4] = ld_td
+    out.touchdown[5] = 0.0
+    out.l_nl_td = (M / K[9]) * (g * s - ell0 * thd_td * thd_td)
+    if code != S.OK:
+        out.status = code
+        return code, tf, x_foot, xv, yv, vx, thd_td, ld_td
+    if not (vx > 0.0):
+        # the body moves backward (or not forward) after touchdown: a reversal, as the exact map reports it
+        out.status = S.NEGATIVE_FORWARD_SPEED
+        return S.NEGATIVE_FORWARD_SPEED, tf, x_foot, xv, yv, vx, thd_td, ld_td
+    return S.OK, tf, x_foot, xv, yv, vx, thd_td, ld_td
+
+
+@njit(cache=True, error_model="numpy")
+def approx_post(st, a, th, lc1, lc2, K, use_att, out, arec, tf, x_foot, thd_td, ld_td):
+    """:func:`approx_stride` from the active-SLIP stance's result ``st`` (in ``arec``) on: take-off and apex."""
+    M, m, ll, g, retract = K[0], K[1], K[4], K[5], K[23]
+    ell0 = K[6]
+    if arec.reached_bottom > 0.5:
+        out.reached_bottom = 1.0
+        out.t_bottom = arec.t_bottom
+    if not (st == S.OK or st == S.LIFTOFF_VELOCITY_NONPOSITIVE):
+        out.status = st
+        return st
+    l = arec.takeoff_polar[0]
+    ldo = arec.takeoff_polar[1]
+    thdo = arec.takeoff_polar[2]
+    tho = arec.theta_takeoff
+    T = arec.t_takeoff
+    if use_att:
+        # eq. (21) corrected: the constant attitude torque τ_c of the stance deflects the leg angle by θ_φ
+        # (the linear variational equation along the active-SLIP stance, attitude_deflection), and the
+        # deflection moves the take-off (spring at rest: ℓ_nl depends on θ, θ̇) by dT (takeoff_shift)
+        tau_c = attitude_torque(a, th, tf, K)
+        dth, dthd = attitude_deflection(tau_c, T, T, l, ld_td, th, thd_td, tho, thdo, K)
+        tb = arec.t_bottom if arec.reached_bottom > 0.5 else T
+        dT = takeoff_shift(dth, dthd, T, tb, l, ldo, tho, thdo, lc1, lc2, K)
+        if not (abs(dT) <= MAX_SHIFT * T):
+            # the first-order take-off shift is only valid for a small one (the fuzzer found T + dT <= 0)
+            out.status = S.OUTSIDE_VALIDITY
+            return S.OUTSIDE_VALIDITY
+        tho, thdo, l, ldo = (tho + thdo * dT + dth,
+                             thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
+                             l + ldo * dT,
+                             ldo + (l * thdo * thdo - g * math.sin(tho)) * dT)
+        T += dT
+    co = math.cos(tho)
+    so = math.sin(tho)
+    xbo = x_foot + l * co
+    ybo = l * so
+    vxb = ldo * co - l * thdo * so
+    vyb = ldo * so + l * thdo * co
+    xc = (M * xbo + m * (x_foot + ll * co)) / (M + m)
+    yc = (M * ybo + m * ll * so) / (M + m)
+    vxc = (M * vxb - m * ll * thdo * so) / (M + m)
+    vyc = (M * vyb + m * ll * thdo * co) / (M + m)
+    out.t_takeoff = T
+    out.takeoff[0] = xc
+    out.takeoff[1] = yc
+    out.takeoff[2] = vxc
+    out.takeoff[3] = vyc
+    out.takeoff_stance[0] = tho
+    out.takeoff_stance[1] = l
+    out.takeoff_stance[2] = 0.0
+    out.takeoff_stance[3] = thdo
+    out.takeoff_stance[4] = ldo
+    out.takeoff_stance[5] = 0.0
+    if not (math.isfinite(xc) and math.isfinite(yc) and math.isfinite(vxc) and math.isfinite(vyc)):
+        out.status = S.NONFINITE
+        return S.NONFINITE
+    if not (vyc > 0.0):
+        out.status = S.LIFTOFF_VELOCITY_NONPOSITIVE
+        return S.LIFTOFF_VELOCITY_NONPOSITIVE
+    if not (vxc > 0.0):
+        out.status = S.NEGATIVE_FORWARD_SPEED
+        return S.NEGATIVE_FORWARD_SPEED
+    tu = vyc / g
+    out.t_apex = T + tu
+    out.apex[0] = xc + vxc * tu
+    out.apex[1] = yc + 0.5 * vyc * tu
+    out.apex[2] = vxc
+    # the internal state at the apex is not predicted: the nominal one (upright, leg vertical, retracted)
+    out.apex[3] = 0.0
+    out.apex[4] = 0.0
+    out.apex[5] = 0.5 * math.pi
+    out.apex[6] = 0.0
+    out.apex[7] = ell0 - retract
+    out.apex[8] = 0.0
+    out.status = S.OK
+    return S.OK
+
+
+@njit(cache=True, error_model="numpy")
 def aslip_params(K):
     """The active-SLIP parameter tuple of the body (M, ℓ0, ℓ_k0, ℓ_k,min, k, v_c, lc_max, lact_max, vact_max, g)."""
     return (K[0], K[6], K[7], K[8], K[9], K[10], K[11], K[12], K[13], K[5])
@@ -321,3 +441,66 @@ def approx_rows_par(A, U, K, method, impact, use_att, out, arecs):
     for i in prange(A.shape[0]):
         approx_stride(A[i], U[i, 0], U[i, 1], U[i, 2], K, PA, method, impact, use_att, out[i], arecs[i])
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def apex_rows_args(U, args, R, ok):
+    """Eq. (16) residual rows of one approximate jump per control row U (B, 3), in the shared optimiser's form.
+
+    ``args`` = (a, K, method, impact, use_att, y_t, ẋ_t, sy, sẋ, out, arec): the apex record
+    ``a`` (9), the kernel's parameters and options, the target COM (y, ẋ) and its scales, and
+    one hopper and one active-SLIP scratch record (rows run in turn on them).  R[b] =
+    ((y' - y_t)/sy, (ẋ' - ẋ_t)/sẋ) of the next COM apex, ok[b] = 1 where the jump succeeds;
+    failing rows get (FAIL_RES, FAIL_RES) (as the ``step_batch`` path of the controller).
+    """
+    a, K, method, impact, use_att, y_t, dx_t, sy, sdx, out, arec = args
+    PA = aslip_params(K)
+    rec = out[0]
+    ar = arec[0]
+    # consecutive rows of one (θ_TD, ℓ_c1) (a scan's ℓ_c2 axis) share the fall, the touchdown and the stance
+    # before the bottom (ℓ_c2 acts from the bottom on): the same arithmetic as approx_stride per row
+    have = False
+    th_s = 0.0
+    l1_s = 0.0
+    pre = (0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    sst = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, True, 0.0)
+    x_f = 0.0
+    tb = 0.0
+    thb = 0.0
+    for b in range(U.shape[0]):
+        th, l1, l2 = U[b, 0], U[b, 1], U[b, 2]
+        if not (have and th == th_s and l1 == l1_s):
+            have = False
+            pre = approx_pre(a, th, K, impact, rec)
+            if pre[0] == S.OK:
+                ar.reached_bottom = 0.0
+                code, st0, x_f = pfl_head(pre[3], pre[4], pre[5], th, l1, l2, PA, False, ar)
+                if code == S.OK and st0[7]:
+                    code, sst = pfl_run(st0, l2, PA, method, ar, -1.0, x_f, True)
+                    if code == AT_BOTTOM:
+                        have = True
+                        th_s, l1_s = th, l1
+                        tb = ar.t_bottom
+                        thb = ar.theta_bottom
+        if have:
+            ar.reached_bottom = 1.0
+            ar.t_bottom = tb
+            ar.theta_bottom = thb
+            sp = pfl_resume(sst, l2, PA, method, ar, x_f)
+            st = approx_post(sp, a, th, l1, l2, K, use_att, rec, ar, pre[1], pre[2], pre[6], pre[7])
+        else:
+            st = approx_stride(a, th, l1, l2, K, PA, method, impact, use_att, rec, ar)
+        if st == S.OK:
+            R[b, 0] = (rec.apex[1] - y_t) / sy
+            R[b, 1] = (rec.apex[2] - dx_t) / sdx
+            ok[b] = 1
+        else:
+            R[b, 0] = FAIL_RES
+            R[b, 1] = FAIL_RES
+            ok[b] = 0
+
+
+#: projected Levenberg–Marquardt on the eq. (16) residuals of one approximate jump (shared algorithm)
+apex_lm = make_box_lm(apex_rows_args)
+#: multi-start solve of eq. (16) for one approximate jump (:func:`slipkit.control._kernels.make_start_solve`)
+apex_solve = make_start_solve(apex_rows_args, apex_lm)
