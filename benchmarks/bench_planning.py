@@ -9,6 +9,7 @@ the same closed-loop runs); in-stance ℓ_c2 update <= 0.2 ms; foothold planner 
 20 ms per jump (paper: 0.05 s).  Ratios: to the Nelder-Mead controller and to the
 issue's ~32 ms AdaptiveApexController.control_for.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -65,20 +66,33 @@ def main() -> None:
                     out = _inner(*args)
                     ts.append(time.perf_counter() - t0)
                     return out
+
                 ctl.control_for = timed
                 log = run_jumps(plant, ctl, (0.0, y, dx), (y, dx), 8)
                 Js += list(log.planned_cost)
                 Cs += list(log.cost)
             name = ctl.solver
             res[(cls.__name__, name)] = (np.median(ts), np.mean(Cs))
-            rows.append([f"{cls.__name__}(solver={name!r}).control_for", f"{1e3 * np.median(ts):.2f} ms",
-                         f"executed J mean {np.mean(Cs):.3f} % median {np.median(Cs):.3f} % over {len(Cs)} jumps "
-                         f"({len(cases)} runs); planned J max {np.max(Js):.2g} %", "<= 1 ms at equal or better J"])
+            rows.append(
+                [
+                    f"{cls.__name__}(solver={name!r}).control_for",
+                    f"{1e3 * np.median(ts):.2f} ms",
+                    f"executed J mean {np.mean(Cs):.3f} % median {np.median(Cs):.3f} % over {len(Cs)} jumps "
+                    f"({len(cases)} runs); planned J max {np.max(Js):.2g} %",
+                    "<= 1 ms at equal or better J",
+                ]
+            )
         t_nm, j_nm = res[(cls.__name__, "nelder-mead")]
         t_lm, j_lm = res[(cls.__name__, "lm")]
-        rows.append([f"  {cls.__name__}: default vs Nelder-Mead", f"{t_nm / t_lm:.0f}x faster",
-                     f"J {j_lm:.3f} % vs {j_nm:.3f} % ({'equal or better' if j_lm <= j_nm else 'WORSE'}); "
-                     f"{BASELINE_MS / (1e3 * t_lm):.0f}x faster than the issue's ~{BASELINE_MS:.0f} ms", ""])
+        rows.append(
+            [
+                f"  {cls.__name__}: default vs Nelder-Mead",
+                f"{t_nm / t_lm:.0f}x faster",
+                f"J {j_lm:.3f} % vs {j_nm:.3f} % ({'equal or better' if j_lm <= j_nm else 'WORSE'}); "
+                f"{BASELINE_MS / (1e3 * t_lm):.0f}x faster than the issue's ~{BASELINE_MS:.0f} ms",
+                "",
+            ]
+        )
     # 2. in-stance update, compiled
     rng = np.random.default_rng(0)
     tt = []
@@ -91,9 +105,14 @@ def main() -> None:
         t0 = time.perf_counter()
         stance_lc2(pm, apx, u, h, (apx[1], apx[2]))
         tt.append(time.perf_counter() - t0)
-    rows.append(["in-stance ℓ_c2 update (stance_lc2, compiled)", f"{1e3 * np.median(tt):.3f} ms",
-                 f"11-point scan + 24 golden; {BASELINE_MS / (1e3 * np.median(tt)):.0f}x under the ~32 ms baseline",
-                 "<= 0.2 ms"])
+    rows.append(
+        [
+            "in-stance ℓ_c2 update (stance_lc2, compiled)",
+            f"{1e3 * np.median(tt):.3f} ms",
+            f"11-point scan + 24 golden; {BASELINE_MS / (1e3 * np.median(tt)):.0f}x under the ~32 ms baseline",
+            "<= 0.2 ms",
+        ]
+    )
     # one approximate jump in the compiled path
     m, only, P = pm._m, pm._only, pm._P
     t0 = time.perf_counter()
@@ -114,10 +133,16 @@ def main() -> None:
             t0 = time.perf_counter()
             pl.residuals(start, U, F, -1, 1.4, flat())
             tc.append(time.perf_counter() - t0)
-        rows.append([f"FootholdPlanner N = {N} per jump", f"{1e3 * np.median(lg.plan_time):.2f} ms",
-                     f"mean error {100 * np.mean(lg.error):.2f} cm over {len(lg.error)} jumps; cost+Jacobian call "
-                     f"{1e6 * np.median(tc):.0f} µs; {BASELINE_MS / (1e3 * np.median(lg.plan_time)):.1f}x the ~32 ms "
-                     "one-step baseline", "<= 20 ms at N = 6"])
+        rows.append(
+            [
+                f"FootholdPlanner N = {N} per jump",
+                f"{1e3 * np.median(lg.plan_time):.2f} ms",
+                f"mean error {100 * np.mean(lg.error):.2f} cm over {len(lg.error)} jumps; cost+Jacobian call "
+                f"{1e6 * np.median(tc):.0f} µs; {BASELINE_MS / (1e3 * np.median(lg.plan_time)):.1f}x the ~32 ms "
+                "one-step baseline",
+                "<= 20 ms at N = 6",
+            ]
+        )
     print(table(rows, ["what", "median", "notes", "target"]))
 
 

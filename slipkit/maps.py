@@ -328,12 +328,25 @@ class SupportsCompiledApexPlanning(Protocol):
     the COM's (x, y, ẋ)).  The methods are those of :class:`SupportsCompiledPlanning`.
     """
 
-    def apex_residuals(self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0,
-                       margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]: ...
+    def apex_residuals(
+        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]: ...
 
-    def solve_apex(self, starts: np.ndarray, levels: np.ndarray, apex: Any, target: Any, ground: float,
-                   margin: float, box: tuple[np.ndarray, np.ndarray], n_starts: int, max_iter: int, ftol: float,
-                   atol: float, reach: float) -> tuple[np.ndarray, float, bool]: ...
+    def solve_apex(
+        self,
+        starts: np.ndarray,
+        levels: np.ndarray,
+        apex: Any,
+        target: Any,
+        ground: float,
+        margin: float,
+        box: tuple[np.ndarray, np.ndarray],
+        n_starts: int,
+        max_iter: int,
+        ftol: float,
+        atol: float,
+        reach: float,
+    ) -> tuple[np.ndarray, float, bool]: ...
 
 
 @runtime_checkable

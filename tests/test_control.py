@@ -1,4 +1,5 @@
 """Controllers: bounds and scales from the model, feasible beats failing, anti-windup, target checks."""
+
 from __future__ import annotations
 
 import math
@@ -68,7 +69,7 @@ def test_deadbeat_controller_takes_its_default_bounds_from_the_map():
     assert DeadbeatController(ScmApproxMap()).bounds == (math.radians(15.0), math.radians(45.0))
     assert DeadbeatController(_NarrowScm()).bounds == (math.radians(20.0), math.radians(40.0))
     assert AdaptiveDeadbeatController(_NarrowScm()).bounds == (math.radians(20.0), math.radians(40.0))
-    assert DeadbeatController(_NarrowScm(), bounds=(0.3, 0.6)).bounds == (0.3, 0.6)     # explicit bounds win
+    assert DeadbeatController(_NarrowScm(), bounds=(0.3, 0.6)).bounds == (0.3, 0.6)  # explicit bounds win
     with pytest.raises(ParameterError, match="one control"):
         DeadbeatController(AslipApproxMap(P20))
 
@@ -76,6 +77,7 @@ def test_deadbeat_controller_takes_its_default_bounds_from_the_map():
 def test_a_map_without_the_tracking_protocol_is_refused():
     class Bare:
         params = P20
+
     assert not isinstance(Bare(), SupportsTracking)
     for cls in (ApexController, AdaptiveApexController, DeadbeatController):
         with pytest.raises(ParameterError, match="SupportsTracking"):
@@ -121,14 +123,14 @@ class _ProtocolOnly:
 def test_apex_controller_plans_through_the_protocol_only(planner):
     wrapped = _ProtocolOnly(planner)
     u = ApexController(wrapped).control_for(START, (1.45, 2.1))
-    assert wrapped.calls > 10                                   # the scan, then one call per Nelder–Mead point
+    assert wrapped.calls > 10  # the scan, then one call per Nelder–Mead point
     np.testing.assert_array_equal(u, ApexController(planner, solver="nelder-mead").control_for(START, (1.45, 2.1)))
 
 
 def test_deadbeat_controller_plans_through_the_protocol_only():
     m = ScmApproxMap()
     wrapped = _ProtocolOnly(m)
-    wrapped.step = m.step                                      # brentq refines on the scalar map
+    wrapped.step = m.step  # brentq refines on the scalar map
     th = DeadbeatController(wrapped).control_for(0.6, 0.62)
     assert th == DeadbeatController(m).control_for(0.6, 0.62)
 
@@ -136,11 +138,11 @@ def test_deadbeat_controller_plans_through_the_protocol_only():
 # ---------------------------------------------------------------- a feasible control beats a failing one
 def test_apex_controller_prefers_a_feasible_control_when_the_target_is_out_of_reach(planner):
     ctl = ApexController(planner)
-    target = (1.4, 15.0)                                        # 13 m/s faster in one jump: out of reach
+    target = (1.4, 15.0)  # 13 m/s faster in one jump: out of reach
     u = ctl.control_for(START, target)
     s = planner.step(START, u)
-    assert s.ok, s.status                                       # the planned jump succeeds on the planner
-    assert not np.allclose(u, ctl._centre)                      # (it used to return the failing box centre)
+    assert s.ok, s.status  # the planned jump succeeds on the planner
+    assert not np.allclose(u, ctl._centre)  # (it used to return the failing box centre)
     assert ctl.last_reachable is False
     # every feasible control costs more than FAIL_COST here: the cost is the distance to the reachable set
     assert FAIL_COST < ctl.last_cost < 2 * FAIL_COST
@@ -190,25 +192,25 @@ def test_adaptive_apex_controller_does_not_wind_up_on_a_far_goal(planner, satura
     log = run_jumps(plant, ctl, START, goal, 14)
     assert len(log.cost) == 14 and all(s is StepStatus.OK for s in log.status), log.status[-1]
     first = log.reachable.index(True)
-    assert first >= 3                                           # the first jumps cannot reach the goal ...
-    assert ctl.history[:first + 1] == [goal] * (first + 1)     # ... and the commanded target waits for them
-    assert max(log.cost[-5:]) < 1.0                             # then the adaptation removes the planner's bias
-    assert np.all(np.abs(np.subtract(ctl.commanded, goal)) < 0.3)   # a bias correction, not a windup
+    assert first >= 3  # the first jumps cannot reach the goal ...
+    assert ctl.history[: first + 1] == [goal] * (first + 1)  # ... and the commanded target waits for them
+    assert max(log.cost[-5:]) < 1.0  # then the adaptation removes the planner's bias
+    assert np.all(np.abs(np.subtract(ctl.commanded, goal)) < 0.3)  # a bias correction, not a windup
 
 
 def test_adaptive_apex_controller_holds_the_commanded_target_while_unreachable(planner):
     goal = (2.2, 3.5)
     ctl = AdaptiveApexController(planner)
-    ctl.control_for((0.0, 2.2, 3.5), goal)                   # holding the goal is reachable: the paper's update
+    ctl.control_for((0.0, 2.2, 3.5), goal)  # holding the goal is reachable: the paper's update
     assert ctl.last_reachable is True
     ctl.observe(None, None, (2.0, 2.1, 3.3))
     assert ctl.commanded == pytest.approx((2.2 + 0.8 * 0.1, 3.5 + 0.8 * 0.2), abs=1e-12)
     c = ctl.commanded
-    ctl.control_for(START, goal)                             # from (1.4, 2.0) the goal is out of reach
+    ctl.control_for(START, goal)  # from (1.4, 2.0) the goal is out of reach
     assert ctl.last_reachable is False and ctl.commanded == c
-    ctl.observe(None, None, (2.0, 1.3, 3.1))                 # fell short in both: the update would push outward
+    ctl.observe(None, None, (2.0, 1.3, 3.1))  # fell short in both: the update would push outward
     assert ctl.commanded == c
-    ctl.observe(None, None, (2.0, 2.3, 3.2))                 # y overshot: y moves back toward the goal, ẋ waits
+    ctl.observe(None, None, (2.0, 2.3, 3.2))  # y overshot: y moves back toward the goal, ẋ waits
     assert ctl.commanded == pytest.approx((c[0] - 0.8 * 0.1, c[1]), abs=1e-12)
 
 
@@ -237,8 +239,12 @@ class _Counting(ApexController):
 def test_run_jumps_checks_its_inputs_before_the_first_jump(planner):
     plant = AslipExactMap(P20)
     ctl = _Counting(planner)
-    for kw, name in ((dict(target=(math.nan, 2.0)), r"target\[0\]"), (dict(start=(0.0, 1.4, math.inf)), r"start\[2\]"),
-                     (dict(n=2.5), "n = "), (dict(n=-1), "n = ")):
+    for kw, name in (
+        (dict(target=(math.nan, 2.0)), r"target\[0\]"),
+        (dict(start=(0.0, 1.4, math.inf)), r"start\[2\]"),
+        (dict(n=2.5), "n = "),
+        (dict(n=-1), "n = "),
+    ):
         args = dict(start=START, target=(1.4, 2.0), n=2) | kw
         with pytest.raises(ParameterError, match=name):
             run_jumps(plant, ctl, **args)
@@ -258,13 +264,14 @@ def test_deadbeat_rejects_a_non_finite_target_before_running(bad):
         def control_for(self, state, target):
             seen.append(target)
             return super().control_for(state, target)
+
     with pytest.raises(ParameterError, match=r"targets\[2\]"):
         run_strides(ScmExactMap(), Spy(ScmApproxMap()), 0.6, [0.62, 0.61, bad, 0.6])
     with pytest.raises(ParameterError, match="start"):
         run_strides(ScmExactMap(), Spy(ScmApproxMap()), bad, [0.62])
     with pytest.raises(ParameterError, match="targets"):
         run_strides(ScmExactMap(), Spy(ScmApproxMap()), 0.6, [[0.62, 0.6]])
-    assert seen == []                                           # nothing ran: no half-finished log is lost
+    assert seen == []  # nothing ran: no half-finished log is lost
     log = run_strides(ScmExactMap(), ctl, 0.6, [0.62, 0.61])
     assert len(log.controls) == 2 and all(s is StepStatus.OK for s in log.status)
 
@@ -272,17 +279,19 @@ def test_deadbeat_rejects_a_non_finite_target_before_running(bad):
 def test_the_apex_controllers_run_on_any_tracking_map():
     """Bounds, outputs and scales come from the model: the one-step and adaptive controllers run on SLIP-SCM."""
     from slipkit.scm import ScmApproxMap, ScmExactMap
+
     ctl = ApexController(ScmApproxMap())
     u = ctl.control_for(0.6, 0.62)
     assert ctl.last_reachable and ScmApproxMap().step(0.6, float(u[0])).apex == pytest.approx(0.62, abs=1e-7)
     log = run_jumps(ScmExactMap(), AdaptiveApexController(ScmApproxMap()), 0.6, (0.62,), 8)
-    assert len(log.cost) == 8 and log.cost[-1] < 0.1 * log.cost[0]       # the adaptation removes f̂'s bias
+    assert len(log.cost) == 8 and log.cost[-1] < 0.1 * log.cost[0]  # the adaptation removes f̂'s bias
 
 
 @pytest.mark.parametrize("method", ["improved", "paper"])
 def test_planning_rows_sharing_the_stance_before_the_bottom_equal_one_jump_per_row(method):
     # the scan shares the fall and the compression among rows of one (θ_TD, ℓ_c1): bitwise the per-row jumps
     from slipkit.aslip import _planning as KP
+
     pm = AslipApproxMap(method=method)
     ctl = ApexController(pm)
     G = ctl._grid
@@ -297,4 +306,4 @@ def test_planning_rows_sharing_the_stance_before_the_bottom_equal_one_jump_per_r
         KP.apex_rows_args(G, (0.0, y, dx, h, 0.0, pm._P, m, only, 1.5, 1.5, 1.0, 1.0, pm._recs(len(G))), R2, ok2)
         assert np.array_equal(ok1, ok2) and np.array_equal(R1, R2)
         n_ok += int(ok1.sum())
-    assert 0 < n_ok < 6 * len(G)          # both successes and failures are covered
+    assert 0 < n_ok < 6 * len(G)  # both successes and failures are covered

@@ -1,4 +1,5 @@
 """Foothold planning (eq. 19), the compiled planning path, and the closed loop on terrain (seeds/001 V-C, VI-A-C)."""
+
 import math
 
 import numpy as np
@@ -69,10 +70,12 @@ def test_compiled_residuals_equal_the_generic_rollout():
     N = 3
     comp = FootholdPlanner(pm, horizon=N, skip=True)
     gen = FootholdPlanner(pm, horizon=N, skip=True)
-    gen._compiled = False                      # force the step_batch rollout
+    gen._compiled = False  # force the step_batch rollout
     rng = np.random.default_rng(0)
-    U = np.stack([rng.uniform(97, 104, (200, N)) * DEG, rng.uniform(-0.03, 0.03, (200, N)),
-                  rng.uniform(-0.03, 0.03, (200, N))], axis=-1).reshape(200, 3 * N)
+    U = np.stack(
+        [rng.uniform(97, 104, (200, N)) * DEG, rng.uniform(-0.03, 0.03, (200, N)), rng.uniform(-0.03, 0.03, (200, N))],
+        axis=-1,
+    ).reshape(200, 3 * N)
     Rc, nc = comp.residuals((0.0, 1.5, 1.4), U, F, -1, 1.4, terr)
     Rg, ng = gen.residuals((0.0, 1.5, 1.4), U, F, -1, 1.4, terr)
     assert np.array_equal(nc, ng)
@@ -83,12 +86,12 @@ def test_compiled_residuals_equal_the_generic_rollout():
     ok = np.flatnonzero(nc == N)[0]
     feet, hs, ap = _rollout(pm, (0.0, 1.5, 1.4), U[ok].reshape(N, 3), terr)
     jj, jp = [], -1
-    for f in feet:                                   # skip: nearest foothold after the last aimed
+    for f in feet:  # skip: nearest foothold after the last aimed
         cands = np.arange(jp + 1, len(F))
         jp = int(cands[np.argmin(np.abs(F[cands] - f))])
         jj.append(jp)
     np.testing.assert_allclose(Rc[ok, :N], feet - F[jj], atol=1e-12)
-    np.testing.assert_allclose(Rc[ok, N:2 * N], math.sqrt(0.8) * (ap[:, 1] - hs - 1.4), atol=1e-12)
+    np.testing.assert_allclose(Rc[ok, N : 2 * N], math.sqrt(0.8) * (ap[:, 1] - hs - 1.4), atol=1e-12)
     assert Rc[ok, 2 * N] == pytest.approx(ap[-1, 2] - ap[-2, 2], abs=1e-12)
     # the compiled least squares (solve_sequence) is lm_box's algorithm: the same plan from the same start
     uc = comp.plan((0.0, 1.5, 1.4), F, -1, 1.4, terr)
@@ -124,7 +127,7 @@ def test_run_footholds_hits_footholds_on_the_exact_plant():
     log = run_footholds(AslipExactMap(saturation=True), FootholdPlanner(pm, horizon=3), (0.0, 1.4, 1.2), F, 1.4, 15)
     assert len(log.error) == 15 and all(s == StepStatus.OK for s in log.status)
     assert np.mean(log.error[5:]) < 0.05
-    assert np.array_equal(log.aimed, np.arange(15))           # no skipping: each jump aims at the next foothold
+    assert np.array_equal(log.aimed, np.arange(15))  # no skipping: each jump aims at the next foothold
     assert np.all(log.plan_time > 0)
 
 
@@ -132,13 +135,14 @@ def test_stance_update_never_makes_the_planned_cost_worse():
     plant = AslipExactMap(saturation=True)
     pm = AslipApproxMap(method="improved")
     for dh in (-0.5, -0.2, 0.2, 0.5):
-        log = run_jumps(plant, ApexController(pm), (0.0, 1.7, 1.5), (1.7, 1.5), 4, terrain=step(1.0, dh),
-                        stance_update=True)
+        log = run_jumps(
+            plant, ApexController(pm), (0.0, 1.7, 1.5), (1.7, 1.5), 4, terrain=step(1.0, dh), stance_update=True
+        )
         assert np.all(log.updated_cost <= log.touchdown_cost)
     # direct, compiled and generic paths, random touchdowns
     rng = np.random.default_rng(4)
 
-    class Proxy:                                   # no compiled planning path: the generic path
+    class Proxy:  # no compiled planning path: the generic path
         def __init__(self, m):
             self._m = m
 
@@ -146,6 +150,7 @@ def test_stance_update_never_makes_the_planned_cost_worse():
             if k in ("apex_residuals", "solve_apex", "sequence_residuals", "solve_sequence", "stance_lc2"):
                 raise AttributeError(k)
             return getattr(self._m, k)
+
     improved = 0
     for _ in range(25):
         a = (0.0, rng.uniform(1.2, 2.3), rng.uniform(0.8, 2.5))
@@ -190,13 +195,21 @@ def test_estimate_is_used_for_planning():
 def test_bad_terrain_and_planner_arguments_raise_naming_them():
     pm = AslipApproxMap()
     plant = AslipExactMap()
-    for kw, name in ((dict(terrain=0.5), "terrain"), (dict(estimate="flat"), "estimate"),
-                     (dict(stance_update=1), "stance_update")):
+    for kw, name in (
+        (dict(terrain=0.5), "terrain"),
+        (dict(estimate="flat"), "estimate"),
+        (dict(stance_update=1), "stance_update"),
+    ):
         with pytest.raises(ParameterError, match=name):
             run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.5), (1.5, 1.5), 1, **kw)
-    for kw, name in ((dict(horizon=0), "horizon"), (dict(horizon=2.0), "horizon"), (dict(w_y=-1.0), "w_y"),
-                     (dict(w_xd=math.nan), "w_xd"), (dict(skip="yes"), "skip"),
-                     (dict(theta_bounds=(2.0, 1.0)), "theta_bounds")):
+    for kw, name in (
+        (dict(horizon=0), "horizon"),
+        (dict(horizon=2.0), "horizon"),
+        (dict(w_y=-1.0), "w_y"),
+        (dict(w_xd=math.nan), "w_xd"),
+        (dict(skip="yes"), "skip"),
+        (dict(theta_bounds=(2.0, 1.0)), "theta_bounds"),
+    ):
         with pytest.raises(ParameterError, match=name):
             FootholdPlanner(pm, **kw)
     with pytest.raises(ParameterError, match="planning_map"):
@@ -218,7 +231,7 @@ def test_lm_apex_controller_plans_at_least_as_well_as_nelder_mead():
     pm = AslipApproxMap(method="improved")
     for y, dx, ty, tdx in ((1.4, 1.5, 1.45, 1.6), (1.8, 2.2, 1.7, 2.0), (1.2, 0.9, 1.25, 1.0)):
         nm = ApexController(pm, solver="nelder-mead")
-        lm = ApexController(pm)                       # the default on a map with the compiled path
+        lm = ApexController(pm)  # the default on a map with the compiled path
         assert lm.solver == "lm"
         u_nm = nm.control_for((0.0, y, dx), (ty, tdx))
         u_lm = lm.control_for((0.0, y, dx), (ty, tdx))
@@ -239,7 +252,7 @@ def test_warm_start_keeps_the_operating_point_on_the_curve_of_exact_plans():
     warm, scan = ApexController(pm, warm_start=True), ApexController(pm)
     w = warm._hi - warm._lo
     u1 = warm.control_for((0.0, 1.2, 1.0), (1.2, 1.0))
-    for dy in (0.01, -0.02, 0.03):                  # nearby states: the plan moves along the curve
+    for dy in (0.01, -0.02, 0.03):  # nearby states: the plan moves along the curve
         u2 = warm.control_for((0.0, 1.2 + dy, 1.0), (1.2, 1.0))
         us = scan.control_for((0.0, 1.2 + dy, 1.0), (1.2, 1.0))
         assert warm.last_reachable and scan.last_reachable
@@ -255,14 +268,14 @@ def test_compiled_apex_solve_is_the_generic_lm_algorithm():
     for y, dx, ty, tdx in ((1.4, 1.5, 1.45, 1.6), (2.1, 0.8, 2.0, 1.0), (1.3, 2.6, 1.35, 2.4), (1.5, 1.5, 3.0, 0.5)):
         comp = ApexController(pm, solver="lm")
         gen = ApexController(pm, solver="lm")
-        gen._compiled = False                      # force the step_batch path
+        gen._compiled = False  # force the step_batch path
         uc = comp.control_for((0.0, y, dx), (ty, tdx))
         ug = gen.control_for((0.0, y, dx), (ty, tdx))
         # rounding (Cholesky vs LAPACK) moves the end point along the curve of exact plans by up to ~1e-4
         np.testing.assert_allclose(uc, ug, atol=1e-3)
         assert comp.last_reachable == gen.last_reachable
         assert comp.last_cost == pytest.approx(gen.last_cost, rel=1e-6, abs=1e-9)
-    assert not comp.last_reachable                 # the last target is out of reach of one jump
+    assert not comp.last_reachable  # the last target is out of reach of one jump
 
 
 def test_drop_margin_survives_the_fig19_drop():
@@ -270,14 +283,21 @@ def test_drop_margin_survives_the_fig19_drop():
     pm = AslipApproxMap(method="improved")
     runs = {}
     for dm in (0.0, 0.6):
-        runs[dm] = run_jumps(plant, ApexController(pm, solver="lm", drop_margin=dm), (0.0, 2.0, 1.3), (2.0, 1.3), 4,
-                             terrain=step(1e-6, -0.6), stance_update=True)
-    assert runs[0.0].status[0] == StepStatus.SPRING_BOTTOM_OUT          # PAPER-NOTES' prediction
+        runs[dm] = run_jumps(
+            plant,
+            ApexController(pm, solver="lm", drop_margin=dm),
+            (0.0, 2.0, 1.3),
+            (2.0, 1.3),
+            4,
+            terrain=step(1e-6, -0.6),
+            stance_update=True,
+        )
+    assert runs[0.0].status[0] == StepStatus.SPRING_BOTTOM_OUT  # PAPER-NOTES' prediction
     assert all(s == StepStatus.OK for s in runs[0.6].status) and runs[0.6].cost[-1] < 1.0
     with pytest.raises(ParameterError, match="drop_margin"):
-        ApexController(pm, solver="nelder-mead", drop_margin=0.5)        # needs solver="lm"
+        ApexController(pm, solver="nelder-mead", drop_margin=0.5)  # needs solver="lm"
     with pytest.raises(ParameterError, match="drop_margin"):
-        ApexController(AslipExactMap(), solver="lm", drop_margin=0.5)    # and the compiled path
+        ApexController(AslipExactMap(), solver="lm", drop_margin=0.5)  # and the compiled path
     with pytest.raises(ParameterError, match="drop_margin"):
         ApexController(pm, solver="lm", drop_margin=-0.1)
 

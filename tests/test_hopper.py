@@ -1,4 +1,5 @@
 """The planar hopper (seeds/001 Sec. VI-D): parameters, derived equations, impact, maps, reference, control."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -32,15 +33,35 @@ REF_TOL = 1e-9
 # ---------------------------------------------------------------- parameters and state
 def test_defaults_are_table_ii():
     assert (P.M, P.m, P.J, P.J_l, P.ell0, P.ell_l) == (10.0, 1.0, 10.0, 1.0, 1.0, 0.5)
-    assert (P.u_max, P.tau_max, P.b, P.f, P.kappa, P.m_eff, P.v_c, P.lc_max, P.lact_max) == \
-        (20.0, 50.0, 50.0, 5.0, 68.8, 10.0, 0.5, 0.05, 0.1)
+    assert (P.u_max, P.tau_max, P.b, P.f, P.kappa, P.m_eff, P.v_c, P.lc_max, P.lact_max) == (
+        20.0,
+        50.0,
+        50.0,
+        5.0,
+        68.8,
+        10.0,
+        0.5,
+        0.05,
+        0.1,
+    )
     assert P.k == pytest.approx(1962.0) and P.gamma == pytest.approx(20.0)
-    assert P.impact_ratio == pytest.approx((10.5) / 11.25)            # PAPER-NOTES: 0.933
+    assert P.impact_ratio == pytest.approx((10.5) / 11.25)  # PAPER-NOTES: 0.933
     assert HopperParams.from_gamma(20.0, total=True).k == pytest.approx(20 * 11 * 9.81)
 
 
-@pytest.mark.parametrize("field, value", [("M", -1.0), ("m", 0.0), ("J", math.nan), ("ell_l", 1.5),
-                                          ("ellk0", 1.2), ("tau_max", -5.0), ("k", 1e-3), ("retract", 0.6)])
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("M", -1.0),
+        ("m", 0.0),
+        ("J", math.nan),
+        ("ell_l", 1.5),
+        ("ellk0", 1.2),
+        ("tau_max", -5.0),
+        ("k", 1e-3),
+        ("retract", 0.6),
+    ],
+)
 def test_bad_params_raise_naming_the_field(field, value):
     with pytest.raises(ParameterError, match=field):
         HopperParams(**{field: value})
@@ -56,6 +77,7 @@ def test_apex_from_com():
 # ---------------------------------------------------------------- the derived equations
 def test_generated_module_matches_its_digest():
     import hashlib
+
     text = Path(G.__file__).read_text()
     body, _, tail = text.rpartition("\n#: sha256")
     assert hashlib.sha256(body.encode()).hexdigest() == G.DIGEST and G.DIGEST in tail
@@ -80,8 +102,9 @@ def _flight_energy(z, kt, c0, k):
 def test_flight_energy_and_angular_momentum_are_conserved():
     z0 = np.array([0.0, 1.3, 0.1, 1.6, 0.95, 1.5, 2.0, -0.5, 1.0, 0.3])
     kt, c0, k = 30.0, -1.5, 500.0
-    sol = solve_ivp(_flight_free, (0.0, 0.6), z0, method="DOP853", rtol=1e-12, atol=1e-13, args=(kt, c0, k),
-                    dense_output=True)
+    sol = solve_ivp(
+        _flight_free, (0.0, 0.6), z0, method="DOP853", rtol=1e-12, atol=1e-13, args=(kt, c0, k), dense_output=True
+    )
     e0 = _flight_energy(z0, kt, c0, k)
     h = np.empty(1)
     G.flight_hcom(z0[:5], z0[5:], DYN, h)
@@ -95,14 +118,14 @@ def test_flight_energy_and_angular_momentum_are_conserved():
         G.flight_com(z[:5], z[5:], DYN, com)
         com0 = np.empty(4)
         G.flight_com(z0[:5], z0[5:], DYN, com0)
-        assert com[2] == pytest.approx(com0[2], abs=1e-9)                    # the COM is ballistic
+        assert com[2] == pytest.approx(com0[2], abs=1e-9)  # the COM is ballistic
         assert com[3] == pytest.approx(com0[3] - 9.81 * t, abs=1e-9)
 
 
 def test_flight_momentum_with_the_servo_and_pd_of_the_map():
     """The map's flight (hip PD, leg servo: internal forces) keeps the COM angular momentum."""
     p = np.zeros(H.SYSTEM.n_params)
-    p[H.I_P0:H.I_P0 + len(P._kernel_args())] = P._kernel_args()
+    p[H.I_P0 : H.I_P0 + len(P._kernel_args())] = P._kernel_args()
     p[0] = H.UP
     p[H.I_THTD] = 1.8
     z0 = np.array([0.0, 1.3, 0.05, 1.3, 1.03, 1.5, 2.0, -0.3, -1.0, 0.3])
@@ -111,13 +134,14 @@ def test_flight_momentum_with_the_servo_and_pd_of_the_map():
         out = np.empty(10)
         H.rhs(t, z, p, out)
         return out
-    sol = solve_ivp(f, (0.0, 0.05), z0, method="DOP853", rtol=1e-12, atol=1e-13)   # before the PD saturates
+
+    sol = solve_ivp(f, (0.0, 0.05), z0, method="DOP853", rtol=1e-12, atol=1e-13)  # before the PD saturates
     h = np.empty(1)
     G.flight_hcom(z0[:5], z0[5:], DYN, h)
     h0 = h[0]
     G.flight_hcom(sol.y[:5, -1], sol.y[5:, -1], DYN, h)
     assert abs(h[0] - h0) <= CONSERVATION_TOL * max(1.0, abs(h0))
-    assert abs(sol.y[4, -1] - z0[4]) > 1e-3                                  # the servo did move the leg
+    assert abs(sol.y[4, -1] - z0[4]) > 1e-3  # the servo did move the leg
 
 
 def test_stance_energy_is_conserved_with_the_actuator_frozen():
@@ -132,6 +156,7 @@ def test_stance_energy_is_conserved_with_the_actuator_frozen():
         e = np.empty(1)
         G.stance_energy(z[:3], z[3:], DYN, e)
         return e[0] + 0.5 * k * (z[1] - 1.0 - la) ** 2
+
     z0 = np.array([1.75, 1.0, 0.02, -1.0, -2.8, 0.1])
     sol = solve_ivp(f, (0.0, 0.25), z0, method="DOP853", rtol=1e-12, atol=1e-13, dense_output=True)
     e0 = energy(z0)
@@ -143,8 +168,16 @@ def test_stance_leg_length_equation_is_slip_eq3_with_the_body_mass():
     """M ℓ̈ = F + M ℓ θ̇² - M g sin θ whatever the leg's mass, inertia and the hip torque (PAPER-NOTES)."""
     rng = np.random.default_rng(0)
     for _ in range(20):
-        dyn = np.array([rng.uniform(1, 50), rng.uniform(0.01, 5), rng.uniform(0.1, 20), rng.uniform(0, 3),
-                        rng.uniform(0, 0.9), 9.81])
+        dyn = np.array(
+            [
+                rng.uniform(1, 50),
+                rng.uniform(0.01, 5),
+                rng.uniform(0.1, 20),
+                rng.uniform(0, 3),
+                rng.uniform(0, 0.9),
+                9.81,
+            ]
+        )
         q = np.array([rng.uniform(1.0, 2.1), rng.uniform(0.6, 1.1), rng.uniform(-0.5, 0.5)])
         qd = rng.normal(size=3)
         tau, F = rng.normal() * 20, rng.uniform(0, 800)
@@ -153,8 +186,9 @@ def test_stance_leg_length_equation_is_slip_eq3_with_the_body_mass():
         M = dyn[0]
         assert qdd[1] == pytest.approx((F + M * q[1] * qd[0] ** 2 - M * 9.81 * math.sin(q[0])) / M, rel=1e-13)
         Is = M * q[1] ** 2 + dyn[1] * dyn[4] ** 2 + dyn[3]
-        assert qdd[0] == pytest.approx((-tau - 2 * M * q[1] * qd[1] * qd[0] - (M * q[1] + dyn[1] * dyn[4]) * 9.81
-                                        * math.cos(q[0])) / Is, rel=1e-12)
+        assert qdd[0] == pytest.approx(
+            (-tau - 2 * M * q[1] * qd[1] * qd[0] - (M * q[1] + dyn[1] * dyn[4]) * 9.81 * math.cos(q[0])) / Is, rel=1e-12
+        )
 
 
 def test_ideal_pfl_stance_follows_the_closed_form():
@@ -178,8 +212,20 @@ def test_ideal_pfl_stance_follows_the_closed_form():
 def test_closed_form_impact_equals_the_general_impulse_solution_and_loses_energy():
     rng = np.random.default_rng(1)
     for _ in range(30):
-        zf = np.array([0.0, 1.0, rng.uniform(-0.3, 0.3), rng.uniform(1.4, 2.1), rng.uniform(0.9, 1.05),
-                       rng.uniform(0.3, 3), rng.uniform(-4, -0.5), rng.normal(), rng.normal(), rng.normal() * 0.3])
+        zf = np.array(
+            [
+                0.0,
+                1.0,
+                rng.uniform(-0.3, 0.3),
+                rng.uniform(1.4, 2.1),
+                rng.uniform(0.9, 1.05),
+                rng.uniform(0.3, 3),
+                rng.uniform(-4, -0.5),
+                rng.normal(),
+                rng.normal(),
+                rng.normal() * 0.3,
+            ]
+        )
         post = np.empty(6)
         H.impact_exact(zf, DYN, post)
         qd = np.empty(5)
@@ -198,7 +244,7 @@ def test_closed_form_impact_equals_the_general_impulse_solution_and_loses_energy
         # energy: lost, and by the impulse's work (Kelvin: ΔT = -½ Δq̇ᵀ M Δq̇ for a plastic impact)
         e0, e1 = np.empty(1), np.empty(1)
         kin = DYN.copy()
-        kin[5] = 0.0                                   # kinetic energy only (the potentials have other origins)
+        kin[5] = 0.0  # kinetic energy only (the potentials have other origins)
         G.flight_energy(zf[:5], zf[5:], kin, e0)
         G.stance_energy(post[:3], post[3:], kin, e1)
         Mm = np.empty((5, 5))
@@ -219,7 +265,7 @@ def test_impact_scales_the_tangential_speed_as_paper_notes_say():
     assert post[4] == pytest.approx(v @ er)
     assert post[3] * 1.0 == pytest.approx(P.impact_ratio * (v @ et))
     s = HopperExactMap().step((0.0, 1.3, 1.5), (math.radians(100), 0.0, 0.0))
-    ke = 0.5 * (P.M + P.m) * (1.5 ** 2 + 2 * 9.81 * (1.3 - 0.95 * math.sin(s.theta_touchdown)))
+    ke = 0.5 * (P.M + P.m) * (1.5**2 + 2 * 9.81 * (1.3 - 0.95 * math.sin(s.theta_touchdown)))
     assert 0.05 < s.impact_loss / ke < 0.15
 
 
@@ -262,8 +308,7 @@ def test_map_does_not_depend_on_x(exact):
 def test_exact_map_agrees_with_the_solve_ivp_reference(actuator):
     m = HopperExactMap(actuator=actuator, rtol=1e-11)
     ref = Ref(actuator=actuator)
-    cases = [((0.0, 1.3, 1.5), (math.radians(100), 0.02, 0.0)),
-             ((0.0, 1.2, 1.0), (math.radians(97), -0.03, 0.04))]
+    cases = [((0.0, 1.3, 1.5), (math.radians(100), 0.02, 0.0)), ((0.0, 1.2, 1.0), (math.radians(97), -0.03, 0.04))]
     for apex, u in cases:
         s = m.step(apex, u)
         st, ap, info = ref.jump(apex, *u)
@@ -283,11 +328,14 @@ def test_statuses(exact):
     soft = HopperExactMap(HopperParams.from_gamma(3.0))
     assert soft.step((0.0, 2.5, 1.0), (math.radians(95), -0.05, -0.05)).status is StepStatus.SPRING_BOTTOM_OUT
     assert exact.step((0.0, 1000.0, 1.0), u).status is StepStatus.NO_TOUCHDOWN
-    assert exact.step((0.0, 2.997, 2.571), (math.radians(83.9), -0.044, 0.007)).status is \
-        StepStatus.LEG_FORCE_NONPOSITIVE
-    assert exact.step((0.0, 1.501, 3.246), (math.radians(94.4), 0.01, 0.005)).status is \
-        StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE
-    slack = HopperExactMap(dataclasses.replace(P, retract=0.0, omega_leg=1.0))      # a leg that does not lift
+    assert (
+        exact.step((0.0, 2.997, 2.571), (math.radians(83.9), -0.044, 0.007)).status is StepStatus.LEG_FORCE_NONPOSITIVE
+    )
+    assert (
+        exact.step((0.0, 1.501, 3.246), (math.radians(94.4), 0.01, 0.005)).status
+        is StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE
+    )
+    slack = HopperExactMap(dataclasses.replace(P, retract=0.0, omega_leg=1.0))  # a leg that does not lift
     assert slack.step((0.0, 1.3, 1.5), (math.radians(100), 0.0, -0.05)).status is StepStatus.FOOT_SCUFF
     # saturation is counted, not hidden: a large swing saturates the flight PD
     s = exact.step((0.0, 1.4, 1.5), (math.radians(120), 0.0, 0.0))
@@ -327,14 +375,16 @@ def test_compiled_stance_conserves_energy_with_the_actuator_frozen_and_no_hip_to
         e = np.empty(1)
         G.stance_energy(np.array(s.touchdown[:3]), np.array(s.touchdown[3:]), DYN, e)
         d_td = s.touchdown[1] - P.ell0 - s.l_nl_td
-        e_td = e[0] + 0.5 * P.k * d_td ** 2
+        e_td = e[0] + 0.5 * P.k * d_td**2
         G.stance_energy(np.array(s.takeoff_stance[:3]), np.array(s.takeoff_stance[3:]), DYN, e)
-        e_to = e[0]                                       # the spring is at rest at take-off
+        e_to = e[0]  # the spring is at rest at take-off
         assert abs(e_to - e_td) <= CONSERVATION_TOL * abs(e_td)
 
 
-@pytest.mark.parametrize("kw", [dict(hip="attitude"), dict(hip="none"), dict(sea="reaction"), dict(actuator="ideal"),
-                                dict(actuator="frozen")])
+@pytest.mark.parametrize(
+    "kw",
+    [dict(hip="attitude"), dict(hip="none"), dict(sea="reaction"), dict(actuator="ideal"), dict(actuator="frozen")],
+)
 def test_exact_map_contract_every_option(kw):
     check_return_map(HopperExactMap(**kw), n=8, seed=3)
 
@@ -344,18 +394,25 @@ def test_approx_map_contract_without_the_attitude_term():
 
 
 def test_bad_map_options_raise_naming_the_option():
-    for cls, kw in ((HopperExactMap, dict(hip="pd")), (HopperExactMap, dict(sea="x")), (HopperExactMap,
-                    dict(actuator="ideal ")), (HopperApproxMap, dict(impact="none")), (HopperApproxMap,
-                    dict(method="exact"))):
+    for cls, kw in (
+        (HopperExactMap, dict(hip="pd")),
+        (HopperExactMap, dict(sea="x")),
+        (HopperExactMap, dict(actuator="ideal ")),
+        (HopperApproxMap, dict(impact="none")),
+        (HopperApproxMap, dict(method="exact")),
+    ):
         with pytest.raises(ParameterError, match=next(iter(kw))):
             cls(**kw)
 
 
 #: apexes and controls of the hopper-tracking study (simulated apexes: body tilted and spinning, leg swinging)
-STUDY_JUMPS = np.array([
-    [5.4608, 1.3005, 1.4933, -0.2036, 0.0479, 1.7035, 0.3187, 0.9001, -0.0045, 1.7153, 0.0066, 0.0178],
-    [21.412, 1.2156, 1.5877, -0.1856, -0.065, 1.6901, 0.721, 0.9004, -0.0136, 1.7335, 0.013, 0.0159],
-    [41.5006, 1.1501, 1.5328, -0.1722, -0.1135, 1.6571, 1.1465, 0.9009, -0.033, 1.7263, -0.0003, 0.0078]])
+STUDY_JUMPS = np.array(
+    [
+        [5.4608, 1.3005, 1.4933, -0.2036, 0.0479, 1.7035, 0.3187, 0.9001, -0.0045, 1.7153, 0.0066, 0.0178],
+        [21.412, 1.2156, 1.5877, -0.1856, -0.065, 1.6901, 0.721, 0.9004, -0.0136, 1.7335, 0.013, 0.0159],
+        [41.5006, 1.1501, 1.5328, -0.1722, -0.1135, 1.6571, 1.1465, 0.9009, -0.033, 1.7263, -0.0003, 0.0078],
+    ]
+)
 
 
 def test_attitude_deflection_predicts_the_simulated_effect_of_the_attitude_torque():
@@ -376,12 +433,12 @@ def test_attitude_deflection_predicts_the_simulated_effect_of_the_attitude_torqu
     assert sim.ok.all() and sim0.ok.all() and apx.ok.all() and apx0.ok.all()
     d_sim = sim.values("takeoff_stance") - sim0.values("takeoff_stance")
     d_apx = apx.values("takeoff_stance") - apx0.values("takeoff_stance")
-    for j in (0, 3):                                         # θ, θ̇ at take-off
-        assert np.all(np.abs(d_sim[:, j]) > 0.005)           # the torque matters
+    for j in (0, 3):  # θ, θ̇ at take-off
+        assert np.all(np.abs(d_sim[:, j]) > 0.005)  # the torque matters
         np.testing.assert_allclose(d_apx[:, j], d_sim[:, j], rtol=0.03)
     dt_sim = sim.values("t_takeoff") - sim0.values("t_takeoff")
     dt_apx = apx.values("t_takeoff") - apx0.values("t_takeoff")
-    np.testing.assert_allclose(dt_apx, dt_sim, rtol=0.2)    # the take-off shift (sub-ms)
+    np.testing.assert_allclose(dt_apx, dt_sim, rtol=0.2)  # the take-off shift (sub-ms)
     # and the next apex's forward speed: the approximate map is as close with the torque as without it
     e = np.abs(apx.values("apex")[:, 2] - sim.values("apex")[:, 2])
     e0 = np.abs(apx0.values("apex")[:, 2] - sim0.values("apex")[:, 2])
@@ -411,7 +468,7 @@ Y_TD_VERTICAL = P.ell0 - P.m / (P.M + P.m) * (P.ell0 - P.ell_l)
 @pytest.mark.parametrize("cls", [HopperExactMap, HopperApproxMap])
 def test_an_apex_already_tipped_is_body_tipped(cls):
     m = cls(hip="none") if cls is HopperExactMap else cls()
-    tipped = HopperApex(0.0, 1.3, 1.5, 1.2, 0.0, math.pi / 2, 0.0, 0.9, 0.0)      # φ = 1.2 > φ_max = 1.047
+    tipped = HopperApex(0.0, 1.3, 1.5, 1.2, 0.0, math.pi / 2, 0.0, 0.9, 0.0)  # φ = 1.2 > φ_max = 1.047
     assert m.step(tipped, (1.745, 0.02, 0.0)).status is StepStatus.BODY_TIPPED
     assert m.step(tipped._replace(phi=-1.2), (1.745, 0.02, 0.0)).status is StepStatus.BODY_TIPPED
     b = m.step_batch(np.array([tipped, tipped._replace(phi=0.0)]), np.array([1.745, 0.02, 0.0]))
@@ -430,16 +487,32 @@ def test_an_apex_not_moving_forward_is_one_typed_status(cls):
     assert m.step((0.0, 1.3, 1.5), u).ok
 
 
-@pytest.mark.parametrize("field, value", [("ell", 0.0), ("ell", -0.5), ("ell", 11.0), ("theta", 0.0),
-                                          ("theta", math.pi), ("phi", 4.0), ("dphi", math.nan), ("dell", math.inf),
-                                          ("dtheta", 2e4), ("x", math.nan), ("dx", 2e3)])
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("ell", 0.0),
+        ("ell", -0.5),
+        ("ell", 11.0),
+        ("theta", 0.0),
+        ("theta", math.pi),
+        ("phi", 4.0),
+        ("dphi", math.nan),
+        ("dell", math.inf),
+        ("dtheta", 2e4),
+        ("x", math.nan),
+        ("dx", 2e3),
+    ],
+)
 @pytest.mark.parametrize("cls", [HopperExactMap, HopperApproxMap])
 def test_bad_apex_fields_raise_naming_the_field(cls, field, value):
     m = cls()
     a = HopperApex.from_com(0.0, 1.3, 1.5)._replace(**{field: value})
     u = (math.radians(100), 0.02, 0.0)
-    for call in (lambda: m.step(a, u), lambda: m.step(np.array(a), np.array(u)),
-                 lambda: m.step_batch(np.array([HopperApex.from_com(0.0, 1.3, 1.5), a]), np.array([u, u]))):
+    for call in (
+        lambda: m.step(a, u),
+        lambda: m.step(np.array(a), np.array(u)),
+        lambda: m.step_batch(np.array([HopperApex.from_com(0.0, 1.3, 1.5), a]), np.array([u, u])),
+    ):
         with pytest.raises(ParameterError, match=rf"apex\.{field}\["):
             call()
 
@@ -483,10 +556,10 @@ def test_ramped_pfl_stance_follows_the_closed_form_eq5():
     vc = P.v_c
     _, l0, _, _, ld0, _ = s.touchdown
     tb = s.t_bottom
-    t1 = u[1] / vc                              # end of the first ramp (0 -> ℓ_c1)
+    t1 = u[1] / vc  # end of the first ramp (0 -> ℓ_c1)
     assert t1 < tb
     lc_b = u[1]
-    t2 = tb + abs(u[2] - lc_b) / vc             # end of the second ramp (ℓ_c1 -> ℓ_c2)
+    t2 = tb + abs(u[2] - lc_b) / vc  # end of the second ramp (ℓ_c1 -> ℓ_c2)
     assert t2 < s.t_takeoff
     r2 = math.copysign(vc, u[2] - lc_b)
     # kinks (time, ramp rate after it)
@@ -502,7 +575,7 @@ def test_ramped_pfl_stance_follows_the_closed_form_eq5():
             lc += ra * dt
             if t <= nxt[0]:
                 return P.ell0 + lc + e, ed + ra
-            ed -= nxt[1] - ra                       # ė = ℓ̇ - ℓ̇_c: the rate change moves ė
+            ed -= nxt[1] - ra  # ė = ℓ̇ - ℓ̇_c: the rate change moves ė
         raise AssertionError
 
     # the bottom (ℓ̇ = 0) where the closed form has it, and the leg length along the stance
@@ -522,6 +595,7 @@ def test_approx_map_compiled_planning_equals_its_step_batch(impact):
     # SupportsCompiledApexPlanning: the residual rows (sharing the stance before the bottom along ℓ_c2) are
     # bitwise those of step_batch, and the compiled solve plans as the step_batch LM path
     from slipkit.maps import SupportsCompiledApexPlanning, SupportsCompiledPlanning
+
     m = HopperApproxMap(impact=impact)
     assert isinstance(m, SupportsCompiledApexPlanning) and not isinstance(m, SupportsCompiledPlanning)
     ctl = ApexController(m, solver="lm")
@@ -536,7 +610,7 @@ def test_approx_map_compiled_planning_equals_its_step_batch(impact):
         assert 0 < ok.sum() and np.array_equal(ok == 1, b.ok)
         assert np.array_equal(R[ok == 1], ((m.tracked(b) - tgt) / m.tracked_scales)[b.ok])
         slow = ApexController(m, solver="lm")
-        slow._apex_compiled = False                  # the step_batch path
+        slow._apex_compiled = False  # the step_batch path
         u1, u2 = ctl.control_for(a, tgt), slow.control_for(a, tgt)
         assert np.allclose(u1, u2, atol=1e-6) and abs(ctl.last_cost - slow.last_cost) < 1e-7
     with pytest.raises(ParameterError, match="ground"):

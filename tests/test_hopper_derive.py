@@ -1,4 +1,5 @@
 """The checked-in generated equations are exactly what the sympy derivation produces (they cannot drift)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,13 +12,16 @@ sympy = pytest.importorskip("sympy", reason="sympy (test extra) regenerates the 
 def test_generated_module_is_reproducible_from_the_derivation():
     from slipkit.hopper import _generated
     from slipkit.hopper.derive import generate
-    assert generate() == Path(_generated.__file__).read_text(), \
+
+    assert generate() == Path(_generated.__file__).read_text(), (
         "slipkit/hopper/_generated.py drifted from the derivation: run python -m slipkit.hopper.derive"
+    )
 
 
 def test_derivation_gives_the_stance_leg_length_equation_of_slip():
     """Symbolically: the stance ℓ row is M ℓ̈ = F + M ℓ θ̇² - M g sin θ (no leg mass, inertia or torque in it)."""
     from slipkit.hopper.derive import derive
+
     ex = derive()
     s = ex["_symbols"]
     q, qd = sympy.IndexedBase("q"), sympy.IndexedBase("qd")

@@ -1,4 +1,5 @@
 """The hopper-tracking study runs in quick mode, writes strict JSON, and tells the impact models apart."""
+
 from __future__ import annotations
 
 import json

@@ -449,8 +449,9 @@ def pfl_run(st, lc2, P, method, out, t_stop, x_f, stop_at_bottom):
             dl_prev = dl
             tau_prev = tau
         if found:
-            a_, b_, fa_, fb_ = _takeoff_root(tau_lo, tau_hi, f_lo, f_hi, (r0, u, A, B, w, mc, lc_now, P),
-                                             1e-15 * (t + tau_hi))
+            a_, b_, fa_, fb_ = _takeoff_root(
+                tau_lo, tau_hi, f_lo, f_hi, (r0, u, A, B, w, mc, lc_now, P), 1e-15 * (t + tau_hi)
+            )
             tto = closest(a_, b_, fa_, fb_)
             sl, sld, sth, sthd = _seg_state(tto, r0, u, A, B, w, mc)
             out.work_abs = wabs
@@ -467,8 +468,21 @@ def pfl_run(st, lc2, P, method, out, t_stop, x_f, stop_at_bottom):
             lc_now = target if (dur > 0.0 and t_end >= t + dur) else lc_now + u * T
             target = lc2
             if stop_at_bottom:
-                return AT_BOTTOM, (t_end, l, ld, th, thd, lc_now, target, pre_bottom, wabs, wsgn, p_prev, first,
-                                   dl_prev)
+                return AT_BOTTOM, (
+                    t_end,
+                    l,
+                    ld,
+                    th,
+                    thd,
+                    lc_now,
+                    target,
+                    pre_bottom,
+                    wabs,
+                    wsgn,
+                    p_prev,
+                    first,
+                    dl_prev,
+                )
         else:
             lc_now = target
         t = t_end
@@ -480,8 +494,16 @@ def pfl_run(st, lc2, P, method, out, t_stop, x_f, stop_at_bottom):
 def pfl_resume(st, lc2, P, method, out, x_f):
     """The stance of :func:`pfl_stride` from the state ``st`` :func:`pfl_run` stopped at the bottom, under ℓ_c2."""
     t, l, ld, th, thd, lc_now, target, pre_bottom, wabs, wsgn, p_prev, first, dl_prev = st
-    return pfl_run((t, l, ld, th, thd, lc_now, lc2, pre_bottom, wabs, wsgn, p_prev, first, dl_prev), lc2, P, method,
-                   out, -1.0, x_f, False)[0]
+    return pfl_run(
+        (t, l, ld, th, thd, lc_now, lc2, pre_bottom, wabs, wsgn, p_prev, first, dl_prev),
+        lc2,
+        P,
+        method,
+        out,
+        -1.0,
+        x_f,
+        False,
+    )[0]
 
 
 @njit(cache=True, error_model="numpy")

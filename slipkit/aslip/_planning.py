@@ -250,8 +250,8 @@ def _apex_rows_shared(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, re
     record of its first row.
     """
     yh = y - h
-    have = False            # a shared state of (th_s, l1_s) is held
-    final = False           # ... and the jump ended before the bottom (the same result for every ℓ_c2)
+    have = False  # a shared state of (th_s, l1_s) is held
+    final = False  # ... and the jump ended before the bottom (the same result for every ℓ_c2)
     th_s = 0.0
     l1_s = 0.0
     tb = 0.0

@@ -4,6 +4,7 @@ The result types are generated from the one output declaration
 :data:`slipkit.aslip._layout.OUTPUTS` (fields, units, and for which statuses each
 field is defined).
 """
+
 from __future__ import annotations
 
 import math
@@ -122,18 +123,25 @@ class AslipMapBase(ReturnMap):
         self._P = params._kernel_args()
         self._lc_max = params.lc_max
         lm = params.lc_max
-        self._u_lo = np.array([np.nextafter(0.0, 1.0), -lm, -lm])      # θ_TD in the open (0, π)
+        self._u_lo = np.array([np.nextafter(0.0, 1.0), -lm, -lm])  # θ_TD in the open (0, π)
         self._u_hi = np.array([np.nextafter(math.pi, 0.0), lm, lm])
         self._blank = OUTPUTS.new(1)
 
     # -- validation ------------------------------------------------------------
     def _check_control(self, theta_td: Any, lc1: Any, lc2: Any, where: str = "") -> tuple[float, float, float]:
         lm = self._lc_max
-        if (isinstance(theta_td, float) and 0.0 < theta_td < math.pi and isinstance(lc1, float) and -lm <= lc1 <= lm
-                and isinstance(lc2, float) and -lm <= lc2 <= lm):
+        if (
+            isinstance(theta_td, float)
+            and 0.0 < theta_td < math.pi
+            and isinstance(lc1, float)
+            and -lm <= lc1 <= lm
+            and isinstance(lc2, float)
+            and -lm <= lc2 <= lm
+        ):
             return float(theta_td), float(lc1), float(lc2)
-        th = check_value(f"theta_td{where}", theta_td, 0.0, math.pi, "()", "rad", "AslipControl",
-                         "pass radians, not degrees")
+        th = check_value(
+            f"theta_td{where}", theta_td, 0.0, math.pi, "()", "rad", "AslipControl", "pass radians, not degrees"
+        )
         a = check_value(f"lc1{where}", lc1, -lm, lm, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
         b = check_value(f"lc2{where}", lc2, -lm, lm, "[]", "m", "AslipControl, |ℓ_c| <= lc_max")
         return th, a, b
@@ -159,22 +167,26 @@ class AslipMapBase(ReturnMap):
         # one comparison per array on the common path; the messages are built only on failure
         if (np.abs(S) <= _APEX_B).all() and ((U >= self._u_lo) & (U <= self._u_hi)).all():
             return S, U
-        inside = np.abs(S) <= np.array(APEX_BOUNDS)          # False for NaN too
+        inside = np.abs(S) <= np.array(APEX_BOUNDS)  # False for NaN too
         if not inside.all():
             i, j = (int(v[0]) for v in np.nonzero(~inside))
             name = ("apex.x", "apex.y", "apex.xdot")[j]
-            raise ParameterError(f"{name}[{i}] = {S[i, j]} is outside [-{APEX_BOUNDS[j]:g}, {APEX_BOUNDS[j]:g}] "
-                                 "(ActiveApex; a finite, physical state)")
+            raise ParameterError(
+                f"{name}[{i}] = {S[i, j]} is outside [-{APEX_BOUNDS[j]:g}, {APEX_BOUNDS[j]:g}] "
+                "(ActiveApex; a finite, physical state)"
+            )
         th = U[:, 0]
         if not ((th > 0.0) & (th < math.pi)).all():
             i = int(np.flatnonzero(~((th > 0) & (th < math.pi)))[0])
-            raise ParameterError(f"theta_td[{i}] = {U[i, 0]:g} rad is outside (0, pi) (AslipControl); "
-                                 "pass radians, not degrees")
+            raise ParameterError(
+                f"theta_td[{i}] = {U[i, 0]:g} rad is outside (0, pi) (AslipControl); pass radians, not degrees"
+            )
         lm = self._lc_max
         if not (np.abs(U[:, 1:]) <= lm).all():
             i = int(np.flatnonzero(~(np.abs(U[:, 1:]) <= lm).all(axis=1))[0])
-            raise ParameterError(f"lc1, lc2 [{i}] = {U[i, 1]:g}, {U[i, 2]:g} m outside [-{lm:g}, {lm:g}] "
-                                 "(AslipControl, |ℓ_c| <= lc_max)")
+            raise ParameterError(
+                f"lc1, lc2 [{i}] = {U[i, 1]:g}, {U[i, 2]:g} m outside [-{lm:g}, {lm:g}] (AslipControl, |ℓ_c| <= lc_max)"
+            )
         return S, U
 
     def _seeds(self, seeds: Any, n: int) -> np.ndarray:
@@ -294,8 +306,13 @@ class AslipMapBase(ReturnMap):
         """
         p = self.params
         S = np.column_stack([np.zeros(n), rng.uniform(p.ell0, 1.8 * p.ell0, n), rng.uniform(0.5, 3.0, n)])
-        U = np.column_stack([np.radians(rng.uniform(90, 135, n)), rng.uniform(-p.lc_max, p.lc_max, n),
-                             rng.uniform(-p.lc_max, p.lc_max, n)])
+        U = np.column_stack(
+            [
+                np.radians(rng.uniform(90, 135, n)),
+                rng.uniform(-p.lc_max, p.lc_max, n),
+                rng.uniform(-p.lc_max, p.lc_max, n),
+            ]
+        )
         return S, U
 
 
@@ -357,9 +374,17 @@ class AslipExactMap(AslipMapBase):
     map_id = "aslip-exact"
     is_exact = True
 
-    def __init__(self, params: AslipParams | None = None, actuation: str = "pfl", saturation: bool = False,
-                 rtol: float = RTOL, atol: float = ATOL, fast: bool = True, sensor_noise: SensorNoise | None = None,
-                 track_work: bool = True) -> None:
+    def __init__(
+        self,
+        params: AslipParams | None = None,
+        actuation: str = "pfl",
+        saturation: bool = False,
+        rtol: float = RTOL,
+        atol: float = ATOL,
+        fast: bool = True,
+        sensor_noise: SensorNoise | None = None,
+        track_work: bool = True,
+    ) -> None:
         super().__init__(params)
         saturation = check_flag("saturation", saturation, "AslipExactMap")
         fast = check_flag("fast", fast, "AslipExactMap")
@@ -393,12 +418,17 @@ class AslipExactMap(AslipMapBase):
         a = np.asarray(seeds)
         if a.dtype.kind not in "iu" or a.shape != (n,):
             raise ParameterError(f"seeds must be {n} integers (one per row), got {a.dtype} {a.shape}")
-        if n and (a.min() < 0 or a.max() > 2 ** 32 - 1):
+        if n and (a.min() < 0 or a.max() > 2**32 - 1):
             raise ParameterError("seeds must lie in [0, 2**32 - 1]")
         return np.ascontiguousarray(a, dtype=np.int64)
 
-    def step(self, apex: Any, control: Any, seed: int | None = None,  # type: ignore[override]
-             ground: float = 0.0) -> AslipStep:
+    def step(  # type: ignore[override]
+        self,
+        apex: Any,
+        control: Any,
+        seed: int | None = None,
+        ground: float = 0.0,
+    ) -> AslipStep:
         """One jump from ``apex`` = (x, y, ẋ) under ``control`` = (θ_TD, ℓ_c1, ℓ_c2).
 
         Parameters
@@ -419,12 +449,33 @@ class AslipExactMap(AslipMapBase):
         if seed is None:
             sd = self._seed
         else:
-            sd = int(self._seeds(np.array([check_int("seed", seed, 0, 2 ** 32 - 1)]), 1)[0])
-        K.stride_one(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._act, self._sat, self.fast, self.track_work,
-                     self.rtol, self.atol, self._nz, sd, out)
+            sd = int(self._seeds(np.array([check_int("seed", seed, 0, 2**32 - 1)]), 1)[0])
+        K.stride_one(
+            s[0],
+            s[1],
+            s[2],
+            u[0],
+            u[1],
+            u[2],
+            self._P,
+            self._act,
+            self._sat,
+            self.fast,
+            self.track_work,
+            self.rtol,
+            self.atol,
+            self._nz,
+            sd,
+            out,
+        )
 
-    def step_batch(self, apex: Any, control: Any, seeds: Any = None,  # type: ignore[override]
-                   ground: Any = 0.0) -> AslipStepBatch:
+    def step_batch(  # type: ignore[override]
+        self,
+        apex: Any,
+        control: Any,
+        seeds: Any = None,
+        ground: Any = 0.0,
+    ) -> AslipStepBatch:
         """Jumps for ``apex`` (N, 3) and ``control`` (N, 3) (a single control row broadcasts).
 
         Parameters
@@ -443,11 +494,11 @@ class AslipExactMap(AslipMapBase):
 
     def _run(self, S: np.ndarray, U: np.ndarray, seeds: np.ndarray, out: np.ndarray) -> None:
         fn = K.stride_rows if S.shape[0] < SERIAL_BELOW else K.stride_rows_par
-        fn(S, U, seeds, self._P, self._act, self._sat, self.fast, self.track_work, self.rtol, self.atol, self._nz,
-           out)
+        fn(S, U, seeds, self._P, self._act, self._sat, self.fast, self.track_work, self.rtol, self.atol, self._nz, out)
 
-    def record(self, apex: Any, control: Any, seed: int | None = None, max_steps: int = 20000,
-               max_segments: int = 5000) -> tuple[AslipStep, Any]:
+    def record(
+        self, apex: Any, control: Any, seed: int | None = None, max_steps: int = 20000, max_segments: int = 5000
+    ) -> tuple[AslipStep, Any]:
         """One jump with its run recorded (dense output and closed-form segments), for trajectories.
 
         Parameters
@@ -460,11 +511,11 @@ class AslipExactMap(AslipMapBase):
             Capacity of the record (doubled and re-run on overflow).
         """
         s, u = self._validate(apex, control)
-        max_steps = check_int("max_steps", max_steps, 1, 10 ** 8, "record")
-        max_segments = check_int("max_segments", max_segments, 1, 10 ** 8, "record")
+        max_steps = check_int("max_steps", max_steps, 1, 10**8, "record")
+        max_segments = check_int("max_segments", max_segments, 1, 10**8, "record")
         if seed is not None and self.sensor_noise is None:
             raise ParameterError("seed is only used with sensor_noise")
-        sd = self._seed if seed is None else check_int("seed", seed, 0, 2 ** 32 - 1)
+        sd = self._seed if seed is None else check_int("seed", seed, 0, 2**32 - 1)
         if self._act == ACT_NONE:
             system, sampler = K.H.PASSIVE, K.H.sample_passive
         elif self.fast and self._sat == SAT_NONE:
@@ -474,8 +525,27 @@ class AslipExactMap(AslipMapBase):
         while True:
             rec, segs, cnt = system.record_buffers(max_steps, max_segments)
             out = self._blank.copy()
-            K.stride_record(s[0], s[1], s[2], u[0], u[1], u[2], self._P, self._act, self._sat, self.fast,
-                            self.track_work, self.rtol, self.atol, self._nz, sd, out, rec, segs, cnt)
+            K.stride_record(
+                s[0],
+                s[1],
+                s[2],
+                u[0],
+                u[1],
+                u[2],
+                self._P,
+                self._act,
+                self._sat,
+                self.fast,
+                self.track_work,
+                self.rtol,
+                self.atol,
+                self._nz,
+                sd,
+                out,
+                rec,
+                segs,
+                cnt,
+            )
             if cnt[2] == 0:
                 break
             max_steps *= 2
@@ -507,11 +577,12 @@ class _CompiledPlanning:
         return self._recs_buf
 
     def _scales(self) -> tuple[float, float]:
-        sc = self.tracked_scales      # type: ignore[attr-defined]
+        sc = self.tracked_scales  # type: ignore[attr-defined]
         return float(sc[0]), float(sc[1])
 
-    def apex_residuals(self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0,
-                       margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    def apex_residuals(
+        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (16) residual rows and ok of control rows U (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
         U = np.ascontiguousarray(U, dtype=float).reshape(-1, 3)
         B = U.shape[0]
@@ -519,26 +590,91 @@ class _CompiledPlanning:
         ok = np.empty(B, dtype=np.int64)
         m, only = self._plan_method()
         sy, sdx = self._scales()
-        KP.apex_rows_args(U, (float(apex[0]), float(apex[1]), float(apex[2]), float(ground), float(margin), self._P,
-                              m, only, float(target[0]), float(target[1]), sy, sdx, self._recs(B)), R, ok)
+        KP.apex_rows_args(
+            U,
+            (
+                float(apex[0]),
+                float(apex[1]),
+                float(apex[2]),
+                float(ground),
+                float(margin),
+                self._P,
+                m,
+                only,
+                float(target[0]),
+                float(target[1]),
+                sy,
+                sdx,
+                self._recs(B),
+            ),
+            R,
+            ok,
+        )
         return R, ok
 
-    def solve_apex(self, starts: np.ndarray, levels: np.ndarray, apex: Any, target: Any, ground: float,
-                   margin: float, box: tuple[np.ndarray, np.ndarray], n_starts: int, max_iter: int, ftol: float,
-                   atol: float, reach: float) -> tuple[np.ndarray, float, bool]:
+    def solve_apex(
+        self,
+        starts: np.ndarray,
+        levels: np.ndarray,
+        apex: Any,
+        target: Any,
+        ground: float,
+        margin: float,
+        box: tuple[np.ndarray, np.ndarray],
+        n_starts: int,
+        max_iter: int,
+        ftol: float,
+        atol: float,
+        reach: float,
+    ) -> tuple[np.ndarray, float, bool]:
         """The compiled multi-start eq. (16) solve (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
         m, only = self._plan_method()
         sy, sdx = self._scales()
         lo, w = box
-        args = (float(apex[0]), float(apex[1]), float(apex[2]), float(ground), float(margin), self._P, m, only,
-                float(target[0]), float(target[1]), sy, sdx, self._recs(starts.shape[0]))
-        u, c, found = KP.apex_solve(starts, levels, int(levels.max()) + 1, lo, w, args, 2, int(n_starts),
-                                    int(max_iter), float(ftol), float(atol), float(reach))
+        args = (
+            float(apex[0]),
+            float(apex[1]),
+            float(apex[2]),
+            float(ground),
+            float(margin),
+            self._P,
+            m,
+            only,
+            float(target[0]),
+            float(target[1]),
+            sy,
+            sdx,
+            self._recs(starts.shape[0]),
+        )
+        u, c, found = KP.apex_solve(
+            starts,
+            levels,
+            int(levels.max()) + 1,
+            lo,
+            w,
+            args,
+            2,
+            int(n_starts),
+            int(max_iter),
+            float(ftol),
+            float(atol),
+            float(reach),
+        )
         return u, float(c), bool(found)
 
-    def sequence_residuals(self, apex: Any, U: np.ndarray, horizon: int, terrain: Any, footholds: np.ndarray,
-                           j_prev: int, skip: bool, y_des: float, w_y: float,
-                           w_xd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sequence_residuals(
+        self,
+        apex: Any,
+        U: np.ndarray,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Eq. (19) residual rows of control sequences (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
         N = int(horizon)
         U = np.ascontiguousarray(np.asarray(U, dtype=float).reshape(-1, 3 * N))
@@ -548,39 +684,118 @@ class _CompiledPlanning:
         ends = np.empty((B, 4))
         m, only = self._plan_method()
         fn = KP.foothold_rows_par if B >= 64 else KP.foothold_rows
-        fn(float(apex[0]), float(apex[1]), float(apex[2]), U, N, self._P, m, only, terrain.edges, terrain.heights,
-           footholds, int(j_prev), bool(skip), float(y_des), math.sqrt(w_y), math.sqrt(w_xd), self._recs(B), R, nfail,
-           ends)
+        fn(
+            float(apex[0]),
+            float(apex[1]),
+            float(apex[2]),
+            U,
+            N,
+            self._P,
+            m,
+            only,
+            terrain.edges,
+            terrain.heights,
+            footholds,
+            int(j_prev),
+            bool(skip),
+            float(y_des),
+            math.sqrt(w_y),
+            math.sqrt(w_xd),
+            self._recs(B),
+            R,
+            nfail,
+            ends,
+        )
         return R, nfail, ends
 
-    def solve_sequence(self, u0: np.ndarray, c0: float, apex: Any, horizon: int, terrain: Any,
-                       footholds: np.ndarray, j_prev: int, skip: bool, y_des: float, w_y: float, w_xd: float,
-                       box: tuple[np.ndarray, np.ndarray], max_iter: int, ftol: float,
-                       atol: float) -> tuple[np.ndarray, float, int]:
+    def solve_sequence(
+        self,
+        u0: np.ndarray,
+        c0: float,
+        apex: Any,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+        box: tuple[np.ndarray, np.ndarray],
+        max_iter: int,
+        ftol: float,
+        atol: float,
+    ) -> tuple[np.ndarray, float, int]:
         """The compiled eq. (19) least squares (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
         N = int(horizon)
         m, only = self._plan_method()
         lo, w = box
-        args = (float(apex[0]), float(apex[1]), float(apex[2]), N, self._P, m, only, terrain.edges, terrain.heights,
-                footholds, int(j_prev), bool(skip), float(y_des), math.sqrt(w_y), math.sqrt(w_xd),
-                self._recs(3 * N + 1), np.empty((3 * N + 1, 4)))
-        u, c, it = KP.foothold_lm(np.ascontiguousarray(u0, dtype=float), lo, w, args, 2 * N + 1, float(c0),
-                                  int(max_iter), float(ftol), float(atol))
+        args = (
+            float(apex[0]),
+            float(apex[1]),
+            float(apex[2]),
+            N,
+            self._P,
+            m,
+            only,
+            terrain.edges,
+            terrain.heights,
+            footholds,
+            int(j_prev),
+            bool(skip),
+            float(y_des),
+            math.sqrt(w_y),
+            math.sqrt(w_xd),
+            self._recs(3 * N + 1),
+            np.empty((3 * N + 1, 4)),
+        )
+        u, c, it = KP.foothold_lm(
+            np.ascontiguousarray(u0, dtype=float),
+            lo,
+            w,
+            args,
+            2 * N + 1,
+            float(c0),
+            int(max_iter),
+            float(ftol),
+            float(atol),
+        )
         return u, float(c), int(it)
 
-    def stance_lc2(self, apex: Any, control: Any, ground: float, target: Any, n_scan: int,
-                   iters: int) -> tuple[float, float, float]:
+    def stance_lc2(
+        self, apex: Any, control: Any, ground: float, target: Any, n_scan: int, iters: int
+    ) -> tuple[float, float, float]:
         """The in-stance ℓ_c2 update (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
         m, only = self._plan_method()
         sy, sdx = self._scales()
         x, y, dx = (float(v) for v in apex)
         th, l1, l2 = (float(v) for v in control)
-        lo, hi = self.control_bounds()      # type: ignore[attr-defined]
+        lo, hi = self.control_bounds()  # type: ignore[attr-defined]
         rec = self._recs(1)[0]
-        j0 = KP.apex_cost_on(x, y, dx, th, l1, l2, float(ground), self._P, m, only, float(target[0]),
-                             float(target[1]), sy, sdx, rec)
-        best, jb = KP.lc2_update(x, y, dx, th, l1, l2, float(ground), self._P, m, only, float(target[0]),
-                                 float(target[1]), sy, sdx, float(lo[2]), float(hi[2]), int(n_scan), int(iters), rec)
+        j0 = KP.apex_cost_on(
+            x, y, dx, th, l1, l2, float(ground), self._P, m, only, float(target[0]), float(target[1]), sy, sdx, rec
+        )
+        best, jb = KP.lc2_update(
+            x,
+            y,
+            dx,
+            th,
+            l1,
+            l2,
+            float(ground),
+            self._P,
+            m,
+            only,
+            float(target[0]),
+            float(target[1]),
+            sy,
+            sdx,
+            float(lo[2]),
+            float(hi[2]),
+            int(n_scan),
+            int(iters),
+            rec,
+        )
         return float(best), float(j0), float(jb)
 
 

@@ -1,4 +1,5 @@
 """Input checks and model plumbing shared by the controllers (private)."""
+
 from __future__ import annotations
 
 import math
@@ -14,8 +15,10 @@ from ..params import check_value
 def tracking_map(map_: Any, name: str, who: str) -> Any:
     """``map_`` itself, or :class:`ParameterError` (naming ``name``) if it does not tell ``who`` its box and outputs."""
     if not isinstance(map_, SupportsTracking):
-        raise ParameterError(f"{name} = {map_!r} does not implement SupportsTracking "
-                             f"(control_bounds(), tracked(batch), tracked_scales), which {who} needs")
+        raise ParameterError(
+            f"{name} = {map_!r} does not implement SupportsTracking "
+            f"(control_bounds(), tracked(batch), tracked_scales), which {who} needs"
+        )
     return map_
 
 

@@ -18,6 +18,7 @@ rollouts (a model package imports these; nothing here imports a model):
   (B,) for control rows ``U`` (B, n); rows whose code differs from the base row's
   give no slope.
 """
+
 from __future__ import annotations
 
 import math
@@ -25,8 +26,17 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["FAIL_RES", "FD_STEP", "LAND_OK", "LAND_TRIPPED", "LAND_NOT_CLEAR", "aim", "landing", "make_box_lm",
-           "make_start_solve"]
+__all__ = [
+    "FAIL_RES",
+    "FD_STEP",
+    "LAND_OK",
+    "LAND_TRIPPED",
+    "LAND_NOT_CLEAR",
+    "aim",
+    "landing",
+    "make_box_lm",
+    "make_start_solve",
+]
 
 #: residual of a failed planned jump (and of every later jump of its sequence)
 FAIL_RES = 10.0
@@ -132,6 +142,7 @@ def make_box_lm(rows):
     ``max_iter`` iterations.  The same algorithm as
     :func:`slipkit.control.footholds.lm_box` (which calls ``rows`` from Python).
     """
+
     @njit(cache=True, error_model="numpy")
     def lm(u0, LO, W, args, m, c0, max_iter, ftol, atol):
         n = LO.shape[0]
@@ -223,6 +234,7 @@ def make_box_lm(rows):
         for k in range(n):
             u[k] = LO[k] + z[k] * W[k]
         return u, cost, it
+
     return lm
 
 
@@ -239,6 +251,7 @@ def make_start_solve(rows, lm):
     fails).  ``found`` is False when no start is feasible (then ``u`` is the first start
     and the caller decides).
     """
+
     @njit(cache=True, error_model="numpy")
     def solve(starts, levels, n_levels, LO, W, args, m, n_starts, max_iter, ftol, atol, reach):
         B, n = starts.shape
@@ -282,4 +295,5 @@ def make_start_solve(rows, lm):
             if c_best <= reach:
                 break
         return u_best, c_best, found
+
     return solve

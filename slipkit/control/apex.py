@@ -48,6 +48,7 @@ controller's authority, not from the planning map's bias, so the commanded targe
 not moved further from the goal (a component may still move back toward it).  The
 commanded target therefore stays within one update of what the planner can reach.
 """
+
 from __future__ import annotations
 
 import math
@@ -155,9 +156,17 @@ class ApexController:
     #: ``warm_start=None`` means this (see ``warm_start``)
     _WARM_START = False
 
-    def __init__(self, planning_map: TrackingMap, theta_bounds: tuple[float, float] | None = None,
-                 n_scan: int = 9, xatol: float = 1e-6, reach_tol: float = REACH_TOL,
-                 solver: str | None = None, drop_margin: float = 0.0, warm_start: bool | None = None) -> None:
+    def __init__(
+        self,
+        planning_map: TrackingMap,
+        theta_bounds: tuple[float, float] | None = None,
+        n_scan: int = 9,
+        xatol: float = 1e-6,
+        reach_tol: float = REACH_TOL,
+        solver: str | None = None,
+        drop_margin: float = 0.0,
+        warm_start: bool | None = None,
+    ) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
         if warm_start is None:
             warm_start = self._WARM_START
@@ -176,8 +185,10 @@ class ApexController:
         if dm < 0.0:
             raise ParameterError(f"drop_margin = {dm:g} m must be >= 0")
         if dm > 0.0 and (solver != "lm" or not self._compiled):
-            raise ParameterError("drop_margin needs solver='lm' and a planning map with a compiled planning path "
-                                 "(slipkit.maps.SupportsCompiledPlanning, e.g. AslipApproxMap)")
+            raise ParameterError(
+                "drop_margin needs solver='lm' and a planning map with a compiled planning path "
+                "(slipkit.maps.SupportsCompiledPlanning, e.g. AslipApproxMap)"
+            )
         self.drop_margin = float(dm)
         self._robust = False
         lo, hi = control_box(planning_map, theta_bounds)
@@ -196,7 +207,7 @@ class ApexController:
         axes = [np.linspace(a, b, int(n_scan)) for a, b in self.bounds]
         self._grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
         self._grid_levels = _levels(self._grid)
-        self._n_starts = 2 * int(n_scan)      # every ℓ_c1 level of either scan, until one reaches
+        self._n_starts = 2 * int(n_scan)  # every ℓ_c1 level of either scan, until one reaches
         self._n_scan = int(n_scan)
         self._fine: np.ndarray | None = None
         self._last: np.ndarray | None = None
@@ -249,8 +260,10 @@ class ApexController:
             if b.ok[0]:
                 return float(100.0 * np.hypot.reduce(np.abs((tracked(b)[0] - tgt) / scales)))
             return float(fail + np.linalg.norm(U1 - centre, axis=1)[0])
-        r = optimize.minimize(f, x0, method="Nelder-Mead", bounds=self.bounds,
-                              options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600))
+
+        r = optimize.minimize(
+            f, x0, method="Nelder-Mead", bounds=self.bounds, options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600)
+        )
         u = np.clip(r.x, self._lo, self._hi)
         ok1, J1 = self._plan(S1, u[None, :], tgt)
         cost = float(J1[0]) if ok1[0] else math.inf
@@ -263,8 +276,13 @@ class ApexController:
                 self._fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
             okf, Jf = self._plan(np.repeat(S1, len(self._fine), axis=0), self._fine, tgt)
             Jf = np.where(okf, Jf, fail + np.linalg.norm(self._fine - centre, axis=1))
-            r2 = optimize.minimize(f, self._fine[int(np.argmin(Jf))], method="Nelder-Mead", bounds=self.bounds,
-                                   options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600))
+            r2 = optimize.minimize(
+                f,
+                self._fine[int(np.argmin(Jf))],
+                method="Nelder-Mead",
+                bounds=self.bounds,
+                options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600),
+            )
             u2 = np.clip(r2.x, self._lo, self._hi)
             ok2, J2 = self._plan(S1, u2[None, :], tgt)
             if ok2[0] and float(J2[0]) < cost:
@@ -286,16 +304,32 @@ class ApexController:
         R[ok == 0] = FAIL_RES
         return R, ok
 
-    def _lm_from(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray, levels: np.ndarray,
-                 box: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, float]:
+    def _lm_from(
+        self,
+        apex: np.ndarray,
+        tgt: np.ndarray,
+        cands: np.ndarray,
+        levels: np.ndarray,
+        box: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, float]:
         """The best plan from the starts ``cands`` (see the class docstring, ``solver``) and its cost [%]."""
         tol = (self.reach_tol / 100.0) ** 2 * 1e-12
         reach = (self.reach_tol / 100.0) ** 2
         if self._apex_compiled:
-            u, c, found = self.planning_map.solve_apex(cands, levels, apex, tgt, 0.0,
-                                                       self.drop_margin if self._robust else 0.0,
-                                                       box or (self._lo, self._hi - self._lo), self._n_starts, 60,
-                                                       1e-14, tol, reach)
+            u, c, found = self.planning_map.solve_apex(
+                cands,
+                levels,
+                apex,
+                tgt,
+                0.0,
+                self.drop_margin if self._robust else 0.0,
+                box or (self._lo, self._hi - self._lo),
+                self._n_starts,
+                60,
+                1e-14,
+                tol,
+                reach,
+            )
         else:
             u, c, found = self._lm_from_py(apex, tgt, cands, levels, tol, reach, box)
         if not found:
@@ -303,10 +337,19 @@ class ApexController:
             return cands[int(np.argmin(np.linalg.norm(cands - self._centre, axis=1)))].copy(), math.inf
         return np.asarray(u, dtype=float), 100.0 * math.sqrt(c) if math.isfinite(c) else math.inf
 
-    def _lm_from_py(self, apex: np.ndarray, tgt: np.ndarray, cands: np.ndarray, levels: np.ndarray, tol: float,
-                    reach: float, box: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, float, bool]:
+    def _lm_from_py(
+        self,
+        apex: np.ndarray,
+        tgt: np.ndarray,
+        cands: np.ndarray,
+        levels: np.ndarray,
+        tol: float,
+        reach: float,
+        box: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, float, bool]:
         """The algorithm of :func:`slipkit.control._kernels.make_start_solve`, one ``step_batch`` per call."""
         from .footholds import lm_box
+
         R, ok = self._resid(apex, tgt, cands)
         J = np.where(ok == 1, np.einsum("ij,ij->i", R, R), math.inf)
         firsts = []
@@ -316,10 +359,9 @@ class ApexController:
                 firsts.append(int(sel[np.argmin(J[sel])]))
         firsts.sort(key=lambda i: (J[i], levels[i]))
         best, cbest = cands[0], math.inf
-        for q, b in enumerate(firsts[:self._n_starts]):
+        for q, b in enumerate(firsts[: self._n_starts]):
             lo_b, w_b = box or (self._lo, self._hi - self._lo)
-            u, _, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], lo_b, w_b,
-                             float(J[b]), 60, 1e-14, tol)
+            u, _, _ = lm_box(lambda U: self._resid(apex, tgt, U), cands[b], lo_b, w_b, float(J[b]), 60, 1e-14, tol)
             R1, ok1 = self._resid(apex, tgt, u[None, :])
             c = float(R1[0] @ R1[0]) if ok1[0] else math.inf
             if q == 0 or c < cbest:
@@ -333,7 +375,7 @@ class ApexController:
         if self._robust:
             R, ok = self._resid(apex, tgt, self._grid)
             if not np.any(ok):
-                self._robust = False        # no scanned control survives the margin: plan without it
+                self._robust = False  # no scanned control survives the margin: plan without it
         if self._fine is None:
             axes = [np.linspace(a, b, 2 * self._n_scan - 1) for a, b in self.bounds]
             self._fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
@@ -360,7 +402,7 @@ class ApexController:
                 u, cost = ut, ct
             if cost <= self.reach_tol:
                 break
-        assert u is not None        # tiers is never empty
+        assert u is not None  # tiers is never empty
         if math.isfinite(cost) and cost > self.reach_tol:
             u, cost = self._polish(apex, tgt, u, cost)
         self._last = u
@@ -390,8 +432,14 @@ class ApexController:
             if ok[0]:
                 return 100.0 * math.sqrt(float(R[0] @ R[0]))
             return float(fail + np.linalg.norm(U1[0] - centre))
-        r = optimize.minimize(f, np.asarray(u0, dtype=float), method="Nelder-Mead", bounds=self.bounds,
-                              options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600))
+
+        r = optimize.minimize(
+            f,
+            np.asarray(u0, dtype=float),
+            method="Nelder-Mead",
+            bounds=self.bounds,
+            options=dict(xatol=self.xatol, fatol=1e-9, maxiter=600),
+        )
         u = np.clip(r.x, lo, hi)
         R, ok = self._resid(apex, tgt, u[None, :])
         c = 100.0 * math.sqrt(float(R[0] @ R[0])) if ok[0] else math.inf
@@ -442,13 +490,21 @@ class AdaptiveApexController(ApexController):
 
     _WARM_START = True
 
-    def __init__(self, planning_map: TrackingMap, sigma: tuple[float, ...] | None = None,
-                 theta_bounds: tuple[float, float] | None = None, n_scan: int = 9, xatol: float = 1e-6,
-                 reach_tol: float = REACH_TOL, solver: str | None = None, warm_start: bool | None = None) -> None:
+    def __init__(
+        self,
+        planning_map: TrackingMap,
+        sigma: tuple[float, ...] | None = None,
+        theta_bounds: tuple[float, float] | None = None,
+        n_scan: int = 9,
+        xatol: float = 1e-6,
+        reach_tol: float = REACH_TOL,
+        solver: str | None = None,
+        warm_start: bool | None = None,
+    ) -> None:
         super().__init__(planning_map, theta_bounds, n_scan, xatol, reach_tol, solver, warm_start=warm_start)
         n_out = len(self.scales)
         if sigma is None:
-            sigma = (0.8,) * n_out        # the paper's σ1 = σ2 = 0.8
+            sigma = (0.8,) * n_out  # the paper's σ1 = σ2 = 0.8
         sigma = check_vector("sigma", sigma, n_out, "adaptation gains, one per tracked output (paper eqs. 17-18)")
         for i, s_ in enumerate(sigma):
             if not (0.0 < s_ < 1.0):
@@ -488,7 +544,7 @@ class AdaptiveApexController(ApexController):
         for c, g, s, r in zip(self.commanded, self.goal, self.sigma, reached):
             v = c - s * (r - g)
             if not self.last_reachable and abs(v - g) > abs(c - g):
-                v = c            # the plan could not reach c: do not wind the target further out
+                v = c  # the plan could not reach c: do not wind the target further out
             new.append(v)
         self.commanded = tuple(new)
 
@@ -527,8 +583,15 @@ class JumpLog:
     risers: int = 0
 
 
-def stance_lc2(planning_map: TerrainTrackingMap, apex: Any, control: Any, ground: float, target: Any,
-               n_scan: int = 11, iters: int = 24) -> tuple[float, float, float]:
+def stance_lc2(
+    planning_map: TerrainTrackingMap,
+    apex: Any,
+    control: Any,
+    ground: float,
+    target: Any,
+    n_scan: int = 11,
+    iters: int = 24,
+) -> tuple[float, float, float]:
     """The in-stance update of Sec. VI-A: ℓ_c2 re-chosen from the actual touchdown.
 
     Minimises eq. (16) toward ``target`` = (y_des above ``ground``, ẋ_des) over ℓ_c2 alone,
@@ -555,10 +618,14 @@ def stance_lc2(planning_map: TerrainTrackingMap, apex: Any, control: Any, ground
         if not st.ok:
             return math.inf
         return 100.0 * math.hypot((st.apex[1] - ground - yt) / sy, (st.apex[2] - dxt) / sdx)
+
     j0 = cost(l2)
     grid = np.linspace(lo[2], hi[2], int(n_scan))
-    b = planning_map.step_batch(np.tile([x, y, dx], (len(grid), 1)), np.column_stack(
-        [np.full(len(grid), th), np.full(len(grid), l1), grid]), ground=ground)
+    b = planning_map.step_batch(
+        np.tile([x, y, dx], (len(grid), 1)),
+        np.column_stack([np.full(len(grid), th), np.full(len(grid), l1), grid]),
+        ground=ground,
+    )
     a = b.values("apex")
     J = np.where(b.ok, 100.0 * np.hypot((a[:, 1] - ground - yt) / sy, (a[:, 2] - dxt) / sdx), math.inf)
     best, jb = l2, j0
@@ -567,15 +634,27 @@ def stance_lc2(planning_map: TerrainTrackingMap, apex: Any, control: Any, ground
         best, jb = float(grid[i]), float(J[i])
     if math.isfinite(jb):
         step = grid[1] - grid[0]
-        r = optimize.minimize_scalar(cost, bounds=(max(lo[2], best - step), min(hi[2], best + step)),
-                                     method="bounded", options=dict(xatol=1e-7, maxiter=iters))
+        r = optimize.minimize_scalar(
+            cost,
+            bounds=(max(lo[2], best - step), min(hi[2], best + step)),
+            method="bounded",
+            options=dict(xatol=1e-7, maxiter=iters),
+        )
         if r.fun < jb:
             best, jb = float(r.x), float(r.fun)
     return float(best), float(j0), float(jb)
 
 
-def run_jumps(execution_map: TrackingMap, controller: ApexController, start: Any, target: Any, n: int,
-              terrain: Any = None, estimate: Any = None, stance_update: bool = False) -> JumpLog:
+def run_jumps(
+    execution_map: TrackingMap,
+    controller: ApexController,
+    start: Any,
+    target: Any,
+    n: int,
+    terrain: Any = None,
+    estimate: Any = None,
+    stance_update: bool = False,
+) -> JumpLog:
     """Run ``controller`` for ``n`` jumps toward the constant ``target`` = (y_des, ẋ_des).
 
     Sequential by nature; stops at the first failed jump.  The inputs are checked
@@ -613,6 +692,7 @@ def run_jumps(execution_map: TrackingMap, controller: ApexController, start: Any
         Re-choose ℓ_c2 from the actual touchdown state (Sec. VI-A).
     """
     from ..terrain import check_terrain
+
     tracking_map(execution_map, "execution_map", "run_jumps")
     x0 = np.array(check_vector("start", start, None, "initial apex state"))
     scales = np.asarray(execution_map.tracked_scales, dtype=float)
@@ -625,8 +705,9 @@ def run_jumps(execution_map: TrackingMap, controller: ApexController, start: Any
         raise ParameterError(f"stance_update = {stance_update!r} must be True or False")
     if terrain is not None or estimate is not None or stance_update:
         if x0.size != 3 or len(target) != 2:
-            raise ParameterError("terrain runs need an active-SLIP apex start (x, y, xdot) and target "
-                                 "(y_des, xdot_des)")
+            raise ParameterError(
+                "terrain runs need an active-SLIP apex start (x, y, xdot) and target (y_des, xdot_des)"
+            )
         # a terrain run needs a TerrainTrackingMap (ground=, params.ell0 / .g: the active-SLIP maps); its
         # run-time check is the active-SLIP apex and target above (another map fails at its first use, as before)
         plant = cast(TerrainTrackingMap, execution_map)
@@ -637,7 +718,7 @@ def run_jumps(execution_map: TrackingMap, controller: ApexController, start: Any
     for _ in range(n):
         u = controller.control_for(apex[-1], target)
         planned.append(controller.last_cost)
-        reach.append(bool(controller.last_reachable))      # control_for always sets it (a bool)
+        reach.append(bool(controller.last_reachable))  # control_for always sets it (a bool)
         s = execution_map.step(apex[-1], u)
         status.append(s.status)
         ctl.append(u)
@@ -649,13 +730,28 @@ def run_jumps(execution_map: TrackingMap, controller: ApexController, start: Any
         cost.append(float(100.0 * np.hypot.reduce(np.abs((execution_map.tracked_state(nxt) - tgt) / scales))))
         apex.append(nxt)
     n_u = len(np.atleast_1d(ctl[0])) if ctl else len(controller.bounds)
-    return JumpLog(apex=np.array(apex), controls=np.array(ctl).reshape(-1, n_u), cost=np.array(cost), status=status,
-                   planned_cost=np.array(planned, dtype=float), reachable=reach)
+    return JumpLog(
+        apex=np.array(apex),
+        controls=np.array(ctl).reshape(-1, n_u),
+        cost=np.array(cost),
+        status=status,
+        planned_cost=np.array(planned, dtype=float),
+        reachable=reach,
+    )
 
 
-def _run_on_terrain(plant: TerrainTrackingMap, controller: ApexController, x0: np.ndarray, target: tuple, n: int,
-                    terrain: Any, estimate: Any, stance_update: bool) -> JumpLog:
+def _run_on_terrain(
+    plant: TerrainTrackingMap,
+    controller: ApexController,
+    x0: np.ndarray,
+    target: tuple,
+    n: int,
+    terrain: Any,
+    estimate: Any,
+    stance_update: bool,
+) -> JumpLog:
     from ..terrain import flat
+
     true = terrain if terrain is not None else flat(0.0)
     p = plant.params
     ell0, g = float(p.ell0), float(p.g)
@@ -664,16 +760,21 @@ def _run_on_terrain(plant: TerrainTrackingMap, controller: ApexController, x0: n
     # the ground "last touched" before the first jump: the ground under the start apex (the hip)
     h_last = true.height(x0[0])
     apex = [x0]
-    L: dict[str, list] = {k: [] for k in ("ctl", "cost", "status", "planned", "reach", "foot", "ground", "gplan",
-                                          "jtd", "jup", "lc2", "tup")}
+    L: dict[str, list] = {
+        k: []
+        for k in ("ctl", "cost", "status", "planned", "reach", "foot", "ground", "gplan", "jtd", "jup", "lc2", "tup")
+    }
     risers = 0
     for _ in range(n):
         a = apex[-1]
         if estimate is None:
             hp = h_last
         else:
-            hp = estimate.height(a[0] - ell0 * math.cos(th_guess)) if not L["ctl"] else \
-                estimate.ground_for(a[0], a[1], a[2], L["ctl"][-1][0], ell0, g)
+            hp = (
+                estimate.height(a[0] - ell0 * math.cos(th_guess))
+                if not L["ctl"]
+                else estimate.ground_for(a[0], a[1], a[2], L["ctl"][-1][0], ell0, g)
+            )
         u = controller.control_for((a[0], a[1] - hp, a[2]), target)
         if estimate is not None:
             h2 = estimate.ground_for(a[0], a[1], a[2], u[0], ell0, g)
@@ -717,14 +818,27 @@ def _run_on_terrain(plant: TerrainTrackingMap, controller: ApexController, x0: n
         h_last = h
         th_guess = float(u[0])
     f = lambda k: np.array(L[k], dtype=float)  # noqa: E731
-    return JumpLog(apex=np.array(apex), controls=np.array(L["ctl"]).reshape(-1, 3), cost=f("cost"),
-                   status=L["status"], planned_cost=f("planned"), reachable=L["reach"], foot_x=f("foot"),
-                   ground=f("ground"), ground_plan=f("gplan"), touchdown_cost=f("jtd"), updated_cost=f("jup"),
-                   lc2_update=f("lc2"), update_time=f("tup"), risers=risers)
+    return JumpLog(
+        apex=np.array(apex),
+        controls=np.array(L["ctl"]).reshape(-1, 3),
+        cost=f("cost"),
+        status=L["status"],
+        planned_cost=f("planned"),
+        reachable=L["reach"],
+        foot_x=f("foot"),
+        ground=f("ground"),
+        ground_plan=f("gplan"),
+        touchdown_cost=f("jtd"),
+        updated_cost=f("jup"),
+        lc2_update=f("lc2"),
+        update_time=f("tup"),
+        risers=risers,
+    )
 
 
-def _touchdown_cost(planning_map: TerrainTrackingMap, apex: Any, u: Any, h: float,
-                    target: Any) -> tuple[float, float, float]:
+def _touchdown_cost(
+    planning_map: TerrainTrackingMap, apex: Any, u: Any, h: float, target: Any
+) -> tuple[float, float, float]:
     """(ℓ_c2, J, J): eq. (16) of the planned control on the planning map from the actual touchdown (no update)."""
     sy, sdx = (float(v) for v in planning_map.tracked_scales)
     st = planning_map.step(tuple(float(v) for v in apex), tuple(float(v) for v in u), ground=h)

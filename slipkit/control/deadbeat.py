@@ -9,6 +9,7 @@ A controller *plans* on one map and is *executed* on another:
 >>> bool(np.all(np.abs(log.states[1:] - 0.62) < 0.02))
 True
 """
+
 from __future__ import annotations
 
 import math
@@ -48,14 +49,21 @@ class DeadbeatController:
         Control tolerance of the final search [rad].
     """
 
-    def __init__(self, planning_map: TrackingMap, bounds: tuple[float, float] | None = None,
-                 n_scan: int = 121, xtol: float = 1e-13) -> None:
+    def __init__(
+        self,
+        planning_map: TrackingMap,
+        bounds: tuple[float, float] | None = None,
+        n_scan: int = 121,
+        xtol: float = 1e-13,
+    ) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
         if bounds is None:
             blo, bhi = (np.asarray(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
             if blo.size != 1 or bhi.size != 1 or np.size(planning_map.tracked_scales) != 1:
-                raise ParameterError(f"planning_map = {type(planning_map).__name__}: the dead-beat controller needs "
-                                     "one control and one tracked output (a one-dimensional return map)")
+                raise ParameterError(
+                    f"planning_map = {type(planning_map).__name__}: the dead-beat controller needs "
+                    "one control and one tracked output (a one-dimensional return map)"
+                )
             lo, hi = float(blo[0]), float(bhi[0])
         else:
             lo, hi = check_vector("bounds", bounds, 2, "control bounds, rad")
@@ -101,6 +109,7 @@ class DeadbeatController:
         def f(th: float) -> float:
             p = self.predict(y, th)
             return (p - target) if p is not None else np.nan
+
         if sgn.size:
             ref = self._last if self._last is not None else 0.5 * sum(self.bounds)
             i = sgn[np.argmin(np.abs(self._grid[sgn] - ref))]
@@ -116,8 +125,12 @@ class DeadbeatController:
             i = int(np.nanargmin(np.abs(err)))
             a = self._grid[max(i - 1, 0)]
             c = self._grid[min(i + 1, self.n_scan - 1)]
-            r = optimize.minimize_scalar(lambda th: abs(f(th)) if np.isfinite(f(th)) else np.inf,
-                                         bounds=(a, c), method="bounded", options=dict(xatol=self.xtol))
+            r = optimize.minimize_scalar(
+                lambda th: abs(f(th)) if np.isfinite(f(th)) else np.inf,
+                bounds=(a, c),
+                method="bounded",
+                options=dict(xatol=self.xtol),
+            )
             th = float(r.x) if abs(f(r.x)) <= abs(err[i]) else float(self._grid[i])
         self._last = float(th)
         return float(th)
@@ -161,8 +174,14 @@ class AdaptiveDeadbeatController(DeadbeatController):
         Control tolerance [rad].
     """
 
-    def __init__(self, planning_map: TrackingMap, bounds: tuple[float, float] | None = None,
-                 lam: float = 0.7, n_scan: int = 121, xtol: float = 1e-13) -> None:
+    def __init__(
+        self,
+        planning_map: TrackingMap,
+        bounds: tuple[float, float] | None = None,
+        lam: float = 0.7,
+        n_scan: int = 121,
+        xtol: float = 1e-13,
+    ) -> None:
         super().__init__(planning_map, bounds, n_scan, xtol)
         if not (0.0 < lam <= 1.0):
             raise ParameterError(f"lam = {lam:g} is outside (0, 1] (RLS forgetting factor)")
@@ -208,11 +227,10 @@ class StrideLog:
     def tracking_error_percent(self) -> np.ndarray:
         """``100 |y_{n+1} - y*_n| / y*_n`` for the completed strides."""
         n = len(self.controls)
-        return 100.0 * np.abs(self.states[1:n + 1] - self.targets[:n]) / self.targets[:n]
+        return 100.0 * np.abs(self.states[1 : n + 1] - self.targets[:n]) / self.targets[:n]
 
 
-def run_strides(execution_map: TrackingMap, controller: DeadbeatController, start: float,
-                targets: Any) -> StrideLog:
+def run_strides(execution_map: TrackingMap, controller: DeadbeatController, start: float, targets: Any) -> StrideLog:
     """Run ``controller`` in closed loop on ``execution_map`` for ``len(targets)`` strides.
 
     Sequential by nature (each control depends on the last measured apex); the
@@ -246,5 +264,10 @@ def run_strides(execution_map: TrackingMap, controller: DeadbeatController, star
             break
         controller.observe(y, u, float(s.state))
         states.append(float(s.state))
-    return StrideLog(states=np.array(states), controls=np.array(controls), targets=targets,
-                     predicted=np.array(predicted), status=status)
+    return StrideLog(
+        states=np.array(states),
+        controls=np.array(controls),
+        targets=targets,
+        predicted=np.array(predicted),
+        status=status,
+    )

@@ -33,6 +33,7 @@ squares is one compiled call (``solve_sequence``, the same algorithm as :func:`l
 any other map (the exact one) is
 rolled out with ``step_batch(..., ground=)`` per jump for all candidates at once.
 """
+
 from __future__ import annotations
 
 import math
@@ -49,6 +50,7 @@ from ._common import check_count, check_series, check_vector, control_box, track
 from ._kernels import FAIL_RES, FD_STEP, aim
 
 __all__ = ["FootholdPlanner", "FootholdLog", "run_footholds"]
+
 
 def _check_weight(name: str, w: Any) -> float:
     v = check_vector(name, w, 1, "eq. (19) weight")[0]
@@ -81,9 +83,18 @@ class FootholdPlanner:
         θ_TD bounds [rad]; default the map's box ([90°, 135°]).
     """
 
-    def __init__(self, planning_map: TerrainTrackingMap, horizon: int = 1, w_y: float = 0.8, w_xd: float = 1.0,
-                 skip: bool = False, max_iter: int = 30, ftol: float = 1e-6, atol: float = 1e-10,
-                 theta_bounds: tuple[float, float] | None = None) -> None:
+    def __init__(
+        self,
+        planning_map: TerrainTrackingMap,
+        horizon: int = 1,
+        w_y: float = 0.8,
+        w_xd: float = 1.0,
+        skip: bool = False,
+        max_iter: int = 30,
+        ftol: float = 1e-6,
+        atol: float = 1e-10,
+        theta_bounds: tuple[float, float] | None = None,
+    ) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", "FootholdPlanner")
         if isinstance(horizon, (bool, np.bool_)) or not isinstance(horizon, (int, np.integer)) or horizon < 1:
             raise ParameterError(f"horizon = {horizon!r} must be an integer >= 1 (jumps planned)")
@@ -111,8 +122,11 @@ class FootholdPlanner:
         self.last_iterations = 0
         # constant sequences for the cold start
         # interior values of ℓ_c (the box corners sit against failure boundaries)
-        ax = [np.linspace(lo[0], hi[0], 7), np.linspace(0.6 * lo[1], 0.6 * hi[1], 3),
-              np.linspace(0.6 * lo[2], 0.6 * hi[2], 3)]
+        ax = [
+            np.linspace(lo[0], hi[0], 7),
+            np.linspace(0.6 * lo[1], 0.6 * hi[1], 3),
+            np.linspace(0.6 * lo[2], 0.6 * hi[2], 3),
+        ]
         self._scan = np.stack(np.meshgrid(*ax, indexing="ij"), axis=-1).reshape(-1, 3)
 
     def reset(self) -> None:
@@ -120,8 +134,16 @@ class FootholdPlanner:
         self._warm = None
 
     # -- residuals ---------------------------------------------------------------------
-    def residuals(self, state: Any, U: np.ndarray, footholds: np.ndarray, j_prev: int, y_des: float,
-                  terrain: Piecewise, horizon: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def residuals(
+        self,
+        state: Any,
+        U: np.ndarray,
+        footholds: np.ndarray,
+        j_prev: int,
+        y_des: float,
+        terrain: Piecewise,
+        horizon: int | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(R, nfail): eq. (19) residual rows (B, 2N + 1) of control sequences U (B, N, 3) or (B, 3N).
 
         ``nfail[b]`` is the first failing jump of row b (N: none).  Σ R[b]² is J_N^f.  After the
@@ -132,8 +154,9 @@ class FootholdPlanner:
         B = U.shape[0]
         x0, y0, dx0 = (float(v) for v in state)
         if self._compiled:
-            R, nfail, XE = self.planning_map.sequence_residuals((x0, y0, dx0), U, N, terrain, footholds, int(j_prev),
-                                                                self.skip, float(y_des), self.w_y, self.w_xd)
+            R, nfail, XE = self.planning_map.sequence_residuals(
+                (x0, y0, dx0), U, N, terrain, footholds, int(j_prev), self.skip, float(y_des), self.w_y, self.w_xd
+            )
             self.last_ends = XE
             return R, nfail
         R = np.empty((B, 2 * N + 1))
@@ -143,9 +166,23 @@ class FootholdPlanner:
         sw_y, sw_xd = math.sqrt(self.w_y), math.sqrt(self.w_xd)
         return self._residuals_py(x0, y0, dx0, U, N, footholds, j_prev, y_des, terrain, R, nfail, XE, sw_y, sw_xd)
 
-    def _residuals_py(self, x0: float, y0: float, dx0: float, U: np.ndarray, N: int, F: np.ndarray, j_prev: int,
-                      y_des: float, terrain: Piecewise, R: np.ndarray, nfail: np.ndarray, XE: np.ndarray, sw_y: float,
-                      sw_xd: float) -> tuple[np.ndarray, np.ndarray]:
+    def _residuals_py(
+        self,
+        x0: float,
+        y0: float,
+        dx0: float,
+        U: np.ndarray,
+        N: int,
+        F: np.ndarray,
+        j_prev: int,
+        y_des: float,
+        terrain: Piecewise,
+        R: np.ndarray,
+        nfail: np.ndarray,
+        XE: np.ndarray,
+        sw_y: float,
+        sw_xd: float,
+    ) -> tuple[np.ndarray, np.ndarray]:
         B = U.shape[0]
         S = np.tile([x0, y0, dx0], (B, 1))
         alive = np.ones(B, dtype=bool)
@@ -155,7 +192,7 @@ class FootholdPlanner:
         dx_before = np.full(B, dx0)
         R[:] = FAIL_RES
         for i in range(N):
-            Ui = U[:, 3 * i:3 * i + 3]
+            Ui = U[:, 3 * i : 3 * i + 3]
             hs = np.zeros(B)
             for b in np.flatnonzero(alive):
                 land = terrain.landing(S[b, 0], S[b, 1], S[b, 2], Ui[b, 0], self._ell0, self._g)
@@ -184,8 +221,9 @@ class FootholdPlanner:
         return R, nfail
 
     # -- planning ------------------------------------------------------------------------
-    def plan(self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4,
-             terrain: Piecewise | None = None) -> np.ndarray:
+    def plan(
+        self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4, terrain: Piecewise | None = None
+    ) -> np.ndarray:
         """The planned (N, 3) control sequence from apex ``state`` (sets ``last_cost`` = J_N^f [m²]).
 
         Parameters
@@ -227,11 +265,12 @@ class FootholdPlanner:
         u, cost = None, math.inf
         for b in order[:2] if cold else order[:1]:
             # cold: refine the two best starts with three times the iterations, keep the better plan
-            ub, cb = self._lm(st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain,
-                              3 * self.max_iter if cold else self.max_iter)
+            ub, cb = self._lm(
+                st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain, 3 * self.max_iter if cold else self.max_iter
+            )
             if cb < cost:
                 u, cost = ub, cb
-        assert u is not None        # order is never empty and a plan's cost is finite (a failed jump: FAIL_RES)
+        assert u is not None  # order is never empty and a plan's cost is finite (a failed jump: FAIL_RES)
         self._warm = u
         self.last_cost = float(cost)
         return u.reshape(N, 3)
@@ -251,21 +290,55 @@ class FootholdPlanner:
             s, j = self.last_ends[b, :3].copy(), int(self.last_ends[b, 3])
         return np.concatenate(seq)
 
-    def _lm(self, st: np.ndarray, u0: np.ndarray, r0: np.ndarray, c0: float, nf0: int, F: np.ndarray, jp: int,
-            y_des: float, terrain: Piecewise, max_iter: int) -> tuple[np.ndarray, float]:
+    def _lm(
+        self,
+        st: np.ndarray,
+        u0: np.ndarray,
+        r0: np.ndarray,
+        c0: float,
+        nf0: int,
+        F: np.ndarray,
+        jp: int,
+        y_des: float,
+        terrain: Piecewise,
+        max_iter: int,
+    ) -> tuple[np.ndarray, float]:
         if self._compiled:
-            u, cost, it = self.planning_map.solve_sequence(u0, float(c0), st, self.horizon, terrain, F, jp, self.skip,
-                                                           y_des, self.w_y, self.w_xd, (self._LO, self._W), max_iter,
-                                                           self.ftol, self.atol)
+            u, cost, it = self.planning_map.solve_sequence(
+                u0,
+                float(c0),
+                st,
+                self.horizon,
+                terrain,
+                F,
+                jp,
+                self.skip,
+                y_des,
+                self.w_y,
+                self.w_xd,
+                (self._LO, self._W),
+                max_iter,
+                self.ftol,
+                self.atol,
+            )
             self.last_iterations = it
             return u, cost
-        u, cost, it = lm_box(lambda U: self.residuals(st, U, F, jp, y_des, terrain), u0, self._LO, self._W,
-                             float(c0), max_iter, self.ftol, self.atol)
+        u, cost, it = lm_box(
+            lambda U: self.residuals(st, U, F, jp, y_des, terrain),
+            u0,
+            self._LO,
+            self._W,
+            float(c0),
+            max_iter,
+            self.ftol,
+            self.atol,
+        )
         self.last_iterations = it
         return u, cost
 
-    def control_for(self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4,
-                    terrain: Piecewise | None = None) -> np.ndarray:
+    def control_for(
+        self, state: Any, footholds: Any, j_prev: int = -1, y_des: float = 1.4, terrain: Piecewise | None = None
+    ) -> np.ndarray:
         """The first control of :meth:`plan`.
 
         Parameters
@@ -284,8 +357,9 @@ class FootholdPlanner:
         return self.plan(state, footholds, j_prev, y_des, terrain)[0].copy()
 
 
-def lm_box(resid: Any, u0: np.ndarray, LO: np.ndarray, W: np.ndarray, c0: float, max_iter: int, ftol: float,
-           atol: float) -> tuple[np.ndarray, float, int]:
+def lm_box(
+    resid: Any, u0: np.ndarray, LO: np.ndarray, W: np.ndarray, c0: float, max_iter: int, ftol: float, atol: float
+) -> tuple[np.ndarray, float, int]:
     """Projected Levenberg–Marquardt on the box [LO, LO + W], scaled to the unit cube.
 
     ``resid(U)`` returns (R, nfail) for rows of controls U (B, n): residual rows and a
@@ -308,7 +382,7 @@ def lm_box(resid: Any, u0: np.ndarray, LO: np.ndarray, W: np.ndarray, c0: float,
         r, nf = R[0], nfs[0]
         cost = float(r @ r)
         Jm = (R[1:] - r).T / h
-        Jm[:, nfs[1:] != nf] = 0.0          # a perturbation that changes the failure pattern: no slope
+        Jm[:, nfs[1:] != nf] = 0.0  # a perturbation that changes the failure pattern: no slope
         g = Jm.T @ r
         A = Jm.T @ Jm
         dA = np.diag(A)
@@ -356,8 +430,15 @@ class FootholdLog:
     risers: int = 0
 
 
-def run_footholds(plant_map: TerrainTrackingMap, planner: FootholdPlanner, start: Any, footholds: Any, y_des: float,
-                  n_jumps: int, terrain: Piecewise | None = None) -> FootholdLog:
+def run_footholds(
+    plant_map: TerrainTrackingMap,
+    planner: FootholdPlanner,
+    start: Any,
+    footholds: Any,
+    y_des: float,
+    n_jumps: int,
+    terrain: Piecewise | None = None,
+) -> FootholdLog:
     """Hop ``n_jumps`` jumps on the desired ``footholds`` with ``planner`` (receding horizon).
 
     The planner knows the terrain (``terrain``, default flat at 0); the plant lands on it
@@ -420,7 +501,15 @@ def run_footholds(plant_map: TerrainTrackingMap, planner: FootholdPlanner, start
         err.append(abs(s.foot_x - F[j]))
         gr.append(land.h)
         apex.append(np.array(s.apex))
-    return FootholdLog(apex=np.array(apex), controls=np.array(ctl).reshape(-1, 3), foot_x=np.array(foot),
-                       aimed=np.array(aimed, dtype=int), error=np.array(err), ground=np.array(gr),
-                       plan_time=np.array(pt), planned_cost=np.array(pc, dtype=float), status=status,
-                       risers=risers)
+    return FootholdLog(
+        apex=np.array(apex),
+        controls=np.array(ctl).reshape(-1, 3),
+        foot_x=np.array(foot),
+        aimed=np.array(aimed, dtype=int),
+        error=np.array(err),
+        ground=np.array(gr),
+        plan_time=np.array(pt),
+        planned_cost=np.array(pc, dtype=float),
+        status=status,
+        risers=risers,
+    )

@@ -8,9 +8,19 @@ HopperApproxMap                           active-SLIP closed form with the Appen
 HopperStep, HopperStepBatch               results
 trajectory, HopperTrajectory              time series of one simulated jump
 """
+
 from .maps import HopperApproxMap, HopperExactMap, HopperStep, HopperStepBatch
 from .params import HopperApex, HopperControl, HopperParams
 from .trajectory import HopperTrajectory, trajectory
 
-__all__ = ["HopperParams", "HopperApex", "HopperControl", "HopperExactMap", "HopperApproxMap", "HopperStep",
-           "HopperStepBatch", "trajectory", "HopperTrajectory"]
+__all__ = [
+    "HopperParams",
+    "HopperApex",
+    "HopperControl",
+    "HopperExactMap",
+    "HopperApproxMap",
+    "HopperStep",
+    "HopperStepBatch",
+    "trajectory",
+    "HopperTrajectory",
+]

@@ -10,6 +10,7 @@ improved), started from a virtual apex whose ballistic fall arrives with the pos
 velocity → take-off: COM velocity = (M v_body + m ℓ_l θ̇ e_θ)/(M + m) (the Appendix formula in
 the paper's frame, PAPER-NOTES) → ballistic COM apex.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,8 +24,17 @@ from ..status import StepStatus as S
 from ._fields import impact_exact
 from ._layout import IMPACT_EXACT
 
-__all__ = ["approx_stride", "approx_one", "approx_rows", "approx_rows_par", "attitude_deflection", "takeoff_shift",
-           "apex_rows_args", "apex_lm", "apex_solve"]
+__all__ = [
+    "approx_stride",
+    "approx_one",
+    "approx_rows",
+    "approx_rows_par",
+    "attitude_deflection",
+    "takeoff_shift",
+    "apex_rows_args",
+    "apex_lm",
+    "apex_solve",
+]
 
 
 @njit(cache=True, error_model="numpy")
@@ -40,7 +50,7 @@ def approx_touchdown(a, th, K, impact):
     c = math.cos(th)
     s = math.sin(th)
     x_a, y_a, dx_a = a[0], a[1], a[2]
-    y_td = (ell0 - mu * (ell0 - ll)) * s            # COM height at touchdown
+    y_td = (ell0 - mu * (ell0 - ll)) * s  # COM height at touchdown
     if not (y_a > y_td):
         return S.APEX_BELOW_TOUCHDOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     tf = math.sqrt(2.0 * (y_a - y_td) / g)
@@ -108,8 +118,12 @@ def _deflect_rhs(t, y, yd, tau_c, T, A, w, c, th0, thd0, th1, thd1, M, Il, g, el
     s = t / T
     s2 = s * s
     s3 = s2 * s
-    th = ((2.0 * s3 - 3.0 * s2 + 1.0) * th0 + (s3 - 2.0 * s2 + s) * T * thd0 + (3.0 * s2 - 2.0 * s3) * th1
-          + (s3 - s2) * T * thd1)
+    th = (
+        (2.0 * s3 - 3.0 * s2 + 1.0) * th0
+        + (s3 - 2.0 * s2 + s) * T * thd0
+        + (3.0 * s2 - 2.0 * s3) * th1
+        + (s3 - s2) * T * thd1
+    )
     return yd, -(2.0 * ld / l) * yd + (g * math.sin(th) / l) * y - tau_c / (M * l * l + Il)
 
 
@@ -138,12 +152,45 @@ def attitude_deflection(tau_c, t_end, T, l_to, ld_td, th_td, thd_td, th_to, thd_
     t = 0.0
     for _ in range(N_DEFLECT):
         a1, b1 = _deflect_rhs(t, y, yd, tau_c, T, A, w, c, th_td, thd_td, th_to, thd_to, M, Il, g, ell0)
-        a2, b2 = _deflect_rhs(t + 0.5 * h, y + 0.5 * h * a1, yd + 0.5 * h * b1, tau_c, T, A, w, c, th_td, thd_td,
-                              th_to, thd_to, M, Il, g, ell0)
-        a3, b3 = _deflect_rhs(t + 0.5 * h, y + 0.5 * h * a2, yd + 0.5 * h * b2, tau_c, T, A, w, c, th_td, thd_td,
-                              th_to, thd_to, M, Il, g, ell0)
-        a4, b4 = _deflect_rhs(t + h, y + h * a3, yd + h * b3, tau_c, T, A, w, c, th_td, thd_td, th_to, thd_to,
-                              M, Il, g, ell0)
+        a2, b2 = _deflect_rhs(
+            t + 0.5 * h,
+            y + 0.5 * h * a1,
+            yd + 0.5 * h * b1,
+            tau_c,
+            T,
+            A,
+            w,
+            c,
+            th_td,
+            thd_td,
+            th_to,
+            thd_to,
+            M,
+            Il,
+            g,
+            ell0,
+        )
+        a3, b3 = _deflect_rhs(
+            t + 0.5 * h,
+            y + 0.5 * h * a2,
+            yd + 0.5 * h * b2,
+            tau_c,
+            T,
+            A,
+            w,
+            c,
+            th_td,
+            thd_td,
+            th_to,
+            thd_to,
+            M,
+            Il,
+            g,
+            ell0,
+        )
+        a4, b4 = _deflect_rhs(
+            t + h, y + h * a3, yd + h * b3, tau_c, T, A, w, c, th_td, thd_td, th_to, thd_to, M, Il, g, ell0
+        )
         y += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         yd += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
         t += h
@@ -222,7 +269,7 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
         # the body moves backward (or not forward) after touchdown: a reversal, as the exact map reports it
         out.status = S.NEGATIVE_FORWARD_SPEED
         return S.NEGATIVE_FORWARD_SPEED
-    arec.reached_bottom = 0.0          # pfl_stride sets it only when the stance reaches its bottom
+    arec.reached_bottom = 0.0  # pfl_stride sets it only when the stance reaches its bottom
     st = pfl_stride(xv, yv, vx, th, lc1, lc2, PA, method, False, arec)
     if arec.reached_bottom > 0.5:
         out.reached_bottom = 1.0
@@ -247,10 +294,12 @@ def approx_stride(a, th, lc1, lc2, K, PA, method, impact, use_att, out, arec):
             # the first-order take-off shift is only valid for a small one (the fuzzer found T + dT <= 0)
             out.status = S.OUTSIDE_VALIDITY
             return S.OUTSIDE_VALIDITY
-        tho, thdo, l, ldo = (tho + thdo * dT + dth,
-                             thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
-                             l + ldo * dT,
-                             ldo + (l * thdo * thdo - g * math.sin(tho)) * dT)
+        tho, thdo, l, ldo = (
+            tho + thdo * dT + dth,
+            thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
+            l + ldo * dT,
+            ldo + (l * thdo * thdo - g * math.sin(tho)) * dT,
+        )
         T += dT
     co = math.cos(tho)
     so = math.sin(tho)
@@ -364,10 +413,12 @@ def approx_post(st, a, th, lc1, lc2, K, use_att, out, arec, tf, x_foot, thd_td, 
             # the first-order take-off shift is only valid for a small one (the fuzzer found T + dT <= 0)
             out.status = S.OUTSIDE_VALIDITY
             return S.OUTSIDE_VALIDITY
-        tho, thdo, l, ldo = (tho + thdo * dT + dth,
-                             thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
-                             l + ldo * dT,
-                             ldo + (l * thdo * thdo - g * math.sin(tho)) * dT)
+        tho, thdo, l, ldo = (
+            tho + thdo * dT + dth,
+            thdo - (2.0 * ldo * thdo + g * math.cos(tho)) / l * dT + dthd,
+            l + ldo * dT,
+            ldo + (l * thdo * thdo - g * math.sin(tho)) * dT,
+        )
         T += dT
     co = math.cos(tho)
     so = math.sin(tho)

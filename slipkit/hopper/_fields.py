@@ -16,6 +16,7 @@ Modes (one 10-component state, read per mode):
 
 The equations are the generated ones (:mod:`slipkit.hopper._generated`).
 """
+
 from __future__ import annotations
 
 import math
@@ -27,45 +28,155 @@ from ..integrate.hybrid import END, SWITCH, TERMINAL, Guard, HybridSystem, Mode,
 from . import _generated as G
 from ._layout import ACT_IDEAL, ACT_PID, HIP_ATTITUDE, HIP_TRACK, P_NAMES, SEA_REACTION
 
-RUNTIME = ("theta_td", "lc1", "lc2", "lc_target", "lc_rate", "pre_bottom", "foot_x", "tsat_on", "isat_on",
-           "n_tsat", "n_isat", "opt_hip", "opt_sea", "opt_act", "t_td", "t_bottom", "reached", "t_to",
-           "theta_bottom", "l_nl_td", "impact_loss", "theta_td_act", "stop",
-           "td0", "td1", "td2", "td3", "td4", "td5", "to0", "to1", "to2", "to3", "to4", "to5",
-           "com0", "com1", "com2", "com3", "t_stance_max", "tau_c", "lsat_on", "vsat_on", "n_lsat", "n_vsat")
+RUNTIME = (
+    "theta_td",
+    "lc1",
+    "lc2",
+    "lc_target",
+    "lc_rate",
+    "pre_bottom",
+    "foot_x",
+    "tsat_on",
+    "isat_on",
+    "n_tsat",
+    "n_isat",
+    "opt_hip",
+    "opt_sea",
+    "opt_act",
+    "t_td",
+    "t_bottom",
+    "reached",
+    "t_to",
+    "theta_bottom",
+    "l_nl_td",
+    "impact_loss",
+    "theta_td_act",
+    "stop",
+    "td0",
+    "td1",
+    "td2",
+    "td3",
+    "td4",
+    "td5",
+    "to0",
+    "to1",
+    "to2",
+    "to3",
+    "to4",
+    "to5",
+    "com0",
+    "com1",
+    "com2",
+    "com3",
+    "t_stance_max",
+    "tau_c",
+    "lsat_on",
+    "vsat_on",
+    "n_lsat",
+    "n_vsat",
+)
 
 SYSTEM = HybridSystem(
-    "hopper", state=tuple(f"z{i}" for i in range(10)), n_err=10,
+    "hopper",
+    state=tuple(f"z{i}" for i in range(10)),
+    n_err=10,
     params=("mode", "t_end") + P_NAMES + RUNTIME,
     modes=(
-        Mode("down", (Guard("touchdown", -1, SWITCH, "foot height y - ℓ sin θ = 0"),
-                      Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
-                      Guard("torque_sat", 0, SWITCH, "|τ_hip| = τ_max (kink; counted)")),
-             "flight from the apex, hip PD to θ_TD, leg servo to ℓ0"),
-        Mode("stance", (Guard("bottom", +1, SWITCH, "ℓ̇ = 0 (first): ℓ_c target -> ℓ_c2"),
-                        Guard("takeoff", +1, SWITCH, "spring at rest: ℓ - ℓ0 - ℓ_act = 0"),
-                        Guard("reversal", -1, TERMINAL, "hip forward speed = 0"),
-                        Guard("bottom_out", -1, TERMINAL, "spring deflection = ℓ_k,min - ℓ_k0"),
-                        Guard("unloading", -1, TERMINAL, "normal force R_y = 0 before take-off"),
-                        Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
-                        Guard("torque_sat", 0, SWITCH, "|τ_hip| = τ_max (kink; counted)"),
-                        Guard("current_sat", 0, SWITCH, "|u| = u_max (kink; counted)"),
-                        Guard("ramp_end", +1, SWITCH, "ℓ_c reaches its target"),
-                        Guard("lact_limit", 0, SWITCH, "|ℓ_act| = lact_max (counted, not enforced)"),
-                        Guard("vact_limit", 0, SWITCH, "|ℓ̇_act| = vact_max (counted, not enforced)")),
-             "foot pinned; PFL on the SEA; ℓ_c schedule; hip torque"),
-        Mode("up", (Guard("scuff", -1, TERMINAL, "foot height = -1e-9 m after take-off"),
-                    Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
-                    Guard("torque_sat", 0, SWITCH, "|τ_hip| = τ_max (kink; counted)")),
-             "flight from take-off to the COM apex (mode end time), leg retracted"),
-    ))
+        Mode(
+            "down",
+            (
+                Guard("touchdown", -1, SWITCH, "foot height y - ℓ sin θ = 0"),
+                Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
+                Guard("torque_sat", 0, SWITCH, "|τ_hip| = τ_max (kink; counted)"),
+            ),
+            "flight from the apex, hip PD to θ_TD, leg servo to ℓ0",
+        ),
+        Mode(
+            "stance",
+            (
+                Guard("bottom", +1, SWITCH, "ℓ̇ = 0 (first): ℓ_c target -> ℓ_c2"),
+                Guard("takeoff", +1, SWITCH, "spring at rest: ℓ - ℓ0 - ℓ_act = 0"),
+                Guard("reversal", -1, TERMINAL, "hip forward speed = 0"),
+                Guard("bottom_out", -1, TERMINAL, "spring deflection = ℓ_k,min - ℓ_k0"),
+                Guard("unloading", -1, TERMINAL, "normal force R_y = 0 before take-off"),
+                Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
+                Guard("torque_sat", 0, SWITCH, "|τ_hip| = τ_max (kink; counted)"),
+                Guard("current_sat", 0, SWITCH, "|u| = u_max (kink; counted)"),
+                Guard("ramp_end", +1, SWITCH, "ℓ_c reaches its target"),
+                Guard("lact_limit", 0, SWITCH, "|ℓ_act| = lact_max (counted, not enforced)"),
+                Guard("vact_limit", 0, SWITCH, "|ℓ̇_act| = vact_max (counted, not enforced)"),
+            ),
+            "foot pinned; PFL on the SEA; ℓ_c schedule; hip torque",
+        ),
+        Mode(
+            "up",
+            (
+                Guard("scuff", -1, TERMINAL, "foot height = -1e-9 m after take-off"),
+                Guard("tipped", +1, TERMINAL, "|φ| = φ_max"),
+                Guard("torque_sat", 0, SWITCH, "|τ_hip| = τ_max (kink; counted)"),
+            ),
+            "flight from take-off to the COM apex (mode end time), leg retracted",
+        ),
+    ),
+)
 
 _SL = SYSTEM.slots()
 I_P0 = _SL["M"]
-(I_M, I_m, I_J, I_Jl, I_ll, I_g, I_ell0, I_ellk0, I_ellkmin, I_k, I_vc, I_lcmax, I_lactmax, I_vactmax, I_umax,
- I_taumax, I_b, I_f, I_kappa, I_meff, I_kpf, I_kdf, I_wleg, I_retract, I_wact, I_kpa, I_kda, I_phimax) = \
-    [_SL[n] for n in P_NAMES]
-(I_THTD, I_LC1, I_LC2, I_LCT, I_LCR, I_PRE, I_FOOT, I_TSON, I_ISON, I_NTS, I_NIS, I_OHIP, I_OSEA, I_OACT,
- I_TTD, I_TBOT, I_REACHED, I_TTO, I_THBOT, I_LNLTD, I_IMPLOSS, I_THTDA, I_STOP) = [_SL[n] for n in RUNTIME[:23]]
+(
+    I_M,
+    I_m,
+    I_J,
+    I_Jl,
+    I_ll,
+    I_g,
+    I_ell0,
+    I_ellk0,
+    I_ellkmin,
+    I_k,
+    I_vc,
+    I_lcmax,
+    I_lactmax,
+    I_vactmax,
+    I_umax,
+    I_taumax,
+    I_b,
+    I_f,
+    I_kappa,
+    I_meff,
+    I_kpf,
+    I_kdf,
+    I_wleg,
+    I_retract,
+    I_wact,
+    I_kpa,
+    I_kda,
+    I_phimax,
+) = [_SL[n] for n in P_NAMES]
+(
+    I_THTD,
+    I_LC1,
+    I_LC2,
+    I_LCT,
+    I_LCR,
+    I_PRE,
+    I_FOOT,
+    I_TSON,
+    I_ISON,
+    I_NTS,
+    I_NIS,
+    I_OHIP,
+    I_OSEA,
+    I_OACT,
+    I_TTD,
+    I_TBOT,
+    I_REACHED,
+    I_TTO,
+    I_THBOT,
+    I_LNLTD,
+    I_IMPLOSS,
+    I_THTDA,
+    I_STOP,
+) = [_SL[n] for n in RUNTIME[:23]]
 I_TD = _SL["td0"]
 I_TO = _SL["to0"]
 I_COM = _SL["com0"]
@@ -158,7 +269,7 @@ def flight_accel_servo(q, qd, tau, a_l, P, qdd):
     for i in range(5):
         b[i] -= A[i, 4] * a_l
         A[i, 4] = 0.0
-    A[4, 4] = -1.0                   # the forcing's ℓ row holds +F: move it to the left
+    A[4, 4] = -1.0  # the forcing's ℓ row holds +F: move it to the left
     solve(A, b, 5)
     F = b[4]
     for i in range(4):
@@ -170,7 +281,7 @@ def flight_accel_servo(q, qd, tau, a_l, P, qdd):
 @njit(cache=True, error_model="numpy")
 def _flight(z, p, qdd):
     """(τ_unsat, τ) and q̈ (in qdd) of the flight modes."""
-    P = p[I_P0:I_P0 + 6]
+    P = p[I_P0 : I_P0 + 6]
     tu = -p[I_kpf] * (p[I_THTD] - z[3]) + p[I_kdf] * z[8]
     tm = p[I_taumax]
     tau = min(max(tu, -tm), tm)
@@ -194,7 +305,7 @@ def stance_accel(q, qd, tau, F, P, qdd):
 @njit(cache=True, error_model="numpy")
 def _stance(z, p, qdd, aux):
     """Stance accelerations into qdd (θ̈, ℓ̈, φ̈) and aux = (F_s, τ_u, τ, u_u, u, ℓ̈_act, ė, ℓ_act_eff, ℓ̇_act_eff)."""
-    P = p[I_P0:I_P0 + 6]
+    P = p[I_P0 : I_P0 + 6]
     M, m, Jl, ll, g = p[I_M], p[I_m], p[I_Jl], p[I_ll], p[I_g]
     k, ell0 = p[I_k], p[I_ell0]
     # the body angle φ, φ̇ enter through stance_accel only (the attitude torque is set at touchdown)
@@ -211,10 +322,10 @@ def _stance(z, p, qdd, aux):
     hip = int(p[I_OHIP])
     tu = 0.0
     if hip == HIP_TRACK:
-        thdd_s = -(2.0 * ld * thd + g * c) / l          # the massless-leg (SLIP) angle equation
+        thdd_s = -(2.0 * ld * thd + g * c) / l  # the massless-leg (SLIP) angle equation
         tu = -((m * ll * ll + Jl) * thdd_s + m * ll * g * c)
     if hip == HIP_TRACK or hip == HIP_ATTITUDE:
-        tu += p[I_TAUC]          # the attitude torque, constant over the stance (set at touchdown)
+        tu += p[I_TAUC]  # the attitude torque, constant over the stance (set at touchdown)
     tm = p[I_taumax]
     tau = min(max(tu, -tm), tm)
     stance_accel(z[0:3], z[3:6], tau, F, P, qdd)
@@ -287,7 +398,7 @@ def rhs(t, z, p, out):
 def grf(z, p, qdd):
     """(R_x, R_y) in stance from the state and the accelerations."""
     R = np.empty(2)
-    G.stance_grf(z[0:3], z[3:6], qdd, p[I_P0:I_P0 + 6], R)
+    G.stance_grf(z[0:3], z[3:6], qdd, p[I_P0 : I_P0 + 6], R)
     return R[0], R[1]
 
 
@@ -326,7 +437,7 @@ def guards(t, z, p, out):
 def stance_energy_of(z, p):
     """Kinetic + gravity energy of a stance state (spring excluded)."""
     e = np.empty(1)
-    G.stance_energy(z[0:3], z[3:6], p[I_P0:I_P0 + 6], e)
+    G.stance_energy(z[0:3], z[3:6], p[I_P0 : I_P0 + 6], e)
     return e[0]
 
 
@@ -339,7 +450,7 @@ def impact_exact(zf, P, post):
     foot of body + leg (without the body spin) is conserved:
     (Mℓ² + mℓ_l² + J_l) θ̇⁺ = Mℓ v_θ + mℓ_l (v_θ - (ℓ - ℓ_l) θ̇⁻) + J_l θ̇⁻, v_θ = e_θ · v_body.
     """
-    M, m, Jl, ll = P[0], P[1], P[3], P[4]          # J: the body spin passes through unchanged
+    M, m, Jl, ll = P[0], P[1], P[3], P[4]  # J: the body spin passes through unchanged
     th, l = zf[3], zf[4]
     c = math.cos(th)
     s = math.sin(th)
@@ -379,7 +490,7 @@ def impact_general(zf, P, qd_post):
 @njit(cache=True, error_model="numpy")
 def flight_energy_of(z, p):
     e = np.empty(1)
-    G.flight_energy(z[0:5], z[5:10], p[I_P0:I_P0 + 6], e)
+    G.flight_energy(z[0:5], z[5:10], p[I_P0 : I_P0 + 6], e)
     return e[0]
 
 
@@ -426,8 +537,12 @@ def refresh_sat_flags(z, p):
     as an entry."""
     out = np.empty(N_GUARDS_MAX)
     guards(0.0, z, p, out)
-    for g, on, n in ((G_ST_TSAT, I_TSON, I_NTS), (G_ST_ISAT, I_ISON, I_NIS), (G_ST_LACT, I_LSON, I_NLS),
-                     (G_ST_VACT, I_VSON, I_NVS)):
+    for g, on, n in (
+        (G_ST_TSAT, I_TSON, I_NTS),
+        (G_ST_ISAT, I_ISON, I_NIS),
+        (G_ST_LACT, I_LSON, I_NLS),
+        (G_ST_VACT, I_VSON, I_NVS),
+    ):
         beyond = out[g] > 0.0
         if beyond and p[on] < 0.5:
             p[n] += 1.0
@@ -437,7 +552,7 @@ def refresh_sat_flags(z, p):
 @njit(cache=True, error_model="numpy")
 def touchdown(t, z, p):
     """Flight -> stance: exact plastic impact, actuator pre-positioned (ℓ_act = ℓ_nl⁺, ℓ̇_act = ℓ̇_nl⁺)."""
-    P = p[I_P0:I_P0 + 6]
+    P = p[I_P0 : I_P0 + 6]
     e_before = flight_energy_of(z, p)
     post = np.empty(6)
     impact_exact(z, P, post)
@@ -513,7 +628,7 @@ def takeoff(t, z, p):
     for i in range(10):
         z[i] = zf[i]
     com = np.empty(4)
-    G.flight_com(z[0:5], z[5:10], p[I_P0:I_P0 + 6], com)
+    G.flight_com(z[0:5], z[5:10], p[I_P0 : I_P0 + 6], com)
     for i in range(4):
         p[I_COM + i] = com[i]
     p[0] = UP
@@ -575,14 +690,37 @@ def reset(ev, t, z, p):
 # ------------------------------------------------------------------ observation (trajectories)
 #: observed quantities: t, COM x, y, ẋ, ẏ, body x, y, φ, φ̇, θ, θ̇, ℓ, ℓ̇, ℓ_act, ℓ_c, F_s, τ, u, R_x, R_y, mode, ℓ_nl,
 #: ℓ̇_act (the actuator's in stance, 0 in flight)
-OBS = ("t", "x", "y", "dx", "dy", "xb", "yb", "phi", "dphi", "theta", "dtheta", "ell", "dell", "ell_act",
-       "ell_c", "F_s", "tau", "u", "R_x", "R_y", "mode", "ell_nl", "dell_act")
+OBS = (
+    "t",
+    "x",
+    "y",
+    "dx",
+    "dy",
+    "xb",
+    "yb",
+    "phi",
+    "dphi",
+    "theta",
+    "dtheta",
+    "ell",
+    "dell",
+    "ell_act",
+    "ell_c",
+    "F_s",
+    "tau",
+    "u",
+    "R_x",
+    "R_y",
+    "mode",
+    "ell_nl",
+    "dell_act",
+)
 N_OBS = len(OBS)
 
 
 @njit(cache=True, error_model="numpy")
 def observe(kind, t, z, p, row):
-    P = p[I_P0:I_P0 + 6]
+    P = p[I_P0 : I_P0 + 6]
     for i in range(N_OBS):
         row[i] = 0.0
     row[0] = t

@@ -5,6 +5,7 @@ apex (COM state + internal state) → ``down`` (hip PD to θ_TD, leg servo to �
 hip torque) → take-off at spring rest → ``up`` (leg retracted) → COM apex (closed-form time).
 The kernels write the record of :data:`slipkit.hopper._layout.OUTPUTS` by field name.
 """
+
 from __future__ import annotations
 
 import math

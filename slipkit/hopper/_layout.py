@@ -3,30 +3,70 @@
 ``P_NAMES`` is the order of :meth:`HopperParams._kernel_args`; its first six entries
 are the parameter vector of the generated equations, (M, m, J, J_l, ℓ_l, g).
 """
+
 from __future__ import annotations
 
 from ..outputs import Out, OutputSpec, statuses_except
 from ..status import StepStatus as S
 from .params import HopperApex
 
-__all__ = ["P_NAMES", "OUTPUTS", "HIP_TRACK", "HIP_ATTITUDE", "HIP_NONE", "SEA_PRINTED", "SEA_REACTION",
-           "ACT_PID", "ACT_IDEAL", "ACT_FROZEN", "IMPACT_PAPER", "IMPACT_EXACT"]
+__all__ = [
+    "P_NAMES",
+    "OUTPUTS",
+    "HIP_TRACK",
+    "HIP_ATTITUDE",
+    "HIP_NONE",
+    "SEA_PRINTED",
+    "SEA_REACTION",
+    "ACT_PID",
+    "ACT_IDEAL",
+    "ACT_FROZEN",
+    "IMPACT_PAPER",
+    "IMPACT_EXACT",
+]
 
-P_NAMES = ("M", "m", "J", "J_l", "ell_l", "g", "ell0", "ellk0", "ellk_min", "k", "v_c", "lc_max", "lact_max",
-           "vact_max", "u_max", "tau_max", "b", "f", "kappa", "m_eff", "kp_flight", "kd_flight", "omega_leg",
-           "retract", "omega_act", "kp_att", "kd_att", "phi_max")
+P_NAMES = (
+    "M",
+    "m",
+    "J",
+    "J_l",
+    "ell_l",
+    "g",
+    "ell0",
+    "ellk0",
+    "ellk_min",
+    "k",
+    "v_c",
+    "lc_max",
+    "lact_max",
+    "vact_max",
+    "u_max",
+    "tau_max",
+    "b",
+    "f",
+    "kappa",
+    "m_eff",
+    "kp_flight",
+    "kd_flight",
+    "omega_leg",
+    "retract",
+    "omega_act",
+    "kp_att",
+    "kd_att",
+    "phi_max",
+)
 
 # stance hip torque
-HIP_TRACK = 0        # cancel the leg's inertia and weight (the leg angle obeys the SLIP equation) + attitude PD
-HIP_ATTITUDE = 1     # attitude PD only
-HIP_NONE = 2         # no stance hip torque
+HIP_TRACK = 0  # cancel the leg's inertia and weight (the leg angle obeys the SLIP equation) + attitude PD
+HIP_ATTITUDE = 1  # attitude PD only
+HIP_NONE = 2  # no stance hip torque
 # series-elastic actuator model (eq. 20)
-SEA_PRINTED = 0      # as printed: no spring reaction on the actuator
-SEA_REACTION = 1     # the spring force acts on the actuator mass (and the current loop feeds it forward)
+SEA_PRINTED = 0  # as printed: no spring reaction on the actuator
+SEA_REACTION = 1  # the spring force acts on the actuator mass (and the current loop feeds it forward)
 # actuator
-ACT_PID = 0          # eq. (20) driven by the PID current loop, current limit enforced
-ACT_IDEAL = 1        # ℓ_act = ℓ_nl + ℓ_c exactly (the active SLIP's ideal actuator)
-ACT_FROZEN = 2       # ℓ_act held at its touchdown value (energy tests)
+ACT_PID = 0  # eq. (20) driven by the PID current loop, current limit enforced
+ACT_IDEAL = 1  # ℓ_act = ℓ_nl + ℓ_c exactly (the active SLIP's ideal actuator)
+ACT_FROZEN = 2  # ℓ_act held at its touchdown value (energy tests)
 # approximate map's touchdown impact
 IMPACT_PAPER = 0
 IMPACT_EXACT = 1
@@ -37,26 +77,40 @@ _STANCE = _TOUCHED - {S.SPRING_TENSION_AT_TOUCHDOWN}
 _TAKEOFF = frozenset({S.OK, S.LIFTOFF_VELOCITY_NONPOSITIVE, S.FOOT_SCUFF})
 _ALL = statuses_except()
 
-OUTPUTS = OutputSpec("hopper", [
-    Out("apex", "next apex (COM x, y [m], ẋ [m/s], φ, φ̇, θ, θ̇, ℓ, ℓ̇ [rad, rad/s, m, m/s])", _OK, size=9,
-        record=HopperApex),
-    Out("t_touchdown", "apex -> touchdown [s]", _TOUCHED),
-    Out("t_bottom", "touchdown -> leg-length minimum [s]", _STANCE, requires="reached_bottom"),
-    Out("t_takeoff", "touchdown -> take-off [s]", _TAKEOFF),
-    Out("t_apex", "touchdown -> next apex [s]", _OK),
-    Out("theta_touchdown", "leg angle at touchdown [rad]", _TOUCHED),
-    Out("touchdown", "post-impact stance state (θ, ℓ, φ, θ̇, ℓ̇, φ̇) at touchdown", _TOUCHED, size=6),
-    Out("impact_loss", "kinetic energy lost in the touchdown impact [J]", _TOUCHED),
-    Out("foot_x", "foothold [m]", _TOUCHED),
-    Out("l_nl_td", "ℓ_nl at touchdown (post-impact) [m]", _TOUCHED),
-    Out("takeoff", "COM (x, y, ẋ, ẏ) at take-off [m, m/s]", _TAKEOFF, size=4),
-    Out("takeoff_stance", "stance state (θ, ℓ, φ, θ̇, ℓ̇, φ̇) at take-off", _TAKEOFF, size=6),
-    Out("n_torque_sat", "times the hip torque entered its limit ±tau_max in the jump", _ALL),
-    Out("n_current_sat", "times the motor current entered its limit ±u_max in stance", _ALL),
-    Out("n_lact_over", "times abs(ℓ_act) went beyond lact_max in stance (counted, not enforced; 0 in the approx. map)",
-        _ALL),
-    Out("n_vact_over", "times abs(ℓ̇_act) went beyond vact_max in stance (counted, not enforced; 0 in the approx. map)",
-        _ALL),
-    # kernel-internal
-    Out("reached_bottom", "the stance reached its leg-length minimum", kind="b", hidden=True),
-])
+OUTPUTS = OutputSpec(
+    "hopper",
+    [
+        Out(
+            "apex",
+            "next apex (COM x, y [m], ẋ [m/s], φ, φ̇, θ, θ̇, ℓ, ℓ̇ [rad, rad/s, m, m/s])",
+            _OK,
+            size=9,
+            record=HopperApex,
+        ),
+        Out("t_touchdown", "apex -> touchdown [s]", _TOUCHED),
+        Out("t_bottom", "touchdown -> leg-length minimum [s]", _STANCE, requires="reached_bottom"),
+        Out("t_takeoff", "touchdown -> take-off [s]", _TAKEOFF),
+        Out("t_apex", "touchdown -> next apex [s]", _OK),
+        Out("theta_touchdown", "leg angle at touchdown [rad]", _TOUCHED),
+        Out("touchdown", "post-impact stance state (θ, ℓ, φ, θ̇, ℓ̇, φ̇) at touchdown", _TOUCHED, size=6),
+        Out("impact_loss", "kinetic energy lost in the touchdown impact [J]", _TOUCHED),
+        Out("foot_x", "foothold [m]", _TOUCHED),
+        Out("l_nl_td", "ℓ_nl at touchdown (post-impact) [m]", _TOUCHED),
+        Out("takeoff", "COM (x, y, ẋ, ẏ) at take-off [m, m/s]", _TAKEOFF, size=4),
+        Out("takeoff_stance", "stance state (θ, ℓ, φ, θ̇, ℓ̇, φ̇) at take-off", _TAKEOFF, size=6),
+        Out("n_torque_sat", "times the hip torque entered its limit ±tau_max in the jump", _ALL),
+        Out("n_current_sat", "times the motor current entered its limit ±u_max in stance", _ALL),
+        Out(
+            "n_lact_over",
+            "times abs(ℓ_act) went beyond lact_max in stance (counted, not enforced; 0 in the approx. map)",
+            _ALL,
+        ),
+        Out(
+            "n_vact_over",
+            "times abs(ℓ̇_act) went beyond vact_max in stance (counted, not enforced; 0 in the approx. map)",
+            _ALL,
+        ),
+        # kernel-internal
+        Out("reached_bottom", "the stance reached its leg-length minimum", kind="b", hidden=True),
+    ],
+)

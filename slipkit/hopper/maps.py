@@ -5,6 +5,7 @@ Both take an apex state — a :class:`~slipkit.hopper.HopperApex` (9 numbers) or
 implement :class:`~slipkit.maps.SupportsTracking` (box, tracked (y, ẋ) of the COM, scales), so
 they plug into :class:`~slipkit.control.ApexController` and :func:`~slipkit.control.run_jumps`.
 """
+
 from __future__ import annotations
 
 import math
@@ -66,19 +67,34 @@ _NOMINAL_TAIL = None
 #: accepted range of each HopperApex field: (low, high, low open, high open, unit); ``ell``'s upper bound is
 #: ELL_MAX_REL ℓ0.  Finite and physical, no tighter: a tipped body (|φ| >= phi_max) is the BODY_TIPPED status and a
 #: backward apex speed NEGATIVE_FORWARD_SPEED, not input errors (as the active-SLIP maps take any ẋ)
-APEX_RANGES = {"x": (-1e9, 1e9, False, False, "m"), "y": (-1e5, 1e5, False, False, "m"),
-               "dx": (-1e3, 1e3, False, False, "m/s"), "phi": (-math.pi, math.pi, False, False, "rad"),
-               "dphi": (-1e4, 1e4, False, False, "rad/s"), "theta": (0.0, math.pi, True, True, "rad"),
-               "dtheta": (-1e4, 1e4, False, False, "rad/s"), "ell": (0.0, None, True, False, "m"),
-               "dell": (-1e3, 1e3, False, False, "m/s")}
+APEX_RANGES = {
+    "x": (-1e9, 1e9, False, False, "m"),
+    "y": (-1e5, 1e5, False, False, "m"),
+    "dx": (-1e3, 1e3, False, False, "m/s"),
+    "phi": (-math.pi, math.pi, False, False, "rad"),
+    "dphi": (-1e4, 1e4, False, False, "rad/s"),
+    "theta": (0.0, math.pi, True, True, "rad"),
+    "dtheta": (-1e4, 1e4, False, False, "rad/s"),
+    "ell": (0.0, None, True, False, "m"),
+    "dell": (-1e3, 1e3, False, False, "m/s"),
+}
 ELL_MAX_REL = 10.0
 
 
 def _apex_ok(a: list, lhi: float) -> bool:
     """Cheap check of one apex row (9 floats) against APEX_RANGES (NaN fails every comparison)."""
     x, y, dx, ph, dph, th, dth, ell, dell = a
-    return (abs(x) <= 1e9 and abs(y) <= 1e5 and abs(dx) <= 1e3 and abs(ph) <= math.pi and abs(dph) <= 1e4
-            and 0.0 < th < math.pi and abs(dth) <= 1e4 and 0.0 < ell <= lhi and abs(dell) <= 1e3)
+    return (
+        abs(x) <= 1e9
+        and abs(y) <= 1e5
+        and abs(dx) <= 1e3
+        and abs(ph) <= math.pi
+        and abs(dph) <= 1e4
+        and 0.0 < th < math.pi
+        and abs(dth) <= 1e4
+        and 0.0 < ell <= lhi
+        and abs(dell) <= 1e3
+    )
 
 
 def _choice(name: str, value: Any, table: dict, who: str) -> int:
@@ -113,8 +129,10 @@ class HopperMapBase(ReturnMap):
         if arr.ndim == 1:
             arr = arr.reshape(1, -1)
         if arr.ndim != 2 or arr.shape[1] not in (3, 9):
-            raise ParameterError(f"{name} has shape {np.shape(a)}; expected (N, 9) HopperApex rows, (N, 3) COM "
-                                 "(x, y, xdot) rows, or one of them")
+            raise ParameterError(
+                f"{name} has shape {np.shape(a)}; expected (N, 9) HopperApex rows, (N, 3) COM "
+                "(x, y, xdot) rows, or one of them"
+            )
         arr = np.asarray(arr, dtype=np.float64)
         if arr.shape[1] == 3:
             full = np.empty((arr.shape[0], 9))
@@ -126,7 +144,7 @@ class HopperMapBase(ReturnMap):
 
     def _check_apex_rows(self, name: str, arr: np.ndarray) -> None:
         """ParameterError naming the first HopperApex field outside APEX_RANGES (NaN and inf included)."""
-        inside = (arr >= self._alo) & (arr <= self._ahi)          # False for NaN
+        inside = (arr >= self._alo) & (arr <= self._ahi)  # False for NaN
         if inside.all():
             return
         i, j = (int(v[0]) for v in np.nonzero(~inside))
@@ -136,8 +154,10 @@ class HopperMapBase(ReturnMap):
             hi = self._lhi
         rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
         rel = f"; ell <= {ELL_MAX_REL:g} ell0" if f == "ell" else ""
-        raise ParameterError(f"{name}.{f}[{i}] = {float(arr[i, j])!r} {unit} is outside {rng} (HopperApex: a finite, "
-                             f"physical state{rel})")
+        raise ParameterError(
+            f"{name}.{f}[{i}] = {float(arr[i, j])!r} {unit} is outside {rng} (HopperApex: a finite, "
+            f"physical state{rel})"
+        )
 
     def _controls(self, name: str, u: Any, n: int) -> np.ndarray:
         U = np.asarray(u)
@@ -161,8 +181,10 @@ class HopperMapBase(ReturnMap):
         bad = ~(np.abs(U[:, 1:]) <= lm).all(axis=1)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise ParameterError(f"lc1, lc2 [{i}] = {U[i, 1]!r}, {U[i, 2]!r} m outside [-{lm:g}, {lm:g}] "
-                                 "(HopperControl, |ℓ_c| <= lc_max)")
+            raise ParameterError(
+                f"lc1, lc2 [{i}] = {U[i, 1]!r}, {U[i, 2]!r} m outside [-{lm:g}, {lm:g}] "
+                "(HopperControl, |ℓ_c| <= lc_max)"
+            )
         return np.ascontiguousarray(U)
 
     def _validate(self, state: Any, control: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -173,10 +195,19 @@ class HopperMapBase(ReturnMap):
 
     def _validate_batch(self, states: Any, controls: Any) -> tuple[np.ndarray, np.ndarray]:
         # lean path (controllers call this with one row per evaluation): float64 C-contiguous rows in range
-        if (type(states) is np.ndarray and type(controls) is np.ndarray and states.ndim == 2 and controls.ndim == 2
-                and states.shape[1] == 9 and controls.shape[1] == 3 and states.shape[0] == controls.shape[0]
-                and states.dtype == np.float64 and controls.dtype == np.float64
-                and states.flags.c_contiguous and controls.flags.c_contiguous):
+        if (
+            type(states) is np.ndarray
+            and type(controls) is np.ndarray
+            and states.ndim == 2
+            and controls.ndim == 2
+            and states.shape[1] == 9
+            and controls.shape[1] == 3
+            and states.shape[0] == controls.shape[0]
+            and states.dtype == np.float64
+            and controls.dtype == np.float64
+            and states.flags.c_contiguous
+            and controls.flags.c_contiguous
+        ):
             lm = self._lm
             if states.shape[0] == 1:
                 t, a, b = controls[0].tolist()
@@ -185,8 +216,13 @@ class HopperMapBase(ReturnMap):
             elif states.shape[0] > 1:
                 th = controls[:, 0]
                 lc = controls[:, 1:]
-                if (((states >= self._alo) & (states <= self._ahi)).all() and th.min() > 0.0 and th.max() < math.pi
-                        and -lm <= lc.min() and lc.max() <= lm):
+                if (
+                    ((states >= self._alo) & (states <= self._ahi)).all()
+                    and th.min() > 0.0
+                    and th.max() < math.pi
+                    and -lm <= lc.min()
+                    and lc.max() <= lm
+                ):
                     return states, controls
         S = self._states("apex", states)
         return S, self._controls("control", controls, S.shape[0])
@@ -201,9 +237,8 @@ class HopperMapBase(ReturnMap):
         control : sequence of float
             (θ_TD in (0, π), ℓ_c1, ℓ_c2 with ``|ℓ_c| <= lc_max``).
         """
-        if (type(apex) is np.ndarray and apex.shape == (9,) and type(control) is np.ndarray
-                and control.shape == (3,)):
-            S, U = self._validate_batch(apex.reshape(1, 9), control.reshape(1, 3))   # the lean path when valid
+        if type(apex) is np.ndarray and apex.shape == (9,) and type(control) is np.ndarray and control.shape == (3,):
+            S, U = self._validate_batch(apex.reshape(1, 9), control.reshape(1, 3))  # the lean path when valid
         else:
             S, U = self._validate(apex, control)
         return self._step(S, U)
@@ -281,10 +316,19 @@ class HopperMapBase(ReturnMap):
             Random source.
         """
         p = self.params
-        S = np.array([HopperApex.from_com(0.0, y, v, p.ell0) for y, v in
-                      zip(rng.uniform(1.15, 1.5, n) * p.ell0, rng.uniform(0.5, 2.0, n))]).reshape(n, 9)
-        U = np.column_stack([np.radians(rng.uniform(95, 115, n)), rng.uniform(-p.lc_max, p.lc_max, n),
-                             rng.uniform(-p.lc_max, p.lc_max, n)])
+        S = np.array(
+            [
+                HopperApex.from_com(0.0, y, v, p.ell0)
+                for y, v in zip(rng.uniform(1.15, 1.5, n) * p.ell0, rng.uniform(0.5, 2.0, n))
+            ]
+        ).reshape(n, 9)
+        U = np.column_stack(
+            [
+                np.radians(rng.uniform(95, 115, n)),
+                rng.uniform(-p.lc_max, p.lc_max, n),
+                rng.uniform(-p.lc_max, p.lc_max, n),
+            ]
+        )
         return S, U
 
 
@@ -332,8 +376,15 @@ class HopperExactMap(HopperMapBase):
     map_id = "hopper-exact"
     is_exact = True
 
-    def __init__(self, params: HopperParams | None = None, hip: str = "track", sea: str = "printed",
-                 actuator: str = "pid", rtol: float = RTOL, atol: float = ATOL) -> None:
+    def __init__(
+        self,
+        params: HopperParams | None = None,
+        hip: str = "track",
+        sea: str = "printed",
+        actuator: str = "pid",
+        rtol: float = RTOL,
+        atol: float = ATOL,
+    ) -> None:
         super().__init__(params)
         self.hip = hip
         self.sea = sea
@@ -348,8 +399,9 @@ class HopperExactMap(HopperMapBase):
         fn = K.stride_rows if serial else K.stride_rows_par
         fn(S, U, self._K, self._hip, self._sea, self._act, self.rtol, self.atol, out)
 
-    def record(self, apex: Any, control: Any, max_steps: int = 20000,
-               max_segments: int = 2000) -> tuple[HopperStep, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    def record(
+        self, apex: Any, control: Any, max_steps: int = 20000, max_segments: int = 2000
+    ) -> tuple[HopperStep, tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """One jump with its run recorded, for :func:`slipkit.hopper.trajectory`.
 
         Parameters
@@ -363,8 +415,22 @@ class HopperExactMap(HopperMapBase):
         while True:
             rec, segs, cnt = H.SYSTEM.record_buffers(max_steps, max_segments)
             out = OUTPUTS.new(1)
-            K.stride_record(S[0], U[0, 0], U[0, 1], U[0, 2], self._K, self._hip, self._sea, self._act, self.rtol,
-                            self.atol, out, rec, segs, cnt)
+            K.stride_record(
+                S[0],
+                U[0, 0],
+                U[0, 1],
+                U[0, 2],
+                self._K,
+                self._hip,
+                self._sea,
+                self._act,
+                self.rtol,
+                self.atol,
+                out,
+                rec,
+                segs,
+                cnt,
+            )
             if cnt[2] == 0:
                 break
             max_steps *= 2
@@ -409,8 +475,9 @@ class HopperApproxMap(HopperMapBase):
     map_id = "hopper-approx"
     is_exact = False
 
-    def __init__(self, params: HopperParams | None = None, impact: str = "exact", method: str = "improved",
-                 attitude: bool = True) -> None:
+    def __init__(
+        self, params: HopperParams | None = None, impact: str = "exact", method: str = "improved", attitude: bool = True
+    ) -> None:
         super().__init__(params)
         self.attitude = check_flag("attitude", attitude, "HopperApproxMap")
         self._att = self.attitude
@@ -432,33 +499,54 @@ class HopperApproxMap(HopperMapBase):
             (θ_TD in (0, π), ℓ_c1, ℓ_c2 with ``|ℓ_c| <= lc_max``).
         """
         # the lean path: valid float64 rows go straight to the kernel; anything else is validated in full
-        if (type(apex) is np.ndarray and type(control) is np.ndarray and apex.shape == (9,) and control.shape == (3,)
-                and apex.dtype == np.float64 and control.dtype == np.float64 and apex.flags.c_contiguous
-                and control.flags.c_contiguous):
+        if (
+            type(apex) is np.ndarray
+            and type(control) is np.ndarray
+            and apex.shape == (9,)
+            and control.shape == (3,)
+            and apex.dtype == np.float64
+            and control.dtype == np.float64
+            and apex.flags.c_contiguous
+            and control.flags.c_contiguous
+        ):
             t, a, b = control.tolist()
             lm = self._lm
             if 0.0 < t < math.pi and -lm <= a <= lm and -lm <= b <= lm and _apex_ok(apex.tolist(), self._lhi):
                 rec, flat, ints = OUTPUTS.scratch()
                 OUTPUTS.reset_scratch(flat)
-                KA.approx_one(apex, control, self._K, self._method, self._impact, self._att, rec,
-                              ASLIP_OUTPUTS.scratch()[0])
+                KA.approx_one(
+                    apex, control, self._K, self._method, self._impact, self._att, rec, ASLIP_OUTPUTS.scratch()[0]
+                )
                 return OUTPUTS.step_from_scratch(HopperStep, flat, ints)
         return super().step(apex, control)
 
     # -- slipkit.maps.SupportsCompiledApexPlanning: the controller's solve in one compiled call
     def _plan_args(self, apex: Any, target: Any, ground: float, margin: float) -> tuple:
         if ground != 0.0 or margin != 0.0:
-            raise ParameterError(f"ground = {ground!r}, margin = {margin!r}: HopperApproxMap plans on flat ground "
-                                 "only (both must be 0)")
+            raise ParameterError(
+                f"ground = {ground!r}, margin = {margin!r}: HopperApproxMap plans on flat ground only (both must be 0)"
+            )
         a = self._states("apex", apex)
         if a.shape[0] != 1:
             raise ParameterError("apex: one apex per plan")
         sy, sdx = (float(v) for v in self.tracked_scales)
-        return (np.ascontiguousarray(a[0]), self._K, self._method, self._impact, self._att, float(target[0]),
-                float(target[1]), sy, sdx, OUTPUTS.new(1), ASLIP_OUTPUTS.new(1))
+        return (
+            np.ascontiguousarray(a[0]),
+            self._K,
+            self._method,
+            self._impact,
+            self._att,
+            float(target[0]),
+            float(target[1]),
+            sy,
+            sdx,
+            OUTPUTS.new(1),
+            ASLIP_OUTPUTS.new(1),
+        )
 
-    def apex_residuals(self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0,
-                       margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    def apex_residuals(
+        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (16) residual rows (B, 2) of the next COM apex and ok (B,) for control rows U (B, 3).
 
         :class:`slipkit.maps.SupportsCompiledApexPlanning`: residuals ((y' - y_des)/ℓ0, (ẋ' - ẋ_des)/ℓ0),
@@ -482,9 +570,21 @@ class HopperApproxMap(HopperMapBase):
         KA.apex_rows_args(U, args, R, ok)
         return R, ok
 
-    def solve_apex(self, starts: np.ndarray, levels: np.ndarray, apex: Any, target: Any, ground: float,
-                   margin: float, box: tuple[np.ndarray, np.ndarray], n_starts: int, max_iter: int, ftol: float,
-                   atol: float, reach: float) -> tuple[np.ndarray, float, bool]:
+    def solve_apex(
+        self,
+        starts: np.ndarray,
+        levels: np.ndarray,
+        apex: Any,
+        target: Any,
+        ground: float,
+        margin: float,
+        box: tuple[np.ndarray, np.ndarray],
+        n_starts: int,
+        max_iter: int,
+        ftol: float,
+        atol: float,
+        reach: float,
+    ) -> tuple[np.ndarray, float, bool]:
         """The compiled multi-start eq. (16) solve (:func:`slipkit.control._kernels.make_start_solve`).
 
         See :class:`slipkit.maps.SupportsCompiledApexPlanning`; the same algorithm as the
@@ -505,9 +605,20 @@ class HopperApproxMap(HopperMapBase):
         """
         args = self._plan_args(apex, target, ground, margin)
         lo, w = box
-        u, c, found = KA.apex_solve(np.ascontiguousarray(starts, dtype=float), levels, int(levels.max()) + 1,
-                                    np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(w, dtype=float),
-                                    args, 2, int(n_starts), int(max_iter), float(ftol), float(atol), float(reach))
+        u, c, found = KA.apex_solve(
+            np.ascontiguousarray(starts, dtype=float),
+            levels,
+            int(levels.max()) + 1,
+            np.ascontiguousarray(lo, dtype=float),
+            np.ascontiguousarray(w, dtype=float),
+            args,
+            2,
+            int(n_starts),
+            int(max_iter),
+            float(ftol),
+            float(atol),
+            float(reach),
+        )
         return u, float(c), bool(found)
 
     def _step(self, S: np.ndarray, U: np.ndarray) -> HopperStep:

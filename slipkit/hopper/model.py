@@ -1,4 +1,5 @@
 """Declaration of the planar-hopper model package (read by :mod:`slipkit.models`)."""
+
 from ..models import ModelSpec
 
 MODEL = ModelSpec(

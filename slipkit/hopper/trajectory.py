@@ -1,4 +1,5 @@
 """Time series of one hopper jump (Figs. 24-26): the simulated run, and the approximate stance to compare."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -19,9 +20,9 @@ __all__ = ["HopperTrajectory", "trajectory", "approx_stance"]
 class HopperTrajectory:
     """One simulated jump sampled in time (``t`` from the starting apex); ``data[name]`` per :data:`OBS`."""
 
-    t: np.ndarray                 #: time from the apex [s]
-    data: dict[str, np.ndarray]   #: observed series by name (COM x, y, dx, dy, body xb, yb, phi, ..., R_x, R_y, mode)
-    step: HopperStep              #: the jump's result
+    t: np.ndarray  #: time from the apex [s]
+    data: dict[str, np.ndarray]  #: observed series by name (COM x, y, dx, dy, body xb, yb, phi, ..., R_x, R_y, mode)
+    step: HopperStep  #: the jump's result
 
     def __getattr__(self, name: str) -> np.ndarray:
         d = object.__getattribute__(self, "data")
@@ -78,8 +79,7 @@ def approx_stance(map_: HopperApproxMap, apex: Any, control: Any, ts: Any) -> di
     S, U = map_._validate(apex, control)
     ts = np.ascontiguousarray(ts, dtype=float)
     arecs = ASLIP_OUTPUTS.new(ts.size)
-    KA.approx_stance_samples(S[0], U[0, 0], U[0, 1], U[0, 2], map_._K, map_._PA, map_._method, map_._impact, ts,
-                             arecs)
+    KA.approx_stance_samples(S[0], U[0, 0], U[0, 1], U[0, 2], map_._K, map_._PA, map_._method, map_._impact, ts, arecs)
     ok = arecs["status"] == -1
     smp = arecs["sample"].copy()
     if map_.attitude:
@@ -93,8 +93,9 @@ def approx_stance(map_: HopperApproxMap, apex: Any, control: Any, ts: Any) -> di
             T = base.t_takeoff
             for i, t in enumerate(ts):
                 if ok[i] and 0.0 < t <= T:
-                    dth, dthd = KA.attitude_deflection(tau_c, float(t), T, l_to, base.touchdown[4], U[0, 0],
-                                                       base.touchdown[3], th_to, thd_to, map_._K)
+                    dth, dthd = KA.attitude_deflection(
+                        tau_c, float(t), T, l_to, base.touchdown[4], U[0, 0], base.touchdown[3], th_to, thd_to, map_._K
+                    )
                     smp[i, 2] += dth
                     smp[i, 3] += dthd
     names = ("ell", "dell", "theta", "dtheta", "ell_act", "ell_c")

@@ -6,6 +6,7 @@ module         id               reproduces (seeds/001)
 ``tracking``   hopper-tracking  Sec. VI-D, Appendix, Figs. 23-26
 =============  ===============  ==========================================
 """
+
 from .tracking import hopper_tracking
 
 __all__ = ["hopper_tracking"]

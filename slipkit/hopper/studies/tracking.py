@@ -1,4 +1,5 @@
 """hopper-tracking: apex tracking of the planar hopper with the active-SLIP strategy (Sec. VI-D, Figs. 23-26)."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -75,9 +76,10 @@ class SimulatorReference:
 
     def __init__(self, p: HopperParams) -> None:
         from ...control import ApexController
+
         self.approx = ApexController(HopperApproxMap(p, impact="exact"), solver="lm")
         self.sim = ApexController(HopperExactMap(p), solver="lm", n_scan=3)
-        self._grid = self.sim._grid                 # the 3^3 scan of the box
+        self._grid = self.sim._grid  # the 3^3 scan of the box
         self.last_source = ""
         self.n_refined = 0
         self._prev: np.ndarray | None = None
@@ -93,6 +95,7 @@ class SimulatorReference:
         starts = [ua[None, :]]
         # start labels of the multi-start LM: each start's ℓ_c1 level (as ApexController labels its scans)
         from ...control.apex import _levels
+
         if cbest > sim.reach_tol:
             extra = [ua[None, :], self._grid] + ([self._prev[None, :]] if self._prev is not None else [])
             starts.append(np.vstack(extra))
@@ -112,9 +115,11 @@ class SimulatorReference:
         """Unused (the plan is made on the simulator itself)."""
 
 
-def _controllers(p: HopperParams, quick: bool,
-                 solver: str = SOLVER) -> dict[str, Callable[[], ApexController | SimulatorReference]]:
+def _controllers(
+    p: HopperParams, quick: bool, solver: str = SOLVER
+) -> dict[str, Callable[[], ApexController | SimulatorReference]]:
     from ...control import AdaptiveApexController, ApexController
+
     out: dict[str, Callable[[], ApexController | SimulatorReference]] = {
         "approx, exact impact": lambda: ApexController(HopperApproxMap(p, impact="exact"), solver=solver),
         "approx, paper impact": lambda: ApexController(HopperApproxMap(p, impact="paper"), solver=solver),
@@ -147,7 +152,7 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
     ctl = make_ctl()
     apexes, controls, tgt, status = [apex], [], [], []
     t_plan, t_sim = [], []
-    counts = np.zeros(4)            # n_torque_sat, n_current_sat, n_lact_over, n_vact_over summed over the jumps
+    counts = np.zeros(4)  # n_torque_sat, n_current_sat, n_lact_over, n_vact_over summed over the jumps
     failed = None
     for k in range(0, len(tg), every):
         target = tuple(tg[k])
@@ -172,10 +177,19 @@ def run_tracking(plant: HopperExactMap, make_ctl, tg: np.ndarray, every: int = 1
         if failed:
             break
     n = len(controls)
-    return dict(apex=np.array(apexes), controls=np.array(controls).reshape(-1, 3), target=np.array(tgt).reshape(-1, 2),
-                failed=failed, n=n, t_plan=float(np.median(t_plan)), t_sim=float(np.median(t_sim)),
-                t_plan_mean=float(np.mean(t_plan)), t_sim_mean=float(np.mean(t_sim)), counts=counts,
-                n_refined=int(getattr(ctl, "n_refined", 0)))
+    return dict(
+        apex=np.array(apexes),
+        controls=np.array(controls).reshape(-1, 3),
+        target=np.array(tgt).reshape(-1, 2),
+        failed=failed,
+        n=n,
+        t_plan=float(np.median(t_plan)),
+        t_sim=float(np.median(t_sim)),
+        t_plan_mean=float(np.mean(t_plan)),
+        t_sim_mean=float(np.mean(t_sim)),
+        counts=counts,
+        n_refined=int(getattr(ctl, "n_refined", 0)),
+    )
 
 
 DEMANDS = ("max_phi", "max_tau", "max_tau_stance", "max_tau_flight", "max_friction", "max_lact", "max_vact")
@@ -197,8 +211,9 @@ def _demands(plant: HopperExactMap, apex: np.ndarray, controls: np.ndarray) -> d
         out["max_tau_flight"] = max(out["max_tau_flight"], float(np.max(np.abs(tr.tau[~st]), initial=0.0)))
         if st.any():
             out["max_tau_stance"] = max(out["max_tau_stance"], float(np.max(np.abs(tr.tau[st]))))
-            out["max_friction"] = max(out["max_friction"],
-                                      float(np.max(np.abs(tr.R_x[st]) / np.maximum(tr.R_y[st], 1e-9))))
+            out["max_friction"] = max(
+                out["max_friction"], float(np.max(np.abs(tr.R_x[st]) / np.maximum(tr.R_y[st], 1e-9)))
+            )
             out["max_lact"] = max(out["max_lact"], float(np.max(np.abs(tr.ell_act[st]))))
             out["max_vact"] = max(out["max_vact"], float(np.max(np.abs(tr.dell_act[st]))))
     return out
@@ -228,7 +243,7 @@ def _approx_com(amap: HopperApproxMap, a: np.ndarray, u: np.ndarray, t: np.ndarr
     r = t >= ttd + T
     x0, y0, vx0, vy0 = st.takeoff
     tr = t[r] - ttd - T
-    x[r], y[r], dx[r] = x0 + vx0 * tr, y0 + vy0 * tr - 0.5 * p.g * tr ** 2, vx0
+    x[r], y[r], dx[r] = x0 + vx0 * tr, y0 + vy0 * tr - 0.5 * p.g * tr**2, vx0
     return x, y, dx
 
 
@@ -287,21 +302,52 @@ def _g(v: float) -> str:
     return f"{v:.2f}" if abs(v) >= 0.01 or v == 0.0 else f"{v:.1e}"
 
 
-COLUMNS = ("controller", "seed", "jumps", "failed", "mean_dy", "max_dy", "mean_ddx", "max_ddx", "mean_dy_settled",
-           "mean_ddx_settled", "mean_J", "t_plan_ms", "t_sim_ms") + DEMANDS + (
-           "mean_phi_apex", "n_torque_sat", "n_current_sat", "n_lact_over", "n_vact_over", "n_refined")
+COLUMNS = (
+    (
+        "controller",
+        "seed",
+        "jumps",
+        "failed",
+        "mean_dy",
+        "max_dy",
+        "mean_ddx",
+        "max_ddx",
+        "mean_dy_settled",
+        "mean_ddx_settled",
+        "mean_J",
+        "t_plan_ms",
+        "t_sim_ms",
+    )
+    + DEMANDS
+    + ("mean_phi_apex", "n_torque_sat", "n_current_sat", "n_lact_over", "n_vact_over", "n_refined")
+)
 
 
-@register("hopper-tracking", "Planar hopper: apex tracking with the active-SLIP strategy",
-          "seeds/001 Sec. VI-D, Appendix, Figs. 23-26", _plot)
+@register(
+    "hopper-tracking",
+    "Planar hopper: apex tracking with the active-SLIP strategy",
+    "seeds/001 Sec. VI-D, Appendix, Figs. 23-26",
+    _plot,
+)
 def hopper_tracking(quick: bool = False) -> StudyResult:
     p = HopperParams()
     plant = HopperExactMap(p)
     n_jumps = 20 if quick else 100
     seeds = [SEED] if quick else [SEED, SEED + 1, SEED + 2]
-    res = StudyResult("hopper-tracking", params=dataclasses.asdict(p) | {"gamma": p.gamma}, seed=SEED,
-                      config=dict(jumps=n_jumps, seeds=seeds, every=10, start=START, y_box=Y_BOX, dx_box=DX_BOX,
-                                  plant="HopperExactMap(hip='track', sea='printed', actuator='pid')"))
+    res = StudyResult(
+        "hopper-tracking",
+        params=dataclasses.asdict(p) | {"gamma": p.gamma},
+        seed=SEED,
+        config=dict(
+            jumps=n_jumps,
+            seeds=seeds,
+            every=10,
+            start=START,
+            y_box=Y_BOX,
+            dx_box=DX_BOX,
+            plant="HopperExactMap(hip='track', sea='printed', actuator='pid')",
+        ),
+    )
     rows: dict[str, list] = {k: [] for k in COLUMNS}
     fig23: dict[str, np.ndarray] | None = None
     ctls = _controllers(p, quick)
@@ -313,19 +359,45 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
             # settled: without the first jump after each target change (one jump may not reach a moved target)
             settled = d[np.arange(len(d)) % 10 != 0] if len(d) > 1 else d
             J = 100 * np.hypot(d[:, 0] / p.ell0, d[:, 1] / p.ell0)
-            dem = _demands(plant, r["apex"], r["controls"]) if (not quick or name.startswith("approx, e")) \
+            dem = (
+                _demands(plant, r["apex"], r["controls"])
+                if (not quick or name.startswith("approx, e"))
                 else dict.fromkeys(DEMANDS, math.nan)
-            vals = dict(controller=name, seed=sd, jumps=r["n"], failed=r["failed"] or "", mean_dy=d[:, 0].mean(),
-                        max_dy=d[:, 0].max(), mean_ddx=d[:, 1].mean(), max_ddx=d[:, 1].max(),
-                        mean_dy_settled=settled[:, 0].mean(), mean_ddx_settled=settled[:, 1].mean(), mean_J=J.mean(),
-                        t_plan_ms=1e3 * r["t_plan"], t_sim_ms=1e3 * r["t_sim"], mean_phi_apex=r["apex"][1:, 3].mean(),
-                        n_torque_sat=r["counts"][0], n_current_sat=r["counts"][1], n_lact_over=r["counts"][2],
-                        n_vact_over=r["counts"][3], n_refined=r["n_refined"]) | dem
+            )
+            vals = (
+                dict(
+                    controller=name,
+                    seed=sd,
+                    jumps=r["n"],
+                    failed=r["failed"] or "",
+                    mean_dy=d[:, 0].mean(),
+                    max_dy=d[:, 0].max(),
+                    mean_ddx=d[:, 1].mean(),
+                    max_ddx=d[:, 1].max(),
+                    mean_dy_settled=settled[:, 0].mean(),
+                    mean_ddx_settled=settled[:, 1].mean(),
+                    mean_J=J.mean(),
+                    t_plan_ms=1e3 * r["t_plan"],
+                    t_sim_ms=1e3 * r["t_sim"],
+                    mean_phi_apex=r["apex"][1:, 3].mean(),
+                    n_torque_sat=r["counts"][0],
+                    n_current_sat=r["counts"][1],
+                    n_lact_over=r["counts"][2],
+                    n_vact_over=r["counts"][3],
+                    n_refined=r["n_refined"],
+                )
+                | dem
+            )
             for k in COLUMNS:
                 rows[k].append(vals[k])
             if fig23 is None and name.startswith("approx, exact"):
-                fig23 = dict(jump=np.arange(1, r["n"] + 1), y=r["apex"][1:, 1], dx=r["apex"][1:, 2],
-                             target_y=r["target"][:, 0], target_dx=r["target"][:, 1])
+                fig23 = dict(
+                    jump=np.arange(1, r["n"] + 1),
+                    y=r["apex"][1:, 1],
+                    dx=r["apex"][1:, 2],
+                    target_y=r["target"][:, 0],
+                    target_dx=r["target"][:, 1],
+                )
                 r_fig = r
     res.tables["summary"] = {k: np.array(v) for k, v in rows.items()}
     if fig23 is None:
@@ -340,9 +412,18 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
     ts = tr.t[st] - t_td
     ap = approx_stance(amap, a, u, ts)
     res.tables["stance"] = dict(
-        t=ts, theta_sim=tr.theta[st], dtheta_sim=tr.dtheta[st], theta_approx=ap["theta"], dtheta_approx=ap["dtheta"],
-        tau=tr.tau[st], ell_act=tr.ell_act[st], ell_nl=tr.ell_nl[st], ell_ref=tr.ell_nl[st] + tr.ell_c[st],
-        ell_c=tr.ell_c[st], u=tr.u[st])
+        t=ts,
+        theta_sim=tr.theta[st],
+        dtheta_sim=tr.dtheta[st],
+        theta_approx=ap["theta"],
+        dtheta_approx=ap["dtheta"],
+        tau=tr.tau[st],
+        ell_act=tr.ell_act[st],
+        ell_nl=tr.ell_nl[st],
+        ell_ref=tr.ell_nl[st] + tr.ell_c[st],
+        ell_c=tr.ell_c[st],
+        u=tr.u[st],
+    )
     # Fig. 26: the COM over three jumps (2-4) of that run, simulated vs the approximate map from each simulated apex
     cols: dict[str, list] = {k: [] for k in ("t", "x_sim", "y_sim", "dx_sim", "x_approx", "y_approx", "dx_approx")}
     t0 = 0.0
@@ -350,8 +431,15 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
         a, u = r_fig["apex"][i], r_fig["controls"][i]
         tr = trajectory(plant, a, u, n=400)
         xa, ya, dxa = _approx_com(amap, a, u, tr.t)
-        for k, v in (("t", t0 + tr.t), ("x_sim", tr.x), ("y_sim", tr.y), ("dx_sim", tr.dx), ("x_approx", xa),
-                     ("y_approx", ya), ("dx_approx", dxa)):
+        for k, v in (
+            ("t", t0 + tr.t),
+            ("x_sim", tr.x),
+            ("y_sim", tr.y),
+            ("dx_sim", tr.dx),
+            ("x_approx", xa),
+            ("y_approx", ya),
+            ("dx_approx", dxa),
+        ):
             cols[k].append(v)
         t0 += tr.t[-1]
     res.tables["jumps"] = {k: np.concatenate(v) for k, v in cols.items()}
@@ -360,11 +448,15 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
         sel = sm["controller"] == name
         failed = [f for f in sm["failed"][sel] if f]
         done = int(sm["jumps"][sel].sum())
-        res.check(f"{name}: jumps done / failures over {len(seeds)} seed(s)", "100/100 jumps (Fig. 23)",
-                  f"{done}/{n_jumps * len(seeds)}; failures: {failed or 'none'}",
-                  holds=done == n_jumps * len(seeds) and not failed, criterion="every jump done, no failure",
-                  why_not=f"failed jump(s): {failed}",
-                  note="" if n_jumps == 100 else f"{n_jumps} jumps per seed here (quick)")
+        res.check(
+            f"{name}: jumps done / failures over {len(seeds)} seed(s)",
+            "100/100 jumps (Fig. 23)",
+            f"{done}/{n_jumps * len(seeds)}; failures: {failed or 'none'}",
+            holds=done == n_jumps * len(seeds) and not failed,
+            criterion="every jump done, no failure",
+            why_not=f"failed jump(s): {failed}",
+            note="" if n_jumps == 100 else f"{n_jumps} jumps per seed here (quick)",
+        )
         dys, ddxs = 1e3 * sm["mean_dy"][sel], 1e3 * sm["mean_ddx"][sel]
         dy, ddx = dys.mean(), ddxs.mean()
         miss = (dys > 1.0) | (ddxs > 10.0)
@@ -373,39 +465,58 @@ def hopper_tracking(quick: bool = False) -> StudyResult:
             met = f"met on every seed ({len(dys)})"
         else:
             w = int(np.argmax(np.maximum(dys / 1.0, ddxs / 10.0)))
-            met = (f"missed on {int(miss.sum())} of {len(dys)} seed(s) (worst seed {int(sm['seed'][sel][w])}: "
-                   f"{dys[w]:.2f} mm, {ddxs[w]:.1f} mm/s)")
-        res.figure_only(f"{name}: mean |Δy| [mm], mean |Δẋ| [mm/s] (max)",
-                        f"{_g(dy)} ({_g(1e3 * sm['max_dy'][sel].max())}), "
-                        f"{_g(ddx)} ({_g(1e3 * sm['max_ddx'][sel].max())})",
-                        f"issue 9 target (≤ 1 mm, ≤ 10 mm/s per seed, for the exact impact) {met}{per_seed}",
-                        paper="Fig. 23")
-        res.ours_only(f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
-                      f"{1e3 * sm['mean_dy_settled'][sel].mean():.2f}, {1e3 * sm['mean_ddx_settled'][sel].mean():.1f}",
-                      paper="—")
+            met = (
+                f"missed on {int(miss.sum())} of {len(dys)} seed(s) (worst seed {int(sm['seed'][sel][w])}: "
+                f"{dys[w]:.2f} mm, {ddxs[w]:.1f} mm/s)"
+            )
+        res.figure_only(
+            f"{name}: mean |Δy| [mm], mean |Δẋ| [mm/s] (max)",
+            f"{_g(dy)} ({_g(1e3 * sm['max_dy'][sel].max())}), {_g(ddx)} ({_g(1e3 * sm['max_ddx'][sel].max())})",
+            f"issue 9 target (≤ 1 mm, ≤ 10 mm/s per seed, for the exact impact) {met}{per_seed}",
+            paper="Fig. 23",
+        )
+        res.ours_only(
+            f"{name}: settled mean |Δy| [mm], |Δẋ| [mm/s] (first jump after each target change left out)",
+            f"{1e3 * sm['mean_dy_settled'][sel].mean():.2f}, {1e3 * sm['mean_ddx_settled'][sel].mean():.1f}",
+            paper="—",
+        )
         if np.isfinite(sm["max_phi"][sel]).all():
-            res.ours_only(f"{name}: max |φ| [deg], mean apex φ [deg] (steady lean), max |τ_hip| stance / flight "
-                          "[N m], max friction demand |R_x|/R_y",
-                          f"{math.degrees(sm['max_phi'][sel].max()):.1f}, "
-                          f"{math.degrees(sm['mean_phi_apex'][sel].mean()):+.1f}, "
-                          f"{sm['max_tau_stance'][sel].max():.1f} / {sm['max_tau_flight'][sel].max():.1f}, "
-                          f"{sm['max_friction'][sel].max():.2f}", paper="not given",
-                          note="the flight maximum is the hip PD swinging the leg to θ_TD (limit 50 N m)")
-            res.ours_only(f"{name}: actuator max |ℓ_act| [m], max |ℓ̇_act| [m/s]; entries beyond Table II's 0.1 m, "
-                          "1 m/s (counted, not enforced); current-limit entries",
-                          f"{sm['max_lact'][sel].max():.3f}, {sm['max_vact'][sel].max():.2f}; "
-                          f"{int(sm['n_lact_over'][sel].sum())}, {int(sm['n_vact_over'][sel].sum())}; "
-                          f"{int(sm['n_current_sat'][sel].sum())}", paper="Table II limits")
+            res.ours_only(
+                f"{name}: max |φ| [deg], mean apex φ [deg] (steady lean), max |τ_hip| stance / flight "
+                "[N m], max friction demand |R_x|/R_y",
+                f"{math.degrees(sm['max_phi'][sel].max()):.1f}, "
+                f"{math.degrees(sm['mean_phi_apex'][sel].mean()):+.1f}, "
+                f"{sm['max_tau_stance'][sel].max():.1f} / {sm['max_tau_flight'][sel].max():.1f}, "
+                f"{sm['max_friction'][sel].max():.2f}",
+                paper="not given",
+                note="the flight maximum is the hip PD swinging the leg to θ_TD (limit 50 N m)",
+            )
+            res.ours_only(
+                f"{name}: actuator max |ℓ_act| [m], max |ℓ̇_act| [m/s]; entries beyond Table II's 0.1 m, "
+                "1 m/s (counted, not enforced); current-limit entries",
+                f"{sm['max_lact'][sel].max():.3f}, {sm['max_vact'][sel].max():.2f}; "
+                f"{int(sm['n_lact_over'][sel].sum())}, {int(sm['n_vact_over'][sel].sum())}; "
+                f"{int(sm['n_current_sat'][sel].sum())}",
+                paper="Table II limits",
+            )
         if name.startswith("reference"):
-            res.ours_only(f"{name}: jumps whose simulator-refined plan beat the approximate plan",
-                          f"{int(sm['n_refined'][sel].sum())}/{done}", paper="—")
+            res.ours_only(
+                f"{name}: jumps whose simulator-refined plan beat the approximate plan",
+                f"{int(sm['n_refined'][sel].sum())}/{done}",
+                paper="—",
+            )
         tp, ts_ = np.median(sm["t_plan_ms"][sel]), np.median(sm["t_sim_ms"][sel])
-        res.ours_only(f"{name}: planning / simulation time per jump [ms] (median; kernels warmed up)",
-                      f"{tp:.2f} / {ts_:.2f}",
-                      "issue 9 target (controller ≤ 2 ms, simulator ≤ 5 ms) "
-                      + ("met" if tp <= 2.0 and ts_ <= 5.0 else "missed")
-                      + (" (the reference plans on the simulator: not a controller target)"
-                         if name.startswith("reference") else ""))
+        res.ours_only(
+            f"{name}: planning / simulation time per jump [ms] (median; kernels warmed up)",
+            f"{tp:.2f} / {ts_:.2f}",
+            "issue 9 target (controller ≤ 2 ms, simulator ≤ 5 ms) "
+            + ("met" if tp <= 2.0 and ts_ <= 5.0 else "missed")
+            + (
+                " (the reference plans on the simulator: not a controller target)"
+                if name.startswith("reference")
+                else ""
+            ),
+        )
     res.decisions += [
         "Targets: start (1.3 m, 1.5 m/s); every 10 jumps the previous target moves by U(±0.1 m), U(±0.3 m/s), "
         f"clipped to y ∈ {Y_BOX} m, ẋ ∈ {DX_BOX} m/s (the paper gives no box); errors against the target in force.",
