@@ -55,6 +55,7 @@ __all__ = [
     "LegParams",
     "SupportsCompiledPlanning",
     "SupportsCompiledApexPlanning",
+    "SupportsCompiledSequencePlanning",
     "ResidualProblem",
     "register_map",
     "registry",
@@ -759,6 +760,45 @@ class SupportsCompiledApexPlanning(Protocol):
     def apex_residuals(
         self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
     ) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@runtime_checkable
+class SupportsCompiledSequencePlanning(Protocol):
+    """The horizon part of :class:`SupportsCompiledPlanning`: eq. (19) over N jumps as a compiled problem.
+
+    What :class:`slipkit.control.FootholdPlanner` needs to plan with no Python per map call:
+    ``sequence_problem`` and ``sequence_residuals`` as described in
+    :class:`SupportsCompiledPlanning`.  Implemented by the active-SLIP approximate maps and by
+    the exact map (:class:`slipkit.aslip.AslipExactMap`, its compiled stride rolled out jump by
+    jump: the numeric planner), which has no compiled one-jump (eq. 16) path.
+    """
+
+    def sequence_problem(
+        self,
+        apex: Any,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+    ) -> ResidualProblem: ...
+
+    def sequence_residuals(
+        self,
+        apex: Any,
+        U: np.ndarray,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
 
 @runtime_checkable

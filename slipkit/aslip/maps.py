@@ -19,11 +19,12 @@ from ..outputs import Step, StepBatch
 from ..params import check_flag, check_int, check_value
 from ..status import StepStatus
 from . import _approx as approx_
+from . import _foothold as foothold_
 from . import _kernels as kernels
 from . import _planning as planning
 from ._outputs import ACT_NONE, ACT_PFL, ACT_PFL_ONLY, OUTPUTS, SAT_LIMITS, SAT_NOISY, SAT_NONE
 from .inputs import EXACT_INPUTS, INPUTS
-from .params import AslipParams, SensorNoise
+from .params import PARAM, AslipParams, SensorNoise
 
 __all__ = ["AslipExactMap", "AslipApproxMap", "YuLiCaiMap", "AslipStep", "AslipStepBatch", "SensorNoise", "ACTUATIONS"]
 
@@ -331,6 +332,77 @@ class AslipExactMap(AslipMapBase):
         fn = kernels.stride_rows if serial else kernels.stride_rows_par
         fn(S, U, seeds, self._P, self._act, self._sat, self.fast, self.track_work, self.rtol, self.atol, self._nz, out)
 
+    def sequence_problem(
+        self,
+        apex: Any,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+        max_rows: int | None = None,
+    ) -> ResidualProblem:
+        """Eq. (19) on this map's compiled stride, as a problem for the box LM (see
+        :class:`~slipkit.maps.SupportsCompiledSequencePlanning`): the numeric planner of Fig. 17.
+
+        ``max_rows``: the largest batch it will be evaluated on (default 3N + 1, a Jacobian).
+        """
+        N = int(horizon)
+        B = 3 * N + 1 if max_rows is None else int(max_rows)
+        jargs = (
+            self._P,
+            self._act,
+            self._sat,
+            self.fast,
+            self.track_work,
+            self.rtol,
+            self.atol,
+            self._nz,
+            int(self._seed),
+            np.zeros((0, 1)),
+            np.zeros((0, 1)),
+            np.zeros(3, dtype=np.int64),
+        )
+        return _sequence_problem(
+            foothold_.exact_rows,
+            jargs,
+            self._P,
+            apex,
+            N,
+            terrain,
+            footholds,
+            j_prev,
+            skip,
+            y_des,
+            w_y,
+            w_xd,
+            OUTPUTS.new(B),
+            B,
+        )
+
+    def sequence_residuals(
+        self,
+        apex: Any,
+        U: np.ndarray,
+        horizon: int,
+        terrain: Any,
+        footholds: np.ndarray,
+        j_prev: int,
+        skip: bool,
+        y_des: float,
+        w_y: float,
+        w_xd: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Eq. (19) residual rows, first failing jumps and last apexes of control sequences U (B, 3N), compiled."""
+        N = int(horizon)
+        U = np.ascontiguousarray(np.asarray(U, dtype=float).reshape(-1, 3 * N))
+        prob = self.sequence_problem(apex, N, terrain, footholds, j_prev, skip, y_des, w_y, w_xd, U.shape[0])
+        R, nfail = prob.residuals(U)
+        return R, nfail, prob.args[-1]
+
     def record(
         self, apex: Any, control: Any, seed: int | None = None, max_steps: int = 20000, max_segments: int = 5000
     ) -> tuple[AslipStep, Any]:
@@ -388,6 +460,47 @@ class AslipExactMap(AslipMapBase):
             max_segments *= 2
         step = OUTPUTS.make_step(AslipStep, out, self._disabled)
         return step, (sampler, rec, segs, cnt)
+
+
+def _sequence_problem(
+    rows: Any,
+    jargs: tuple,
+    P: Any,
+    apex: Any,
+    horizon: int,
+    terrain: Any,
+    footholds: np.ndarray,
+    j_prev: int,
+    skip: bool,
+    y_des: float,
+    w_y: float,
+    w_xd: float,
+    recs: np.ndarray,
+    max_rows: int | None = None,
+) -> ResidualProblem:
+    """Eq. (19) over ``horizon`` jumps as a :class:`ResidualProblem` on the compiled rows of :mod:`._foothold`."""
+    N = int(horizon)
+    B = 3 * N + 1 if max_rows is None else int(max_rows)
+    args = (
+        float(apex[0]),
+        float(apex[1]),
+        float(apex[2]),
+        N,
+        jargs,
+        float(P[PARAM.ell0]),
+        float(P[PARAM.g]),
+        terrain.edges,
+        terrain.heights,
+        np.ascontiguousarray(footholds, dtype=float),
+        int(j_prev),
+        bool(skip),
+        float(y_des),
+        math.sqrt(w_y),
+        math.sqrt(w_xd),
+        recs,
+        np.empty((B, 4)),
+    )
+    return ResidualProblem(rows, args, 2 * N + 1, 3 * N, B)
 
 
 # ------------------------------------------------------------ approximate maps
@@ -465,28 +578,22 @@ class _CompiledPlanning:
 
         See :class:`~slipkit.maps.SupportsCompiledPlanning`.
         """
-        N = int(horizon)
         m, only = self._plan_method()
-        args = (
-            float(apex[0]),
-            float(apex[1]),
-            float(apex[2]),
-            N,
+        return _sequence_problem(
+            foothold_.approx_rows,
+            (self._P, m, only),
             self._P,
-            m,
-            only,
-            terrain.edges,
-            terrain.heights,
+            apex,
+            horizon,
+            terrain,
             footholds,
-            int(j_prev),
-            bool(skip),
-            float(y_des),
-            math.sqrt(w_y),
-            math.sqrt(w_xd),
-            self._recs(3 * N + 1),
-            np.empty((3 * N + 1, 4)),
+            j_prev,
+            skip,
+            y_des,
+            w_y,
+            w_xd,
+            self._recs(3 * int(horizon) + 1),
         )
-        return ResidualProblem(planning.foothold_rows_args, args, 2 * N + 1, 3 * N, 3 * N + 1)
 
     def sequence_residuals(
         self,

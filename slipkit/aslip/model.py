@@ -17,6 +17,7 @@ MODEL = ModelSpec(
         "_kernels.py",
         "_approx.py",
         "_planning.py",
+        "_foothold.py",
         "compiled.py",
     ),
     envs=(

@@ -17,6 +17,9 @@ rollouts (a model package imports these; nothing here imports a model):
   ``rows`` fills the residual rows ``R`` (B, m) and a failure code per row ``ok``
   (B,) for control rows ``U`` (B, n); rows whose code differs from the base row's
   give no slope.  Their settings are one :class:`slipkit.control.options.LMOptions`.
+* :func:`make_sequence_rows` — a factory that compiles eq. (19)'s residual rows over a
+  horizon for a model's one-jump kernel, sharing the rollout of the controls a row has in
+  common with row 0 (the base point of a forward-difference Jacobian).
 * :func:`solve_starts` and :func:`solve_box` — the controllers' entry points: the
   optimiser for a map's :class:`slipkit.maps.ResidualProblem` (its compiled ``rows``
   and their argument record), compiled once per ``rows`` kernel and kept.
@@ -50,6 +53,7 @@ __all__ = [
     "landing",
     "make_box_lm",
     "make_start_solve",
+    "make_sequence_rows",
     "solve_starts",
     "solve_box",
 ]
@@ -146,7 +150,7 @@ def _spd_solve(M, b, out):
     return True
 
 
-def make_box_lm(rows):
+def make_box_lm(rows, active_set=False):
     """Compile the projected Levenberg–Marquardt of ``lm_box`` for the residual kernel ``rows``.
 
     The returned ``lm(u0, LO, W, args, m, c0, opts) -> (u, cost, iterations)`` (``opts`` an
@@ -158,6 +162,14 @@ def make_box_lm(rows):
     stops when the relative decrease falls below ``ftol``, the cost below ``atol`` or after
     ``max_iter`` iterations.  The same algorithm as
     :func:`slipkit.control.footholds.lm_box` (which calls ``rows`` from Python).
+
+    ``active_set`` (a compile-time constant of the closure): a variable on a face of the box
+    whose gradient points out of the box is held there for the iteration (its row and column
+    of the damped normal equations replaced by the identity, its step 0) and the step is solved
+    for the others, instead of solving for all and clipping.  Clipping a coupled step at the
+    box bends it away from the descent direction the damping was tuned for, so with bounds
+    active the clipped iteration crawls (eq. 19's plans hold ℓ_c1 at its limit on most jumps).
+    When every variable is held, the point is stationary on the box and the iteration stops.
     """
 
     @njit(cache=True, error_model="numpy")
@@ -186,6 +198,8 @@ def make_box_lm(rows):
         D = np.empty(n)
         dz = np.empty(n)
         zn = np.empty(n)
+        held = np.zeros(n, dtype=np.bool_)
+        rhs = np.empty(n)
         while it < max_iter and cost >= atol:
             it += 1
             for k in range(n):
@@ -218,6 +232,14 @@ def make_box_lm(rows):
             floor = 1e-3 * max(dmax, 1e-300)
             for a in range(n):
                 D[a] = max(A[a, a], floor)
+            n_free = n
+            if active_set:
+                for a in range(n):
+                    held[a] = (z[a] <= 0.0 and g[a] > 0.0) or (z[a] >= 1.0 and g[a] < 0.0)
+                    if held[a]:
+                        n_free -= 1
+                if n_free == 0:
+                    break
             accepted = False
             rel = 0.0
             while lam < 1e10:
@@ -225,10 +247,16 @@ def make_box_lm(rows):
                     for b in range(n):
                         M[a, b] = A[a, b]
                     M[a, a] += lam * D[a]
-                    g[a] = -g[a]
-                good = _spd_solve(M, g, dz)
-                for a in range(n):
-                    g[a] = -g[a]
+                    rhs[a] = -g[a]
+                if active_set and n_free < n:
+                    for a in range(n):
+                        if held[a]:
+                            for b in range(n):
+                                M[a, b] = 0.0
+                                M[b, a] = 0.0
+                            M[a, a] = 1.0
+                            rhs[a] = 0.0
+                good = _spd_solve(M, rhs, dz)
                 if not good:
                     lam *= 4.0
                     continue
@@ -324,15 +352,110 @@ def make_start_solve(rows, lm):
     return stable_identity(solve)
 
 
-#: the optimisers compiled so far, by residual kernel: rows -> (lm, solve)
+def make_sequence_rows(jump):
+    """Compile eq. (19)'s residual rows over a horizon of jumps for a model's one-jump kernel ``jump``.
+
+    ``jump(x, y, ẋ, θ_TD, ℓ_c1, ℓ_c2, h, jargs, rec) -> (status, x', y', ẋ', x_foot)`` is one
+    jump from the apex (x, y, ẋ) landing on ground h (world coordinates; status 0 = OK),
+    ``jargs`` the model's arguments and ``rec`` its scratch output record.  The returned
+    ``rows(U, args, R, nfail)`` has the ``rows`` form of the optimisers, with
+    ``args`` = (x0, y0, ẋ0, N, jargs, ℓ0, g, edges, heights, F, j_prev, skip, y_des, √w_y,
+    √w_ẋ, recs, XE): for every control sequence U[b] (3N) the residuals of eq. (19) into R[b]
+    (2N + 1: the N foothold distances, the N weighted heights, the weighted speed change), the
+    first failing jump into nfail[b] (N: none) and the last apex reached with the last aimed
+    foothold's index into XE[b] (4).  A failing jump and every later one get :data:`FAIL_RES`.
+
+    Shared prefixes.  Row 0 is rolled out in full and the state before each of its jumps
+    kept; a later row that equals row 0 in its first k controls starts at jump k // 3 from
+    row 0's state there (its earlier residuals are row 0's).  A jump's result depends only on
+    its start state, its control and the terrain, so this is the same arithmetic as a full
+    rollout, bit for bit, and a forward-difference Jacobian (row 0 and its 3N one-column
+    perturbations) costs 3N(N + 1)/2 + N jumps instead of (3N + 1) N.
+    """
+
+    @njit(cache=True, error_model="numpy")
+    def rows(U, args, R, nfail):
+        x0, y0, dx0, N, jargs, ell0, g, edges, heights, F, j_prev, skip, y_des, sw_y, sw_xd, recs, XE = args
+        B = U.shape[0]
+        n = 3 * N
+        # state before jump i of row 0: x, y, ẋ, ẋ of the last jump, ẋ of the one before, last aimed index
+        keep = np.empty((N + 1, 6))
+        for b in range(B):
+            i0 = 0
+            if b > 0:
+                k = 0
+                while k < n and U[b, k] == U[0, k]:
+                    k += 1
+                i0 = k // 3
+                if i0 > nfail[0]:
+                    i0 = N  # differs only after row 0's failing jump: row 0's residuals
+                if i0 == N:
+                    for j in range(2 * N + 1):
+                        R[b, j] = R[0, j]
+                    nfail[b] = nfail[0]
+                    for j in range(4):
+                        XE[b, j] = XE[0, j]
+                    continue
+                for i in range(i0):
+                    R[b, i] = R[0, i]
+                    R[b, N + i] = R[0, N + i]
+                x, y, dx, dx_last, dx_before = keep[i0, 0], keep[i0, 1], keep[i0, 2], keep[i0, 3], keep[i0, 4]
+                jp = int(keep[i0, 5])
+            else:
+                x, y, dx, dx_last, dx_before, jp = x0, y0, dx0, dx0, dx0, j_prev
+            rec = recs[b]
+            first_fail = N
+            for i in range(i0, N):
+                if b == 0:
+                    keep[i, 0] = x
+                    keep[i, 1] = y
+                    keep[i, 2] = dx
+                    keep[i, 3] = dx_last
+                    keep[i, 4] = dx_before
+                    keep[i, 5] = jp
+                if first_fail == N:
+                    th, l1, l2 = U[b, 3 * i], U[b, 3 * i + 1], U[b, 3 * i + 2]
+                    code, h, xfl = landing(x, y, dx, th, ell0, g, edges, heights)
+                    if code == LAND_NOT_CLEAR:
+                        first_fail = i
+                    else:
+                        st, xn, yn, dxn, foot = jump(x, y, dx, th, l1, l2, h, jargs, rec)
+                        if st != 0:
+                            first_fail = i
+                        else:
+                            j = aim(F, jp, foot, skip)
+                            jp = j
+                            R[b, i] = foot - F[j]
+                            R[b, N + i] = sw_y * (yn - h - y_des)
+                            dx_before = dx_last
+                            dx_last = dxn
+                            x, y, dx = xn, yn, dxn
+                if first_fail <= i:
+                    R[b, i] = FAIL_RES
+                    R[b, N + i] = FAIL_RES
+            if first_fail < N:
+                R[b, 2 * N] = FAIL_RES
+            else:
+                R[b, 2 * N] = sw_xd * (dx_last - dx_before)
+            nfail[b] = first_fail
+            XE[b, 0] = x
+            XE[b, 1] = y
+            XE[b, 2] = dx
+            XE[b, 3] = jp
+
+    return stable_identity(rows)
+
+
+#: the optimisers compiled so far, by residual kernel: rows (or (rows, True) with the active set) -> (lm, solve)
 _SOLVERS: dict[Any, tuple[Any, Any]] = {}
 
 
-def _solvers(rows: Any) -> tuple[Any, Any]:
-    s = _SOLVERS.get(rows)
+def _solvers(rows: Any, active_set: bool = False) -> tuple[Any, Any]:
+    key = (rows, True) if active_set else rows
+    s = _SOLVERS.get(key)
     if s is None:
-        lm = make_box_lm(rows)
-        s = _SOLVERS[rows] = (lm, make_start_solve(rows, lm))
+        lm = make_box_lm(rows, bool(active_set))
+        s = _SOLVERS[key] = (lm, make_start_solve(rows, lm))
     return s
 
 
@@ -356,14 +479,15 @@ def solve_starts(problem: Any, starts: np.ndarray, levels: np.ndarray, box: tupl
     return u, float(c), bool(found)
 
 
-def solve_box(problem: Any, u0: np.ndarray, c0: float, box: tuple, opts: Any) -> tuple:
+def solve_box(problem: Any, u0: np.ndarray, c0: float, box: tuple, opts: Any, active_set: bool = False) -> tuple:
     """The compiled projected Levenberg–Marquardt (:func:`make_box_lm`) of a :class:`slipkit.maps.ResidualProblem`.
 
     From ``u0`` of cost ``c0`` in ``box`` = (lower corner, widths), ``opts`` an
-    :class:`~slipkit.control.options.LMOptions`.  Returns ``(u, cost, iterations)``.
+    :class:`~slipkit.control.options.LMOptions`; ``active_set``: hold the variables the
+    gradient pushes out of the box (see :func:`make_box_lm`).  Returns ``(u, cost, iterations)``.
     """
     lo, w = box
-    u, c, it = _solvers(problem.rows)[0](
+    u, c, it = _solvers(problem.rows, active_set)[0](
         np.ascontiguousarray(u0, dtype=float),
         np.ascontiguousarray(lo, dtype=float),
         np.ascontiguousarray(w, dtype=float),

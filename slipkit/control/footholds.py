@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..maps import StepStatus, SupportsCompiledPlanning, TerrainTrackingMap
+from ..maps import StepStatus, SupportsCompiledSequencePlanning, TerrainTrackingMap
 from ..terrain import Piecewise, check_terrain, flat
 from ._common import check_count, check_series, check_vector, control_box, terrain_map
 from ._kernels import FAIL_RES, FD_STEP, aim, solve_box
@@ -126,7 +126,7 @@ class FootholdPlanner:
         self._W = self._HI - self._LO
         p = planning_map.params
         self._ell0, self._g = float(p.ell0), float(p.g)
-        self._compiled = isinstance(planning_map, SupportsCompiledPlanning)
+        self._compiled = isinstance(planning_map, SupportsCompiledSequencePlanning)
         self._warm: np.ndarray | None = None
         self.last_cost: float | None = None
         self.last_iterations = 0
@@ -318,7 +318,7 @@ class FootholdPlanner:
                 st, self.horizon, terrain, F, jp, self.skip, y_des, self.w_y, self.w_xd
             )
             opts = self.lm if max_iter == self.lm.max_iter else self.lm._replace(max_iter=max_iter)
-            u, cost, it = solve_box(prob, u0, c0, (self._LO, self._W), opts)
+            u, cost, it = solve_box(prob, u0, c0, (self._LO, self._W), opts, active_set=True)
             self.last_iterations = it
             return u, cost
         u, cost, it = lm_box(
@@ -330,6 +330,7 @@ class FootholdPlanner:
             max_iter,
             self.ftol,
             self.atol,
+            active_set=True,
         )
         self.last_iterations = it
         return u, cost
@@ -356,14 +357,25 @@ class FootholdPlanner:
 
 
 def lm_box(
-    resid: Any, u0: np.ndarray, LO: np.ndarray, W: np.ndarray, c0: float, max_iter: int, ftol: float, atol: float
+    resid: Any,
+    u0: np.ndarray,
+    LO: np.ndarray,
+    W: np.ndarray,
+    c0: float,
+    max_iter: int,
+    ftol: float,
+    atol: float,
+    active_set: bool = False,
 ) -> tuple[np.ndarray, float, int]:
     """Projected Levenberg–Marquardt on the box [LO, LO + W], scaled to the unit cube.
 
     ``resid(U)`` returns (R, nfail) for rows of controls U (B, n): residual rows and a
     failure pattern per row (rows whose pattern differs from the base row get no slope).
     One call evaluates the point and its n forward-difference perturbations.  Returns
-    (u, cost, iterations); cost = Σ r².
+    (u, cost, iterations); cost = Σ r².  ``active_set``: a variable on a face of the box
+    whose gradient points out of it is held there for the iteration and the step solved
+    for the others (see :func:`slipkit.control._kernels.make_box_lm`); when all are held
+    the point is stationary on the box and the iteration stops.
     """
     n = LO.size
     z = np.clip((np.asarray(u0, dtype=float) - LO) / W, 0.0, 1.0)
@@ -387,11 +399,21 @@ def lm_box(
         # Marquardt scaling with a floor: a nearly flat direction (ℓ_c2 held by the rate limit)
         # must still be damped, or its tiny gradient sends the step to the box edge
         D = np.diag(np.maximum(dA, 1e-3 * max(float(dA.max()), 1e-300)))
+        held = ((z <= 0.0) & (g > 0.0)) | ((z >= 1.0) & (g < 0.0)) if active_set else np.zeros(n, dtype=bool)
+        if held.all():
+            break
         accepted = False
         rel = 0.0
         while lam < 1e10:
+            M = A + lam * D
+            rhs = -g
+            if held.any():
+                M[held, :] = 0.0
+                M[:, held] = 0.0
+                M[held, held] = 1.0
+                rhs = np.where(held, 0.0, rhs)
             try:
-                dz = np.linalg.solve(A + lam * D, -g)
+                dz = np.linalg.solve(M, rhs)
             except np.linalg.LinAlgError:
                 lam *= 4.0
                 continue
