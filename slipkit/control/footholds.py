@@ -79,18 +79,18 @@ class FootholdPlanner:
         Levenberg–Marquardt iterations per plan, >= 1 (default 30; a cold start gets three
         times as many): a shortcut for ``lm.max_iter``.
     ftol : float
-        Relative cost decrease below which the iteration stops, >= 0 (default 1e-6): ``lm.ftol``.
+        Relative cost decrease below which the iteration stops, >= 0 (default 1e-4): ``lm.ftol``.
     atol : float
         Cost J_N^f [m²] below which the iteration stops, >= 0 (default 1e-10: 10 µm): ``lm.atol``.
     theta_bounds : tuple of float, optional
         θ_TD bounds [rad]; default the map's box ([90°, 135°]).
     lm : LMOptions, optional
-        The three as one record (default ``LMOptions(30, 1e-6, 1e-10)``); give it or the
+        The three as one record (default ``LMOptions(30, 1e-4, 1e-10)``); give it or the
         shortcuts, not both.
     """
 
     #: the least squares' settings when neither ``lm`` nor its shortcuts are given
-    DEFAULT_LM = LMOptions(max_iter=30, ftol=1e-6, atol=1e-10)
+    DEFAULT_LM = LMOptions(max_iter=30, ftol=1e-4, atol=1e-10)
 
     def __init__(
         self,
@@ -260,11 +260,22 @@ class FootholdPlanner:
         jp = int(j_prev)
         N = self.horizon
         starts = []
+        repaired = False
         if self._warm is not None:
             starts.append(np.concatenate([self._warm[3:], self._warm[-3:]]))
         if starts:
             cands = np.vstack(starts)
             R, nf = self.residuals(st, cands, F, jp, y_des, terrain)
+            if 0 < nf[0] < N:
+                # the shifted plan fails at a later jump: keep its jumps up to there and re-choose the rest
+                # greedily from the apex it reached; a feasible repair is a warm start like the shifted plan
+                f, end = int(nf[0]), self.last_ends[0].copy()
+                tail = self._greedy(end[:3], F, int(end[3]), y_des, terrain, N - f)
+                rep = np.concatenate([starts[0][: 3 * f], tail])
+                R1, nf1 = self.residuals(st, rep[None], F, jp, y_des, terrain)
+                if nf1[0] == N:
+                    starts, cands, R, nf = [rep], rep[None], R1, nf1
+                    repaired = True
         if not starts or nf[0] < N:
             # no warm start, or the shifted plan fails: add the greedy start and the constant scan
             cands = np.vstack(starts + [self._greedy(st, F, jp, y_des, terrain), np.tile(self._scan, (1, N))])
@@ -274,9 +285,10 @@ class FootholdPlanner:
         order = np.argsort(J, kind="stable")
         u, cost = None, math.inf
         for b in order[:2] if cold else order[:1]:
-            # cold: refine the two best starts with three times the iterations, keep the better plan
+            # cold: refine the two best starts with three times the iterations, keep the better plan; a repaired
+            # shifted plan: the one start, with three times the iterations
             ub, cb = self._lm(
-                st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain, 3 * self.max_iter if cold else self.max_iter
+                st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain, 3 * self.max_iter if cold or repaired else self.max_iter
             )
             if cb < cost:
                 u, cost = ub, cb
@@ -285,17 +297,21 @@ class FootholdPlanner:
         self.last_cost = float(cost)
         return u.reshape(N, 3)
 
-    def _greedy(self, st: np.ndarray, F: np.ndarray, jp: int, y_des: float, terrain: Piecewise) -> np.ndarray:
-        """A start built jump by jump: each jump the scanned control best for that jump alone (eq. 19, N = 1)."""
-        seq = []
+    def _greedy(
+        self, st: np.ndarray, F: np.ndarray, jp: int, y_des: float, terrain: Piecewise, jumps: int | None = None
+    ) -> np.ndarray:
+        """A start built jump by jump (``jumps``, default N): each jump the scanned control best for that jump
+        alone (eq. 19, N = 1)."""
+        seq: list[np.ndarray] = []
+        n = self.horizon if jumps is None else int(jumps)
         s, j = np.array(st, dtype=float), int(jp)
-        for _ in range(self.horizon):
+        for _ in range(n):
             R, nf = self.residuals(s, self._scan, F, j, y_des, terrain, horizon=1)
             J = np.einsum("ij,ij->i", R, R)
             b = int(np.argmin(J))
             seq.append(self._scan[b])
             if nf[b] < 1:
-                seq.extend([self._scan[b]] * (self.horizon - len(seq)))
+                seq.extend([self._scan[b]] * (n - len(seq)))
                 break
             s, j = self.last_ends[b, :3].copy(), int(self.last_ends[b, 3])
         return np.concatenate(seq)
