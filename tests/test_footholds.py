@@ -306,10 +306,136 @@ def test_drop_margin_survives_the_fig19_drop():
         ApexController(pm, solver="lm", drop_margin=-0.1)
 
 
-def test_exact_map_planner_runs_through_the_generic_path():
+def _fd_rows(u0, N, rng, n_random=12):
+    """A base sequence, its 3N one-column perturbations (a Jacobian's rows) and random rows."""
+    U = np.repeat(np.asarray(u0, float)[None], 3 * N + 1, axis=0)
+    U[1 + np.arange(3 * N), np.arange(3 * N)] += 1e-6
+    lo, hi = np.tile([97 * DEG, -0.03, -0.03], N), np.tile([104 * DEG, 0.03, 0.03], N)
+    return np.vstack([U, rng.uniform(lo, hi, (n_random, 3 * N))])
+
+
+@pytest.mark.parametrize("N", [1, 2, 4])
+def test_prefix_sharing_rows_equal_full_rollouts_bit_for_bit(N):
+    """The planner's rows start a row that shares its first jumps with row 0 from row 0's state: the same numbers."""
+    from slipkit.aslip import _planning as planning
+
+    pm = AslipApproxMap(method="improved")
+    terr = rough(12.0, seed=2, heights=(0.0, 0.15))
+    F = 0.55 + np.cumsum(np.full(12, 0.7))
+    rng = np.random.default_rng(N)
+    for base in ([100 * DEG, 0.01, -0.01], [96 * DEG, 0.03, 0.0], [125 * DEG, 0.0, 0.0]):  # feasible ... failing
+        U = _fd_rows(np.tile(base, N), N, rng)
+        # a row that differs from row 0 only after its first jump, and one equal to row 0
+        U = np.vstack([U, U[0], np.concatenate([U[0, :3], U[-1, 3:]])])
+        for skip in (False, True):
+            prob = pm.sequence_problem((0.0, 1.5, 1.4), N, terr, F, -1, skip, 1.4, 0.8, 1.0)
+            prob = prob._replace(args=prob.args[:-2] + (pm._recs(len(U)), np.empty((len(U), 4))), max_rows=len(U))
+            R, nf = prob.residuals(U)
+            R0, nf0, XE0 = pm.sequence_residuals((0.0, 1.5, 1.4), U, N, terr, F, -1, skip, 1.4, 0.8, 1.0)
+            assert np.array_equal(R, R0) and np.array_equal(nf, nf0) and np.array_equal(prob.args[-1], XE0)
+            # and the rows are the shipped kernel's (one full rollout per row)
+            recs = pm._recs(len(U))
+            R1, nf1, XE1 = np.empty_like(R), np.empty_like(nf), np.empty((len(U), 4))
+            m, only = pm._plan_method()
+            planning.foothold_rows(
+                0.0, 1.5, 1.4, U, N, pm._P, m, only, terr.edges, terr.heights, F, -1, skip, 1.4,
+                math.sqrt(0.8), 1.0, recs, R1, nf1, XE1,
+            )  # fmt: skip
+            assert np.array_equal(R, R1) and np.array_equal(nf, nf1)
+    assert nf.min() < N  # the failing base is exercised
+
+
+def test_exact_map_planner_is_compiled_and_equals_the_step_batch_rollout():
+    """The numeric (exact-map) planner rolls out the exact map's compiled stride: step_batch's numbers bit for bit."""
+    plant = AslipExactMap(saturation=True)
+    pe = AslipExactMap(saturation=True, track_work=False)
+    pl = FootholdPlanner(pe, horizon=2)
+    assert pl._compiled and not isinstance(pe, SupportsCompiledPlanning)  # no eq. (16) path: the apex controller's
+    F = 0.55 + np.cumsum(np.full(10, 0.7))
+    terr = rough(10.0, seed=4, heights=(0.0, 0.15))
+    base = FootholdPlanner(AslipApproxMap(method="improved"), horizon=2).plan((0.0, 1.4, 1.2), F).ravel()
+    U = _fd_rows(base, 2, np.random.default_rng(3))
+    U[-12:] = base + np.random.default_rng(4).uniform(-1, 1, (12, 6)) * np.tile([1 * DEG, 0.005, 0.005], 2)
+    U = np.clip(U, np.tile([90 * DEG, -0.05, -0.05], 2), np.tile([135 * DEG, 0.05, 0.05], 2))
+    for ter in (flat(), terr):
+        Rc, nc = pl.residuals((0.0, 1.4, 1.2), U, F, -1, 1.4, ter)
+        XEc = pl.last_ends.copy()
+        R, nf, XE = np.empty_like(Rc), np.empty_like(nc), np.empty((len(U), 4))
+        Rg, ng = pl._residuals_py(0.0, 1.4, 1.2, U, 2, F, -1, 1.4, ter, R, nf, XE, math.sqrt(0.8), 1.0)  # step_batch
+        assert np.array_equal(Rc, Rg) and np.array_equal(nc, ng) and np.array_equal(XEc, XE)
+        assert (nc == 2).sum() >= 5
+    log = run_footholds(plant, pl, (0.0, 1.4, 1.2), F, 1.4, 3)
+    assert len(log.error) == 3 and np.all(log.error[1:] < 0.05)
+
+
+def test_generic_path_still_plans_on_a_map_without_compiled_rollouts():
     plant = AslipExactMap(saturation=True)
     pl = FootholdPlanner(AslipExactMap(saturation=True, track_work=False), horizon=2)
-    assert not pl._compiled and not isinstance(pl.planning_map, SupportsCompiledPlanning)
+    pl._compiled = False  # the step_batch rollout (a map without sequence_problem)
     F = 0.55 + np.cumsum(np.full(10, 0.7))
     log = run_footholds(plant, pl, (0.0, 1.4, 1.2), F, 1.4, 3)
     assert len(log.error) == 3 and np.all(log.error[1:] < 0.05)
+
+
+def _planning_cases(pm, N, n=6):
+    """(state, aimed index, warm start) of n consecutive plans of a foothold run on the exact plant."""
+    plant = AslipExactMap(saturation=True)
+    F = 0.55 + np.cumsum(np.random.default_rng(7).uniform(0.3, 1.0, 30))
+    pl = FootholdPlanner(pm, horizon=N)
+    log = run_footholds(plant, pl, (0.0, 1.4, 1.0), F, 1.4, n + 1)
+    pl.reset()
+    out = []
+    for k in range(1, n + 1):
+        pl.plan(log.apex[k - 1], F, int(log.aimed[k - 2]) if k > 1 else -1, 1.4)
+        w = pl._warm
+        out.append((log.apex[k], int(log.aimed[k - 1]), np.concatenate([w[3:], w[-3:]])))
+    return F, out
+
+
+@pytest.mark.parametrize("N", [2, 6])
+def test_faster_planner_solves_the_same_problem_at_least_as_well(N):
+    """The planner's optimiser against the one it replaced, from the same warm starts on the same eq. (19).
+
+    With the earlier settings (no active set, ftol 1e-6) the prefix-sharing rows give the earlier plan bit for
+    bit (the same residuals).  The active-set LM with ftol 1e-4 is a different path to the same minimum: its
+    cost is never more than 1 % (+ 1 µm²) above the earlier plan's, and over the cases the executed jump's
+    foothold and height are at least as close to a converged plan's as the earlier optimiser's (+ 0.1 mm a
+    case): its 30-iteration cap leaves centimetre differences where it crawls along the box faces.
+    """
+    from slipkit.aslip import _planning as planning
+    from slipkit.control.options import LMOptions
+    from slipkit.maps import ResidualProblem
+
+    pm = AslipApproxMap(method="improved")
+    F, cases = _planning_cases(pm, N)
+    pl = FootholdPlanner(pm, horizon=N)
+    box = (pl._LO, pl._W)
+    old = LMOptions(30, 1e-6, 1e-10)
+    dev_new, dev_old = [], []
+    for st, jp, u0 in cases:
+        prob = pm.sequence_problem(st, N, flat(), F, jp, False, 1.4, 0.8, 1.0)
+        # the earlier problem: the full-rollout rows of the planning kernel, same arguments
+        m, only = pm._plan_method()
+        a = prob.args
+        legacy = ResidualProblem(
+            planning.foothold_rows_args,
+            (a[0], a[1], a[2], N, pm._P, m, only, a[7], a[8], a[9], a[10], a[11], a[12], a[13], a[14], a[15], a[16]),
+            prob.n_res, prob.n_u, prob.max_rows,
+        )  # fmt: skip
+        R, nf = prob.residuals(u0[None])
+        c0 = float(R[0] @ R[0])
+        u_old, c_old, _ = kernels.solve_box(legacy, u0, c0, box, old)
+        u_same, c_same, _ = kernels.solve_box(prob, u0, c0, box, old)
+        assert np.array_equal(u_old, u_same) and c_old == c_same
+        u_new, c_new, _ = kernels.solve_box(prob, u0, c0, box, pl.lm, active_set=True)
+        assert c_new <= 1.01 * c_old + 1e-12
+        # a converged reference (many iterations, tight tolerance) for the executed control
+        u_ref, c_ref, _ = kernels.solve_box(prob, u0, c0, box, LMOptions(2000, 1e-12, 1e-14), active_set=True)
+        assert c_ref <= min(c_new, c_old) + 1e-15
+        # the executed jump's foothold distance and weighted height (ℓ_c2 itself is nearly free: the cost is flat in
+        # it where the rate limit holds the actuator, so its value is not a measure)
+        Rs, _ = prob.residuals(np.vstack([u_new, u_old, u_ref]))
+        dev_new.append(np.abs(Rs[0, [0, N]] - Rs[2, [0, N]]))
+        dev_old.append(np.abs(Rs[1, [0, N]] - Rs[2, [0, N]]))
+    # over the cases (one case alone may go either way by a fraction of a millimetre)
+    assert np.sum(dev_new) <= np.sum(dev_old) + 1e-4 * len(cases), (dev_new, dev_old)
