@@ -397,11 +397,12 @@ def test_faster_planner_solves_the_same_problem_at_least_as_well(N):
     """The planner's optimiser against the one it replaced, from the same warm starts on the same eq. (19).
 
     With the earlier settings (no active set, ftol 1e-6) the prefix-sharing rows give the earlier plan bit for
-    bit (the same residuals).  The active-set LM with ftol 1e-4 is a different path to the same minimum: its
-    cost is never more than 1 % or 1 mm² above the earlier plan's (ftol 1e-4 stops a crawl at small costs a
-    little earlier; 1 mm² is a twentieth of the square of the paper's 0.45 cm error), and over the cases the executed jump's
-    foothold and height are at least as close to a converged plan's as the earlier optimiser's (+ 0.1 mm a
-    case): its 30-iteration cap leaves centimetre differences where it crawls along the box faces.
+    bit (the same residuals).  The active-set LM with ftol 1e-5 is a different path to the same minimum: its
+    cost is never more than 1 % or 1 mm² above the earlier plan's (the looser ftol stops a crawl at small
+    costs a little earlier; 1 mm² is a twentieth of the square of the paper's 0.45 cm error), and over the
+    cases the executed jump's foothold and height are at least as close to a converged plan's as the earlier
+    optimiser's (+ 0.1 mm a case): its 30-iteration cap leaves centimetre differences where it crawls along
+    the box faces.
     """
     from slipkit.aslip import _planning as planning
     from slipkit.control.options import LMOptions

@@ -21,6 +21,8 @@ forward-difference Jacobian of eq. (19) costs about half the jumps of full rollo
 
 from __future__ import annotations
 
+from typing import Any
+
 from numba import njit
 
 from ..control._kernels import make_sequence_rows
@@ -31,17 +33,18 @@ __all__ = ["approx_jump", "exact_jump", "approx_rows", "exact_rows"]
 
 
 @njit(cache=True, error_model="numpy")
-def approx_jump(x, y, dx, th, l1, l2, h, jargs, rec):
+def approx_jump(x: float, y: float, dx: float, th: float, l1: float, l2: float, h: float, jargs: Any, rec: Any) -> Any:
     """(status, x', y', ẋ', foot_x) of one approximate jump on ground h; ``jargs`` = (P, method, only_nl)."""
     P, method, only_nl = jargs
     return _approx_jump(x, y, dx, th, l1, l2, h, P, method, only_nl, rec)
 
 
 @njit(cache=True, error_model="numpy")
-def exact_jump(x, y, dx, th, l1, l2, h, jargs, rec):
+def exact_jump(x: float, y: float, dx: float, th: float, l1: float, l2: float, h: float, jargs: Any, rec: Any) -> Any:
     """(status, x', y', ẋ', foot_x) of one exact jump on ground h (the exact map's stride from y - h)."""
     P, act, sat, fast, work, rtol, atol, nz, seed, run_rec, segs, cnt = jargs
-    st = kernels.stride(x, y - h, dx, th, l1, l2, P, act, sat, fast, work, rtol, atol, nz, seed, rec, run_rec, segs, cnt)
+    yh = y - h
+    st = kernels.stride(x, yh, dx, th, l1, l2, P, act, sat, fast, work, rtol, atol, nz, seed, rec, run_rec, segs, cnt)
     if st != 0:
         return st, 0.0, 0.0, 0.0, rec.foot_x
     return 0, rec.apex[0], rec.apex[1] + h, rec.apex[2], rec.foot_x

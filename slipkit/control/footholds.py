@@ -79,18 +79,18 @@ class FootholdPlanner:
         Levenberg–Marquardt iterations per plan, >= 1 (default 30; a cold start gets three
         times as many): a shortcut for ``lm.max_iter``.
     ftol : float
-        Relative cost decrease below which the iteration stops, >= 0 (default 1e-4): ``lm.ftol``.
+        Relative cost decrease below which the iteration stops, >= 0 (default 1e-5): ``lm.ftol``.
     atol : float
         Cost J_N^f [m²] below which the iteration stops, >= 0 (default 1e-10: 10 µm): ``lm.atol``.
     theta_bounds : tuple of float, optional
         θ_TD bounds [rad]; default the map's box ([90°, 135°]).
     lm : LMOptions, optional
-        The three as one record (default ``LMOptions(30, 1e-4, 1e-10)``); give it or the
+        The three as one record (default ``LMOptions(30, 1e-5, 1e-10)``); give it or the
         shortcuts, not both.
     """
 
     #: the least squares' settings when neither ``lm`` nor its shortcuts are given
-    DEFAULT_LM = LMOptions(max_iter=30, ftol=1e-4, atol=1e-10)
+    DEFAULT_LM = LMOptions(max_iter=30, ftol=1e-5, atol=1e-10)
 
     def __init__(
         self,
@@ -287,9 +287,8 @@ class FootholdPlanner:
         for b in order[:2] if cold else order[:1]:
             # cold: refine the two best starts with three times the iterations, keep the better plan; a repaired
             # shifted plan: the one start, with three times the iterations
-            ub, cb = self._lm(
-                st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain, 3 * self.max_iter if cold or repaired else self.max_iter
-            )
+            n_it = 3 * self.max_iter if cold or repaired else self.max_iter
+            ub, cb = self._lm(st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain, n_it)
             if cb < cost:
                 u, cost = ub, cb
         assert u is not None  # order is never empty and a plan's cost is finite (a failed jump: FAIL_RES)
