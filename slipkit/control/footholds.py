@@ -22,17 +22,22 @@ Optimiser (not given by the paper beyond "a least-square algorithm"): projected
 Levenberg–Marquardt in the control box scaled to the unit cube, forward-difference
 Jacobian (step 1e-6 of the box), Marquardt's diagonal damping floored at 1e-3 of its
 largest entry (a direction the map is flat in must still be damped), the damping multiplied by 4 on a rejected step and
-divided by 3 on an accepted one, stopping when the relative cost decrease falls below
-``ftol``, the cost below ``atol`` or after ``max_iter`` iterations.  Start: the shifted previous plan; for the first
-plan, or when the shifted plan fails, the two cheapest of that, a greedy sequence
-(each jump the scanned control best for that jump alone) and a scan of constant
-sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times the
-iterations, the better plan kept.  On a map with a compiled planning path
-(:class:`~slipkit.maps.SupportsCompiledPlanning`: the approximate maps) the whole least
-squares is one compiled call (the map's ``sequence_problem`` solved by
-:func:`slipkit.control._kernels.solve_box`, the same algorithm as :func:`lm_box`);
-any other map (the exact one) is
-rolled out with ``step_batch(..., ground=)`` per jump for all candidates at once.
+divided by 3 on an accepted one, an active set at the box faces (a variable on a face whose
+gradient points out of the box is held there for the iteration and the step is solved for the
+others: eq. (19)'s plans hold ℓ_c1 at its limit on most jumps, and a clipped step crawls along
+that face), stopping when the relative cost decrease falls below ``ftol`` (1e-5), the cost
+below ``atol`` or after ``max_iter`` iterations.  Start: the shifted previous plan; when it fails at a
+later jump, the same plan up to that jump and a greedy tail from the apex it reached (refined
+with three times the iterations); for the first plan, or when neither is feasible, the two cheapest of the
+shifted plan, a greedy sequence (each jump the scanned control best for that jump alone) and a
+scan of constant sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times
+the iterations, the better plan kept.  On a map with compiled rollouts
+(:class:`~slipkit.maps.SupportsCompiledSequencePlanning`: the approximate maps and the exact map)
+the whole least squares is one compiled call (the map's ``sequence_problem`` solved by
+:func:`slipkit.control._kernels.solve_box`, the same algorithm as :func:`lm_box`), whose rows
+roll out the jumps a Jacobian row shares with its base point once
+(:func:`slipkit.control._kernels.make_sequence_rows`); any other map is rolled out with
+``step_batch(..., ground=)`` per jump for all candidates at once.
 """
 
 from __future__ import annotations
@@ -67,8 +72,8 @@ class FootholdPlanner:
     Parameters
     ----------
     planning_map : ReturnMap
-        An active-SLIP map with ``ground=`` (``AslipApproxMap`` "paper"/"improved" use the
-        compiled path; ``AslipExactMap`` works, slowly).
+        An active-SLIP map with ``ground=`` (``AslipApproxMap`` "paper"/"improved" and
+        ``AslipExactMap`` use compiled rollouts; any other map ``step_batch``).
     horizon : int
         N >= 1 jumps planned.
     w_y, w_xd : float
@@ -91,6 +96,10 @@ class FootholdPlanner:
 
     #: the least squares' settings when neither ``lm`` nor its shortcuts are given
     DEFAULT_LM = LMOptions(max_iter=30, ftol=1e-5, atol=1e-10)
+    #: the active set at the box faces and the repair of a shifted plan that fails at a later jump (both on;
+    #: off, with ``ftol`` 1e-6, is the earlier planner that ``benchmarks/bench_planning.py`` compares with)
+    active_set = True
+    repair = True
 
     def __init__(
         self,
@@ -266,7 +275,7 @@ class FootholdPlanner:
         if starts:
             cands = np.vstack(starts)
             R, nf = self.residuals(st, cands, F, jp, y_des, terrain)
-            if 0 < nf[0] < N:
+            if self.repair and 0 < nf[0] < N:
                 # the shifted plan fails at a later jump: keep its jumps up to there and re-choose the rest
                 # greedily from the apex it reached; a feasible repair is a warm start like the shifted plan
                 f, end = int(nf[0]), self.last_ends[0].copy()
@@ -333,7 +342,7 @@ class FootholdPlanner:
                 st, self.horizon, terrain, F, jp, self.skip, y_des, self.w_y, self.w_xd
             )
             opts = self.lm if max_iter == self.lm.max_iter else self.lm._replace(max_iter=max_iter)
-            u, cost, it = solve_box(prob, u0, c0, (self._LO, self._W), opts, active_set=True)
+            u, cost, it = solve_box(prob, u0, c0, (self._LO, self._W), opts, active_set=self.active_set)
             self.last_iterations = it
             return u, cost
         u, cost, it = lm_box(
@@ -345,7 +354,7 @@ class FootholdPlanner:
             max_iter,
             self.ftol,
             self.atol,
-            active_set=True,
+            active_set=self.active_set,
         )
         self.last_iterations = it
         return u, cost

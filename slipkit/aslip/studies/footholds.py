@@ -77,6 +77,7 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
         ),
     )
     errs: list[np.ndarray] = []
+    y_rels: list[np.ndarray] = []
     times: list[float] = []
     fails: Counter[str] = Counter()
     skipped = 0
@@ -90,6 +91,7 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
         if n < n_steps:
             fails[log.status[-1].name] += 1
         errs.append(log.error)
+        y_rels.append(log.apex[1 : n + 1, 1] - log.ground)
         times += list(log.plan_time)
         skipped += int(np.sum(np.diff(np.concatenate([[-1], log.aimed])) - 1))
         if k == 0:
@@ -112,26 +114,34 @@ def aslip_footholds(quick: bool = False) -> StudyResult:
     e0 = errs[0]
     allerr = np.concatenate(errs)
     res.extras.update(failures=dict(fails), skipped_footholds=skipped, median_plan_time_s=float(np.median(times)))
+    iv_e = mean_interval(100 * np.asarray(allerr, float))
     res.check_interval(
         f"mean foothold error over {n_steps} steps, N = 4, skipping allowed [cm]",
         "2.05",
-        f"{100 * np.mean(e0):.2f} (first terrain, {len(e0)} steps); {100 * np.mean(allerr):.2f} over "
-        f"{len(seeds)} terrain(s), {len(allerr)} steps",
-        interval=mean_interval(100 * np.asarray(allerr, float)),
+        f"{100 * np.mean(e0):.2f} (first terrain, {len(e0)} steps); {iv_e.text('.2f')} over {len(seeds)} terrain(s)",
+        interval=iv_e,
         at_most=2.05 * 1.25,
         criterion="ours (all terrains) <= the paper's + 25 % (steps taken as independent)",
-        why_not="larger foothold errors",
+        why_not=f"larger foothold errors: the whole interval lies above {2.05 * 1.25:.4g} cm",
         note=f"{skipped} desired footholds skipped; failed runs: {dict(fails) or 'none'}; median planning time "
         f"{1e3 * np.median(times):.1f} ms (paper's budget 0.05 s)",
     )
-    y_rel = np.asarray(res.tables["fig21"]["y_rel"])
-    res.check(
-        "apex height above the terrain (first terrain) [m]",
+    y_rel = np.concatenate(y_rels)
+    iv_y = mean_interval(y_rel)
+    lo_y, hi_y = 0.95 * Y_DES, 1.05 * Y_DES
+    side = "below" if iv_y.estimate < Y_DES else "above"
+    res.check_interval(
+        "mean apex height above the terrain [m]",
         f"≈ y_des = {Y_DES}",
-        f"mean {np.mean(y_rel):.3f}, range [{np.min(y_rel):.3f}, {np.max(y_rel):.3f}]" if len(y_rel) else "-",
-        holds=bool(len(y_rel) and abs(np.mean(y_rel) - Y_DES) <= 0.05 * Y_DES),
-        criterion="mean within 5 % of y_des",
-        why_not="the height is traded against the foothold error",
+        f"{iv_y.text('.3f')}, range [{np.min(y_rel):.3f}, {np.max(y_rel):.3f}] over {len(seeds)} terrain(s)"
+        if len(y_rel)
+        else "-",
+        interval=iv_y,
+        at_least=lo_y,
+        at_most=hi_y,
+        criterion="mean within 5 % of y_des (apexes taken as independent)",
+        why_not=f"the whole interval lies {side} [{lo_y:.3f}, {hi_y:.3f}] m: the height is traded against "
+        "the foothold error",
         note="w_y = 0.8 trades height against foothold error",
     )
     res.decisions += [
