@@ -31,3 +31,20 @@ def test_recovery_study_counts_every_cell():
             # every cell is blank, recovered, not recovered after 15 jumps, or a failed run (which may recover first)
             assert ex["recovered"] + ex["blank"] + ex["not_recovered"] + n_fail >= ny * nx
             assert ex["blank"] == (0 if dh < 0 else 3)
+
+
+def test_foothold_horizon_quick_run_leaves_the_error_verdicts_open():
+    """20 jumps per (map, N) cannot decide the paper's error claims: the quick run says so instead of flipping."""
+    from slipkit.aslip.studies import aslip_foothold_horizon
+    from slipkit.studies import Verdict
+
+    r = aslip_foothold_horizon(quick=True)
+    rows = {c.quantity: c for c in r.comparisons}
+    for q in (
+        "mean foothold error, numeric (exact-map) planner, N = 2 [cm]",
+        "mean foothold error, approximate planner, N = 6 [cm]",
+    ):
+        assert rows[q].verdict is Verdict.UNDECIDED and "quick run" in rows[q].note
+    t = r.tables["fig17"]
+    assert set(np.asarray(t["map"])) == {"exact", "paper", "improved"} and r.config["processes"] == 1
+    assert np.all(np.asarray(t["mean_error_low_cm"]) <= np.asarray(t["mean_error_cm"]))

@@ -10,7 +10,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from slipkit.aslip.studies.foothold_horizon import check_exact_n2, check_horizons
+from slipkit.aslip.studies.foothold_horizon import check_exact_n2, check_horizons, diff_interval
 from slipkit.aslip.studies.noise import NOISE_BAND_PP, check_noise
 from slipkit.aslip.studies.rough_terrain import check_update_gain, gain_interval
 from slipkit.aslip.studies.terrain_recovery import fig19_reason
@@ -134,6 +134,34 @@ def test_n6_reason_and_horizon_rows_say_what_the_run_did():
     res = _res()
     check_horizons(res, {2: _errors(0.5, 50, 0.1), 3: _errors(0.6, 50, 0.1), 6: _errors(0.3, 50, 0.1)}, np.zeros(0))
     assert res.comparisons[1].verdict is D and "only beyond" not in res.comparisons[1].note
+
+
+def test_diff_interval_is_welch():
+    rng = np.random.default_rng(2)
+    a, b = rng.normal(1.0, 0.5, 40), rng.normal(1.3, 1.0, 70)
+    from scipy import stats
+
+    r = stats.ttest_ind(b, a, equal_var=False)
+    ci = r.confidence_interval(0.95)
+    iv = diff_interval(a, b)
+    assert iv.estimate == pytest.approx(b.mean() - a.mean(), abs=1e-12) and iv.n == 40
+    assert iv.low == pytest.approx(ci.low, abs=1e-10) and iv.high == pytest.approx(ci.high, abs=1e-10)
+    assert diff_interval(a[:1], b).low == -math.inf and math.isnan(diff_interval([], b).estimate)
+
+
+@pytest.mark.parametrize("step_cm, n, want", [(-0.05, 5000, R), (0.05, 5000, D), (-0.05, 20, U), (0.0, 5000, U)])
+def test_horizon_trend_is_decided_on_the_intervals_of_the_change(step_cm, n, want):
+    """Errors that fall (rise) with N by a step far beyond the noise decide the row; a small sample or no change
+    leaves it open (and says which horizons)."""
+    res = _res()
+    improved = {N: _errors(1.0 + step_cm * N, n, 0.3, seed=N) for N in (2, 3, 4, 5, 6)}
+    check_horizons(res, improved, np.zeros(0))
+    hz = res.comparisons[1]
+    assert hz.verdict is want
+    if want is U:
+        assert hz.note.startswith("not decided at this size") and "straddles" in hz.note
+    if want is D:
+        assert "it grows at N = 2 → 3" in hz.note
 
 
 @pytest.mark.parametrize("mean_cm, n, want", [(2.0, 500, R), (6.0, 500, D), (4.4, 4, U)])
