@@ -135,7 +135,7 @@ def test_records_and_shortcuts_are_the_same_settings(aslip_approx, scm_approx):
     d2 = DeadbeatController(scm_approx, scan=ScanOptions(31, 1e-13))
     assert d1.control_for(0.6, 0.62) == d2.control_for(0.6, 0.62)
     f1 = FootholdPlanner(aslip_approx, max_iter=10)
-    f2 = FootholdPlanner(aslip_approx, lm=LMOptions(10, 1e-6, 1e-10))
+    f2 = FootholdPlanner(aslip_approx, lm=LMOptions(10, 1e-5, 1e-10))
     F = np.array([0.9, 1.6, 2.3])
     assert np.array_equal(f1.plan((0.0, 1.5, 1.4), F), f2.plan((0.0, 1.5, 1.4), F))
 

@@ -378,12 +378,7 @@ def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> Stu
     check_exact_n2(
         res,
         ex2[0] if ex2 is not None else np.zeros(0),
-        f"{n_ex2:,} jumps"
-        + (
-            " (the paper's 10,000 would take ten times as long for a row the interval already decides); "
-            if not quick
-            else " (quick run); "
-        ),
+        f"{n_ex2:,} jumps (the paper ran 10,000{'; a quick run' if quick else ''}); ",
     )
     size_note = f"{n_jumps['improved']:,} / {n_jumps['paper']:,} jumps per N on the improved / paper map" + (
         " (the paper's size); " if at_paper else " (a quick run; the full run has the paper's 10,000); "
