@@ -51,7 +51,7 @@ class EarlierPlanner(FootholdPlanner):
     active_set = False
     repair = False
 
-    def _lm(self, st, u0, r0, c0, nf0, F, jp, y_des, terrain, max_iter):
+    def _lm(self, st, u0, r0, c0, nf0, F, jp, y_des, terrain, max_iter, active_set=False):
         pm = self.planning_map
         m, only = pm._plan_method()
         N = self.horizon

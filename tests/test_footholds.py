@@ -396,13 +396,11 @@ def _planning_cases(pm, N, n=6):
 def test_faster_planner_solves_the_same_problem_at_least_as_well(N):
     """The planner's optimiser against the one it replaced, from the same warm starts on the same eq. (19).
 
-    With the earlier settings (no active set, ftol 1e-6) the prefix-sharing rows give the earlier plan bit for
-    bit (the same residuals).  The active-set LM with ftol 1e-5 is a different path to the same minimum: its
-    cost is never more than 1 % or 1 mm² above the earlier plan's (the looser ftol stops a crawl at small
-    costs a little earlier; 1 mm² is a twentieth of the square of the paper's 0.45 cm error), and over the
-    cases the executed jump's foothold and height are at least as close to a converged plan's as the earlier
-    optimiser's (+ 0.1 mm a case): its 30-iteration cap leaves centimetre differences where it crawls along
-    the box faces.
+    With the earlier settings (ftol 1e-6) the prefix-sharing rows give the earlier plan bit for bit (the same
+    residuals).  With the planner's ftol 1e-5 the cost is never more than 1 % or 1 mm² above the earlier
+    plan's (the looser ftol stops a crawl at small costs a little earlier; 1 mm² is a twentieth of the square
+    of the paper's 0.45 cm error), and over the cases the executed jump's foothold and height are at least as
+    close to a converged plan's as the earlier optimiser's (+ 0.1 mm a case).
     """
     from slipkit.aslip import _planning as planning
     from slipkit.control.options import LMOptions
@@ -429,10 +427,10 @@ def test_faster_planner_solves_the_same_problem_at_least_as_well(N):
         u_old, c_old, _ = kernels.solve_box(legacy, u0, c0, box, old)
         u_same, c_same, _ = kernels.solve_box(prob, u0, c0, box, old)
         assert np.array_equal(u_old, u_same) and c_old == c_same
-        u_new, c_new, _ = kernels.solve_box(prob, u0, c0, box, pl.lm, active_set=True)
+        u_new, c_new, _ = kernels.solve_box(prob, u0, c0, box, pl.lm)
         assert c_new <= c_old + max(0.01 * c_old, 1e-6)
         # a converged reference (many iterations, tight tolerance) for the executed control
-        u_ref, c_ref, _ = kernels.solve_box(prob, u0, c0, box, LMOptions(2000, 1e-12, 1e-14), active_set=True)
+        u_ref, c_ref, _ = kernels.solve_box(prob, u0, c0, box, LMOptions(2000, 1e-12, 1e-14))
         assert c_ref <= min(c_new, c_old) + 1e-15
         # the executed jump's foothold distance and weighted height (ℓ_c2 itself is nearly free: the cost is flat in
         # it where the rate limit holds the actuator, so its value is not a measure)

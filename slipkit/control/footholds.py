@@ -22,14 +22,14 @@ Optimiser (not given by the paper beyond "a least-square algorithm"): projected
 Levenberg–Marquardt in the control box scaled to the unit cube, forward-difference
 Jacobian (step 1e-6 of the box), Marquardt's diagonal damping floored at 1e-3 of its
 largest entry (a direction the map is flat in must still be damped), the damping multiplied by 4 on a rejected step and
-divided by 3 on an accepted one, an active set at the box faces (a variable on a face whose
-gradient points out of the box is held there for the iteration and the step is solved for the
-others: eq. (19)'s plans hold ℓ_c1 at its limit on most jumps, and a clipped step crawls along
-that face), stopping when the relative cost decrease falls below ``ftol`` (1e-5), the cost
-below ``atol`` or after ``max_iter`` iterations.  Start: the shifted previous plan; when it fails at a
-later jump, the same plan up to that jump and a greedy tail from the apex it reached (refined
-with three times the iterations); for the first plan, or when neither is feasible, the two cheapest of the
-shifted plan, a greedy sequence (each jump the scanned control best for that jump alone) and a
+divided by 3 on an accepted one, stopping when the relative cost decrease falls below ``ftol``
+(1e-5), the cost below ``atol`` or after ``max_iter`` iterations.  (An active set at the box
+faces, ``active_set``, is available but off: it cut the iterations by a third but from some starts
+converged to a worse local minimum than the clipped steps, and from cold starts it settled in a
+far basin in about one 100-jump run in ten at N = 6, missing footholds by metres.)  Start: the
+shifted previous plan; when it fails at a later jump, the same plan up to that jump and a
+greedy tail from the apex it reached (refined with three times the iterations); for the first
+plan, or when neither is feasible, the two cheapest of the shifted plan, a greedy sequence (each jump the scanned control best for that jump alone) and a
 scan of constant sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times
 the iterations, the better plan kept.  On a map with compiled rollouts
 (:class:`~slipkit.maps.SupportsCompiledSequencePlanning`: the approximate maps and the exact map)
@@ -96,9 +96,10 @@ class FootholdPlanner:
 
     #: the least squares' settings when neither ``lm`` nor its shortcuts are given
     DEFAULT_LM = LMOptions(max_iter=30, ftol=1e-5, atol=1e-10)
-    #: the active set at the box faces and the repair of a shifted plan that fails at a later jump (both on;
-    #: off, with ``ftol`` 1e-6, is the earlier planner that ``benchmarks/bench_planning.py`` compares with)
-    active_set = True
+    #: the active set at the box faces in the refinements from the shifted plan (off: see the module) and the
+    #: repair of a shifted plan that fails at a later jump (on; off, with ``ftol`` 1e-6, is the earlier planner
+    #: that ``benchmarks/bench_planning.py`` compares with)
+    active_set = False
     repair = True
 
     def __init__(
@@ -296,8 +297,10 @@ class FootholdPlanner:
         for b in order[:2] if cold else order[:1]:
             # cold: refine the two best starts with three times the iterations, keep the better plan; a repaired
             # shifted plan: the one start, with three times the iterations
-            n_it = 3 * self.max_iter if cold or repaired else self.max_iter
-            ub, cb = self._lm(st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain, n_it)
+            far = cold or repaired
+            n_it = 3 * self.max_iter if far else self.max_iter
+            # the active set (if on) only from the shifted plan: from a far start it settled in a far basin
+            ub, cb = self._lm(st, cands[b], R[b], J[b], nf[b], F, jp, y_des, terrain, n_it, self.active_set and not far)
             if cb < cost:
                 u, cost = ub, cb
         assert u is not None  # order is never empty and a plan's cost is finite (a failed jump: FAIL_RES)
@@ -336,13 +339,14 @@ class FootholdPlanner:
         y_des: float,
         terrain: Piecewise,
         max_iter: int,
+        active_set: bool = False,
     ) -> tuple[np.ndarray, float]:
         if self._compiled:
             prob = self.planning_map.sequence_problem(
                 st, self.horizon, terrain, F, jp, self.skip, y_des, self.w_y, self.w_xd
             )
             opts = self.lm if max_iter == self.lm.max_iter else self.lm._replace(max_iter=max_iter)
-            u, cost, it = solve_box(prob, u0, c0, (self._LO, self._W), opts, active_set=self.active_set)
+            u, cost, it = solve_box(prob, u0, c0, (self._LO, self._W), opts, active_set=active_set)
             self.last_iterations = it
             return u, cost
         u, cost, it = lm_box(
@@ -354,7 +358,7 @@ class FootholdPlanner:
             max_iter,
             self.ftol,
             self.atol,
-            active_set=self.active_set,
+            active_set=active_set,
         )
         self.last_iterations = it
         return u, cost
