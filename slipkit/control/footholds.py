@@ -29,7 +29,8 @@ converged to a worse local minimum than the clipped steps, and from cold starts 
 far basin in about one 100-jump run in ten at N = 6, missing footholds by metres.)  Start: the
 shifted previous plan; when it fails at a later jump, the same plan up to that jump and a
 greedy tail from the apex it reached (refined with three times the iterations); for the first
-plan, or when neither is feasible, the two cheapest of the shifted plan, a greedy sequence (each jump the scanned control best for that jump alone) and a
+plan, or when neither is feasible, the two cheapest of the shifted plan,
+a greedy sequence (each jump the scanned control best for that jump alone) and a
 scan of constant sequences (7 θ_TD x 3 x 3 interior ℓ_c values), each refined with three times
 the iterations, the better plan kept.  On a map with compiled rollouts
 (:class:`~slipkit.maps.SupportsCompiledSequencePlanning`: the approximate maps and the exact map)
