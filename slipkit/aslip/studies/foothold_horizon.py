@@ -427,7 +427,8 @@ def aslip_foothold_horizon(quick: bool = False, paper_size: bool = False) -> Stu
         + ", ".join(f"{n:,} for the exact-map planner at N = {N}" for N, n in exact_cfg.items())
         + (" (the paper's 10,000 per approximate map and N; --paper-size is the same run)." if at_paper else "."),
         "Optimiser: projected Levenberg–Marquardt on eq. (19) with a forward-difference Jacobian, receding "
-        "horizon, shifted warm start (a shifted plan failing at a later jump is repaired greedily from there); cold starts from a greedy sequence and a constant-control scan.",
+        "horizon, shifted warm start (a shifted plan failing at a later jump is repaired greedily from there); "
+        "cold starts from a greedy sequence and a constant-control scan.",
         "Every verdict is decided on a 95 % confidence interval of a mean (the jumps taken as independent); the "
         "trend in N on the intervals of the change of the mean from each N to the next (Welch).",
     ]
