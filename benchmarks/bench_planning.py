@@ -155,7 +155,14 @@ def main() -> None:
     for N in (int(v) for v in a.horizons.split(",")):
         start = (0.0, 1.4, 1.0)
         stats = {}
-        for name, pl in (("now", FootholdPlanner(pm, horizon=N)), ("earlier", EarlierPlanner(pm, horizon=N))):
+        fast = FootholdPlanner(pm, horizon=N)
+        fast.active_set = True  # the option: the active set in the refinements from the shifted plan
+        planners = (
+            ("now", FootholdPlanner(pm, horizon=N)),
+            ("earlier", EarlierPlanner(pm, horizon=N)),
+            ("active", fast),
+        )
+        for name, pl in planners:
             errs, tms = [], []
             for seg in range(a.segments):
                 F = footholds(start, a.jumps + N + 3, np.random.default_rng(1000 * N + seg))
@@ -163,7 +170,7 @@ def main() -> None:
                 errs += list(lg.error)
                 tms += list(lg.plan_time)
             stats[name] = (np.array(errs), np.array(tms))
-        (e1, t1), (e0, t0_) = stats["now"], stats["earlier"]
+        (e1, t1), (e0, t0_), (e2, t2) = stats["now"], stats["earlier"], stats["active"]
         # a full residual + Jacobian evaluation (1 + 3N candidates) in one call
         pl = FootholdPlanner(pm, horizon=N)
         U = np.tile([100 * DEG, 0.0, 0.0], (1 + 3 * N, N))
@@ -185,6 +192,16 @@ def main() -> None:
                 f"{100 * np.mean(e0):.3f}) over {len(e1)} / {len(e0)} jumps; "
                 f"cost+Jacobian call {1e6 * np.median(tc):.0f} µs",
                 "<= 5 ms at N = 6" if N == 6 else "",
+            ]
+        )
+        rows.append(
+            [
+                f"  with active_set = True, N = {N}",
+                f"{1e3 * np.median(t2):.2f} ms",
+                f"mean {1e3 * np.mean(t2):.2f} ms: {np.mean(t0_) / np.mean(t2):.1f}x the earlier planner (mean); "
+                f"mean error {100 * np.mean(e2):.3f} cm over {len(e2)} jumps (off by default: not validated at "
+                "10,000 jumps)",
+                "",
             ]
         )
     # 4. the numeric (exact-map) planner at N = 2: compiled rollouts vs step_batch per jump, same footholds
