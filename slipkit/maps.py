@@ -808,8 +808,8 @@ class SupportsCompiledPlanning(SupportsCompiledApexPlanning, Protocol):
     A capability, not a requirement: the controllers of :mod:`slipkit.control` use it
     when the planning map has it (``isinstance(m, SupportsCompiledPlanning)``) and
     otherwise fall back to ``step_batch``.  Implemented by the active-SLIP approximate
-    maps (:mod:`slipkit.aslip.maps`); the exact map does not (its cost is the
-    integration, which the generic path already batches).  The map states residuals
+    maps (:mod:`slipkit.aslip.maps`); the exact map has only the horizon part
+    (:class:`SupportsCompiledSequencePlanning`, for the foothold planner).  The map states residuals
     and rollouts; the optimisers live in :mod:`slipkit.control` (compiled on the map's
     residual kernel, :func:`slipkit.control._kernels.solve_starts` and
     :func:`~slipkit.control._kernels.solve_box`).  Conventions: apex states
