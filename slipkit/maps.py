@@ -747,17 +747,33 @@ class SupportsCompiledApexPlanning(Protocol):
     """The one-jump part of :class:`SupportsCompiledPlanning`: eq. (16) residuals as a compiled problem.
 
     What :class:`slipkit.control.ApexController` (``solver="lm"``) needs to plan with no Python per
-    map call, on flat ground (``ground`` 0 and ``margin`` 0 are all a map without terrain has to
+    map call, on flat ground (``ground`` 0 and no ``band`` are all a map without terrain has to
     take; it raises :class:`~slipkit.errors.ParameterError` on others).  Implemented by the
     active-SLIP approximate maps (inside :class:`SupportsCompiledPlanning`) and by the hopper's
     approximate map (:class:`slipkit.hopper.HopperApproxMap`, whose apex is its 9-number record or
     the COM's (x, y, ẋ)).  The methods are those of :class:`SupportsCompiledPlanning`.
     """
 
-    def apex_problem(self, apex: Any, target: Any, ground: float = 0.0, margin: float = 0.0) -> ResidualProblem: ...
+    def apex_problem(
+        self,
+        apex: Any,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        max_rows: int = 32,
+        safe: bool = False,
+    ) -> ResidualProblem: ...
 
     def apex_residuals(
-        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+        self,
+        apex: Any,
+        U: np.ndarray,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        safe: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]: ...
 
 
@@ -778,10 +794,16 @@ class SupportsCompiledPlanning(SupportsCompiledApexPlanning, Protocol):
     (divided by ``tracked_scales``; eq. 16 is J = 100 ``|r|``), a failed jump's are
     :data:`slipkit.control._kernels.FAIL_RES`.
 
-    * ``apex_problem(apex, target, ground=0.0, margin=0.0) -> ResidualProblem``: eq. (16)
-      residual rows (B, 2) and ok (B,) int for control rows U (B, 3); with ``margin`` a row
-      also fails unless it succeeds landing ``margin`` lower.  ``apex_residuals(apex, U,
-      target, ground, margin) -> (R, ok)`` evaluates it once.
+    * ``apex_problem(apex, target, ground=0.0, band=None, recourse=None) -> ResidualProblem``:
+      eq. (16) residual rows (B, 2) and ok (B,) int for control rows U (B, 3); with a ``band``
+      (height offsets [m]) a row also fails unless its jump survives a landing on every
+      ``ground + band[k]``, re-choosing the controls of a ``recourse`` row (Q, 3; NaN: keep
+      the planned value) at touchdown if needed; with a band or ``safe``, with the map's
+      robust-planning margins.  ``apex_residuals(apex, U, target, ground, band, recourse,
+      safe) -> (R, ok)`` evaluates it once.
+    * ``touchdown_problem(apex, theta_td, ground, target, max_rows, safe=True) -> ResidualProblem``:
+      eq. (16) residual rows (B, 2) of the stance controls (B, 2) with θ_TD fixed, landing on
+      ``ground`` (the touchdown re-plan); ``safe``: with the map's robust-planning margins.
     * ``sequence_problem(apex, horizon, terrain, footholds, j_prev, skip, y_des, w_y, w_xd)
       -> ResidualProblem``: eq. (19) residual rows (B, 2N + 1) of control sequences (B, 3N)
       on a :class:`~slipkit.terrain.Piecewise` terrain, the failure code of a row its first
@@ -792,10 +814,26 @@ class SupportsCompiledPlanning(SupportsCompiledApexPlanning, Protocol):
       the in-stance ℓ_c2 update of Sec. VI-A (J in %, never worse than the planned ℓ_c2).
     """
 
-    def apex_problem(self, apex: Any, target: Any, ground: float = 0.0, margin: float = 0.0) -> ResidualProblem: ...
+    def apex_problem(
+        self,
+        apex: Any,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        max_rows: int = 32,
+        safe: bool = False,
+    ) -> ResidualProblem: ...
 
     def apex_residuals(
-        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+        self,
+        apex: Any,
+        U: np.ndarray,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        safe: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]: ...
 
     def sequence_problem(
@@ -828,6 +866,10 @@ class SupportsCompiledPlanning(SupportsCompiledApexPlanning, Protocol):
     def stance_lc2(
         self, apex: Any, control: Any, ground: float, target: Any, n_scan: int, iters: int
     ) -> tuple[float, float, float]: ...
+
+    def touchdown_problem(
+        self, apex: Any, theta_td: float, ground: float, target: Any, max_rows: int = 64, safe: bool = True
+    ) -> ResidualProblem: ...
 
 
 _REGISTRY: dict[str, type[ReturnMap]] = {}

@@ -20,9 +20,16 @@ the jump's ground.  That is a modelling choice (the paper does not say).
 
 Estimates.  A controller plans on an estimate of the terrain, the plant lands on the
 true one.  :meth:`Piecewise.perturbed` returns a seeded faulty estimate (each
-segment's height off by U(-e, e)); ``None`` as an estimate means "no terrain
-knowledge": the ground stays at the last touchdown height (see
-:func:`slipkit.control.run_jumps`).
+segment's height off by U(-e, e)) that knows its error ``e`` (``Piecewise.error``);
+``None`` as an estimate means "no terrain knowledge": the ground stays at the last
+touchdown height (see :func:`slipkit.control.run_jumps`).
+
+Error bands.  A :class:`Band` is the set of landing heights around the expected ground a
+plan must survive (planning against the estimate's error, :func:`band_for`): ±e for an
+estimate with error e, and ±``UNKNOWN_BAND`` ℓ0 (half a leg length) with no estimate —
+the size of the largest unexpected steps the active-SLIP paper recovers from
+(Piovan & Byl 2016, Fig. 18: ±0.5 m with ℓ0 = 1 m).  Heights the apex is less than ℓ0
+above are not landings (the leg has no room to swing over them) and are not checked.
 """
 
 from __future__ import annotations
@@ -35,7 +42,23 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["Piecewise", "Landing", "flat", "step", "rough", "GroundedMap", "check_terrain"]
+__all__ = [
+    "Piecewise",
+    "Landing",
+    "Band",
+    "band_for",
+    "UNKNOWN_BAND",
+    "flat",
+    "step",
+    "rough",
+    "GroundedMap",
+    "check_terrain",
+]
+
+#: half-width of the error band [in leg lengths ℓ0] assumed on terrain with no estimate (see the module)
+UNKNOWN_BAND = 0.5
+#: landing heights a band is sampled at (both ends included)
+BAND_POINTS = 5
 
 
 #: most blocks :func:`rough` draws (its loop is per block; 10^6 take about a second)
@@ -97,6 +120,9 @@ class Piecewise:
         Strictly increasing step positions [m] (may be empty: flat ground).
     heights : array_like
         ``len(edges) + 1`` heights [m].
+    error : float, optional
+        The largest error [m] of these heights, when the profile is an estimate (default 0:
+        exact); :func:`band_for` plans against it.
 
     Examples
     --------
@@ -105,7 +131,10 @@ class Piecewise:
     (0.0, 0.2, -0.1)
     """
 
-    def __init__(self, edges: Any, heights: Any) -> None:
+    def __init__(self, edges: Any, heights: Any, error: float = 0.0) -> None:
+        err = float(error) if isinstance(error, (int, float, np.floating)) else math.nan
+        if not (math.isfinite(err) and err >= 0.0):
+            raise ParameterError(f"error = {error!r} must be a finite height error >= 0 (m)")
         e = _floats("edges", edges)
         h = _floats("heights", heights)
         if h.size != e.size + 1:
@@ -117,11 +146,13 @@ class Piecewise:
             )
         self.edges = e
         self.heights = h
+        self.error = err
         self.edges.flags.writeable = False
         self.heights.flags.writeable = False
 
     def __repr__(self) -> str:
-        return f"Piecewise(edges={self.edges.tolist()!r}, heights={self.heights.tolist()!r})"
+        tail = f", error={self.error!r}" if self.error else ""
+        return f"Piecewise(edges={self.edges.tolist()!r}, heights={self.heights.tolist()!r}{tail})"
 
     def height(self, x: Any) -> Any:
         """h(x) [m]; a float for a scalar x, an array otherwise (a step's height holds from its edge on)."""
@@ -130,15 +161,20 @@ class Piecewise:
         return float(out) if np.ndim(out) == 0 else out
 
     def shifted(self, dh: float) -> "Piecewise":
-        """The same profile raised by ``dh`` [m]."""
-        return Piecewise(self.edges, self.heights + float(dh))
+        """The same profile raised by ``dh`` [m] (with the same error)."""
+        return Piecewise(self.edges, self.heights + float(dh), self.error)
 
     def perturbed(self, error: float, seed: int = 0) -> "Piecewise":
-        """A faulty estimate: every segment's height off by U(-error, error) [m] (seeded)."""
+        """A faulty estimate: every segment's height off by U(-error, error) [m] (seeded).
+
+        The estimate knows its error: its ``error`` is this profile's plus ``error``.
+        """
         if not (isinstance(error, (int, float)) and math.isfinite(error) and error >= 0.0):
             raise ParameterError(f"error = {error!r} must be a finite height error >= 0 (m)")
         rng = np.random.default_rng(_seed("seed", seed))
-        return Piecewise(self.edges, self.heights + rng.uniform(-error, error, self.heights.size))
+        return Piecewise(
+            self.edges, self.heights + rng.uniform(-error, error, self.heights.size), self.error + float(error)
+        )
 
     def landing(self, x_a: float, y_a: float, dx_a: float, theta_td: float, ell0: float, g: float) -> Landing:
         """The first touchdown of a fall from the apex (x_a, y_a, ẋ_a) with the leg at θ_TD (see the module).
@@ -181,6 +217,65 @@ class Piecewise:
     def ground_for(self, x_a: float, y_a: float, dx_a: float, theta_td: float, ell0: float, g: float) -> float:
         """Height [m] of the ground the fall lands on (:meth:`landing`'s ``h``)."""
         return self.landing(x_a, y_a, dx_a, theta_td, ell0, g).h
+
+
+@dataclass(frozen=True)
+class Band:
+    """Landing heights around the expected ground that a plan must survive [m]: from ``-below`` to ``+above``.
+
+    Parameters
+    ----------
+    below, above : float
+        How much lower / higher than expected the landing may be [m], >= 0.
+    n : int, optional
+        Heights sampled across the band, both ends included (default 5).
+
+    Examples
+    --------
+    >>> Band(0.5, 0.5).offsets().tolist()
+    [-0.5, -0.25, 0.25, 0.5]
+    """
+
+    below: float
+    above: float
+    n: int = BAND_POINTS
+
+    def __post_init__(self) -> None:
+        for name in ("below", "above"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v >= 0.0):
+                raise ParameterError(f"{name} = {v!r} must be a finite height >= 0 (m)")
+        if not (isinstance(self.n, (int, np.integer)) and not isinstance(self.n, bool) and 2 <= self.n <= 101):
+            raise ParameterError(f"n = {self.n!r} must be an integer in [2, 101] (band sample heights)")
+
+    @property
+    def empty(self) -> bool:
+        """True for the zero band (nothing to check beyond the expected ground)."""
+        return self.below == 0.0 and self.above == 0.0
+
+    def offsets(self) -> np.ndarray:
+        """The sampled height offsets [m], the expected ground (0) left out."""
+        if self.empty:
+            return np.zeros(0)
+        o = np.linspace(-float(self.below), float(self.above), int(self.n))
+        return o[np.abs(o) > 1e-12 * (self.below + self.above)]
+
+
+def band_for(estimate: Piecewise | None, ell0: float) -> Band:
+    """The error band to plan against: ±``estimate.error``, or ±``UNKNOWN_BAND`` ℓ0 with no estimate.
+
+    Parameters
+    ----------
+    estimate : Piecewise or None
+        The terrain estimate the controller plans on (None: no terrain knowledge).
+    ell0 : float
+        Leg rest length [m].
+    """
+    if estimate is None:
+        e = UNKNOWN_BAND * _finite("ell0", ell0, positive=True)
+    else:
+        e = float(check_terrain("estimate", estimate, False).error)
+    return Band(e, e)
 
 
 @overload

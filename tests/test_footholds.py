@@ -3,6 +3,7 @@
 Piovan & Byl 2016, Sec. V-C and VI-A to VI-C.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,9 +13,9 @@ from slipkit import ParameterError, StepStatus
 from slipkit.aslip import AslipApproxMap, AslipExactMap
 from slipkit.control import AdaptiveApexController, ApexController, FootholdPlanner, run_footholds, run_jumps
 from slipkit.control import _kernels as kernels
-from slipkit.control.apex import stance_lc2
+from slipkit.control.apex import recourse_rows, stance_lc2, touchdown_replan
 from slipkit.maps import SupportsCompiledPlanning
-from slipkit.terrain import flat, rough, step
+from slipkit.terrain import Band, band_for, flat, rough, step
 
 DEG = math.pi / 180
 
@@ -176,11 +177,12 @@ def test_flat_terrain_run_equals_the_flat_run():
     plant = AslipExactMap()
     pm = AslipApproxMap(method="improved")
     a = run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.6), (1.5, 1.6), 3)
-    b = run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.6), (1.5, 1.6), 3, terrain=flat(0.0))
+    # the paper's planner (no error band: by default an unknown terrain is planned against ±ℓ0/2)
+    b = run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.6), (1.5, 1.6), 3, terrain=flat(0.0), band=None)
     np.testing.assert_array_equal(a.apex, b.apex)
     np.testing.assert_array_equal(a.cost, b.cost)
     # the same run on ground 0.4 is the flat run shifted
-    c = run_jumps(plant, ApexController(pm), (0.0, 1.9, 1.6), (1.5, 1.6), 3, terrain=flat(0.4))
+    c = run_jumps(plant, ApexController(pm), (0.0, 1.9, 1.6), (1.5, 1.6), 3, terrain=flat(0.4), band=None)
     np.testing.assert_allclose(c.apex[:, 1] - 0.4, a.apex[:, 1], atol=1e-8)
     np.testing.assert_allclose(c.cost, a.cost, atol=1e-6)
     assert np.all(c.ground == 0.4) and len(c.foot_x) == 3
@@ -282,28 +284,130 @@ def test_compiled_apex_solve_is_the_generic_lm_algorithm():
     assert not comp.last_reachable  # the last target is out of reach of one jump
 
 
-def test_drop_margin_survives_the_fig19_drop():
+def test_touchdown_replan_survives_the_fig19_drop_without_a_band():
     plant = AslipExactMap(saturation=True)
     pm = AslipApproxMap(method="improved")
     runs = {}
-    for dm in (0.0, 0.6):
-        runs[dm] = run_jumps(
+    for upd in (True, "touchdown"):
+        runs[upd] = run_jumps(
             plant,
-            ApexController(pm, solver="lm", drop_margin=dm),
+            ApexController(pm),
             (0.0, 2.0, 1.3),
             (2.0, 1.3),
-            4,
+            5,
             terrain=step(1e-6, -0.6),
-            stance_update=True,
+            stance_update=upd,
+            band=None,
         )
-    assert runs[0.0].status[0] == StepStatus.SPRING_BOTTOM_OUT  # docs/paper-notes.md's prediction
-    assert all(s == StepStatus.OK for s in runs[0.6].status) and runs[0.6].cost[-1] < 1.0
-    with pytest.raises(ParameterError, match="drop_margin"):
-        ApexController(pm, solver="nelder-mead", drop_margin=0.5)  # needs solver="lm"
-    with pytest.raises(ParameterError, match="drop_margin"):
-        ApexController(AslipExactMap(), solver="lm", drop_margin=0.5)  # and the compiled path
-    with pytest.raises(ParameterError, match="drop_margin"):
-        ApexController(pm, solver="lm", drop_margin=-0.1)
+    assert runs[True].status[0] == StepStatus.SPRING_BOTTOM_OUT  # docs/paper-notes.md's prediction
+    td = runs["touchdown"]
+    assert all(s == StepStatus.OK for s in td.status) and td.cost[-1] < 1.0
+    # θ_TD is the flight plan's; the stance controls were re-chosen at the first touchdown
+    assert td.touchdown_cost[0] == math.inf and math.isfinite(td.updated_cost[0])
+    assert td.lc1_update[0] == td.controls[0, 1] and td.lc2_update[0] == td.controls[0, 2]
+    assert np.all(td.update_time < 0.05)
+
+
+def test_touchdown_replan_never_makes_the_planned_cost_worse_and_matches_the_generic_path():
+    pm = AslipApproxMap(method="improved")
+
+    class Proxy:  # no compiled planning path: the generic path (a scan)
+        def __init__(self, m):
+            self._m = m
+
+        def __getattr__(self, k):
+            if k in ("apex_problem", "apex_residuals", "sequence_problem", "touchdown_problem", "stance_lc2"):
+                raise AttributeError(k)
+            return getattr(self._m, k)
+
+    rng = np.random.default_rng(11)
+    improved = 0
+    for _ in range(30):
+        a = (0.0, rng.uniform(1.2, 2.3), rng.uniform(0.8, 2.5))
+        u = (rng.uniform(95, 115) * DEG, rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05))
+        h = rng.uniform(-0.6, 0.3)
+        tgt = (a[1], a[2])
+        ue, j0, j1 = touchdown_replan(pm, a, u, h, tgt)
+        ug, g0, g1 = touchdown_replan(Proxy(pm), a, u, h, tgt)
+        assert j1 <= j0 and g1 <= g0 and ue[0] == u[0] and ug[0] == u[0]
+        assert j0 == pytest.approx(g0, abs=1e-9) or (math.isinf(j0) and math.isinf(g0))
+        # the LM refines the scan: never worse than the generic path's scan of the same grid
+        assert j1 <= g1 + 1e-9
+        if math.isfinite(j1):
+            s = pm.step(a, ue, ground=h)
+            assert 100 * math.hypot(s.apex[1] - h - tgt[0], s.apex[2] - tgt[1]) == pytest.approx(j1, abs=1e-6)
+        improved += j1 < j0 - 1e-6
+    assert improved >= 10
+
+
+def test_band_plans_survive_every_band_height():
+    pm = AslipApproxMap(method="improved")
+    ctl = ApexController(pm)
+    band = Band(0.4, 0.2)
+    for a in ((0.0, 1.6, 1.5), (0.0, 1.3, 2.2), (0.0, 2.0, 1.0)):
+        for rec in ((), (2,), (1, 2)):
+            u = ctl.control_for(a, (a[1], a[2]), band=band, recourse=rec)
+            if not ctl.last_band_ok:
+                continue
+            rows = recourse_rows(ctl._lo, ctl._hi, rec)
+            for off in band.offsets():
+                if a[1] - off < pm.params.ell0:
+                    continue  # no landing: the leg has no room to swing over it
+                tries = [u] + [np.where(np.isnan(r), u, r) for r in rows]
+                # survives with the planner's bottom-out margin, on the planning map
+                safe = AslipApproxMap(
+                    dataclasses.replace(pm.params, ellk_min=pm.params.ellk_min + pm.bottom_out_margin),
+                    method="improved",
+                )
+                assert any(safe.step(a, t, ground=off).ok for t in tries), (a, rec, off)
+    # an unknown terrain's band is half a leg length; an estimate's is its error
+    assert band_for(None, 1.0) == Band(0.5, 0.5)
+    assert band_for(step(1.0, 0.2).perturbed(0.05, seed=3), 1.0) == Band(0.05, 0.05)
+    assert Band(0.0, 0.0).offsets().size == 0
+
+
+def test_adaptive_control_learns_against_the_executed_control():
+    # after an unexpected 0.5 m drop the paper's literal update winds the commanded height down by
+    # ~0.3 m and a later jump fails; learning the planning map's error on the executed jump converges
+    plant = AslipExactMap(saturation=True)
+    pm = AslipApproxMap(method="improved")
+    for upd in (True, "touchdown"):
+        kw = dict(terrain=step(1e-6, -0.5), stance_update=upd, band=None)
+        ex = run_jumps(plant, AdaptiveApexController(pm), (0.0, 1.0, 1.75), (1.0, 1.75), 12, **kw)
+        lit = run_jumps(plant, AdaptiveApexController(pm, learn="target"), (0.0, 1.0, 1.75), (1.0, 1.75), 12, **kw)
+        plain = run_jumps(plant, ApexController(pm), (0.0, 1.0, 1.75), (1.0, 1.75), 12, **kw)
+        assert len(ex.cost) == 12 and ex.cost[-1] < 0.05 and ex.cost[-1] < plain.cost[-1]
+        assert len(lit.cost) < 12  # the literal eqs. 17-18 fail here (a documented finding)
+
+
+def test_robust_planning_arguments_raise_naming_them():
+    pm = AslipApproxMap(method="improved")
+    plant = AslipExactMap()
+    ctl = ApexController(pm)
+    for kw, name in (
+        (dict(band=0.5), "band"),
+        (dict(band=Band(0.2, 0.2), recourse=(3,)), "recourse"),
+        (dict(band=Band(0.2, 0.2), recourse="lc2"), "recourse"),
+    ):
+        with pytest.raises(ParameterError, match=name):
+            ctl.control_for((0.0, 1.5, 1.5), (1.5, 1.5), **kw)
+    with pytest.raises(ParameterError, match="band"):
+        ApexController(pm, solver="nelder-mead").control_for((0.0, 1.5, 1.5), (1.5, 1.5), band=Band(0.2, 0.2))
+    with pytest.raises(ParameterError, match="band"):
+        ApexController(AslipExactMap(), solver="lm").control_for((0.0, 1.5, 1.5), (1.5, 1.5), band=Band(0.2, 0.2))
+    for kw, name in ((dict(stance_update="both"), "stance_update"), (dict(band="none"), "band")):
+        with pytest.raises(ParameterError, match=name):
+            run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.5), (1.5, 1.5), 1, terrain=flat(), **kw)
+    for kw, name in ((dict(band_slack=-1.0), "band_slack"), (dict(band_slack=math.nan), "band_slack")):
+        with pytest.raises(ParameterError, match=name):
+            ApexController(pm, **kw)
+    with pytest.raises(ParameterError, match="learn"):
+        AdaptiveApexController(pm, learn="bias")
+    for kw, name in ((dict(below=-0.1, above=0.0), "below"), (dict(below=0.1, above=math.inf), "above")):
+        with pytest.raises(ParameterError, match=name):
+            Band(**kw)
+    with pytest.raises(ParameterError, match="error"):
+        flat().__class__([], [0.0], error=-1.0)
 
 
 def test_exact_map_planner_runs_through_the_generic_path():

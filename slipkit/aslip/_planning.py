@@ -13,6 +13,10 @@ rollouts that planners need run here, on the approximate maps' kernel
   Jacobian in one call.
 * :func:`lc2_update` — the in-stance update of VI-A: ℓ_c2 minimising eq. (16) from
   the actual touchdown (scan plus golden section), never worse than the given ℓ_c2.
+* :func:`survives` — whether a planned jump can be saved on another landing height
+  (planning against the terrain estimate's error band).
+* :func:`touchdown_rows_args` — the touchdown re-plan: eq. (16) over (ℓ_c1, ℓ_c2) with θ_TD
+  fixed, from the actual touchdown.
 * :func:`apex_rows_args` and :func:`foothold_rows_args` — the eq. (16) and eq. (19)
   residual rows in the ``rows(U, args, R, ok)`` form the shared optimisers are compiled
   on (the maps hand them out as :class:`slipkit.maps.ResidualProblem` s).
@@ -314,26 +318,74 @@ def _apex_rows_shared(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, re
 
 
 @njit(cache=True, error_model="numpy")
+def survives(x, y, dx, th, l1, l2, hk, recourse, P, method, only_nl, rec):
+    """Whether the jump (θ_TD, ℓ_c1, ℓ_c2) from (x, y, ẋ) landing on ``hk`` succeeds, or can be saved there.
+
+    ``recourse`` (Q, 3): the controls that may be re-chosen at touchdown (NaN: keep the planned
+    value).  The planned control is tried first, then each recourse row in turn; True at the
+    first success.  A height the apex is less than ℓ0 above is no landing (the leg has no room
+    to swing over it) and counts as survived.
+    """
+    if y - hk < P[PARAM.ell0]:
+        return True
+    if jump(x, y, dx, th, l1, l2, hk, P, method, only_nl, rec)[0] == 0:
+        return True
+    for q in range(recourse.shape[0]):
+        a0 = th if math.isnan(recourse[q, 0]) else recourse[q, 0]
+        a1 = l1 if math.isnan(recourse[q, 1]) else recourse[q, 1]
+        a2 = l2 if math.isnan(recourse[q, 2]) else recourse[q, 2]
+        if jump(x, y, dx, a0, a1, a2, hk, P, method, only_nl, rec)[0] == 0:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
 def apex_rows_args(U, args, R, ok):
     """:func:`apex_rows` in the ``rows(U, args, R, ok)`` form of the shared optimiser (serial).
 
-    ``args`` = (x, y, ẋ, h, margin, P, method, only_nl, y_t, ẋ_t, sy, sẋ, recs): with
-    ``margin`` > 0 a row also fails unless its jump succeeds on the ground ``h - margin``
-    (a bottom-out margin against unexpected drops).  Without a margin, on the PFL methods,
-    consecutive rows of one (θ_TD, ℓ_c1) share their stance before the bottom (:func:`_apex_rows_shared`).
+    ``args`` = (x, y, ẋ, h, band, recourse, P, method, only_nl, y_t, ẋ_t, sy, sẋ, recs): with a
+    non-empty ``band`` (K,) of height offsets [m] a row also fails unless its jump survives a
+    landing on every ``h + band[k]`` (:func:`survives`, with the touchdown ``recourse``
+    (Q, 3)) — planning against the terrain estimate's error.  Without a band, on the PFL
+    methods, consecutive rows of one (θ_TD, ℓ_c1) share their stance before the bottom
+    (:func:`_apex_rows_shared`).
     """
-    x, y, dx, h, margin, P, method, only_nl, y_t, dx_t, sy, sdx, recs = args
-    if not margin > 0.0 and method != METHOD_YLC:
+    x, y, dx, h, band, recourse, P, method, only_nl, y_t, dx_t, sy, sdx, recs = args
+    if band.shape[0] == 0 and method != METHOD_YLC:
         _apex_rows_shared(x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
         return
     for b in range(U.shape[0]):
         _apex_row(b, x, y, dx, h, U, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
-        if margin > 0.0 and ok[b] == 1:
-            st, _, _, _, _ = jump(x, y, dx, U[b, 0], U[b, 1], U[b, 2], h - margin, P, method, only_nl, recs[b])
-            if st != 0:
-                R[b, 0] = FAIL_RES
-                R[b, 1] = FAIL_RES
-                ok[b] = 0
+        if ok[b] == 1:
+            for k in range(band.shape[0]):
+                if not survives(
+                    x, y, dx, U[b, 0], U[b, 1], U[b, 2], h + band[k], recourse, P, method, only_nl, recs[b]
+                ):
+                    R[b, 0] = FAIL_RES
+                    R[b, 1] = FAIL_RES
+                    ok[b] = 0
+                    break
+
+
+@njit(cache=True, error_model="numpy")
+def touchdown_rows_args(U, args, R, ok):
+    """Eq. (16) residuals of the stance controls (ℓ_c1, ℓ_c2) rows U (B, 2) with θ_TD fixed, on ground h.
+
+    The touchdown re-plan: ``args`` = (x, y, ẋ, h, θ_TD, P, method, only_nl, y_t, ẋ_t, sy, sẋ,
+    recs, U3) with ``U3`` (≥ B, 3) scratch; the rows are those of :func:`apex_rows` for
+    (θ_TD, ℓ_c1, ℓ_c2) (rows of one ℓ_c1 share their stance before the bottom on the PFL methods).
+    """
+    x, y, dx, h, th, P, method, only_nl, y_t, dx_t, sy, sdx, recs, U3 = args
+    B = U.shape[0]
+    for b in range(B):
+        U3[b, 0] = th
+        U3[b, 1] = U[b, 0]
+        U3[b, 2] = U[b, 1]
+    if method != METHOD_YLC:
+        _apex_rows_shared(x, y, dx, h, U3[:B], P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
+    else:
+        for b in range(B):
+            _apex_row(b, x, y, dx, h, U3, P, method, only_nl, y_t, dx_t, sy, sdx, recs, R, ok)
 
 
 @njit(cache=True, error_model="numpy")

@@ -23,7 +23,7 @@ from . import _kernels as kernels
 from . import _planning as planning
 from ._outputs import ACT_NONE, ACT_PFL, ACT_PFL_ONLY, OUTPUTS, SAT_LIMITS, SAT_NOISY, SAT_NONE
 from .inputs import EXACT_INPUTS, INPUTS
-from .params import AslipParams, SensorNoise
+from .params import PARAM, AslipParams, SensorNoise
 
 __all__ = ["AslipExactMap", "AslipApproxMap", "YuLiCaiMap", "AslipStep", "AslipStepBatch", "SensorNoise", "ACTUATIONS"]
 
@@ -394,6 +394,27 @@ class AslipExactMap(AslipMapBase):
 _METHODS = {"paper": approx_.METHOD_PAPER, "improved": approx_.METHOD_IMPROVED}
 
 
+#: the robust plans' margin to the spring's bottom-out [m]: 0.005 m removed every jump the improved map called OK
+#: and the exact saturated map a bottom-out in 15,731 drops of 0.2-0.7 m from 1.8-2.6 m (12 at 0), doubled
+BOTTOM_OUT_MARGIN = 0.01
+_NO_BAND = np.zeros(0)
+_NO_RECOURSE = np.zeros((0, 3))
+
+
+def _offsets(band: Any) -> np.ndarray:
+    """The band's height offsets [m] as a contiguous float array (empty: no band)."""
+    if band is None:
+        return _NO_BAND
+    return np.ascontiguousarray(np.asarray(band, dtype=float).reshape(-1))
+
+
+def _recourse(recourse: Any) -> np.ndarray:
+    """The touchdown recourse rows (Q, 3) as a contiguous float array (empty: none)."""
+    if recourse is None:
+        return _NO_RECOURSE
+    return np.ascontiguousarray(np.asarray(recourse, dtype=float).reshape(-1, 3))
+
+
 class _CompiledPlanning:
     """:class:`slipkit.maps.SupportsCompiledPlanning` on the approximate kernel (:mod:`slipkit.aslip._planning`).
 
@@ -403,6 +424,8 @@ class _CompiledPlanning:
 
     _P: tuple
     _recs_buf: Any = None
+    #: the robust plans' margin to the spring's bottom-out [m] (see :meth:`_p_safe`)
+    bottom_out_margin: float = BOTTOM_OUT_MARGIN
 
     def _plan_method(self) -> tuple[int, bool]:
         raise NotImplementedError
@@ -412,26 +435,52 @@ class _CompiledPlanning:
             self._recs_buf = OUTPUTS.new(max(B, 32))
         return self._recs_buf
 
+    def _p_safe(self) -> tuple:
+        """The parameters a robust plan (a band, the touchdown re-plan) checks its jumps with.
+
+        The spring's bottom-out length ``ellk_min`` raised by ``bottom_out_margin`` (at most
+        halfway to ``ellk0``): a re-plan that minimises the cost runs to the edge of the
+        bottom-out region, and the approximate map places that edge a little off the
+        exact map's (docs/decisions.md, "Robust terrain planning").
+        """
+        P = list(self._P)
+        lo, k0 = P[PARAM.ellk_min], P[PARAM.ellk0]
+        P[PARAM.ellk_min] = min(lo + float(self.bottom_out_margin), 0.5 * (lo + k0))
+        return tuple(P)
+
     def _scales(self) -> tuple[float, float]:
         sc = self.tracked_scales  # type: ignore[attr-defined]
         return float(sc[0]), float(sc[1])
 
     def apex_problem(
-        self, apex: Any, target: Any, ground: float = 0.0, margin: float = 0.0, max_rows: int = 32
+        self,
+        apex: Any,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        max_rows: int = 32,
+        safe: bool = False,
     ) -> ResidualProblem:
         """Eq. (16) residuals of one jump as a compiled problem (:class:`~slipkit.maps.SupportsCompiledPlanning`).
 
-        ``max_rows``: the largest batch of control rows it will be evaluated on (its scratch records).
+        ``band``: height offsets [m] from ``ground`` a row must also survive a landing on
+        (None: none); ``recourse`` (Q, 3): the controls that may be re-chosen at touchdown there
+        (NaN: keep the planned value; None: none).  With a band, or ``safe``, every jump is
+        checked with the bottom-out margin (:meth:`_p_safe`).  ``max_rows``: the largest batch of control
+        rows it will be evaluated on (its scratch records).
         """
         m, only = self._plan_method()
         sy, sdx = self._scales()
+        off = _offsets(band)
         args = (
             float(apex[0]),
             float(apex[1]),
             float(apex[2]),
             float(ground),
-            float(margin),
-            self._P,
+            off,
+            _recourse(recourse),
+            self._p_safe() if (off.size or safe) else self._P,
             m,
             only,
             float(target[0]),
@@ -443,11 +492,49 @@ class _CompiledPlanning:
         return ResidualProblem(planning.apex_rows_args, args, 2, 3, int(max_rows))
 
     def apex_residuals(
-        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+        self,
+        apex: Any,
+        U: np.ndarray,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        safe: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (16) residual rows and ok of control rows U (see :class:`~slipkit.maps.SupportsCompiledPlanning`)."""
         U = np.ascontiguousarray(U, dtype=float).reshape(-1, 3)
-        return self.apex_problem(apex, target, ground, margin, U.shape[0]).residuals(U)
+        return self.apex_problem(apex, target, ground, band, recourse, U.shape[0], safe).residuals(U)
+
+    def touchdown_problem(
+        self, apex: Any, theta_td: float, ground: float, target: Any, max_rows: int = 64, safe: bool = True
+    ) -> ResidualProblem:
+        """Eq. (16) residuals of the stance controls (ℓ_c1, ℓ_c2) with θ_TD fixed, landing on ``ground``.
+
+        The touchdown re-plan (:class:`~slipkit.maps.SupportsCompiledPlanning`): control rows (B, 2),
+        B <= ``max_rows``; the touchdown state is a function of (apex, θ_TD, ground), so this is
+        planning from the actual touchdown state.  Its jumps are checked with the bottom-out
+        margin (:meth:`_p_safe`) unless ``safe`` is False.
+        """
+        m, only = self._plan_method()
+        sy, sdx = self._scales()
+        B = int(max_rows)
+        args = (
+            float(apex[0]),
+            float(apex[1]),
+            float(apex[2]),
+            float(ground),
+            float(theta_td),
+            self._p_safe() if safe else self._P,
+            m,
+            only,
+            float(target[0]),
+            float(target[1]),
+            sy,
+            sdx,
+            self._recs(B),
+            np.empty((B, 3)),
+        )
+        return ResidualProblem(planning.touchdown_rows_args, args, 2, 2, B)
 
     def sequence_problem(
         self,

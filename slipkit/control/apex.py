@@ -65,7 +65,17 @@ from ._common import check_count, check_vector, control_box, tracking_map
 from ._kernels import FAIL_RES, solve_starts
 from .options import LMOptions, ScanOptions, options_from
 
-__all__ = ["ApexController", "AdaptiveApexController", "JumpLog", "run_jumps", "apex_cost", "stance_lc2", "FAIL_COST"]
+__all__ = [
+    "ApexController",
+    "AdaptiveApexController",
+    "JumpLog",
+    "run_jumps",
+    "apex_cost",
+    "stance_lc2",
+    "touchdown_replan",
+    "recourse_rows",
+    "FAIL_COST",
+]
 
 #: cost [%, eq. 16 units] of a planned failure (plus its distance to the box centre), raised above the best feasible
 #: cost when needed; also the environments' default charge per failed stride (:mod:`slipkit.envs`)
@@ -87,6 +97,23 @@ def apex_cost(next_apex: Any, target: tuple[float, float], ell0: float = 1.0, ta
         Length and time scales.
     """
     return 100.0 * math.hypot((next_apex[1] - target[0]) / ell0, tau * (next_apex[2] - target[1]) / ell0)
+
+
+def recourse_rows(lo: np.ndarray, hi: np.ndarray, free: Any) -> np.ndarray:
+    """The controls tried at touchdown to save a jump: each free control at its bounds and centre.
+
+    Rows (3^k, n) over the ``free`` control indices (k of them), NaN elsewhere (keep the
+    planned value); an empty ``free`` gives no rows.
+    """
+    n = len(lo)
+    free = list(free)
+    if not free:
+        return np.zeros((0, n))
+    axes = [np.array([lo[i], 0.5 * (lo[i] + hi[i]), hi[i]]) for i in free]
+    G = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(free))
+    R = np.full((G.shape[0], n), np.nan)
+    R[:, free] = G
+    return np.ascontiguousarray(R)
 
 
 class ApexController:
@@ -149,11 +176,6 @@ class ApexController:
         0.59 % scan); the adaptive update (eqs. 17-18) learns the map's bias *at the
         operating point*, which is worth most when the point does not move (0.12 % warm vs
         0.22 % scan).
-    drop_margin : float, optional
-        Height uncertainty [m] (``solver="lm"`` on a map with the compiled path only; default 0): a
-        control counts as failing unless its jump also succeeds when it lands
-        ``drop_margin`` lower than planned (a bottom-out margin against unexpected drops,
-        beyond the paper); when no scanned control survives the margin, the plan ignores it.
     scan : ScanOptions, optional
         The start scan and the Nelder–Mead tolerance as one record (default ``ScanOptions(9,
         1e-6)``); give it or the ``n_scan`` / ``xatol`` shortcuts, not both.
@@ -163,6 +185,11 @@ class ApexController:
         every ℓ_c1 level of either scan (``n_starts`` = 2 n_scan) until a plan's cost reaches
         ``reach`` = (reach_tol/100)² (eq. 16's J = 100 ``|r|``).  ``last_reachable`` still compares
         the planned cost with ``reach_tol``.
+    band_slack : float, optional
+        With an error band (:meth:`control_for`'s ``band``): when no plan that survives the
+        band reaches the target, the best plan on the expected ground alone is taken instead
+        if it is more than ``band_slack`` [%, eq. 16] cheaper (default 0: the band gives way
+        to any better tracking; ``inf``: the band is a hard constraint).
     """
 
     #: ``warm_start=None`` means this (see ``warm_start``)
@@ -178,11 +205,11 @@ class ApexController:
         xatol: float | None = None,
         reach_tol: float = REACH_TOL,
         solver: str | None = None,
-        drop_margin: float = 0.0,
         warm_start: bool | None = None,
         *,
         scan: ScanOptions | None = None,
         lm: LMOptions | None = None,
+        band_slack: float = 0.0,
     ) -> None:
         self.planning_map = tracking_map(planning_map, "planning_map", type(self).__name__)
         self.scan = options_from(
@@ -204,16 +231,13 @@ class ApexController:
         if not isinstance(solver, str) or solver not in ("nelder-mead", "lm"):
             raise ParameterError(f"solver = {solver!r}; allowed 'nelder-mead', 'lm' (or None: the default)")
         self.solver = solver
-        dm = check_vector("drop_margin", drop_margin, 1, "height uncertainty below the planned ground, m")[0]
-        if dm < 0.0:
-            raise ParameterError(f"drop_margin = {dm:g} m must be >= 0")
-        if dm > 0.0 and (solver != "lm" or not self._compiled):
-            raise ParameterError(
-                "drop_margin needs solver='lm' and a planning map with a compiled planning path "
-                "(slipkit.maps.SupportsCompiledPlanning, e.g. AslipApproxMap)"
-            )
-        self.drop_margin = float(dm)
-        self._robust = False
+        self.band_slack = check_value(
+            "band_slack", band_slack, 0.0, math.inf, "[]", "%", "ApexController, eq. (16) cost given for the error band"
+        )
+        # the band of the current plan (control_for's band / recourse / safe; empty: none)
+        self._safe = False
+        self._band = np.zeros(0)
+        self._recourse = np.zeros((0, 3))
         lo, hi = control_box(planning_map, theta_bounds)
         if lo.shape != hi.shape or not np.all(lo < hi):
             raise ParameterError(f"{type(planning_map).__name__}.control_bounds() = ({lo}, {hi}) is not a box lo < hi")
@@ -238,6 +262,8 @@ class ApexController:
         self._last: np.ndarray | None = None
         self.last_cost: float | None = None
         self.last_reachable: bool | None = None
+        self.last_target: np.ndarray | None = None
+        self.last_band_ok: bool | None = None
 
     def reset(self) -> None:
         """Forget the warm start."""
@@ -249,20 +275,44 @@ class ApexController:
         E = np.abs((self.planning_map.tracked(b) - tgt) / self.scales)
         return b.ok, 100.0 * np.hypot.reduce(E, axis=1)
 
-    def control_for(self, state: Any, target: Any) -> np.ndarray:
+    def control_for(
+        self, state: Any, target: Any, *, band: Any = None, recourse: Any = (), safe: bool = False
+    ) -> np.ndarray:
         """The control (θ_TD, ℓ_c1, ℓ_c2) taking ``state`` to ``target`` = (y_des, ẋ_des) per the plan.
 
-        Sets ``last_cost`` and ``last_reachable`` (see the class docstring).
+        Sets ``last_cost``, ``last_reachable`` and ``last_target`` (the target planned toward;
+        see the class docstring) and ``last_band_ok``.
+
+        Planning against the terrain estimate's error (beyond the paper): with a ``band``
+        (:class:`slipkit.terrain.Band`, landing heights relative to the expected ground) a
+        control counts as feasible only if its jump also survives a landing on each of the
+        band's heights — as planned, or re-choosing the controls listed in ``recourse`` at
+        touchdown (e.g. ``(2,)`` for the in-stance ℓ_c2 update, ``(1, 2)`` for the touchdown
+        re-plan; each is tried at its box's bounds and centre) — evaluated as one batch on the
+        planning map; the cost is still taken on the expected ground.  When no scanned control
+        survives the band, the plan ignores it (``last_band_ok`` False).  With a band, or
+        ``safe``, the planned jumps keep the planning map's robust-planning margins (the
+        active SLIP's: a margin to the spring's bottom-out), the same the touchdown re-plan
+        (:func:`touchdown_replan`) keeps, so the flight plan and the re-plan agree.  Needs
+        ``solver="lm"`` on a map with terrain planning (:class:`~slipkit.maps.SupportsCompiledPlanning`).
 
         Parameters
         ----------
         state : tuple of float
-            Current apex (x, y, ẋ).
+            Current apex (x, y, ẋ), relative to the expected ground.
         target : tuple of float
             Desired next (y, ẋ); finite, else :class:`~slipkit.errors.ParameterError`.
+        band : Band, optional
+            Landing heights to survive (None or an empty band: only the expected ground).
+        recourse : tuple of int, optional
+            Indices of the controls that may be re-chosen at touchdown on another height.
+        safe : bool, optional
+            Plan with the map's robust-planning margins even without a band.
         """
         apex = np.array(check_vector("state", state, None, "current apex state"))
         tgt = np.array(check_vector("target", target, len(self.scales), "desired next apex outputs"))
+        self._set_band(band, recourse, safe)
+        self.last_target = tgt
         if self.solver == "lm":
             return self._control_lm(apex, tgt)
         cands = self._grid if self._last is None else np.vstack([self._grid, self._last[None, :]])
@@ -324,7 +374,7 @@ class ApexController:
         """Eq. (16) residual rows (B, 2) [fractions; ``J = 100 |r|``] and ok (B,) of controls U (B, 3)."""
         U = np.ascontiguousarray(U, dtype=float)
         if self._apex_compiled:
-            return self.planning_map.apex_residuals(apex, U, tgt, 0.0, self.drop_margin if self._robust else 0.0)
+            return self.planning_map.apex_residuals(apex, U, tgt, 0.0, self._band, self._recourse, self._safe)
         b = self.planning_map.step_batch(np.repeat(apex[None, :], U.shape[0], axis=0), U)
         R = (self.planning_map.tracked(b) - tgt) / self.scales
         ok = np.asarray(b.ok, dtype=np.int64)
@@ -341,9 +391,10 @@ class ApexController:
     ) -> tuple[np.ndarray, float]:
         """The best plan from the starts ``cands`` (see the class docstring, ``solver``) and its cost [%]."""
         if self._apex_compiled:
-            margin = self.drop_margin if self._robust else 0.0
             rows = max(cands.shape[0], cands.shape[1] + 1)
-            prob = self.planning_map.apex_problem(apex, tgt, 0.0, margin, max_rows=rows)
+            prob = self.planning_map.apex_problem(
+                apex, tgt, 0.0, self._band, self._recourse, max_rows=rows, safe=self._safe
+            )
             u, c, found = solve_starts(prob, cands, levels, box or (self._lo, self._hi - self._lo), self.lm)
         else:
             u, c, found = self._lm_from_py(apex, tgt, cands, levels, box)
@@ -394,12 +445,64 @@ class ApexController:
                 break
         return best, cbest, bool(firsts)
 
+    def _set_band(self, band: Any, recourse: Any, safe: Any = False) -> None:
+        """Check ``band`` / ``recourse`` / ``safe`` (see :meth:`control_for`) and hold them for this plan."""
+        from ..terrain import Band
+
+        if not isinstance(safe, (bool, np.bool_)):
+            raise ParameterError(f"safe = {safe!r} must be True or False")
+        if safe and (self.solver != "lm" or not self._compiled):
+            raise ParameterError(
+                "safe needs solver='lm' and a planning map with terrain planning "
+                "(slipkit.maps.SupportsCompiledPlanning, e.g. AslipApproxMap)"
+            )
+        self._safe = bool(safe)
+
+        if band is not None and not isinstance(band, Band):
+            raise ParameterError(f"band = {band!r} must be a slipkit.terrain.Band or None")
+        rec = tuple(recourse) if isinstance(recourse, (tuple, list)) else recourse
+        n_u = len(self.bounds)
+        if not isinstance(rec, tuple) or not all(
+            isinstance(i, (int, np.integer)) and not isinstance(i, bool) and 0 <= i < n_u for i in rec
+        ):
+            raise ParameterError(f"recourse = {recourse!r} must be a tuple of control indices in [0, {n_u})")
+        if band is None or band.empty:
+            self._band = np.zeros(0)
+            self._recourse = np.zeros((0, n_u))
+            self.last_band_ok = None
+            return
+        if self.solver != "lm" or not self._compiled:
+            raise ParameterError(
+                "band needs solver='lm' and a planning map with terrain planning "
+                "(slipkit.maps.SupportsCompiledPlanning, e.g. AslipApproxMap)"
+            )
+        self._band = band.offsets()
+        self._recourse = recourse_rows(self._lo, self._hi, sorted(set(int(i) for i in rec)))
+        self.last_band_ok = True
+
     def _control_lm(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
-        self._robust = self.drop_margin > 0.0
-        if self._robust:
+        """The LM plan; with a band, the band is given up only for a plan more than ``band_slack`` cheaper."""
+        u, cost = self._solve_lm(apex, tgt)
+        if self._band.size and not cost <= self.reach_tol:
+            band, rec = self._band, self._recourse
+            self._band, self._recourse = np.zeros(0), np.zeros((0, len(self.bounds)))
+            un, cn = self._solve_lm(apex, tgt)
+            if cn + self.band_slack < cost:
+                u, cost = un, cn
+                self.last_band_ok = False
+            else:
+                self._band, self._recourse = band, rec
+        self._last = u
+        self.last_cost = cost
+        self.last_reachable = bool(cost <= self.reach_tol)
+        return u
+
+    def _solve_lm(self, apex: np.ndarray, tgt: np.ndarray) -> tuple[np.ndarray, float]:
+        """The tiers of starts, each refined by the LM, then the polish (see the class docstring)."""
+        if self._band.size:
             R, ok = self._resid(apex, tgt, self._grid)
             if not np.any(ok):
-                self._robust = False  # no scanned control survives the margin: plan without it
+                return self._grid[0].copy(), math.inf  # no scanned control survives the band
         if self._fine is None:
             axes = [np.linspace(a, b, 2 * self._n_scan - 1) for a, b in self.bounds]
             self._fine = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(self.bounds))
@@ -429,17 +532,14 @@ class ApexController:
         assert u is not None  # tiers is never empty
         if math.isfinite(cost) and cost > self.reach_tol:
             u, cost = self._polish(apex, tgt, u, cost)
-        self._last = u
-        self.last_cost = cost
-        self.last_reachable = bool(cost <= self.reach_tol)
-        return u
+        return u, cost
 
     def _polish(self, apex: np.ndarray, tgt: np.ndarray, u0: np.ndarray, c0: float) -> tuple[np.ndarray, float]:
         """Bounded Nelder–Mead from the best LM plan ``u0`` (cost ``c0`` [%]) when no start reached the target.
 
         The LM stops at the edge of the failure region: a step into it is rejected and a
         finite-difference perturbation across it gets no slope, so where the plans that
-        reach the target lie along a narrow feasible corridor (a drop margin, the
+        reach the target lie along a narrow feasible corridor (an error band, the
         bottom-out bound), every damped step leaves it and the LM stalls far from the
         target.  Nelder–Mead on the same cost with failures penalised as in the
         Nelder–Mead solver (``FAIL_COST`` + distance to the box centre) slides along that
@@ -486,9 +586,22 @@ class AdaptiveApexController(ApexController):
 
     The true goal (y_des,0, ẋ_des,0) is the target of the first call; from the first
     observed jump on (docs/paper-notes.md: "after the first jump") the commanded target
-    moves by -σ (reached - goal) per jump.  Anti-windup: after a jump whose plan was
-    not reachable (``last_reachable`` False), a component of the commanded target
-    moves only if that brings it closer to the goal.
+    is updated after each jump, in one of two forms (``learn``):
+
+    * "executed" (default): the controller learns the planning map's bias on the control
+      actually executed.  After a jump from ``state`` with ``control`` (as executed, e.g.
+      after an update at touchdown, from the state relative to the ground it landed on) the
+      map's error is e = reached - (the planning map's prediction of that jump), the bias
+      estimate moves b ← b + σ (e - b), and the commanded target is goal - b.  When the plan
+      was reachable and executed as planned on the expected ground, the prediction is the
+      commanded target and this is exactly eqs. 17-18; a terrain surprise or an update at
+      touchdown is in the prediction, so it is not mistaken for bias (with eqs. 17-18
+      literally, a 0.5 m drop moves the commanded height by 0.4 m and the next jumps can
+      fail).  A jump the planning map predicts to fail teaches nothing (no update).
+    * "target" (the paper's literal eqs. 17-18): the commanded target moves by
+      -σ (reached - goal) per jump.  Anti-windup: after a jump whose plan was not
+      reachable (``last_reachable`` False), a component of the commanded target moves
+      only if that brings it closer to the goal.
 
     Parameters
     ----------
@@ -506,6 +619,10 @@ class AdaptiveApexController(ApexController):
         Planned cost [%] up to which the commanded target counts as reachable.
     scan, lm : ScanOptions, LMOptions, optional
         The search's settings as records (see :class:`ApexController`).
+    band_slack : float, optional
+        See :class:`ApexController`.
+    learn : str, optional
+        "executed" (default) or "target" (see above).
     solver : str, optional
         "lm", "nelder-mead" or None (default: "lm" on a map with a compiled planning path,
         else "nelder-mead"; see :class:`ApexController`).
@@ -531,9 +648,20 @@ class AdaptiveApexController(ApexController):
         *,
         scan: ScanOptions | None = None,
         lm: LMOptions | None = None,
+        band_slack: float = 0.0,
+        learn: str = "executed",
     ) -> None:
         super().__init__(
-            planning_map, theta_bounds, n_scan, xatol, reach_tol, solver, warm_start=warm_start, scan=scan, lm=lm
+            planning_map,
+            theta_bounds,
+            n_scan,
+            xatol,
+            reach_tol,
+            solver,
+            warm_start=warm_start,
+            scan=scan,
+            lm=lm,
+            band_slack=band_slack,
         )
         n_out = len(self.scales)
         if sigma is None:
@@ -543,11 +671,22 @@ class AdaptiveApexController(ApexController):
             if not (0.0 < s_ < 1.0):
                 raise ParameterError(f"sigma{i + 1} = {s_:g} is outside (0, 1) (paper eqs. 17-18)")
         self.sigma = tuple(float(v) for v in sigma)
+        if not isinstance(learn, str) or learn not in ("executed", "target"):
+            raise ParameterError(f"learn = {learn!r}; allowed 'executed' or 'target'")
+        self.learn = learn
         self.goal: tuple[float, ...] | None = None
         self.commanded: tuple[float, ...] | None = None
+        #: the planning map's bias estimate per tracked output (learn="executed")
+        self.bias: tuple[float, ...] = (0.0,) * n_out
 
-    def control_for(self, state: Any, target: Any) -> np.ndarray:
+    def control_for(
+        self, state: Any, target: Any, *, band: Any = None, recourse: Any = (), safe: bool = False
+    ) -> np.ndarray:
         """The control for ``state``, planned toward the adapted target (the goal is ``target``).
+
+        ``last_target`` is the adapted (commanded) target: an update at touchdown
+        (:func:`run_jumps`' ``stance_update``) aims at it too, so the adaptation learns the bias
+        of the control actually executed.
 
         Parameters
         ----------
@@ -555,24 +694,36 @@ class AdaptiveApexController(ApexController):
             Current apex (x, y, ẋ).
         target : tuple of float
             The true goal (y_des,0, ẋ_des,0); a new goal restarts the adaptation.
+        band, recourse, safe : optional
+            Planning against the terrain estimate's error (see :meth:`ApexController.control_for`).
         """
         goal = check_vector("target", target, len(self.scales), "goal (the tracked outputs, e.g. y_des,0, xdot_des,0)")
         if self.goal is None or goal != self.goal:
             self.goal = goal
             self.commanded = goal
-        return super().control_for(state, self.commanded)
+            self.bias = (0.0,) * len(goal)
+        return super().control_for(state, self.commanded, band=band, recourse=recourse, safe=safe)
 
     def observe(self, state: Any, control: Any, next_state: Any) -> None:
-        """Move the commanded target by -σ (reached - goal) (eqs. 17-18), with anti-windup.
+        """Update the commanded target after a jump (see the class docstring, ``learn``).
 
         Parameters
         ----------
         state, control, next_state : Any
-            The jump just executed.
+            The jump just executed: its start apex (relative to the ground it landed on), the
+            control as executed and the apex reached.
         """
         if self.goal is None or self.commanded is None:
             return
         reached = [float(v) for v in self.planning_map.tracked_state(next_state)]
+        if self.learn == "executed":
+            pred = self.planning_map.step(state, control)
+            if not pred.ok:
+                return  # the planning map cannot say what it expected: nothing to learn
+            expected = [float(v) for v in self.planning_map.tracked_state(pred.apex)]
+            self.bias = tuple(b + s * ((r - e) - b) for b, s, r, e in zip(self.bias, self.sigma, reached, expected))
+            self.commanded = tuple(g - b for g, b in zip(self.goal, self.bias))
+            return
         new = []
         for c, g, s, r in zip(self.commanded, self.goal, self.sigma, reached):
             v = c - s * (r - g)
@@ -593,8 +744,10 @@ class JumpLog:
     ``foot_x`` [m] and ``ground`` [m] (the true touchdown), ``ground_plan`` [m] (the
     ground the flight plan assumed), ``touchdown_cost`` (eq. 16 [%] of the flight plan's
     control re-planned on the planning map from the actual touchdown, i.e. on the true
-    ground) and ``updated_cost`` (the same after the in-stance ℓ_c2 update; equal to
-    ``touchdown_cost`` without the update), ``lc2_update`` [m] (the executed ℓ_c2);
+    ground) and ``updated_cost`` (the same after the update at touchdown; equal to
+    ``touchdown_cost`` without one), ``lc1_update`` and ``lc2_update`` [m] (the executed
+    ℓ_c1, ℓ_c2), ``band_ok`` (the plan survived the error band, :meth:`ApexController.control_for`;
+    True without a band);
     ``cost`` and the targets are relative to each jump's true ground; ``apex`` stays in
     world coordinates.  ``update_time`` [s] per jump; ``risers``: landings on a step's riser
     (the ground of such a jump is the contact height on the riser, :mod:`slipkit.terrain`).
@@ -611,7 +764,9 @@ class JumpLog:
     ground_plan: np.ndarray = field(default_factory=lambda: np.zeros(0))
     touchdown_cost: np.ndarray = field(default_factory=lambda: np.zeros(0))
     updated_cost: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lc1_update: np.ndarray = field(default_factory=lambda: np.zeros(0))
     lc2_update: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    band_ok: list[bool] = field(default_factory=list)
     update_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
     risers: int = 0
 
@@ -682,6 +837,95 @@ def stance_lc2(
     return float(best), float(j0), float(jb)
 
 
+#: points per stance-control axis of the touchdown re-plan's start scan
+TOUCHDOWN_SCAN = 7
+
+
+def touchdown_replan(
+    planning_map: TerrainTrackingMap,
+    apex: Any,
+    control: Any,
+    ground: float,
+    target: Any,
+    n_scan: int = TOUCHDOWN_SCAN,
+) -> tuple[np.ndarray, float, float]:
+    """The touchdown re-plan (beyond the paper): ℓ_c1 and ℓ_c2 re-chosen from the actual touchdown, θ_TD fixed.
+
+    At the sensed touchdown the flight is over (θ_TD is spent) but the stance has not begun:
+    the ℓ_c1 ramp starts at touchdown and ℓ_c2 acts from the bottom on, so both can still be
+    chosen, from the actual touchdown state (a function of apex, θ_TD and the true ground).
+    Minimises eq. (16) toward ``target`` = (y_des above ``ground``, ẋ_des) over (ℓ_c1, ℓ_c2) on
+    ``planning_map`` landing on ``ground``: an ``n_scan`` x ``n_scan`` scan of the stance box
+    plus the planned pair, the cheapest start of each of the three cheapest ℓ_c1 levels refined
+    by the box Levenberg–Marquardt, one compiled call on a map with terrain planning
+    (:class:`~slipkit.maps.SupportsCompiledPlanning`, whose jumps keep the map's bottom-out
+    margin; when nothing in the scan is feasible, a three-times finer scan, then that scan
+    without the margin; else the scan through ``step_batch``).  The
+    planned pair is kept unless a strictly cheaper one is found, so the planned cost never
+    gets worse — except where the planned pair fails or lies inside the bottom-out margin
+    (e.g. a spring bottom-out on an unexpected drop): then the best safe pair is taken.
+
+    Returns (control executed, J with the planned control (no margin), J with the returned one)
+    [-, %, %].
+    """
+    n_scan = check_int("n_scan", n_scan, 2, 65, "touchdown_replan, scan points per stance control")
+    u = np.array([float(v) for v in control])
+    a = tuple(float(v) for v in apex)
+    tgt = tuple(float(v) for v in target)
+    lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
+
+    def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
+        g1, g2 = np.linspace(lo[1], hi[1], n), np.linspace(lo[2], hi[2], n)
+        G = np.stack(np.meshgrid(g1, g2, indexing="ij"), axis=-1).reshape(-1, 2)
+        starts = np.ascontiguousarray(np.vstack([u[1:][None, :], G]))
+        return starts, np.concatenate([[0], 1 + np.repeat(np.arange(n), n)]).astype(np.int64)
+
+    if isinstance(planning_map, SupportsCompiledPlanning):
+        r2 = (REACH_TOL / 100.0) ** 2
+        opts = LMOptions(30, 1e-12, r2 * 1e-12, 3, r2)
+        box = (lo[1:], hi[1:] - lo[1:])
+        j0, jb, v = math.inf, math.inf, u[1:]
+        R0, ok0 = planning_map.apex_residuals(a, np.ascontiguousarray(u[None, :]), tgt, float(ground))
+        j_plan = 100.0 * math.sqrt(float(R0[0] @ R0[0])) if ok0[0] else math.inf  # as planned, no margin
+        # tiers: the scan, a scan three times finer (a feasible region narrower than the scan's step, e.g. ℓ_c1
+        # near its lower bound after a deep drop), then the same without the bottom-out margin (a plan with a
+        # chance beats a certain failure); the planned cost is always the one with the margin
+        for k, (n, safe) in enumerate(((n_scan, True), (3 * n_scan, True), (3 * n_scan, False))):
+            starts, levels = grid(n)
+            prob = planning_map.touchdown_problem(
+                a, float(u[0]), float(ground), tgt, max_rows=starts.shape[0], safe=safe
+            )
+            if k == 0:
+                R0, ok0 = prob.residuals(np.ascontiguousarray(u[1:][None, :]))
+                j0 = 100.0 * math.sqrt(float(R0[0] @ R0[0])) if ok0[0] else math.inf
+            vk, c, found = solve_starts(prob, starts, levels, box, opts)
+            if found and math.isfinite(c):
+                v, jb = vk, 100.0 * math.sqrt(c)
+                break
+        if not math.isfinite(j0) and math.isfinite(jb):
+            # the planned pair is inside the bottom-out margin (or fails): the safe re-plan, even if dearer
+            out = u.copy()
+            out[1:] = v
+            return out, j_plan, jb
+        j0 = j_plan
+    else:
+        starts, _ = grid(n_scan)
+        S = np.tile(np.array(a), (starts.shape[0], 1))
+        U = np.column_stack([np.full(starts.shape[0], u[0]), starts])
+        b = planning_map.step_batch(S, U, ground=float(ground))
+        sy, sdx = (float(w) for w in planning_map.tracked_scales)
+        A = b.values("apex")
+        J = np.where(b.ok, 100.0 * np.hypot((A[:, 1] - ground - tgt[0]) / sy, (A[:, 2] - tgt[1]) / sdx), math.inf)
+        j0 = float(J[0])
+        i = int(np.argmin(J))
+        v, jb = starts[i], float(J[i])
+    out = u.copy()
+    if jb < j0:
+        out[1:] = v
+        return out, j0, jb
+    return out, j0, j0
+
+
 def run_jumps(
     execution_map: TrackingMap,
     controller: ApexController,
@@ -690,7 +934,8 @@ def run_jumps(
     n: int,
     terrain: Any = None,
     estimate: Any = None,
-    stance_update: bool = False,
+    stance_update: bool | str = False,
+    band: Any = "auto",
 ) -> JumpLog:
     """Run ``controller`` for ``n`` jumps toward the constant ``target`` = (y_des, ẋ_des).
 
@@ -705,9 +950,21 @@ def run_jumps(
     ground under the start apex x) — every change is unexpected; with an ``estimate``, the
     estimate's landing height for the control (the landing depends on θ_TD: planned once
     with the landing of the previous θ_TD, re-planned once if the planned θ_TD lands on
-    another estimated height).  ``stance_update=True`` re-chooses ℓ_c2 from the actual
-    touchdown (:func:`stance_lc2`, Sec. VI-A).  Without any of the three the run is the
-    flat-ground run (unchanged).
+    another estimated height).
+
+    At the sensed touchdown (``stance_update``): False — the flight plan is executed;
+    True or "lc2" — ℓ_c2 is re-chosen from the actual touchdown (:func:`stance_lc2`, the
+    paper's Sec. VI-A update); "touchdown" — ℓ_c1 and ℓ_c2 are (:func:`touchdown_replan`,
+    beyond the paper; the flight plans then keep the same robust-planning margins,
+    ``control_for(..., safe=True)``).  Either update aims at the target the controller planned toward
+    (``last_target``: the adapted target of an :class:`AdaptiveApexController`).
+
+    Planning against the terrain estimate's error (``band``, beyond the paper): "auto"
+    (default) plans every jump against :func:`slipkit.terrain.band_for` of the estimate
+    (±its ``error``; ±ℓ0/2 with no estimate), with the update's controls as the recourse at
+    touchdown (see :meth:`ApexController.control_for`); a :class:`slipkit.terrain.Band`
+    gives the band; None plans on the expected ground only (the paper's planner).  Without
+    ``terrain``, ``estimate`` or ``stance_update`` the run is the flat-ground run (unchanged).
 
     Parameters
     ----------
@@ -725,8 +982,10 @@ def run_jumps(
         The true terrain.
     estimate : Piecewise, optional
         The terrain the controller plans on (None: the last touchdown ground).
-    stance_update : bool, optional
-        Re-choose ℓ_c2 from the actual touchdown state (Sec. VI-A).
+    stance_update : bool or str, optional
+        False, True / "lc2" (Sec. VI-A) or "touchdown" (see above).
+    band : "auto", Band or None, optional
+        The error band every plan must survive (see above).
     """
     from ..terrain import check_terrain
 
@@ -738,9 +997,13 @@ def run_jumps(
     n = check_count("n", n)
     terrain = check_terrain("terrain", terrain)
     estimate = check_terrain("estimate", estimate)
-    if not isinstance(stance_update, (bool, np.bool_)):
-        raise ParameterError(f"stance_update = {stance_update!r} must be True or False")
-    if terrain is not None or estimate is not None or stance_update:
+    mode = _update_mode(stance_update)
+    if not (isinstance(band, str) and band == "auto") and band is not None:
+        from ..terrain import Band
+
+        if not isinstance(band, Band):
+            raise ParameterError(f"band = {band!r} must be 'auto', a slipkit.terrain.Band or None")
+    if terrain is not None or estimate is not None or mode:
         if x0.size != 3 or len(target) != 2:
             raise ParameterError(
                 "terrain runs need an active-SLIP apex start (x, y, xdot) and target (y_des, xdot_des)"
@@ -748,7 +1011,7 @@ def run_jumps(
         # a terrain run needs a TerrainTrackingMap (ground=, params.ell0 / .g: the active-SLIP maps); its
         # run-time check is the active-SLIP apex and target above (another map fails at its first use, as before)
         plant = cast(TerrainTrackingMap, execution_map)
-        return _run_on_terrain(plant, controller, x0, target, n, terrain, estimate, bool(stance_update))
+        return _run_on_terrain(plant, controller, x0, target, n, terrain, estimate, mode, band)
     apex = [x0]
     ctl, cost, status, planned = [], [], [], []
     reach: list[bool] = []
@@ -777,6 +1040,15 @@ def run_jumps(
     )
 
 
+def _update_mode(stance_update: Any) -> str:
+    """``run_jumps``' ``stance_update`` as "" (none), "lc2" or "touchdown"."""
+    if isinstance(stance_update, (bool, np.bool_)):
+        return "lc2" if stance_update else ""
+    if isinstance(stance_update, str) and stance_update in ("lc2", "touchdown"):
+        return stance_update
+    raise ParameterError(f"stance_update = {stance_update!r}; allowed False, True, 'lc2' or 'touchdown'")
+
+
 def _run_on_terrain(
     plant: TerrainTrackingMap,
     controller: ApexController,
@@ -785,9 +1057,10 @@ def _run_on_terrain(
     n: int,
     terrain: Any,
     estimate: Any,
-    stance_update: bool,
+    mode: str,
+    band: Any,
 ) -> JumpLog:
-    from ..terrain import flat
+    from ..terrain import band_for, flat
 
     true = terrain if terrain is not None else flat(0.0)
     p = plant.params
@@ -796,10 +1069,30 @@ def _run_on_terrain(
     th_guess = 0.5 * (controller.bounds[0][0] + controller.bounds[0][1])
     # the ground "last touched" before the first jump: the ground under the start apex (the hip)
     h_last = true.height(x0[0])
+    if isinstance(band, str):
+        band = band_for(estimate, ell0)
+    recourse = {"": (), "lc2": (2,), "touchdown": (1, 2)}[mode]
+    # the touchdown re-plan keeps the map's margins; the flight plan keeps them too, so that the two agree
+    safe = mode == "touchdown"
     apex = [x0]
     L: dict[str, list] = {
         k: []
-        for k in ("ctl", "cost", "status", "planned", "reach", "foot", "ground", "gplan", "jtd", "jup", "lc2", "tup")
+        for k in (
+            "ctl",
+            "cost",
+            "status",
+            "planned",
+            "reach",
+            "foot",
+            "ground",
+            "gplan",
+            "jtd",
+            "jup",
+            "lc1",
+            "lc2",
+            "tup",
+            "band",
+        )
     }
     risers = 0
     for _ in range(n):
@@ -812,12 +1105,15 @@ def _run_on_terrain(
                 if not L["ctl"]
                 else estimate.ground_for(a[0], a[1], a[2], L["ctl"][-1][0], ell0, g)
             )
-        u = controller.control_for((a[0], a[1] - hp, a[2]), target)
+        kw = dict(band=band, recourse=recourse, safe=safe)
+        u = controller.control_for((a[0], a[1] - hp, a[2]), target, **kw)
         if estimate is not None:
             h2 = estimate.ground_for(a[0], a[1], a[2], u[0], ell0, g)
             if h2 != hp:
                 hp = h2
-                u = controller.control_for((a[0], a[1] - hp, a[2]), target)
+                u = controller.control_for((a[0], a[1] - hp, a[2]), target, **kw)
+        aim = controller.last_target if controller.last_target is not None else np.asarray(target)
+        L["band"].append(controller.last_band_ok is not False)
         L["planned"].append(controller.last_cost)
         L["reach"].append(controller.last_reachable)
         L["gplan"].append(hp)
@@ -830,15 +1126,18 @@ def _run_on_terrain(
         h = land.h
         u_exec = np.array(u, dtype=float)
         t0 = time.perf_counter()
-        if stance_update:
-            lc2, jtd, jup = stance_lc2(controller.planning_map, a, u, h, target)
+        if mode == "lc2":
+            lc2, jtd, jup = stance_lc2(controller.planning_map, a, u, h, aim)
             u_exec[2] = lc2
+        elif mode == "touchdown":
+            u_exec, jtd, jup = touchdown_replan(controller.planning_map, a, u, h, aim)
         else:
-            _, jtd, _ = _touchdown_cost(controller.planning_map, a, u, h, target)
+            _, jtd, _ = _touchdown_cost(controller.planning_map, a, u, h, aim)
             jup = jtd
         L["tup"].append(time.perf_counter() - t0)
         L["jtd"].append(jtd)
         L["jup"].append(jup)
+        L["lc1"].append(u_exec[1])
         L["lc2"].append(u_exec[2])
         L["ctl"].append(u_exec)
         s = plant.step(a, u_exec, ground=h)
@@ -867,7 +1166,9 @@ def _run_on_terrain(
         ground_plan=f("gplan"),
         touchdown_cost=f("jtd"),
         updated_cost=f("jup"),
+        lc1_update=f("lc1"),
         lc2_update=f("lc2"),
+        band_ok=L["band"],
         update_time=f("tup"),
         risers=risers,
     )

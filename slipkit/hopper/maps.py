@@ -282,13 +282,20 @@ class HopperApproxMap(HopperMapBase):
 
     # -- slipkit.maps.SupportsCompiledApexPlanning: the residuals the controller's compiled solve runs on
     def apex_problem(
-        self, apex: Any, target: Any, ground: float = 0.0, margin: float = 0.0, max_rows: int = 32
+        self,
+        apex: Any,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        max_rows: int = 32,
+        safe: bool = False,
     ) -> ResidualProblem:
         """Eq. (16) residuals of the next COM apex as a compiled problem (:class:`slipkit.maps.ResidualProblem`).
 
         :class:`slipkit.maps.SupportsCompiledApexPlanning`: residuals ((y' - y_des)/ℓ0, (ẋ' - ẋ_des)/ℓ0)
         of control rows (B, 3) inside the control box (not checked: the planner's candidates), a failed
-        jump's are FAIL_RES; flat ground only (``ground`` and ``margin`` 0).  The rows run in turn on
+        jump's are FAIL_RES; flat ground only (``ground`` 0, no ``band`` or ``recourse``).  The rows run in turn on
         one scratch record, so any batch size is fine (``max_rows`` is accepted for the protocol).
 
         Parameters
@@ -297,14 +304,24 @@ class HopperApproxMap(HopperMapBase):
             The apex (9 numbers, or the COM's (x, y, ẋ)).
         target : sequence of float
             (y_des, ẋ_des) of the COM.
-        ground, margin : float
+        ground : float
             Must be 0.
+        band, recourse : None
+            Must be None or empty (no terrain to plan against).
+        safe : bool
+            Must be False (the hopper's map has no robust-planning margins).
         max_rows : int
             Unused (no per-row scratch).
         """
-        if ground != 0.0 or margin != 0.0:
+        if (
+            ground != 0.0
+            or safe
+            or np.size(band if band is not None else ())
+            or np.size(recourse if recourse is not None else ())
+        ):
             raise ParameterError(
-                f"ground = {ground!r}, margin = {margin!r}: HopperApproxMap plans on flat ground only (both must be 0)"
+                f"ground = {ground!r}, band = {band!r}, recourse = {recourse!r}: HopperApproxMap plans on flat "
+                "ground only (ground 0, no band, no recourse)"
             )
         a = self._states("apex", apex)
         if a.shape[0] != 1:
@@ -326,13 +343,20 @@ class HopperApproxMap(HopperMapBase):
         return ResidualProblem(approx_.apex_rows_args, args, 2, 3, 2**62)
 
     def apex_residuals(
-        self, apex: Any, U: np.ndarray, target: Any, ground: float = 0.0, margin: float = 0.0
+        self,
+        apex: Any,
+        U: np.ndarray,
+        target: Any,
+        ground: float = 0.0,
+        band: Any = None,
+        recourse: Any = None,
+        safe: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (16) residual rows (B, 2) of the next COM apex and ok (B,) for control rows U (B, 3).
 
         One evaluation of :meth:`apex_problem` (same parameters).
         """
-        return self.apex_problem(apex, target, ground, margin).residuals(U)
+        return self.apex_problem(apex, target, ground, band, recourse, safe=safe).residuals(U)
 
     def _one(self, s: Sequence[float], u: Sequence[float], X: tuple, rec: np.ndarray) -> None:
         # the scalar path: one kernel call on the per-thread scratch records (the hopper's and the
