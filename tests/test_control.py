@@ -171,12 +171,12 @@ def test_apex_controller_flags_a_plan_that_can_only_fail(planner):
 class _Recording(AdaptiveApexController):
     """Records the commanded target of every plan."""
 
-    def __init__(self, m):
-        super().__init__(m)
+    def __init__(self, m, learn="target"):
+        super().__init__(m, learn=learn)
         self.history = []
 
-    def control_for(self, state, target):
-        u = super().control_for(state, target)
+    def control_for(self, state, target, **kw):
+        u = super().control_for(state, target, **kw)
         self.history.append(self.commanded)
         return u
 
@@ -198,9 +198,24 @@ def test_adaptive_apex_controller_does_not_wind_up_on_a_far_goal(planner, satura
     assert np.all(np.abs(np.subtract(ctl.commanded, goal)) < 0.3)  # a bias correction, not a windup
 
 
+@pytest.mark.parametrize("saturation", [False, True], ids=["ideal-plant", "saturated-plant"])
+def test_adaptive_learning_on_the_executed_control_does_not_wind_up(planner, saturation):
+    # the default form learns the planning map's error on each executed jump: during the transient the
+    # commanded target moves by that error only (a bias estimate), never by the distance to the goal
+    plant = AslipExactMap(P20, saturation=saturation)
+    ctl = _Recording(planner, learn="executed")
+    goal = (2.2, 3.5)
+    log = run_jumps(plant, ctl, START, goal, 14)
+    assert len(log.cost) == 14 and all(s is StepStatus.OK for s in log.status), log.status[-1]
+    assert max(log.cost[-5:]) < 1.0
+    assert np.all(np.abs(np.subtract(ctl.history, goal)) < 0.3)
+    # the bias estimate is the map's error: the commanded target is the goal minus it
+    assert ctl.commanded == pytest.approx(tuple(g - b for g, b in zip(goal, ctl.bias)), abs=1e-12)
+
+
 def test_adaptive_apex_controller_holds_the_commanded_target_while_unreachable(planner):
     goal = (2.2, 3.5)
-    ctl = AdaptiveApexController(planner)
+    ctl = AdaptiveApexController(planner, learn="target")
     ctl.control_for((0.0, 2.2, 3.5), goal)  # holding the goal is reachable: the paper's update
     assert ctl.last_reachable is True
     ctl.observe(None, None, (2.0, 2.1, 3.3))
@@ -303,7 +318,8 @@ def test_planning_rows_sharing_the_stance_before_the_bottom_equal_one_jump_per_r
         R1, ok1 = np.empty((len(G), 2)), np.empty(len(G), dtype=np.int64)
         R2, ok2 = np.empty((len(G), 2)), np.empty(len(G), dtype=np.int64)
         planning_.apex_rows(0.0, y, dx, h, G, pm._P, m, only, 1.5, 1.5, 1.0, 1.0, pm._recs(len(G)), R1, ok1)
-        planning_.apex_rows_args(G, (0.0, y, dx, h, 0.0, pm._P, m, only, 1.5, 1.5, 1.0, 1.0, pm._recs(len(G))), R2, ok2)
+        args = (0.0, y, dx, h, np.zeros(0), np.zeros((0, 3)), pm._P, m, only, 1.5, 1.5, 1.0, 1.0, pm._recs(len(G)))
+        planning_.apex_rows_args(G, args, R2, ok2)
         assert np.array_equal(ok1, ok2) and np.array_equal(R1, R2)
         n_ok += int(ok1.sum())
     assert 0 < n_ok < 6 * len(G)  # both successes and failures are covered

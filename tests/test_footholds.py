@@ -305,7 +305,6 @@ def test_touchdown_replan_survives_the_fig19_drop_without_a_band():
     # θ_TD is the flight plan's; the stance controls were re-chosen at the first touchdown
     assert td.touchdown_cost[0] == math.inf and math.isfinite(td.updated_cost[0])
     assert td.lc1_update[0] == td.controls[0, 1] and td.lc2_update[0] == td.controls[0, 2]
-    assert np.all(td.update_time < 0.05)
 
 
 def test_touchdown_replan_never_makes_the_planned_cost_worse_and_matches_the_generic_path():

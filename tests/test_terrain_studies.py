@@ -24,10 +24,16 @@ def test_rough_terrain_update_lowers_the_mean_cost():
 def test_recovery_study_counts_every_cell():
     r = aslip_terrain_recovery(quick=True)
     ny, nx = r.extras["shape"]
-    for key in ("plain", "update"):
+    for key in ("plain", "update", "robust"):
         for dh in (-0.5, -0.2, 0.2, 0.5):
             ex = r.extras[f"{key}_{dh:+.1f}"]
             n_fail = sum(ex["failures"].values())
             # every cell is blank, recovered, not recovered after 15 jumps, or a failed run (which may recover first)
             assert ex["recovered"] + ex["blank"] + ex["not_recovered"] + n_fail >= ny * nx
             assert ex["blank"] == (0 if dh < 0 else 3)
+    # the robust controller's misses are each classified from computed facts
+    for c in r.extras["robust_misses"]:
+        assert c["verdict"] in ("outside", "information", "planner")
+        assert (c["survivors"] == 0) == (c["verdict"] == "outside")
+    fig19 = np.asarray(r.tables["fig19_robust"]["J"])
+    assert len(fig19) == 15 and np.flatnonzero(fig19 <= 1.0)[0] < 5  # within 1 % in 5 jumps, no per-case setting

@@ -199,13 +199,14 @@ def test_rough_terrain_heights_are_not_a_verdict():
 
 
 def test_fig19_reason_follows_the_run():
-    assert "SPRING_BOTTOM_OUT" in fig19_reason("SPRING_BOTTOM_OUT", 0, None, 0.0)
-    assert "bottom-out comes before the bottom" in fig19_reason("SPRING_BOTTOM_OUT", 0, None, 0.0)
-    assert "despite the margin" in fig19_reason("SPRING_BOTTOM_OUT", 2, None, 0.6)
-    other = fig19_reason("NO_LIFTOFF", 3, None, 0.0)
+    assert "SPRING_BOTTOM_OUT" in fig19_reason("SPRING_BOTTOM_OUT", 0, None, "update")
+    assert "bottom-out comes before the bottom" in fig19_reason("SPRING_BOTTOM_OUT", 0, None, "update")
+    # the robust controller re-plans l_c1 at touchdown: the paper's explanation does not apply to it
+    assert "before the bottom" not in fig19_reason("SPRING_BOTTOM_OUT", 2, None, "robust")
+    other = fig19_reason("NO_LIFTOFF", 3, None, "plain")
     assert "jump 4 ended in NO_LIFTOFF" == other and "bottom" not in other
-    assert fig19_reason(None, 15, None, 0.0) == "J stays above 1 % over all 15 jumps"
-    assert fig19_reason(None, 15, 7, 0.0) == "J reaches 1 % only after 7 jumps"
+    assert fig19_reason(None, 15, None, "plain") == "J stays above 1 % over all 15 jumps"
+    assert fig19_reason(None, 15, 7, "robust") == "J reaches 1 % only after 7 jumps"
 
 
 def test_undecided_row_says_why():

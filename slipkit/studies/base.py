@@ -160,6 +160,35 @@ def mean_interval(samples: Any, level: float = 0.95) -> Interval:
     return Interval(m, m - half, m + half, n, level)
 
 
+def proportion_interval(successes: int, n: int, level: float = 0.95) -> Interval:
+    """The share ``successes / n`` with its Wilson score interval (the trials taken as independent).
+
+    With no trial the interval is [0, 1] and the estimate NaN: nothing can be decided from it.
+
+    Parameters
+    ----------
+    successes, n : int
+        Successes and trials (0 <= successes <= n).
+    level : float
+        Two-sided confidence level in (0, 1).
+    """
+    from scipy import stats
+
+    if not 0.0 < level < 1.0:
+        raise ParameterError(f"level = {level!r} must lie in (0, 1)", argument="level")
+    k, n = int(successes), int(n)
+    if not 0 <= k <= n:
+        raise ParameterError(f"successes = {k} must lie in [0, n = {n}]", argument="successes")
+    if n == 0:
+        return Interval(float("nan"), 0.0, 1.0, 0, level)
+    z = float(stats.norm.ppf(0.5 + level / 2))
+    p = k / n
+    den = 1.0 + z * z / n
+    mid = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return Interval(p, max(0.0, mid - half), min(1.0, mid + half), n, level)
+
+
 def paired_interval(a: Any, b: Any, level: float = 0.95) -> Interval:
     """The mean of ``b - a`` over pairs (the same inputs run two ways) with its Student-t interval.
 

@@ -175,9 +175,13 @@ class ControllerPolicy:
 
     ``plan(state)`` calls ``controller.control_for(state, target)`` after ``controller.reset()``
     (no warm start: the control is a function of the state alone, as a Markov chain needs); an
-    adaptive controller plans toward the target it has adapted so far, frozen.  With
-    ``stance_update`` the ℓ_c2 of the plan is re-chosen from the actual touchdown ground
-    (:func:`slipkit.control.apex.stance_lc2`, the active SLIP's in-stance update).
+    adaptive controller plans toward the target it has adapted so far, frozen.  At the actual
+    touchdown ground (``stance_update``, as in :func:`slipkit.control.run_jumps`): True or "lc2"
+    re-chooses the plan's ℓ_c2 (:func:`slipkit.control.apex.stance_lc2`, the active SLIP's
+    in-stance update), "touchdown" re-chooses ℓ_c1 and ℓ_c2
+    (:func:`slipkit.control.apex.touchdown_replan`; the plans then keep the map's robust-planning
+    margins).  With a ``band`` (:class:`slipkit.terrain.Band`) every plan is made against the
+    error band, the update's controls as its recourse (:meth:`slipkit.control.ApexController.control_for`).
 
     Parameters
     ----------
@@ -185,25 +189,38 @@ class ControllerPolicy:
         The controller (it plans on its own map).
     target : tuple of float
         Its target (y_des above the ground, ẋ_des).
-    stance_update : bool, optional
-        Apply the in-stance ℓ_c2 update.
+    stance_update : bool or str, optional
+        False, True / "lc2" or "touchdown".
+    band : Band, optional
+        The landing heights every plan must survive (None: none).
     """
 
-    def __init__(self, controller: Any, target: Any, stance_update: bool = False) -> None:
+    def __init__(self, controller: Any, target: Any, stance_update: bool | str = False, band: Any = None) -> None:
+        from ..control.apex import _update_mode
+        from ..terrain import Band
+
         if not hasattr(controller, "control_for"):
             raise ParameterError(f"controller = {controller!r} has no control_for(state, target)")
-        if not isinstance(stance_update, bool):
-            raise ParameterError(f"stance_update = {stance_update!r} must be True or False")
+        mode = _update_mode(stance_update)
+        if band is not None and not isinstance(band, Band):
+            raise ParameterError(f"band = {band!r} must be a slipkit.terrain.Band or None")
         self.controller = controller
         self.target = tuple(float(v) for v in target)
         self.stance_update = stance_update
+        self.mode = mode
+        self.band = band
+        self._plan_kw: dict[str, Any] = (
+            dict(band=band, recourse={"": (), "lc2": (2,), "touchdown": (1, 2)}[mode], safe=mode == "touchdown")
+            if (band is not None or mode == "touchdown")
+            else {}
+        )
 
     def plan(self, state: np.ndarray) -> np.ndarray:
         """The control for one apex state row (world frame of the last ground)."""
         c = self.controller
         if hasattr(c, "reset"):
             c.reset()
-        return np.asarray(c.control_for(tuple(float(v) for v in state), self.target), dtype=float)
+        return np.asarray(c.control_for(tuple(float(v) for v in state), self.target, **self._plan_kw), dtype=float)
 
     def plan_batch(self, states: np.ndarray) -> np.ndarray:
         """The controls for state rows (n, fields): one ``controller.control_for_batch(states, target)``
@@ -216,12 +233,16 @@ class ControllerPolicy:
 
     def touchdown(self, state: np.ndarray, control: np.ndarray, ground: float) -> np.ndarray:
         """The control executed when the touchdown reveals ``ground`` (the plan unless ``stance_update``)."""
-        if not self.stance_update:
+        if not self.mode:
             return control
-        from ..control.apex import stance_lc2
+        from ..control.apex import stance_lc2, touchdown_replan
 
         u = np.array(control, dtype=float)
-        u[2] = stance_lc2(self.controller.planning_map, state, u, float(ground), self.target)[0]
+        aim = getattr(self.controller, "last_target", None)
+        aim = self.target if aim is None else tuple(float(v) for v in aim)
+        if self.mode == "touchdown":
+            return touchdown_replan(self.controller.planning_map, state, u, float(ground), aim)[0]
+        u[2] = stance_lc2(self.controller.planning_map, state, u, float(ground), aim)[0]
         return u
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from typing import Any
 
@@ -73,6 +74,30 @@ def check_update_gain(
     )
 
 
+#: the controllers run on each terrain: the paper's (V-A) without and with its ℓ_c2 update, and the library's robust one
+RUNS = {
+    "plain": ("paper V-A, no update", False, False, None),
+    "update": ("paper V-A + ℓ_c2 update", False, True, None),
+    "robust": ("adaptive + touchdown re-plan + error band", True, "touchdown", "auto"),
+}
+
+
+def fpt_interval(jumps: int, failures: int, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean jumps to failure with its interval, failures taken as a Poisson process in jumps (censored runs count).
+
+    (estimate, low, high): jumps / failures with the chi-square interval of a Poisson rate; with no
+    failure the estimate is inf and the interval [jumps / 3.69, inf] (the 95 % one-sided bound).
+    """
+    from scipy import stats
+
+    a = 1.0 - level
+    if failures == 0:
+        return math.inf, 2.0 * jumps / stats.chi2.ppf(1 - a, 2), math.inf
+    lo = 2.0 * jumps / stats.chi2.ppf(1 - a / 2, 2 * failures + 2)
+    hi = 2.0 * jumps / stats.chi2.ppf(a / 2, 2 * failures)
+    return jumps / failures, lo, hi
+
+
 def _plot(res: StudyResult):
     fig, axs = figure(2, 2, width=13, height=8)
     t = res.tables["terrain"]
@@ -92,8 +117,10 @@ def _plot(res: StudyResult):
     ax.legend(fontsize=7)
     ax = axs[1, 0]
     g = res.tables["fig20_plain"]
+    r = res.tables["fig20_robust"]
     ax.semilogy(g["jump"], np.maximum(g["J"], 1e-4), "ko-", ms=3, label="without update")
     ax.semilogy(f["jump"], np.maximum(f["J"], 1e-4), "gs-", ms=3, label="with ℓ_c2 update")
+    ax.semilogy(r["jump"], np.maximum(r["J"], 1e-4), "m^-", ms=3, label="robust (beyond the paper)")
     ax.set_title("Fig. 20(c): J (eq. 16) per jump [%]", fontsize=9)
     ax.set_xlabel("jump")
     ax.legend(fontsize=7)
@@ -105,7 +132,7 @@ def _plot(res: StudyResult):
     "aslip-rough-terrain", "Rough terrain with faulty height estimates", "Piovan & Byl 2016 Sec. VI-B, Fig. 20", _plot
 )
 def aslip_rough_terrain(quick: bool = False) -> StudyResult:
-    from ...control import ApexController, run_jumps
+    from ...control import AdaptiveApexController, ApexController, run_jumps
 
     p = AslipParams()
     plant = AslipExactMap(p, saturation=True)
@@ -123,27 +150,29 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
             estimate_error=EST_ERROR,
             jumps=n_jumps,
             terrains=len(seeds),
-            planner="ApexController(improved approximate map, solver='lm')",
+            planner="improved approximate map, solver='lm'",
+            controllers={k: v[0] for k, v in RUNS.items()},
             plant="exact map with actuator saturation",
         ),
     )
-    means: dict[str, list[float]] = {"plain": [], "update": []}
-    pes: dict[str, list[Any]] = {"plain": [], "update": []}
-    fails: dict[str, Counter[str]] = {"plain": Counter(), "update": Counter()}
-    risers = {"plain": 0, "update": 0}
+    means: dict[str, list[float]] = {k: [] for k in RUNS}
+    pes: dict[str, list[Any]] = {k: [] for k in RUNS}
+    fails: dict[str, Counter[str]] = {k: Counter() for k in RUNS}
+    risers = {k: 0 for k in RUNS}
     for k, sd in enumerate(seeds):
         terr = rough(2.5 * n_jumps + 10, seed=sd, width=WIDTHS, heights=HEIGHTS, start=1.0)
         est = terr.perturbed(EST_ERROR, seed=sd + 1)
-        for name, upd in (("plain", False), ("update", True)):
+        for name, (_, adaptive, upd, band) in RUNS.items():
             log = run_jumps(
                 plant,
-                ApexController(pm, solver="lm"),
+                (AdaptiveApexController if adaptive else ApexController)(pm, solver="lm"),
                 (0.0, TARGET[0], TARGET[1]),
                 TARGET,
                 n_jumps,
                 terrain=terr,
                 estimate=est,
                 stance_update=upd,
+                band=band,
             )
             n = len(log.cost)
             if n < n_jumps:
@@ -173,9 +202,28 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
             if k == 0 and name == "plain":
                 xs = np.concatenate([[0.0], terr.edges])
                 res.tables["terrain"] = dict(x=xs, h=terr.height(xs), h_est=est.height(xs))
-    for name in ("plain", "update"):
+    for name in RUNS:
         res.extras[f"{name}_failures"] = dict(fails[name])
         res.extras[f"{name}_riser_landings"] = risers[name]
+    # mean first-passage time to failure on these terrains: jumps per failure over every run (a run stops at its
+    # failure; the others are censored at n_jumps)
+    fpt_text = []
+    for name in RUNS:
+        n_f = sum(fails[name].values())
+        n_j = len(means[name]) + n_f  # the completed jumps and the failed ones
+        est_, lo, hi = fpt_interval(n_j, n_f)
+        res.extras[f"{name}_mfpt"] = dict(jumps=n_j, failures=n_f, estimate=est_, low=lo, high=hi)
+        fpt_text.append(
+            f"{name}: {est_:.0f} [{lo:.0f}, {hi:.0f}]"
+            if n_f
+            else f"{name}: no failure in {n_j} jumps (>= {lo:.0f} at 95 %)"
+        )
+    res.ours_only(
+        "mean first-passage time to failure on these terrains [jumps] (95 % interval)",
+        "; ".join(fpt_text),
+        f"{len(seeds)} terrain(s) x {n_jumps} jumps per controller; failures taken as a Poisson process in jumps "
+        "(chi-square interval), runs stopped at their failure; " + ", ".join(f"{k} = {v[0]}" for k, v in RUNS.items()),
+    )
     ft = res.extras["first_terrain"]
     mh, mc = ft["max_landing_height"], ft["max_height_change"]
     # not a verdict: the heights are drawn from the bounds we chose to match Fig. 20, so they cannot differ
@@ -209,6 +257,14 @@ def aslip_rough_terrain(quick: bool = False) -> StudyResult:
         note=f"height estimates off by U(±{EST_ERROR}) m per block",
     )
     check_update_gain(res, np.asarray(means["plain"]), np.asarray(means["update"]), len(seeds), fails)
+    jr = float(np.mean(means["robust"])) if means["robust"] else float("nan")
+    res.ours_only(
+        "mean J (eq. 16) per jump [%], robust controller (beyond the paper)",
+        f"{jr:.2f} over {len(means['robust'])} jumps (without / with the paper's update: "
+        f"{np.mean(means['plain']):.2f} / {np.mean(means['update']):.2f})",
+        "V-B learning on the executed control, the touchdown re-plan of ℓ_c1 and ℓ_c2 and the estimate's error band "
+        f"(±{EST_ERROR} m); failures {dict(fails['robust']) or 'none'}",
+    )
     res.decisions += [
         f"Rough terrain: blocks U{WIDTHS} m wide with heights U{HEIGHTS} m (flat before x = 1 m); the estimate "
         f"is the terrain with every block off by U(±{EST_ERROR}) m (Fig. 20's estimate error is not given).",
