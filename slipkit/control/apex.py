@@ -482,7 +482,9 @@ class ApexController:
 
     def _control_lm(self, apex: np.ndarray, tgt: np.ndarray) -> np.ndarray:
         """The LM plan; with a band, the band is given up only for a plan more than ``band_slack`` cheaper."""
-        u, cost = self._solve_lm(apex, tgt)
+        # with a band, a quick solve first (warm start and the coarse scan, no finer tier, no polish): the
+        # band only chooses among the plans that reach the target, and those the coarse tier finds
+        u, cost = self._solve_lm(apex, tgt, full=not self._band.size)
         if self._band.size and not cost <= self.reach_tol:
             band, rec = self._band, self._recourse
             self._band, self._recourse = np.zeros(0), np.zeros((0, len(self.bounds)))
@@ -497,8 +499,11 @@ class ApexController:
         self.last_reachable = bool(cost <= self.reach_tol)
         return u
 
-    def _solve_lm(self, apex: np.ndarray, tgt: np.ndarray) -> tuple[np.ndarray, float]:
-        """The tiers of starts, each refined by the LM, then the polish (see the class docstring)."""
+    def _solve_lm(self, apex: np.ndarray, tgt: np.ndarray, full: bool = True) -> tuple[np.ndarray, float]:
+        """The tiers of starts, each refined by the LM, then the polish (see the class docstring).
+
+        ``full`` False: only the warm start and the coarse scan, no polish.
+        """
         if self._band.size:
             R, ok = self._resid(apex, tgt, self._grid)
             if not np.any(ok):
@@ -509,7 +514,7 @@ class ApexController:
             self._fine_levels = _levels(self._fine)
         # starts in tiers, stopping at the first reachable plan: the previous plan alone (warm_start),
         # the n_scan scan, then the twice-finer scan (see the class docstring, warm_start)
-        tiers = [(self._grid, self._grid_levels), (self._fine, self._fine_levels)]
+        tiers = [(self._grid, self._grid_levels)] + ([(self._fine, self._fine_levels)] if full else [])
         # only a reachable previous plan is an operating point (an unreachable one is a transient the
         # adaptation did not learn at: anti-windup)
         if self.warm_start and self._last is not None and self.last_reachable:
@@ -517,7 +522,7 @@ class ApexController:
         u, cost = None, math.inf
         for k, (cands, levels) in enumerate(tiers):
             box = None
-            if k == 0 and len(tiers) == 3 and len(self.bounds) == 3:
+            if k == 0 and cands is not self._grid and len(self.bounds) == 3:
                 # the warm tier holds ℓ_c1 at the previous plan's value: with (θ_TD, ℓ_c2) for the two
                 # targets the plan is locally unique, so the point on the curve of exact plans stays put
                 # (a free warm start drifts along it as the commanded target moves)
@@ -530,7 +535,7 @@ class ApexController:
             if cost <= self.reach_tol:
                 break
         assert u is not None  # tiers is never empty
-        if math.isfinite(cost) and cost > self.reach_tol:
+        if full and math.isfinite(cost) and cost > self.reach_tol:
             u, cost = self._polish(apex, tgt, u, cost)
         return u, cost
 
@@ -856,8 +861,8 @@ def touchdown_replan(
     chosen, from the actual touchdown state (a function of apex, θ_TD and the true ground).
     Minimises eq. (16) toward ``target`` = (y_des above ``ground``, ẋ_des) over (ℓ_c1, ℓ_c2) on
     ``planning_map`` landing on ``ground``: an ``n_scan`` x ``n_scan`` scan of the stance box
-    plus the planned pair, the cheapest start of each of the three cheapest ℓ_c1 levels refined
-    by the box Levenberg–Marquardt, one compiled call on a map with terrain planning
+    plus the planned pair, the cheapest start refined by the box Levenberg–Marquardt (20
+    iterations at most), one compiled call on a map with terrain planning
     (:class:`~slipkit.maps.SupportsCompiledPlanning`, whose jumps keep the map's bottom-out
     margin; when nothing in the scan is feasible, a three-times finer scan, then that scan
     without the margin; else the scan through ``step_batch``).  The
@@ -882,7 +887,8 @@ def touchdown_replan(
 
     if isinstance(planning_map, SupportsCompiledPlanning):
         r2 = (REACH_TOL / 100.0) ** 2
-        opts = LMOptions(30, 1e-12, r2 * 1e-12, 3, r2)
+        # the cheapest start of the best ℓ_c1 level, refined (the 1 % recovery criterion needs no more)
+        opts = LMOptions(20, 1e-10, r2 * 1e-12, 1, r2)
         box = (lo[1:], hi[1:] - lo[1:])
         j0, jb, v = math.inf, math.inf, u[1:]
         R0, ok0 = planning_map.apex_residuals(a, np.ascontiguousarray(u[None, :]), tgt, float(ground))

@@ -75,7 +75,7 @@ def check_update_gain(
 
 
 #: the controllers run on each terrain: the paper's (V-A) without and with its ℓ_c2 update, and the library's robust one
-RUNS = {
+RUNS: dict[str, tuple[str, bool, bool | str, str | None]] = {
     "plain": ("paper V-A, no update", False, False, None),
     "update": ("paper V-A + ℓ_c2 update", False, True, None),
     "robust": ("adaptive + touchdown re-plan + error band", True, "touchdown", "auto"),

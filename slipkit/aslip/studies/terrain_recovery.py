@@ -23,7 +23,11 @@ VARIANTS = {
     "robust": "adaptive + touchdown re-plan + error band",
 }
 #: (controller class name, stance_update, band) per variant
-SETUP = {"plain": ("plain", False, None), "update": ("plain", True, None), "robust": ("adaptive", "touchdown", "auto")}
+SETUP: dict[str, tuple[str, bool | str, str | None]] = {
+    "plain": ("plain", False, None),
+    "update": ("plain", True, None),
+    "robust": ("adaptive", "touchdown", "auto"),
+}
 #: the step's edge, just ahead of the start apex: every first landing is on the new ground (the foot is ahead of
 #: the hip for θ_TD >= 90°), and the controller, which plans on the last touchdown ground, does not expect it
 EDGE = 1e-6
@@ -328,13 +332,14 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
     # the robust controller over the whole of Fig. 18, its misses classified (capture basin / knowledge / defect)
     n_valid = sum(ny * nx - counts[("robust", dh)][1] for dh in STEPS)
     n_fast = n_valid - len(robust_fail)
-    classes = []
-    for y, dx, dh, how in robust_fail:
-        c = classify_failure(plant, pm, y, dx, dh, quick)
-        classes.append(dict(y=y, dx=dx, dh=dh, outcome=how, **c))
+    classes: list[dict] = []
+    for y_m, dx_m, dh_m, how in robust_fail:
+        facts = classify_failure(plant, pm, y_m, dx_m, dh_m, quick)
+        classes.append(dict(y=y_m, dx=dx_m, dh=dh_m, outcome=how, **facts))
     res.extras["robust_misses"] = classes
     res.tables["robust_misses"] = {
-        k: [c[k] for c in classes] for k in ("y", "dx", "dh", "outcome", "verdict", "survivors", "best_tracking")
+        k: np.asarray([m[k] for m in classes], dtype=object)
+        for k in ("y", "dx", "dh", "outcome", "verdict", "survivors", "best_tracking")
     }
     by = Counter(c["verdict"] for c in classes)
     share = n_fast / n_valid if n_valid else float("nan")
@@ -376,16 +381,18 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
     n_rand = 6 if quick else N_RANDOM
     rand_ok, rand_valid, rand_rows = 0, 0, []
     while rand_valid < n_rand:
-        y, dx, dh = rng.uniform(1.0, 2.5), rng.uniform(0.5, 3.0), rng.uniform(*STEP_RANGE)
-        if y - dh < p.ell0:
+        y_r, dx_r, dh_r = (float(v) for v in (rng.uniform(1.0, 2.5), rng.uniform(0.5, 3.0), rng.uniform(*STEP_RANGE)))
+        if y_r - dh_r < p.ell0:
             continue
         rand_valid += 1
-        log = _run_cell(plant, pm, "robust", float(y), float(dx), float(dh))
+        log = _run_cell(plant, pm, "robust", y_r, dx_r, dh_r)
         k = recovery_jumps(log.cost, MAX_JUMPS)
         good = k is not None and k <= FIG18_WORST
         rand_ok += int(good)
-        rand_rows.append((y, dx, dh, k if k is not None else -1))
-    res.tables["random_starts"] = {k: [r[i] for r in rand_rows] for i, k in enumerate(("y", "dx", "dh", "jumps"))}
+        rand_rows.append((y_r, dx_r, dh_r, k if k is not None else -1))
+    res.tables["random_starts"] = {
+        name: np.asarray([r[i] for r in rand_rows], dtype=float) for i, name in enumerate(("y", "dx", "dh", "jumps"))
+    }
     iv_r, iv_g = proportion_interval(rand_ok, rand_valid), proportion_interval(n_fast, n_valid)
     res.check_interval(
         f"random starts and steps U{STEP_RANGE} m (robust): share recovering within {FIG18_WORST} jumps",
