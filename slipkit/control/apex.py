@@ -395,7 +395,10 @@ class ApexController:
             prob = self.planning_map.apex_problem(
                 apex, tgt, 0.0, self._band, self._recourse, max_rows=rows, safe=self._safe
             )
-            u, c, found = solve_starts(prob, cands, levels, box or (self._lo, self._hi - self._lo), self.lm)
+            # a banded solve refines the three cheapest ℓ_c1 levels only: it chooses among the plans that reach the
+            # target, which the cheapest levels hold when there are any (else the unbanded solve decides)
+            opts = self.lm._replace(n_starts=min(self.lm.n_starts, 3)) if self._band.size else self.lm
+            u, c, found = solve_starts(prob, cands, levels, box or (self._lo, self._hi - self._lo), opts)
         else:
             u, c, found = self._lm_from_py(apex, tgt, cands, levels, box)
         if not found:

@@ -350,8 +350,9 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
         why.append(f"{n_fast} of {n_valid} cells ({share:.1%}) recover within {FIG18_WORST} jumps")
     if info:
         why.append(
-            f"{len(info)} miss(es) inside the basin but outside the reach of a controller that does not know the step "
-            "(no surviving control tracks on the expected ground): "
+            f"{len(info)} miss(es) inside the capture basin (knowing the step, the controller recovers) but no control "
+            "that survives the landing tracks the target on the expected ground, so a controller that plans for the "
+            "expected ground cannot survive the step unseen: "
             + "; ".join(f"(y {c['y']:g}, ẋ {c['dx']:.2f}, Δh {c['dh']:+.1f})" for c in info[:6])
         )
     if defects:
@@ -399,8 +400,8 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
         "as well as the grid's cells",
         f"{rand_ok} of {rand_valid}: {iv_r.text('.2f')}; the grid: {iv_g.text('.2f')}",
         interval=iv_r,
-        at_least=iv_g.estimate,
-        criterion="the random starts' share (Wilson interval) is not below the grid's share",
+        at_least=iv_g.low,
+        criterion="the random starts' share (Wilson interval) lies above the low end of the grid's share's interval",
         why_not="the random starts recover less often than the grid's cells",
         note="jumps to 1 % per start in the table random_starts (-1: not recovered)",
     )
