@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -51,3 +52,18 @@ def test_aslip_mfpt_quick(tmp_path):
     assert list(ts["controller"]) == ["plain"] and float(ts["sd_y"][0]) > 0
     assert np.all(np.asarray(ts["chain_at_start"], dtype=float) >= 1.0)
     assert (folder / "sensor.csv").exists()
+
+
+def test_aslip_mfpt_sizes_and_ratio_interval():
+    from slipkit.aslip.studies.mfpt import _config, _ratio, _runs
+
+    full, paper = _config(False), _config(False, paper_size=True)
+    # runs from the stride budget, within [min_runs, max_runs]; none beyond the budget's MFPT bound
+    assert _runs(full, 3.0) == full["max_runs"]
+    assert _runs(full, 15.0) == math.ceil(full["mc_strides"] / 15.0)
+    assert _runs(full, full["mc_mfpt"] * 1.01) == 0
+    assert _runs(paper, 150.0) == max(paper["min_runs"], math.ceil(paper["mc_strides"] / 150.0))
+    assert paper["mc_mfpt"] > full["mc_mfpt"] and paper["mc_strides"] > full["mc_strides"]
+    # chain / MC: the MC interval [lo, hi] maps to [chain / hi, chain / lo], the estimate inside
+    iv = _ratio(12.0, 10.0, (8.0, 13.0), 150)
+    assert iv.low == 12.0 / 13.0 and iv.high == 12.0 / 8.0 and iv.low < iv.estimate == 1.2 < iv.high and iv.n == 150

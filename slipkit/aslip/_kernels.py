@@ -46,7 +46,12 @@ __all__ = ["stride", "stride_one", "stride_rows", "stride_rows_par", "stride_rec
 
 MAX_STEPS = 100000
 MAX_RESTARTS = 256
-#: max step (π/ω)/HMAX_DIV: a kink guard (no rates) cannot cross twice in a step unseen
+#: max step (π/ω)/HMAX_DIV of the full-state stance: a guard declared without rates (the saturated actuator's
+#: regime and clip switches, its kink, the bottom) cannot cross twice in a step unseen.  The passive and the fast
+#: PFL stances take no max step: every guard of theirs that can graze reports its rate (a crossing and re-crossing
+#: inside one step is found from the step's end values and rates), and their one rate-less guard, the passive
+#: bottom (ℓ̇ ↑), crosses once; a cap there only cut the steps of loose tolerances (10 steps a stance at
+#: rtol 1e-6 instead of 5)
 HMAX_DIV = 8.0
 _TWO_PI = 2.0 * math.pi
 
@@ -163,7 +168,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
     h0 = 0.2 / w
     hmax = (math.pi / w) / HMAX_DIV
     pre_bottom = ld0 < 0.0
-    opts = SolverOptions(rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, -1)
+    opts = SolverOptions(rtol, atol, h0, math.inf, MAX_STEPS, MAX_RESTARTS, -1)  # passive, fast PFL: no max step
     if act == ACT_NONE:
         p = np.zeros(systems.N_PASSIVE_P)
         for i in range(N_PARAMS):
@@ -246,8 +251,10 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
             systems.set_regime(p, systems.REG_TRACK, 0.0, la0, la0, z)
             systems.settle_regime(p, 0.0, z)
         # saturated: the tracking transient e0 exp(-G t) (G = 40 ω) sits in the work integrand; error-control the
-        # work quadratures too (otherwise off by ~1e-4 where a clip switch starts a transient)
-        n_err = 7 if sat == SAT_LIMITS else 4
+        # work quadratures too (otherwise off by ~1e-4 where a clip switch starts a transient) -- when the work is
+        # an output: without work tracking nothing reads them, and controlling them only shortens the steps
+        # (the state ℓ, ℓ̇, θ, θ̇ is error-controlled either way)
+        n_err = 7 if (sat == SAT_LIMITS and work) else 4
         wsp = Workspace(np.empty((WS_ROWS, 7)), np.empty((3, systems.N_FULL_G)), rec, segs, cnt)
         rc, ev, t1, hn, ns = systems.run_full(
             p, 0.0, z, SolverOptions(rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, n_err), wsp

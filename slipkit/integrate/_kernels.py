@@ -379,6 +379,7 @@ def make_integrator(rhs, events):
             rejected = False
             while True:
                 h = min(h_abs, max_step)
+                h_full = h
                 last = False
                 if t + h >= t_end:
                     h = t_end - t
@@ -393,6 +394,11 @@ def make_integrator(rhs, events):
                     if rejected:
                         fac = min(1.0, fac)
                     h_next = h * fac
+                    if last and h < h_full and h_next < h_full:
+                        # a last step cut short to land on t_end says little about the step size: the
+                        # continuation (the next mode, after reset) keeps the step the controller had
+                        # proposed, not ten times a sliver (which restarts the step-size ramp)
+                        h_next = h_full
                     break
                 h_abs = h * max(MIN_FACTOR, SAFETY * en**ERR_EXPONENT)
                 rejected = True

@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ...plotting import figure
-from ...studies.base import StudyResult, register
+from ...studies.base import Interval, StudyResult, register
 from ..maps import AslipApproxMap, AslipExactMap
 from ..params import AslipParams
 from .helpers import SEED, params_dict
@@ -26,25 +26,38 @@ from .helpers import SEED, params_dict
 TARGET = (1.5, 2.0)
 Y_RANGE = (1.2, 1.8)
 DX_RANGE = (1.4, 2.6)
+#: the claim: the chain's MFPT within this fraction of the Monte-Carlo one (where MC's MFPT <= MFPT_CHECKED)
+AGREEMENT = 0.2
 #: MFPT up to which the chain is checked against Monte Carlo (the target's bound)
 MFPT_CHECKED = 1e4
-#: Monte Carlo runs only where the chain's MFPT is at most this (its cost is runs x MFPT controller plans)
-MC_BUDGET_MFPT = 200.0
-#: failures a Monte-Carlo estimate needs before it decides (relative standard error 1/sqrt(n) <= 0.22)
+#: failures a Monte-Carlo cell needs to enter the check at all (fewer: reported, not checked)
 MIN_FAILURES = 20
 #: the sensor-error panel: the landing-height roughness under it, and the error levels (sd y [m], sd ẋ [m/s])
 SENSOR_ROUGHNESS = 0.25
 SENSOR_LEVELS = ((0.02, 0.05), (0.04, 0.1))
 
 
-def _config(quick: bool) -> dict:
+def _config(quick: bool, paper_size: bool = False) -> dict:
+    """Sizes of the run.
+
+    A Monte-Carlo run costs one controller plan per stride (~1.5 ms on this 2-core machine), so a cell's
+    cost is runs x MFPT strides.  Monte Carlo runs in the cells whose chain MFPT is at most ``mc_mfpt``,
+    with ``mc_strides / MFPT`` runs (at least ``min_runs``, at most ``max_runs``): every such cell
+    costs about the same, and the cheap (short-lived) cells get the many runs a 20 % decision needs
+    (the interval's relative half-width is about 2 / sqrt(failures)).  The default keeps the cells that
+    decide within the time budget of ``slipkit reproduce`` (~2 min); ``paper_size`` checks up to MFPT
+    200 with four times the strides per cell (~20 min).
+    """
     if quick:
         return dict(
             ny=4,
             nx=4,
             roughness=[0.3],
             samples=4,
-            runs=4,
+            mc_mfpt=200.0,
+            mc_strides=32,
+            min_runs=4,
+            max_runs=4,
             max_steps=8,
             n_scan=5,
             warmup=3,
@@ -57,7 +70,10 @@ def _config(quick: bool) -> dict:
         nx=25,
         roughness=[0.1, 0.2, 0.25, 0.3, 0.35, 0.4],
         samples=24,
-        runs=120,
+        mc_mfpt=200.0 if paper_size else 20.0,
+        mc_strides=12000 if paper_size else 3000,
+        min_runs=120 if paper_size else 40,
+        max_runs=2000 if paper_size else 500,
         max_steps=2000,
         n_scan=5,
         warmup=10,
@@ -65,6 +81,18 @@ def _config(quick: bool) -> dict:
         n_sensor=3,
         sensor_controllers=["plain"],
     )
+
+
+def _runs(cfg: dict, chain_mfpt: float) -> int:
+    """Monte-Carlo runs of a cell whose chain MFPT is ``chain_mfpt`` (0: no Monte Carlo there)."""
+    if not chain_mfpt <= cfg["mc_mfpt"]:
+        return 0
+    return int(min(cfg["max_runs"], max(cfg["min_runs"], math.ceil(cfg["mc_strides"] / max(chain_mfpt, 1.0)))))
+
+
+def _ratio(chain: float, mc_mfpt: float, ci: tuple[float, float], failures: int) -> Interval:
+    """chain / MC with its interval from MC's (the chain is a number; MC's MFPT has the interval)."""
+    return Interval(chain / mc_mfpt, chain / ci[1], chain / ci[0], failures)
 
 
 def _plot(res: StudyResult):
@@ -145,11 +173,11 @@ def _plot(res: StudyResult):
     "beyond the paper (MFPT after Byl & Tedrake 2009)",
     _plot,
 )
-def aslip_mfpt(quick: bool = False) -> StudyResult:
+def aslip_mfpt(quick: bool = False, paper_size: bool = False) -> StudyResult:
     from ...control import AdaptiveApexController, ApexController, run_jumps
     from ...viability import ControllerPolicy, GroundNoise, ObservationNoise, markov_chain, mfpt, monte_carlo_fpt
 
-    cfg = _config(quick)
+    cfg = _config(quick, paper_size)
     p = AslipParams()
     pm = AslipApproxMap(p, method="improved")
     plant = AslipExactMap(p, saturation=True, track_work=False)
@@ -160,6 +188,7 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
         seed=SEED,
         config=dict(
             cfg,
+            paper_size=paper_size,
             target=list(TARGET),
             y=list(Y_RANGE),
             dx=list(DX_RANGE),
@@ -196,9 +225,9 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
             "relative_difference",
         )
     }
+    checked: list[tuple[str, float, Interval]] = []
     planned: dict[int, np.ndarray] = {}
     start = np.array([0.0, TARGET[0], TARGET[1]])
-    decided = []
     for name, ctl, upd in ctrls:
         pol = ControllerPolicy(ctl, TARGET, stance_update=upd)
         for k, r in enumerate(cfg["roughness"]):
@@ -207,13 +236,14 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
             planned[id(ctl)] = ch.controls
             mf = mfpt(ch)
             at = mf.at(ch, start[1:])
-            if at <= MC_BUDGET_MFPT:
+            n_runs = _runs(cfg, at)
+            if n_runs:
                 mc = monte_carlo_fpt(
                     plant,
                     pol,
                     start,
                     dist,
-                    n_runs=cfg["runs"],
+                    n_runs=n_runs,
                     max_steps=cfg["max_steps"],
                     seed=SEED + 100 * k,
                     within=ch,
@@ -231,10 +261,10 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
             rows["mc_lo"].append(mc_ci[0])
             rows["mc_hi"].append(mc_ci[1])
             rows["mc_failures"].append(nf)
-            rows["mc_runs"].append(cfg["runs"])
+            rows["mc_runs"].append(n_runs)
             rows["relative_difference"].append(rel)
             if nf >= MIN_FAILURES and mc_m <= MFPT_CHECKED:
-                decided.append((name, float(r), at, mc_m, rel))
+                checked.append((f"{name} r={float(r):g}", at, _ratio(at, mc_m, mc_ci, nf)))
     res.tables["mfpt"] = {k: np.asarray(v) for k, v in rows.items()}
     srows: dict[str, list] = {
         k: []
@@ -248,6 +278,7 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
             "mc_lo",
             "mc_hi",
             "mc_failures",
+            "mc_runs",
             "relative_difference",
         )
     }
@@ -260,13 +291,14 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
             ch = markov_chain(plant, states, pol, sdist, n_samples=cfg["samples"], n_sensor=cfg["n_sensor"])
             mf = mfpt(ch)
             at = mf.at(ch, start[1:])
-            if at <= MC_BUDGET_MFPT:
+            n_runs = _runs(cfg, at)
+            if n_runs:
                 mc = monte_carlo_fpt(
                     plant,
                     pol,
                     start,
                     sdist,
-                    n_runs=cfg["runs"],
+                    n_runs=n_runs,
                     max_steps=cfg["max_steps"],
                     seed=SEED + 7 + k,
                     within=ch,
@@ -285,30 +317,38 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
                 ("mc_lo", mc_ci[0]),
                 ("mc_hi", mc_ci[1]),
                 ("mc_failures", nf),
+                ("mc_runs", n_runs),
                 ("relative_difference", rel),
             ):
                 srows[key].append(v)
             if nf >= MIN_FAILURES and mc_m <= MFPT_CHECKED:
-                decided.append((f"{name}, sensor sd {sd_y:g}/{sd_dx:g}", SENSOR_ROUGHNESS, at, mc_m, rel))
+                label = f"{name}, sensor sd {sd_y:g}/{sd_dx:g} r={SENSOR_ROUGHNESS:g}"
+                checked.append((label, at, _ratio(at, mc_m, mc_ci, nf)))
     res.tables["sensor"] = {k: np.asarray(v) for k, v in srows.items()}
-    within = [d for d in decided if d[4] <= 0.2]
     mfpt_row = dict(
-        quantity="MFPT from the chain vs Monte Carlo (same controller, same disturbances) [strides]",
-        paper="within 20 % where MFPT <= 1e4 (the target)",
-        ours=f"{len(within)} of {len(decided)} decided cells within 20 %"
-        + ("; " + ", ".join(f"{n} r={r:g}: {a:.1f} vs {m:.1f}" for n, r, a, m, _ in decided) if decided else ""),
-        criterion=f"|chain - MC| <= 0.2 MC at every cell with MC MFPT <= 1e4 and >= {MIN_FAILURES} MC failures",
-        note=f"{len(rows['controller'])} roughness cells + {len(srows['controller'])} sensor-error cells; "
-        f"MC {cfg['runs']} runs x <= {cfg['max_steps']} strides from the target, "
-        f"only where the chain's MFPT <= {MC_BUDGET_MFPT:g} (the controller plans cost ~ms each); the chain-vs-MC "
-        "agreement at MFPT up to ~60 on a fast feedback policy is in benchmarks/bench_viability.py",
+        quantity="MFPT from the chain vs Monte Carlo (same controller, same disturbances), chain / MC",
+        paper=f"within {100 * AGREEMENT:g} % where MFPT <= 1e4 (the target)",
+        ours="; ".join(
+            f"{lab}: {at:.3g} vs MC {at / iv.estimate:.3g}, ratio {iv.text('.3f')}" for lab, at, iv in checked
+        ),
+        criterion=f"{1 - AGREEMENT:g} <= chain / MC <= {1 + AGREEMENT:g} at every cell with Monte Carlo "
+        f"(>= {MIN_FAILURES} failures, MFPT <= 1e4)",
+        note=f"{len(rows['controller'])} roughness cells + {len(srows['controller'])} sensor-error cells; Monte "
+        f"Carlo where the chain's MFPT <= {cfg['mc_mfpt']:g}, {cfg['mc_strides']} strides' worth of runs per cell "
+        f"({cfg['min_runs']}-{cfg['max_runs']} runs of <= {cfg['max_steps']} strides, from the target; the "
+        "controller plans cost ~ms each)"
+        + ("" if paper_size or quick else "; `--paper-size` checks up to MFPT 200 with 4x the runs")
+        + "; the chain-vs-MC agreement at MFPT up to ~60 on a fast feedback policy is in "
+        "benchmarks/bench_viability.py",
     )
-    if decided:
-        res.check(
+    if checked:
+        res.check_interval(
             **mfpt_row,
-            holds=len(within) == len(decided),
-            why_not="the chain's discretisation (grid, quadrature) misses the continuous runs by more than 20 % "
-            "somewhere",
+            interval=[iv for _, _, iv in checked],
+            at_least=1 - AGREEMENT,
+            at_most=1 + AGREEMENT,
+            why_not="the chain's discretisation (grid, quadrature) misses the continuous runs by more than "
+            f"{100 * AGREEMENT:g} % somewhere",
         )
     else:
         res.undecided(**mfpt_row, why=f"no cell has {MIN_FAILURES} Monte-Carlo failures")
@@ -330,7 +370,10 @@ def aslip_mfpt(quick: bool = False) -> StudyResult:
         "a next apex outside the chain's grid counts as failure, in the chain and in the Monte Carlo alike.",
         "the sensor error is drawn afresh per stride (normal, independent per field; 3 Gauss-Hermite nodes per field "
         "in the chain): the plan and the in-stance update use the observed apex, the jump runs from the true one.",
-        f"a Monte-Carlo cell decides only with >= {MIN_FAILURES} failures (the censored estimate's relative "
-        "error is about 1/sqrt(failures)).",
+        f"a Monte-Carlo cell enters the check only with >= {MIN_FAILURES} failures; it is decided on the interval "
+        "of chain / MC from the censored estimate's chi-square interval (relative half-width ~2/sqrt(failures)): "
+        "a cell whose interval straddles a 20 % bound is not decided at this size.",
+        "Monte-Carlo runs per cell from a stride budget (runs ~ budget / MFPT): the short-lived cells, cheap per "
+        "run, get the many runs a decision needs; the long-lived ones (MFPT above the budget's bound) are chain only.",
     ]
     return res
