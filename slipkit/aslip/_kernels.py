@@ -46,12 +46,11 @@ __all__ = ["stride", "stride_one", "stride_rows", "stride_rows_par", "stride_rec
 
 MAX_STEPS = 100000
 MAX_RESTARTS = 256
-#: max step (π/ω)/HMAX_DIV of the full-state stance: a guard declared without rates (the saturated actuator's
-#: regime and clip switches, its kink, the bottom) cannot cross twice in a step unseen.  The passive and the fast
-#: PFL stances take no max step: every guard of theirs that can graze reports its rate (a crossing and re-crossing
-#: inside one step is found from the step's end values and rates), and their one rate-less guard, the passive
-#: bottom (ℓ̇ ↑), crosses once; a cap there only cut the steps of loose tolerances (10 steps a stance at
-#: rtol 1e-6 instead of 5)
+#: max step (π/ω)/HMAX_DIV: a guard without rates cannot cross twice in a step unseen.  In the passive and the
+#: fast PFL stances every guard that can graze reports its rate, so the cap is not needed there for the events;
+#: it is kept because it is cheaper at equal accuracy: at loose rtol the capped (more, even) steps are far more
+#: accurate than the tolerance asks (2e-9 at rtol 1e-6, ~10 steps a stance) and, per step, more accurate than
+#: the uncapped ones (5 steps, 1e-6 at rtol 1e-6; 8.5 steps, 2e-8 at rtol 1e-8) -- benchmarks/RESULTS-floor.md
 HMAX_DIV = 8.0
 _TWO_PI = 2.0 * math.pi
 
@@ -168,7 +167,7 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
     h0 = 0.2 / w
     hmax = (math.pi / w) / HMAX_DIV
     pre_bottom = ld0 < 0.0
-    opts = SolverOptions(rtol, atol, h0, math.inf, MAX_STEPS, MAX_RESTARTS, -1)  # passive, fast PFL: no max step
+    opts = SolverOptions(rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, -1)
     if act == ACT_NONE:
         p = np.zeros(systems.N_PASSIVE_P)
         for i in range(N_PARAMS):
