@@ -44,9 +44,9 @@ def _config(quick: bool, paper_size: bool = False) -> dict:
     cost is runs x MFPT strides.  Monte Carlo runs in the cells whose chain MFPT is at most ``mc_mfpt``,
     with ``mc_strides / MFPT`` runs (at least ``min_runs``, at most ``max_runs``): every such cell
     costs about the same, and the cheap (short-lived) cells get the many runs a 20 % decision needs
-    (the interval's relative half-width is about 2 / sqrt(failures)).  The default keeps the cells that
-    decide within the time budget of ``slipkit reproduce`` (~2 min); ``paper_size`` checks up to MFPT
-    200 with four times the strides per cell (~20 min).
+    (the interval's relative half-width is about 2 / sqrt(failures)).  The default checks the short-lived
+    cells (chain MFPT <= 20), where a few hundred runs decide; ``paper_size`` checks up to MFPT 200 with
+    four times the strides per cell.
     """
     if quick:
         return dict(
