@@ -46,7 +46,11 @@ __all__ = ["stride", "stride_one", "stride_rows", "stride_rows_par", "stride_rec
 
 MAX_STEPS = 100000
 MAX_RESTARTS = 256
-#: max step (π/ω)/HMAX_DIV: a kink guard (no rates) cannot cross twice in a step unseen
+#: max step (π/ω)/HMAX_DIV: a guard without rates cannot cross twice in a step unseen.  In the passive and the
+#: fast PFL stances every guard that can graze reports its rate, so the cap is not needed there for the events;
+#: it is kept because it is cheaper at equal accuracy: at loose rtol the capped (more, even) steps are far more
+#: accurate than the tolerance asks (2e-9 at rtol 1e-6, ~10 steps a stance) and, per step, more accurate than
+#: the uncapped ones (5 steps, 1e-6 at rtol 1e-6; 8.5 steps, 2e-8 at rtol 1e-8) -- benchmarks/RESULTS-floor.md
 HMAX_DIV = 8.0
 _TWO_PI = 2.0 * math.pi
 
@@ -246,8 +250,10 @@ def stride(x_a, y_a, dx_a, th_td, lc1, lc2, P, act, sat, fast, work, rtol, atol,
             systems.set_regime(p, systems.REG_TRACK, 0.0, la0, la0, z)
             systems.settle_regime(p, 0.0, z)
         # saturated: the tracking transient e0 exp(-G t) (G = 40 ω) sits in the work integrand; error-control the
-        # work quadratures too (otherwise off by ~1e-4 where a clip switch starts a transient)
-        n_err = 7 if sat == SAT_LIMITS else 4
+        # work quadratures too (otherwise off by ~1e-4 where a clip switch starts a transient) -- when the work is
+        # an output: without work tracking nothing reads them, and controlling them only shortens the steps
+        # (the state ℓ, ℓ̇, θ, θ̇ is error-controlled either way)
+        n_err = 7 if (sat == SAT_LIMITS and work) else 4
         wsp = Workspace(np.empty((WS_ROWS, 7)), np.empty((3, systems.N_FULL_G)), rec, segs, cnt)
         rc, ev, t1, hn, ns = systems.run_full(
             p, 0.0, z, SolverOptions(rtol, atol, h0, hmax, MAX_STEPS, MAX_RESTARTS, n_err), wsp
