@@ -42,6 +42,21 @@ before writing) and only loses its cached code.
 
 A user's own ``NUMBA_CACHE_DIR`` (or ``NUMBA_CACHE_LOCATOR_CLASSES``) is respected: slipkit
 then installs no locator and prunes nothing.
+
+Symbol names (numba/numba#10486): numba names a compiled function's machine code after its
+module, qualified name, argument types and a *per-process counter* (the ``v<uid>`` tag of the
+mangled name), and a cached kernel carries, as weak (``linkonce_odr``) definitions under those
+names, every compiled function it calls.  A process that loads two cached kernels defining the
+same name keeps the first definition and binds both to it.  Two *different* functions get the
+same name when they are distinct closures of one factory (same module, qualified name and
+argument types: ``make_integrator``'s ``rk_step`` over the hopper's vector field and over the
+SLIP-SCM's) compiled in two processes whose counters happened to agree (a deterministic import
+and compile order makes that the rule, not the exception).  The hopper's cached
+``stride_record`` then integrated the SLIP-SCM's vector field once a SLIP-SCM kernel had been
+loaded first.  slipkit therefore replaces numba's counter with one offset by a random 64-bit
+base drawn per process (and again in a forked child), :class:`_ProcessUniqueIds`, installed
+even when the user chose numba's cache folder; and every key hashes :data:`CACHE_FORMAT`, so
+caches written with the counter's names are never read.
 """
 
 from __future__ import annotations
@@ -50,8 +65,10 @@ import contextlib
 import hashlib
 import importlib.abc
 import importlib.util
+import itertools
 import os
 import re
+import secrets
 import shutil
 import sys
 import time
@@ -72,6 +89,11 @@ SHARED_KERNEL_FILES = (
     "_stable_identity.py",
 )
 # (_stable_identity.py: control/_kernels.py takes stable_identity from it, which decides the optimisers' cache keys)
+
+#: hashed into every key: a cache written under another format is never read.  2: symbol names
+#: drawn from :class:`_ProcessUniqueIds` (format 1's per-process counter made the names of two
+#: closures of one factory, compiled in two processes, collide: see the module docstring)
+CACHE_FORMAT = 2
 
 SHARED = "_shared"
 EXTERNAL = "_external"
@@ -129,7 +151,7 @@ def key_files() -> dict[str, list[Path]]:
 
 
 def _digest(files: Iterable[Path], read: Reader) -> str:
-    h = hashlib.sha1()
+    h = hashlib.sha1(f"slipkit numba cache format {CACHE_FORMAT}\0".encode())
     for p in files:
         h.update(p.relative_to(_ROOT).as_posix().encode())
         h.update(b"\0")
@@ -338,6 +360,7 @@ def configure() -> None:
     """
     global _FOLDERS, _SHARED_FILES
     if os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("NUMBA_CACHE_LOCATOR_CLASSES"):
+        _install_when_loaded()  # the process-unique symbol names only: numba's cache is cached code too
         return
     base = cache_base()
     checkout = checkout_name()
@@ -349,6 +372,7 @@ def configure() -> None:
         for name in names.values():
             _mark(base / checkout / name, str(_ROOT))
     except OSError:
+        _install_when_loaded()
         return  # read-only home: numba's default (next to the sources) applies
     with contextlib.suppress(OSError):
         prune(base, checkout, set(names.values()))
@@ -361,8 +385,45 @@ def configure() -> None:
 _CACHING = "numba.core.caching"
 
 
+class _ProcessUniqueIds:
+    """Stands in for numba's ``FunctionIdentity._unique_ids`` counter: ids unique across processes.
+
+    numba draws the ``v<uid>`` tag of every mangled name with ``next()`` on it.  Here the tag is
+    a counter (unique within the process, as numba's) plus a random 64-bit base drawn per
+    process and again in a forked child (which inherits the counter), so two processes never
+    give two functions the same name (see the module docstring).
+    """
+
+    def __init__(self) -> None:
+        self._count = itertools.count(1)
+        self._base = 0
+        self._redraw()
+        os.register_at_fork(after_in_child=self._redraw)
+
+    def _redraw(self) -> None:
+        self._base = secrets.randbits(64) << 20
+
+    def __iter__(self) -> _ProcessUniqueIds:
+        return self
+
+    def __next__(self) -> int:
+        return self._base + next(self._count)
+
+
+def _install_unique_ids() -> None:
+    """Replace numba's per-process function id counter by a :class:`_ProcessUniqueIds` (once)."""
+    from numba.core.bytecode import FunctionIdentity
+
+    ids: Any = FunctionIdentity._unique_ids
+    if type(ids).__name__ != _ProcessUniqueIds.__name__:  # by name: survives a reload of this module
+        FunctionIdentity._unique_ids = _ProcessUniqueIds()  # type: ignore[assignment]
+
+
 def _install() -> None:
-    """Put slipkit's locator first in numba's list of cache locators (once)."""
+    """Make numba's symbol names process-unique; put slipkit's locator first in numba's list (once each)."""
+    _install_unique_ids()
+    if _FOLDERS is None:
+        return  # the user chose numba's cache (or none could be made): numba's own locators
     caching = sys.modules[_CACHING]
     locators: list[Any] = caching.CacheImpl._locator_classes
     if not any(getattr(c, "__name__", "") == "SlipkitCacheLocator" for c in locators):
