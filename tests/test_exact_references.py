@@ -6,6 +6,7 @@ map).  Statuses must agree row by row and the next apex to ``APEX_BAR`` = 1e-6 m
 both complete; the failure message lists the disagreements.
 """
 
+import numpy as np
 import pytest
 from reference.aslip_saturated_reference import saturated_jump
 from reference.exact_checks import APEX_BAR, CONFIGS, check
@@ -69,3 +70,30 @@ def test_saturated_jump_whose_rate_limit_event_state_is_inside_the_hysteresis():
     # the recorded run (the trajectory path) agrees with the step bit for bit
     rec, _ = mp.record(apex, ctl)
     assert rec.apex == s.apex
+
+
+@pytest.mark.parametrize(
+    "gamma, apex, ctl, dip",
+    [
+        (12.5, (0.0, 1.6811211782830098, 1.5390656609478366), (1.8680705531278639, -0.0185, 0.0069), 2.9e-4),
+        (15.0, (0.0, 1.771185009256274, 2.663815678153429), (1.9554904470305692, -0.0468, 0.0447), 3.9e-5),
+    ],
+)
+def test_reference_sees_a_bottom_out_that_dips_past_the_threshold_inside_one_step(gamma, apex, ctl, dip):
+    """Two passive jumps of the 10^4-jump benchmark whose spring length dips below ℓ_k,min and back.
+
+    The map said SPRING_BOTTOM_OUT (at its default tolerance and at rtol 1e-12); the reference said
+    NEGATIVE_FORWARD_SPEED and OK: solve_ivp compares event signs only at step ends, and the spring
+    length was below ℓ_k,min (by ``dip`` m) only between two of them.  The reference now checks every
+    minimum of δ against the threshold; its own trajectory shows the dip.
+    """
+    p = AslipParams.from_gamma(gamma)
+    kw = dict(M=p.M, ell0=p.ell0, ellk0=p.ellk0, ellk_min=p.ellk_min, k=p.k, v_c=p.v_c, g=p.g)
+    assert AslipExactMap(p, actuation="none").step(apex, ctl).status.name == "SPRING_BOTTOM_OUT"
+    ref = saturated_jump(apex, ctl, actuation="none", dense=True, **kw)
+    assert ref["status"] == "SPRING_BOTTOM_OUT"
+    # the passive leg's δ = ℓ - ℓ0 has its minimum at ℓ̇ = 0: sample the reference's stance finely
+    T = np.linspace(0.0, 0.3, 30001)
+    Z = np.array([ref["dense"](t) for t in T])
+    depth = (p.ellk_min - p.ellk0) - np.min(Z[:, 0] - p.ell0)
+    assert 0.5 * dip < depth < 2 * dip

@@ -142,6 +142,13 @@ def noisy_jump(
 
     e_ground.terminal, e_ground.direction = True, -1
 
+    def e_dmin(t, z):
+        # a minimum of δ (δ̇ crossing 0 upward, non-terminal): checked against the bottom-out threshold
+        # after the solve, since solve_ivp misses a dip past it and back between two step ends
+        return z[1] - seg["lcd"](t)
+
+    e_dmin.terminal, e_dmin.direction = False, 1
+
     def sample(z):
         n = noise_rng.standard_normal(3)
         th_m = z[2] + sigma_theta * n[0]
@@ -181,7 +188,7 @@ def noisy_jump(
         if t_stop <= t:
             out["status"] = "NO_LIFTOFF"
             return out
-        evs = [e_takeoff, e_reverse, e_bottomout, e_ground] + ([e_bottom] if seg["phase"] == 0 else [])
+        evs = [e_takeoff, e_reverse, e_bottomout, e_ground, e_dmin] + ([e_bottom] if seg["phase"] == 0 else [])
         sol = solve_ivp(
             rhs, (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, events=evs, first_step=min(t_stop - t, period)
         )
@@ -190,8 +197,12 @@ def noisy_jump(
             return out
         hit, t_hit = None, math.inf
         for i, te in enumerate(sol.t_events):
-            if te.size and te[0] < t_hit:
+            if evs[i] is not e_dmin and te.size and te[0] < t_hit:
                 hit, t_hit = i, te[0]
+        for te, ze in zip(sol.t_events[4], sol.y_events[4]):
+            if te <= t_hit and ze[0] - ell0 - act(te) - dmin <= 0.0:
+                out["status"] = "SPRING_BOTTOM_OUT"  # a dip below the threshold between two step ends
+                return out
         if hit is None:
             t, z = float(sol.t[-1]), sol.y[:, -1].copy()
             if t >= t_max:

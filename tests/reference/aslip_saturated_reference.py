@@ -19,9 +19,11 @@ integration restarts there with the new mode, so no step straddles a switch:
 the position clip of r (ℓ_nl + ℓ_c = ±lact_max), the rate clip
 (ṙ + G(r - ℓ_act) = ±vact_max), the position hold of ℓ_act, the end of an ℓ_c
 ramp, the bottom, and the sign changes of ℓ̇_act (a kink of |P_act| in the
-work integral).  Statuses are the names of slipkit's ``StepStatus`` (strings,
-so that nothing is imported from slipkit), plus ``"REFERENCE_FAILED"`` when the
-reference itself gives up (segment cap) -- that is counted apart by the tests.
+work integral).  A bottom-out is also checked at every minimum of δ (δ̇ crossing 0
+upward, a non-terminal event): solve_ivp compares event signs only at step ends and would
+miss a δ that dips past the threshold and back inside one step.  Statuses are the
+names of slipkit's ``StepStatus`` (strings, so that nothing is imported from slipkit),
+plus ``"REFERENCE_FAILED"`` when the reference itself gives up (segment cap) -- that is counted apart by the tests.
 
 Status rules (docs/decisions.md): apex at or below ℓ0 sin θ_TD -> APEX_BELOW_TOUCHDOWN;
 ℓ_nl,TD < 0 -> SPRING_TENSION_AT_TOUCHDOWN; passive leg with ℓ̇_TD >= 0 ->
@@ -195,6 +197,15 @@ def saturated_jump(
     def e_ground(t, z):
         return z[0] * math.sin(z[2])
 
+    def e_dmin(t, z):
+        # δ̇ = ℓ̇ - ℓ̇_act crossing 0 upward: a minimum of δ.  solve_ivp sees a sign change of an event
+        # function only between step ends, so a δ that dips below the bottom-out threshold and back
+        # inside one step is missed by e_bottomout; the minimum is a simple root (non-terminal) and is
+        # checked against the threshold after the solve
+        return z[1] - act_rate(t, z)
+
+    e_dmin.terminal, e_dmin.direction = False, 1
+
     def e_qhi(t, z):
         return q_of(t, z) - L
 
@@ -247,6 +258,7 @@ def saturated_jump(
             ev(e_bottomout, -1, "bottomout"),
             ev(e_ground, -1, "ground"),
         ]
+        evs.append(e_dmin)
         if seg["phase"] == 0:
             evs.append(ev(e_bottom, 1, "bottom"))
         if passive:
@@ -334,8 +346,14 @@ def saturated_jump(
         # the first event that fired (the earliest)
         hit, t_hit = None, math.inf
         for e, te in zip(evs, sol.t_events):
-            if te.size and te[0] < t_hit:
+            if e is not e_dmin and te.size and te[0] < t_hit:
                 hit, t_hit = e, te[0]
+        if e_dmin in evs:
+            j = evs.index(e_dmin)
+            for te, ze in zip(sol.t_events[j], sol.y_events[j]):
+                if te <= t_hit and (ze[0] - ell0 - ze[4]) - (ellk_min - ellk0) <= 0.0:
+                    out["status"] = "SPRING_BOTTOM_OUT"  # a dip below the threshold between two step ends
+                    return out
         if hit is not None and t_hit - t <= TINY:
             stalls += 1
             if stalls > MAX_STALLS:
