@@ -14,7 +14,8 @@ defaults) and its rows (wide ranges mixed with edge values) from ``--seed`` and 
 index, then runs the checks of ``tests/test_fuzz.py`` (one engine for the CI tests and
 this script):
 
-* every row: exception (the rows of a batch that raised), bad status code, OK row with a
+* every row: refused (a batch of declared-valid rows refused with ParameterError, none of its
+  rows checked), exception (the rows of a batch that raised), bad status code, OK row with a
   non-finite / masked-but-required field, OK row that is physically impossible, OK row
   breaking an exact identity (ballistic flight, touchdown closed form, the exact maps'
   energy budget), non-finite value in an unmasked field;
@@ -47,6 +48,7 @@ HEADER = [
     "map",
     "rows",
     "OK",
+    "refused",
     "exception",
     "silent exc.",
     "bad status",
@@ -157,7 +159,7 @@ def main(argv=None) -> int:
         c = rep.counts
         out.append(
             [name, rep.rows, rep.ok]
-            + [c[k] for k in FAILURE_KINDS[:7]]
+            + [c[k] for k in FAILURE_KINDS[:8]]
             + [
                 f"{c['batch_scalar']}/{meta['scalar_checked']}",
                 f"{c['nondeterministic']}/{meta['rechecked']}",

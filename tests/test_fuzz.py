@@ -6,6 +6,8 @@ accepted by the parameter classes) and a seed; the seed generates a batch of
 one ulp above, ẋ = 0, θ_TD = π/2 and next to 0 and π, ℓ_c at its bounds, denormals,
 ...).  :func:`fuzz_batch` then checks, and *counts* by kind (``FAILURE_KINDS``):
 
+* ``refused``: a batch of rows drawn inside the declared ranges refused with ``ParameterError`` (its
+  rows are counted, none of them checked);
 * ``exception``: an exception other than ``ParameterError`` / ``TypeError`` (counted per row whose
   scalar step raises; the checks below then run on the other rows);
 * ``silent_exception``: a batch call that returned normally although one of its rows raises
@@ -48,6 +50,7 @@ from slipkit.scm import ScmApproxMap, ScmExactMap, ScmParams
 from slipkit.testing import wide_inputs, wide_params
 
 FAILURE_KINDS = (
+    "refused",
     "exception",
     "silent_exception",
     "bad_status",
@@ -93,9 +96,11 @@ def _hopper(cls, **kw):
 #: fuzzed on the generic ones built from its declarations (slipkit.testing)
 CONFIGS = {}
 PARAMS_OF = {}
+INPUTS_OF = {}
 for _mid, _cls in sorted(registry().items()):
     CONFIGS[_mid] = (_cls.inputs.model, (lambda p, c=_cls: c(p)))
     PARAMS_OF[_cls.inputs.model] = _cls.inputs.params
+    INPUTS_OF.setdefault(_cls.inputs.model, _cls.inputs)  # state and control fields: the same for every map
 CONFIGS.update(
     {
         "aslip-exact[pfl_only]": _aslip(AslipExactMap, actuation="pfl_only"),
@@ -427,9 +432,18 @@ WIDE_PARAMS = {"aslip": wide_aslip_params, "scm": wide_scm_params, "hopper": wid
 
 
 def rows_for(model, p, n, rng, name=None):
-    """Wide rows for the model's maps: its hand-made generator, else the declared inputs' (``name``: the config)."""
+    """Wide rows for the model's maps: its hand-made generator, else the declared inputs' (``name``: the config).
+
+    The hand-made generators' far values (an apex at 10^6 ℓ0, say) are pulled in to the declared
+    allowed range: a row outside it is refused before any compute, and one such row made the map
+    refuse its whole batch, which then checked nothing (``refused`` counts any batch still refused).
+    """
     if model in ROW_GENERATORS:
-        return ROW_GENERATORS[model](p, n, rng)
+        S, U = ROW_GENERATORS[model](p, n, rng)
+        b = INPUTS_OF[model].bounds(p)
+        S = np.clip(S, b["state_in_lo"], b["state_in_hi"])
+        U = np.clip(U, b["control_in_lo"], b["control_in_hi"])
+        return S, U
     return wide_inputs(make_map(name, p), n, rng)
 
 
@@ -820,6 +834,7 @@ def _fuzz_once(m, S, U, rng, scalar_rows, determinism, threads, desc):
         except _ALLOWED as e:
             rep.rejected = n
             rep.statuses[f"rejected:{type(e).__name__}"] += n
+            rep.add("refused", n, f"step_batch refused rows drawn inside the declared ranges: {e}")
             return rep, None
         except Exception as e:  # noqa: BLE001
             return rep, f"{type(e).__name__}: {e}"
