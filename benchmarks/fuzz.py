@@ -44,6 +44,12 @@ import numpy as np  # noqa: E402
 from _common import machine, table  # noqa: E402  (also puts tests/ on sys.path)
 from test_fuzz import CONFIGS, FAILURE_KINDS, FuzzReport, fuzz_batch, make_map, params_for, rows_for  # noqa: E402
 
+from slipkit import StepStatus  # noqa: E402
+
+#: statuses that are numerical failures (codes >= 100 but OUTSIDE_VALIDITY, an approximation's own refusal):
+#: counted and printed per map (valid results, but each is a jump the map could not compute)
+NUMERICAL = tuple(s.name for s in StepStatus if int(s) >= 100 and s is not StepStatus.OUTSIDE_VALIDITY)
+
 HEADER = [
     "map",
     "rows",
@@ -167,9 +173,11 @@ def main(argv=None) -> int:
                 f"{dt:.0f}",
             ]
         )
+        numerical = {k: v for k, v in sorted(rep.statuses.items()) if k in NUMERICAL}
         print(
             f"  {name}: {rep.rows} rows in {dt:.1f} s, "
-            + (", ".join(f"{k} {c[k]}" for k in FAILURE_KINDS if c[k]) or "clean"),
+            + (", ".join(f"{k} {c[k]}" for k in FAILURE_KINDS if c[k]) or "clean")
+            + (f"; numerical statuses {numerical}" if numerical else ""),
             flush=True,
         )
         for kind in FAILURE_KINDS:
