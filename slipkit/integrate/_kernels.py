@@ -362,6 +362,15 @@ def make_integrator(rhs, events):
         gbuf = G[2]
         if n_events > 0:
             events(t, y, args, g_old)
+            # a guard with a rate that starts exactly on zero (a restart landed on its root) takes the side its
+            # rate points to: at g = 0 neither the crossing test nor the bump test would see it leave and come
+            # back inside the first step (a second kink of |P_act| 7 ms after the first was missed so)
+            for k in range(n_events):
+                if bump[k] != 0 and g_old[k] == 0.0:
+                    if g_old[roff + k] > 0.0:
+                        g_old[k] = 5e-324
+                    elif g_old[roff + k] < 0.0:
+                        g_old[k] = -5e-324
         span = t_end - t0 if t_end > t0 else 0.0
         ulp10 = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if not span > ulp10:
