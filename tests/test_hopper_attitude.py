@@ -47,8 +47,40 @@ def test_feedforward_is_the_swing_momentum_over_the_half_period():
     l, thd = 0.97, -1.2
     i_rel = P.J_l + P.M * P.m / (P.M + P.m) * (l - P.ell_l) ** 2
     want = -i_rel * thd / (math.pi * math.sqrt(P.M / P.k))
-    assert systems.attitude_feedforward(l, thd, P.M, P.m, P.J_l, P.ell_l, P.k) == pytest.approx(want, rel=1e-14)
+    assert systems.attitude_feedforward(l, thd, P.M, P.m, P.J_l, P.ell_l, P.k, False) == pytest.approx(want, rel=1e-14)
     assert want > 0  # the leg swings backward in stance: the body needs a forward (counter-clockwise) torque
+    # with the leg's inertia cancelled (hip="massless-leg") the body keeps M l^2 / (M l^2 + I_l) of the torque
+    share = P.M * l**2 / (P.M * l**2 + P.m * P.ell_l**2 + P.J_l)
+    got = systems.attitude_feedforward(l, thd, P.M, P.m, P.J_l, P.ell_l, P.k, True)
+    assert got * share == pytest.approx(want, rel=1e-14)
+
+
+def test_the_body_keeps_its_share_of_the_attitude_torque_under_the_massless_leg_hip():
+    """Under hip="massless-leg" the body's angular impulse over the stance is τ_c T M l^2/(M l^2 + I_l) plus the
+    cancelling torque's own small terms, not τ_c T: J Δφ̇ = ∫τ, and the simulator's stance shows the share."""
+    from slipkit.hopper import trajectory
+
+    p = P
+    a = _apex(0.0, 0.0)
+    tr = trajectory(HopperExactMap(p), a, (math.radians(100.0), 0.0, 0.0), n=4000)
+    d = tr.data
+    st = d["mode"] == 1
+    t, tau, th = d["t"][st], d["tau"][st], d["theta"][st]
+    td, to = np.array(tr.step.touchdown), np.array(tr.step.takeoff_stance)
+    i_l = p.m * p.ell_l**2 + p.J_l
+    tau_c = p.kff_att * systems.attitude_feedforward(td[1], td[3], p.M, p.m, p.J_l, p.ell_l, p.k, True)
+    tau_c -= p.kp_att * td[2] + p.kd_att * td[5]
+    impulse = np.trapezoid(tau, t)
+    assert p.J * (to[5] - td[5]) == pytest.approx(impulse, rel=2e-3)  # the body gets the hip torque's impulse
+    # ∫τ = τ_c ∫ M l^2/(M l^2 + I_l) dt - I_l Δθ̇ - m l_l g ∫cos θ dt (the cancelling torque's integral)
+    ell = d["ell"][st]
+    want = (
+        tau_c * np.trapezoid(p.M * ell**2 / (p.M * ell**2 + i_l), t)
+        - i_l * (to[3] - td[3])
+        - p.m * p.ell_l * p.g * np.trapezoid(np.cos(th), t)
+    )
+    assert impulse == pytest.approx(want, rel=2e-2)
+    assert abs(impulse - tau_c * tr.step.t_takeoff) > 0.05 * abs(impulse)  # the share matters (~11 %)
 
 
 @pytest.mark.parametrize("phi, dphi", [(0.15, 0.0), (-0.12, 0.0), (0.0, 0.8), (0.0, -0.8), (0.1, -0.5)])
@@ -60,7 +92,7 @@ def test_approx_predicts_the_simulators_attitude_torque_from_tilted_and_spinning
     s = HopperExactMap(P).step(a, (th, 0.0, 0.0))
     assert s.touchdown is not None, s.status  # τ_c is set at touchdown (the stance may fail later: a fast spin)
     td = np.array(s.touchdown)  # post-impact (θ, ℓ, φ, θ̇, ℓ̇, φ̇)
-    ff = systems.attitude_feedforward(td[1], td[3], P.M, P.m, P.J_l, P.ell_l, P.k)
+    ff = systems.attitude_feedforward(td[1], td[3], P.M, P.m, P.J_l, P.ell_l, P.k, True)
     tau_sim = P.kff_att * ff - P.kp_att * td[2] - P.kd_att * td[5]
     m = HopperApproxMap(P, impact="exact")
     pre = approx.approx_touchdown(a, th, m._K, m._impact)

@@ -552,7 +552,7 @@ def refresh_sat_flags(z, p):
 
 
 @njit(cache=True, error_model="numpy")
-def attitude_feedforward(l, thd, M, m, Jl, ll, k):
+def attitude_feedforward(l, thd, M, m, Jl, ll, k, track):
     """The stance torque that gives the body back, over one stance, the angular momentum the leg takes in flight.
 
     In flight the angular momentum about the COM, J φ̇ + I_rel θ̇ with I_rel = J_l + M m/(M + m)(ℓ - ℓ_l)², is
@@ -561,9 +561,18 @@ def attitude_feedforward(l, thd, M, m, Jl, ll, k):
     τ T = -I_rel θ̇_TO.  At touchdown θ̇_TO is taken as the post-impact θ̇ (a near-symmetric stance) and T as the
     PFL leg's half period π √(M/k): τ_ff = -I_rel(ℓ) θ̇ / (π √(M/k)).  Without it the PD's angle term must supply
     this torque and the body settles at φ ≈ -τ_ff / k_p (about -10° at k_p = 40 N m/rad).
+
+    With ``track`` (the hip cancels the leg's inertia and weight, ``hip="massless-leg"``) the body keeps only the
+    part Mℓ²/(Mℓ² + I_l) of a constant torque τ (I_l = m ℓ_l² + J_l): τ also turns the leg,
+    (Mℓ² + I_l)(θ̈ - θ̈_SLIP) = -τ, and the cancelling torque -I_l θ̈_SLIP then hands back I_l/(Mℓ² + I_l) of τ's
+    impulse.  The feed-forward is divided by that share (at the touchdown length ℓ).
     """
     I_rel = Jl + M * m / (M + m) * (l - ll) ** 2
-    return -I_rel * thd / (math.pi * math.sqrt(M / k))
+    ff = -I_rel * thd / (math.pi * math.sqrt(M / k))
+    if track:
+        Ml2 = M * l * l
+        ff *= (Ml2 + m * ll * ll + Jl) / Ml2
+    return ff
 
 
 @njit(cache=True, error_model="numpy")
@@ -582,7 +591,7 @@ def touchdown(t, z, p):
         p[I_TD + i] = post[i]
     # attitude: a constant torque for the whole stance, a feed-forward of the leg's swing momentum plus a PD on the
     # post-impact body angle and rate
-    ff = attitude_feedforward(z[1], z[3], p[I_M], p[I_m], p[I_Jl], p[I_ll], p[I_k])
+    ff = attitude_feedforward(z[1], z[3], p[I_M], p[I_m], p[I_Jl], p[I_ll], p[I_k], int(p[I_OHIP]) == HIP_TRACK)
     p[I_TAUC] = p[I_kffa] * ff - p[I_kpa] * z[2] - p[I_kda] * z[5]
     M, k, g = p[I_M], p[I_k], p[I_g]
     th, l, thd, ld = z[0], z[1], z[3], z[4]
