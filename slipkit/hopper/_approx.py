@@ -91,7 +91,8 @@ def attitude_torque(a, th, tf, thd_td, K):
     """The stance attitude torque τ_c = k_ff τ_ff - k_p φ_TD - k_d φ̇_TD predicted from the apex record a.
 
     ``thd_td`` is the (predicted) post-impact leg rate; τ_ff = -I_rel(ℓ0) θ̇_TD / (π √(M/k)) (Mℓ0² + I_l)/(Mℓ0²),
-    as the simulator's touchdown sets it under ``hip="massless-leg"`` (:func:`slipkit.hopper._systems.attitude_feedforward`).
+    as the simulator's touchdown sets it under ``hip="massless-leg"``
+    (:func:`slipkit.hopper._systems.attitude_feedforward`).
 
     In flight the angular momentum about the COM, L = J φ̇ + I_rel θ̇ with the relative inertia
     I_rel = J_l + M m/(M + m) (ℓ - ℓ_l)², is conserved; the hip PD brings the leg from θ_a to θ_TD
@@ -102,7 +103,7 @@ def attitude_torque(a, th, tf, thd_td, K):
     I0 = Jl + M * m / (M + m) * (ell0 - ll) ** 2
     L = J * a[4] + Ia * a[6]
     phi_td = a[3] + (L * tf - I0 * (th - a[5])) / J
-    # the simulator's attitude_feedforward at ℓ = ℓ0, with the hip cancelling the leg's inertia (the stance modelled here)
+    # the simulator's attitude_feedforward at ℓ = ℓ0, the hip cancelling the leg's inertia (the stance modelled here)
     ff = -I0 * thd_td / (math.pi * math.sqrt(M / K[PARAM.k])) * (M * ell0**2 + m * ll**2 + Jl) / (M * ell0**2)
     return K[PARAM.kff_att] * ff - K[PARAM.kp_att] * phi_td - K[PARAM.kd_att] * (L / J)
 

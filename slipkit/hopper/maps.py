@@ -152,7 +152,8 @@ class HopperExactMap(HopperMapBase):
         older name of "massless-leg", is still accepted (``map.hip`` reads "massless-leg").
         The attitude torque is constant over the stance, set at touchdown:
         τ_c = k_ff τ_ff - k_p φ_TD - k_d φ̇_TD (``kff_att``, ``kp_att``, ``kd_att``), τ_ff the
-        feed-forward of the leg's swing momentum (:func:`slipkit.hopper._systems.attitude_feedforward`).
+        feed-forward of the leg's swing momentum, divided under "massless-leg" by the body's share
+        Mℓ²/(Mℓ² + I_l) of a stance torque (:func:`slipkit.hopper._systems.attitude_feedforward`).
     sea : str, optional
         Eq. (20) "printed" (default: no spring reaction on the actuator) or "reaction".
     actuator : str, optional
