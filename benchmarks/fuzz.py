@@ -1,12 +1,14 @@
 """Long fuzz run over every map and option (the reliability review: "a fuzzer that stays").
 
-    python benchmarks/fuzz.py                 # 10^6 rows per map and option (about 10-15 min on 2 cores)
+    python benchmarks/fuzz.py                 # 10^6 rows per map and option (see below for the time)
     python benchmarks/fuzz.py --rows 100000   # about a tenth of that
     python benchmarks/fuzz.py --quick         # 20,000 rows per map, a smoke run
     python benchmarks/fuzz.py --only aslip-exact[saturation] scm-exact
     python benchmarks/fuzz.py --only hopper-exact hopper-approx --exact-hopper-rows 100000
 
-The planar hopper's exact maps simulate ~1 ms per jump, so they run ``--exact-hopper-rows``
+Measured on 2 shared cores: the 22 configurations other than the sensor-noise and exact-hopper ones
+took 19 min at 10^6 rows (benchmarks/RESULTS-fuzz.md); each sensor-noise one takes ~25 min more (~30 s
+per 20,000 rows).  The planar hopper's exact maps simulate ~1 ms per jump, so they run ``--exact-hopper-rows``
 (default 20,000) rows each unless ``--rows`` is smaller; the hopper's approximate maps run ``--rows``.
 
 Each batch draws its parameters (two thirds far outside the paper's boxes, one third the
