@@ -230,10 +230,13 @@ class Ref:
         assert abs(vr - ld) < 1e-9  # consistent: the foot is at rest
         lnl = M / self.k * (g * s - l * thd * thd)
         zs = np.array([th, l, phi, thd, ld, qd_post[2], lnl, 0.0, 0.0, 0.0])
-        # constant attitude torque of the stance: the leg's swing momentum returned over a half period, plus a PD
+        # constant attitude torque of the stance: the leg's swing momentum returned over a half period (divided by
+        # the body's share M l^2 / (M l^2 + I_l) of a torque while the hip cancels the leg's inertia), plus a PD
         i_rel = self.J_l + M * self.m / (M + self.m) * (l - self.ell_l) ** 2
         t_half = math.pi * math.sqrt(M / self.k)
-        self.tau_c = -self.kff_att * i_rel * thd / t_half - self.kp_att * phi - self.kd_att * qd_post[2]
+        share = M * l * l / (M * l * l + self.m * self.ell_l**2 + self.J_l)
+        ff = -i_rel * thd / t_half / share
+        self.tau_c = self.kff_att * ff - self.kp_att * phi - self.kd_att * qd_post[2]
         lc_rate = math.copysign(self.v_c, lc1) if lc1 != 0 else 0.0
         target = lc1
         pre = ld < 0
