@@ -10,7 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))  # independent references
+_ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(_ROOT / "tests"))  # independent references
+# this checkout's slipkit, not an installed one: `python benchmarks/x.py` puts benchmarks/ on the path, not the
+# checkout, so an editable install of another checkout (a shared virtualenv) would otherwise be measured
+sys.path.insert(0, str(_ROOT))
 
 
 def best_time(fn, repeats: int = 5) -> float:
