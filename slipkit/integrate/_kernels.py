@@ -357,6 +357,7 @@ def make_integrator(rhs, events):
             y[i] = y0[i]
         t = t0
         rhs(t, y, args, K[0])
+        zs = 0
         g_old = G[0]
         g_new = G[1]
         gbuf = G[2]
@@ -365,12 +366,17 @@ def make_integrator(rhs, events):
             # a guard with a rate that starts exactly on zero (a restart landed on its root) takes the side its
             # rate points to: at g = 0 neither the crossing test nor the bump test would see it leave and come
             # back inside the first step (a second kink of |P_act| 7 ms after the first was missed so)
+            # (a guard that then stays on zero must not fire on round-off: for these guards, bit k of ``zs``, a
+            # crossing counts in the first step only if the step ends off zero and the root is past the start's
+            # round-off floor)
             for k in range(n_events):
                 if bump[k] != 0 and g_old[k] == 0.0:
                     if g_old[roff + k] > 0.0:
                         g_old[k] = 5e-324
+                        zs |= 1 << k
                     elif g_old[roff + k] < 0.0:
                         g_old[k] = -5e-324
+                        zs |= 1 << k
         span = t_end - t0 if t_end > t0 else 0.0
         ulp10 = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if not span > ulp10:
@@ -416,10 +422,14 @@ def make_integrator(rhs, events):
                 have_dense = False
                 for k in range(n_events):
                     if crossed(g_old[k], g_new[k], directions[k]):
+                        if (zs >> k) & 1 and g_new[k] == 0.0:
+                            continue
                         if not have_dense:
                             _dense(t, y, h, y_new, args, K, KX, F, ytmp)
                             have_dense = True
                         tau = _locate(k, t, y, h, h, g_old[k], g_new[k], args, F, yt, gbuf)
+                        if (zs >> k) & 1 and tau <= min_step:
+                            continue
                         if best < 0 or tau < best_tau:
                             best = k
                             best_tau = tau
@@ -447,6 +457,8 @@ def make_integrator(rhs, events):
                         _dense_eval(xf, y, F, yt)
                         events(t + xf * h, yt, args, gbuf)
                         tau = _locate(k, t, y, h, xf * h, g0, gbuf[k], args, F, yt, gbuf)
+                        if (zs >> k) & 1 and tau <= min_step:
+                            continue
                         if best < 0 or tau < best_tau:
                             best = k
                             best_tau = tau
@@ -467,6 +479,7 @@ def make_integrator(rhs, events):
                             _dense(t, y, best_tau, yt, args, K, KX, F, ytmp)
                             _record(rec, cnt, seg, t, y, best_tau, F)
                     return EVENT, t + best_tau, yt, best, steps, h_next
+                zs = 0
                 for k in range(n_events):
                     g_old[k] = g_new[k]
                     if bump[k] != 0:
