@@ -333,7 +333,7 @@ def test_statuses(exact):
         exact.step((0.0, 2.997, 2.571), (math.radians(83.9), -0.044, 0.007)).status is StepStatus.LEG_FORCE_NONPOSITIVE
     )
     # (the attitude feed-forward's share changed the stance: the earlier witness (1.501, 3.246) at 94.4° is now a
-    # LEG_FORCE_NONPOSITIVE jump; this one has the status on its neighbours at ±0.5° and ±0.05 m too)
+    # LEG_FORCE_NONPOSITIVE jump; this one has the status at 93.0° too, and at 1.35 m, 94.0°)
     assert (
         exact.step((0.0, 1.4, 2.8), (math.radians(93.5), 0.01, 0.005)).status is StepStatus.LIFTOFF_VELOCITY_NONPOSITIVE
     )
