@@ -1,12 +1,14 @@
 """Long fuzz run over every map and option (the reliability review: "a fuzzer that stays").
 
-    python benchmarks/fuzz.py                 # 10^6 rows per map and option (about 10-15 min on 2 cores)
+    python benchmarks/fuzz.py                 # 10^6 rows per map and option (see below for the time)
     python benchmarks/fuzz.py --rows 100000   # about a tenth of that
     python benchmarks/fuzz.py --quick         # 20,000 rows per map, a smoke run
     python benchmarks/fuzz.py --only aslip-exact[saturation] scm-exact
     python benchmarks/fuzz.py --only hopper-exact hopper-approx --exact-hopper-rows 100000
 
-The planar hopper's exact maps simulate ~1 ms per jump, so they run ``--exact-hopper-rows``
+Measured on 2 shared cores: the 22 configurations other than the sensor-noise and exact-hopper ones
+took 19 min at 10^6 rows (benchmarks/RESULTS-fuzz.md); each sensor-noise one takes ~25 min more (~30 s
+per 20,000 rows).  The planar hopper's exact maps simulate ~1 ms per jump, so they run ``--exact-hopper-rows``
 (default 20,000) rows each unless ``--rows`` is smaller; the hopper's approximate maps run ``--rows``.
 
 Each batch draws its parameters (two thirds far outside the paper's boxes, one third the
@@ -14,7 +16,8 @@ defaults) and its rows (wide ranges mixed with edge values) from ``--seed`` and 
 index, then runs the checks of ``tests/test_fuzz.py`` (one engine for the CI tests and
 this script):
 
-* every row: exception (the rows of a batch that raised), bad status code, OK row with a
+* every row: refused (a batch of declared-valid rows refused with ParameterError, none of its
+  rows checked), exception (the rows of a batch that raised), bad status code, OK row with a
   non-finite / masked-but-required field, OK row that is physically impossible, OK row
   breaking an exact identity (ballistic flight, touchdown closed form, the exact maps'
   energy budget), non-finite value in an unmasked field;
@@ -43,10 +46,17 @@ import numpy as np  # noqa: E402
 from _common import machine, table  # noqa: E402  (also puts tests/ on sys.path)
 from test_fuzz import CONFIGS, FAILURE_KINDS, FuzzReport, fuzz_batch, make_map, params_for, rows_for  # noqa: E402
 
+from slipkit import StepStatus  # noqa: E402
+
+#: statuses that are numerical failures (codes >= 100 but OUTSIDE_VALIDITY, an approximation's own refusal):
+#: counted and printed per map (valid results, but each is a jump the map could not compute)
+NUMERICAL = tuple(s.name for s in StepStatus if int(s) >= 100 and s is not StepStatus.OUTSIDE_VALIDITY)
+
 HEADER = [
     "map",
     "rows",
     "OK",
+    "refused",
     "exception",
     "silent exc.",
     "bad status",
@@ -157,7 +167,7 @@ def main(argv=None) -> int:
         c = rep.counts
         out.append(
             [name, rep.rows, rep.ok]
-            + [c[k] for k in FAILURE_KINDS[:7]]
+            + [c[k] for k in FAILURE_KINDS[:8]]
             + [
                 f"{c['batch_scalar']}/{meta['scalar_checked']}",
                 f"{c['nondeterministic']}/{meta['rechecked']}",
@@ -165,9 +175,11 @@ def main(argv=None) -> int:
                 f"{dt:.0f}",
             ]
         )
+        numerical = {k: v for k, v in sorted(rep.statuses.items()) if k in NUMERICAL}
         print(
             f"  {name}: {rep.rows} rows in {dt:.1f} s, "
-            + (", ".join(f"{k} {c[k]}" for k in FAILURE_KINDS if c[k]) or "clean"),
+            + (", ".join(f"{k} {c[k]}" for k in FAILURE_KINDS if c[k]) or "clean")
+            + (f"; numerical statuses {numerical}" if numerical else ""),
             flush=True,
         )
         for kind in FAILURE_KINDS:
