@@ -19,6 +19,28 @@ from slipkit.terrain import Band, band_for, flat, rough, step
 
 DEG = math.pi / 180
 
+#: the compiled planning path's methods (SupportsCompiledPlanning)
+_COMPILED = (
+    "apex_problem",
+    "apex_residuals",
+    "sequence_problem",
+    "sequence_residuals",
+    "stance_lc2",
+    "touchdown_problem",
+)
+
+
+class Proxy:
+    """A planning map without its compiled planning path: the controllers take the generic path."""
+
+    def __init__(self, m):
+        self._m = m
+
+    def __getattr__(self, k):
+        if k in _COMPILED:
+            raise AttributeError(k)
+        return getattr(self._m, k)
+
 
 def paper_foothold(x, y, dx, th, h, ell0=1.0, g=9.81):
     """docs/paper-notes.md's corrected V-C formula on ground h."""
@@ -146,15 +168,6 @@ def test_stance_update_never_makes_the_planned_cost_worse():
         assert np.all(log.updated_cost <= log.touchdown_cost)
     # direct, compiled and generic paths, random touchdowns
     rng = np.random.default_rng(4)
-
-    class Proxy:  # no compiled planning path: the generic path
-        def __init__(self, m):
-            self._m = m
-
-        def __getattr__(self, k):
-            if k in ("apex_problem", "apex_residuals", "sequence_problem", "sequence_residuals", "stance_lc2"):
-                raise AttributeError(k)
-            return getattr(self._m, k)
 
     improved = 0
     for _ in range(25):
@@ -309,15 +322,6 @@ def test_touchdown_replan_survives_the_fig19_drop_without_a_band():
 
 def test_touchdown_replan_never_makes_the_planned_cost_worse_and_matches_the_generic_path():
     pm = AslipApproxMap(method="improved")
-
-    class Proxy:  # no compiled planning path: the generic path (a scan)
-        def __init__(self, m):
-            self._m = m
-
-        def __getattr__(self, k):
-            if k in ("apex_problem", "apex_residuals", "sequence_problem", "touchdown_problem", "stance_lc2"):
-                raise AttributeError(k)
-            return getattr(self._m, k)
 
     rng = np.random.default_rng(11)
     improved = 0
