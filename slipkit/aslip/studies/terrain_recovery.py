@@ -433,14 +433,15 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
             why_not=fig19_reason(log.status[-1].name if n < MAX_JUMPS else None, n, k, variant),
             note="no per-case setting: the unknown terrain's default error band (±ℓ0/2)" if variant == "robust" else "",
         )
-    t = np.asarray(times, dtype=float)
+    t = np.asarray(times, dtype=float)[1:]  # the first call may compile (a cold cache): left out
     if t.size:
         res.ours_only(
             "touchdown re-plan time per jump (robust controller) [ms]",
-            f"median {1e3 * np.median(t):.2f}, 95th percentile {1e3 * np.percentile(t, 95):.2f}, max "
-            f"{1e3 * t.max():.2f} over {t.size} jumps",
+            f"median {1e3 * np.median(t):.2f}, 95th percentile {1e3 * np.percentile(t, 95):.2f}, 99th "
+            f"{1e3 * np.percentile(t, 99):.2f} over {t.size} jumps",
             "the paper's in-stance ℓ_c2 search takes 0.01 s on average (Sec. VI-A); ours runs at touchdown, before "
-            "the ℓ_c1 ramp starts (timed on this machine, under whatever load it had)",
+            "the ℓ_c1 ramp starts (timed on this machine, under whatever load it had; the first call, which may "
+            "compile, left out)",
             paper="0.01 s (ℓ_c2 only)",
         )
     res.decisions += [
