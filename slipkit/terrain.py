@@ -28,8 +28,8 @@ Error bands.  A :class:`Band` is the set of landing heights around the expected 
 plan must survive (planning against the estimate's error, :func:`band_for`): ±e for an
 estimate with error e, and ±``UNKNOWN_BAND`` ℓ0 (half a leg length) with no estimate —
 the size of the largest unexpected steps the active-SLIP paper recovers from
-(Piovan & Byl 2016, Fig. 18: ±0.5 m with ℓ0 = 1 m).  Heights the apex is less than ℓ0
-above are not landings (the leg has no room to swing over them) and are not checked.
+(Piovan & Byl 2016, Fig. 18: ±0.5 m with ℓ0 = 1 m).  A height above the foot at the apex
+(y - h < ℓ0 sin θ_TD) is no landing for that θ_TD and is not checked.
 """
 
 from __future__ import annotations
@@ -132,7 +132,8 @@ class Piecewise:
     """
 
     def __init__(self, edges: Any, heights: Any, error: float = 0.0) -> None:
-        err = float(error) if isinstance(error, (int, float, np.floating)) else math.nan
+        ok_type = isinstance(error, (int, float, np.integer, np.floating)) and not isinstance(error, (bool, np.bool_))
+        err = float(error) if ok_type else math.nan
         if not (math.isfinite(err) and err >= 0.0):
             raise ParameterError(f"error = {error!r} must be a finite height error >= 0 (m)")
         e = _floats("edges", edges)
@@ -243,7 +244,8 @@ class Band:
     def __post_init__(self) -> None:
         for name in ("below", "above"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v >= 0.0):
+            real = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+            if not (real and math.isfinite(v) and v >= 0.0):
                 raise ParameterError(f"{name} = {v!r} must be a finite height >= 0 (m)")
         if not (isinstance(self.n, (int, np.integer)) and not isinstance(self.n, bool) and 2 <= self.n <= 101):
             raise ParameterError(f"n = {self.n!r} must be an integer in [2, 101] (band sample heights)")

@@ -354,8 +354,8 @@ def test_band_plans_survive_every_band_height():
                 continue
             rows = recourse_rows(ctl._lo, ctl._hi, rec)
             for off in band.offsets():
-                if a[1] - off < pm.params.ell0:
-                    continue  # no landing: the leg has no room to swing over it
+                if a[1] - off < pm.params.ell0 * math.sin(u[0]):
+                    continue  # no landing: the foot at the apex is below that height
                 tries = [u] + [np.where(np.isnan(r), u, r) for r in rows]
                 # survives with the planner's bottom-out margin, on the planning map
                 safe = AslipApproxMap(
@@ -411,6 +411,31 @@ def test_robust_planning_arguments_raise_naming_them():
             Band(**kw)
     with pytest.raises(ParameterError, match="error"):
         flat().__class__([], [0.0], error=-1.0)
+    with pytest.raises(ParameterError, match="error"):
+        flat().__class__([], [0.0], error=True)
+    with pytest.raises(ParameterError, match="below"):
+        Band(True, 0.5)
+    assert flat().__class__([], [0.0], error=np.int64(1)).error == 1.0
+    for kw, name in (
+        (dict(control=(1.7, 0.0)), "control"),
+        (dict(target=(1.5,)), "target"),
+        (dict(ground=math.nan), "ground"),
+    ):
+        args = dict(apex=(0.0, 1.5, 1.5), control=(1.7, 0.0, 0.0), ground=0.0, target=(1.5, 1.5))
+        args.update(kw)
+        with pytest.raises(ParameterError, match=name):
+            touchdown_replan(pm, args["apex"], args["control"], args["ground"], args["target"])
+    # a hard band no plan survives: the plan ignores it and says so
+    hard = ApexController(pm, band_slack=math.inf)
+    hard.control_for((0.0, 1.2, 1.0), (1.2, 1.0), band=Band(5.0, 0.0))
+    assert hard.last_band_ok is False and math.isfinite(hard.last_cost)
+    # "auto" gives a band only to a controller that can plan one; a flat run with an explicit band is a terrain run
+    nm = run_jumps(
+        plant, ApexController(pm, solver="nelder-mead"), (0.0, 1.5, 1.5), (1.5, 1.5), 1, terrain=step(1e-6, -0.2)
+    )
+    assert len(nm.cost) == 1
+    banded = run_jumps(plant, ApexController(pm), (0.0, 1.5, 1.5), (1.5, 1.5), 1, band=Band(0.2, 0.0))
+    assert banded.band_ok == [True]
 
 
 def _fd_rows(u0, N, rng, n_random=12):

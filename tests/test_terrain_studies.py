@@ -33,7 +33,7 @@ def test_recovery_study_counts_every_cell():
             assert ex["blank"] == (0 if dh < 0 else 3)
     # the robust controller's misses are each classified from computed facts
     for c in r.extras["robust_misses"]:
-        assert c["verdict"] in ("outside", "information", "planner")
+        assert c["verdict"] in ("outside", "information", "planner", "undetermined")
         assert (c["survivors"] == 0) == (c["verdict"] == "outside")
     fig19 = np.asarray(r.tables["fig19_robust"]["J"])
     assert len(fig19) == 15 and np.flatnonzero(fig19 <= 1.0)[0] < 5  # within 1 % in 5 jumps, no per-case setting

@@ -229,8 +229,9 @@ def test_rough_terrain_heights_are_not_a_verdict():
 def test_fig19_reason_follows_the_run():
     assert "SPRING_BOTTOM_OUT" in fig19_reason("SPRING_BOTTOM_OUT", 0, None, "update")
     assert "bottom-out comes before the bottom" in fig19_reason("SPRING_BOTTOM_OUT", 0, None, "update")
-    # the robust controller re-plans l_c1 at touchdown: the paper's explanation does not apply to it
+    # the robust controller re-plans l_c1 at touchdown, the plain one has no update: the explanation is the update's
     assert "before the bottom" not in fig19_reason("SPRING_BOTTOM_OUT", 2, None, "robust")
+    assert "before the bottom" not in fig19_reason("SPRING_BOTTOM_OUT", 0, None, "plain")
     other = fig19_reason("NO_LIFTOFF", 3, None, "plain")
     assert "jump 4 ended in NO_LIFTOFF" == other and "bottom" not in other
     assert fig19_reason(None, 15, None, "plain") == "J stays above 1 % over all 15 jumps"

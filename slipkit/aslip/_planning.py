@@ -322,11 +322,12 @@ def survives(x, y, dx, th, l1, l2, hk, recourse, P, method, only_nl, rec):
     """Whether the jump (θ_TD, ℓ_c1, ℓ_c2) from (x, y, ẋ) landing on ``hk`` succeeds, or can be saved there.
 
     ``recourse`` (Q, 3): the controls that may be re-chosen at touchdown (NaN: keep the planned
-    value).  The planned control is tried first, then each recourse row in turn; True at the
-    first success.  A height the apex is less than ℓ0 above is no landing (the leg has no room
-    to swing over it) and counts as survived.
+    value; θ_TD is never re-chosen).  The planned control is tried first, then each recourse row
+    in turn; True at the first success.  A height above the foot at the apex (y - hk < ℓ0 sin θ_TD)
+    is no landing for this θ_TD: the foot would start inside that ground (on a real step it
+    meets the riser, which the band does not model), so it is not checked.
     """
-    if y - hk < P[PARAM.ell0]:
+    if y - hk < P[PARAM.ell0] * math.sin(th):
         return True
     if jump(x, y, dx, th, l1, l2, hk, P, method, only_nl, rec)[0] == 0:
         return True

@@ -9,7 +9,7 @@ the map states the residuals (:class:`slipkit.maps.ResidualProblem`) and the opt
 solve them in one compiled call.
 """
 
-from .apex import AdaptiveApexController, ApexController, JumpLog, apex_cost, run_jumps
+from .apex import AdaptiveApexController, ApexController, JumpLog, apex_cost, run_jumps, touchdown_replan
 from .deadbeat import AdaptiveDeadbeatController, DeadbeatController, StrideLog, run_strides
 from .footholds import FootholdLog, FootholdPlanner, run_footholds
 from .options import LMOptions, ScanOptions
@@ -23,6 +23,7 @@ __all__ = [
     "AdaptiveApexController",
     "JumpLog",
     "run_jumps",
+    "touchdown_replan",
     "apex_cost",
     "FootholdPlanner",
     "FootholdLog",

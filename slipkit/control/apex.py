@@ -189,7 +189,8 @@ class ApexController:
         With an error band (:meth:`control_for`'s ``band``): when no plan that survives the
         band reaches the target, the best plan on the expected ground alone is taken instead
         if it is more than ``band_slack`` [%, eq. 16] cheaper (default 0: the band gives way
-        to any better tracking; ``inf``: the band is a hard constraint).
+        to any better tracking; ``inf``: the band is a hard constraint as long as some plan
+        survives it; when none does, the plan ignores it and ``last_band_ok`` is False).
     """
 
     #: ``warm_start=None`` means this (see ``warm_start``)
@@ -492,7 +493,9 @@ class ApexController:
             band, rec = self._band, self._recourse
             self._band, self._recourse = np.zeros(0), np.zeros((0, len(self.bounds)))
             un, cn = self._solve_lm(apex, tgt)
-            if cn + self.band_slack < cost:
+            # a plan that survives the band is kept unless one on the expected ground alone is more than
+            # band_slack cheaper; no plan survives the band (cost inf): the plan without it, whatever the slack
+            if not math.isfinite(cost) or cn + self.band_slack < cost:
                 u, cost = un, cn
                 self.last_band_ok = False
             else:
@@ -755,7 +758,9 @@ class JumpLog:
     ground) and ``updated_cost`` (the same after the update at touchdown; equal to
     ``touchdown_cost`` without one), ``lc1_update`` and ``lc2_update`` [m] (the executed
     ℓ_c1, ℓ_c2), ``band_ok`` (the plan survived the error band, :meth:`ApexController.control_for`;
-    True without a band);
+    True without a band); ``touchdown_cost`` and ``updated_cost`` are taken toward the target the
+    controller planned toward (``last_target``: the adapted one of an adaptive controller), ``cost``
+    toward the true target;
     ``cost`` and the targets are relative to each jump's true ground; ``apex`` stays in
     world coordinates.  ``update_time`` [s] per jump; ``risers``: landings on a step's riser
     (the ground of such a jump is the contact height on the riser, :mod:`slipkit.terrain`).
@@ -877,9 +882,10 @@ def touchdown_replan(
     [-, %, %].
     """
     n_scan = check_int("n_scan", n_scan, 2, 65, "touchdown_replan, scan points per stance control")
-    u = np.array([float(v) for v in control])
-    a = tuple(float(v) for v in apex)
-    tgt = tuple(float(v) for v in target)
+    u = np.array(check_vector("control", control, 3, "the flight plan's (theta_td, lc1, lc2)"))
+    a = check_vector("apex", apex, 3, "the apex (x, y, xdot) before the touchdown")
+    tgt = check_vector("target", target, 2, "(y_des above the ground, xdot_des)")
+    ground = check_vector("ground", ground, 1, "the touchdown ground, m")[0]
     lo, hi = (np.array(b, dtype=float).reshape(-1) for b in planning_map.control_bounds())
 
     def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -971,8 +977,10 @@ def run_jumps(
     Planning against the terrain estimate's error (``band``, beyond the paper): "auto"
     (default) plans every jump against :func:`slipkit.terrain.band_for` of the estimate
     (±its ``error``; ±ℓ0/2 with no estimate), with the update's controls as the recourse at
-    touchdown (see :meth:`ApexController.control_for`); a :class:`slipkit.terrain.Band`
-    gives the band; None plans on the expected ground only (the paper's planner).  Without
+    touchdown (see :meth:`ApexController.control_for`), when the controller can (``solver="lm"``
+    on a map with terrain planning; else no band); a :class:`slipkit.terrain.Band` gives the
+    band (and makes the run a terrain run); None plans on the expected ground only (the paper's
+    planner).  Without
     ``terrain``, ``estimate`` or ``stance_update`` the run is the flat-ground run (unchanged).
 
     Parameters
@@ -1007,12 +1015,13 @@ def run_jumps(
     terrain = check_terrain("terrain", terrain)
     estimate = check_terrain("estimate", estimate)
     mode = _update_mode(stance_update)
-    if not (isinstance(band, str) and band == "auto") and band is not None:
+    explicit_band = not (isinstance(band, str) and band == "auto") and band is not None
+    if explicit_band:
         from ..terrain import Band
 
         if not isinstance(band, Band):
             raise ParameterError(f"band = {band!r} must be 'auto', a slipkit.terrain.Band or None")
-    if terrain is not None or estimate is not None or mode:
+    if terrain is not None or estimate is not None or mode or explicit_band:
         if x0.size != 3 or len(target) != 2:
             raise ParameterError(
                 "terrain runs need an active-SLIP apex start (x, y, xdot) and target (y_des, xdot_des)"
@@ -1078,11 +1087,13 @@ def _run_on_terrain(
     th_guess = 0.5 * (controller.bounds[0][0] + controller.bounds[0][1])
     # the ground "last touched" before the first jump: the ground under the start apex (the hip)
     h_last = true.height(x0[0])
+    # robust planning (a band, the margins) needs the compiled LM planner: "auto" means none on another controller
+    robust = getattr(controller, "solver", None) == "lm" and bool(getattr(controller, "_compiled", False))
     if isinstance(band, str):
-        band = band_for(estimate, ell0)
+        band = band_for(estimate, ell0) if robust else None
     recourse = {"": (), "lc2": (2,), "touchdown": (1, 2)}[mode]
     # the touchdown re-plan keeps the map's margins; the flight plan keeps them too, so that the two agree
-    safe = mode == "touchdown"
+    safe = mode == "touchdown" and robust
     apex = [x0]
     L: dict[str, list] = {
         k: []

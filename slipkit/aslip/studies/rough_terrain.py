@@ -86,7 +86,7 @@ def fpt_interval(jumps: int, failures: int, level: float = 0.95) -> tuple[float,
     """Mean jumps to failure with its interval, failures taken as a Poisson process in jumps (censored runs count).
 
     (estimate, low, high): jumps / failures with the chi-square interval of a Poisson rate; with no
-    failure the estimate is inf and the interval [jumps / 3.69, inf] (the 95 % one-sided bound).
+    failure the estimate is inf and the interval [jumps / 3.0, inf] (2 jumps / χ²₀.₉₅(2): the 95 % one-sided bound).
     """
     from scipy import stats
 

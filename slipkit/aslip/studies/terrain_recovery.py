@@ -72,7 +72,7 @@ def fig19_reason(stop: str | None, n_done: int, k: int | None, variant: str) -> 
     """
     if stop is not None and k is None:
         why = f"jump {n_done + 1} ended in {stop}"
-        if stop == "SPRING_BOTTOM_OUT" and variant != "robust":
+        if stop == "SPRING_BOTTOM_OUT" and variant == "update":
             why += (
                 " (landing 0.6 m lower than planned; the ℓ_c2 update cannot help: the bottom-out comes before the "
                 "bottom)"
@@ -91,12 +91,15 @@ def classify_failure(plant, pm, y: float, dx: float, dh: float, quick: bool = Fa
        on the plant: no surviving control means no controller could (the start is outside every capture
        basin: the first jump fails whatever is done).
     2. Else a controller that knows the step (the same robust controller, planning on the true terrain) is
-       run: recovering within ``FIG18_WORST`` jumps shows the cell inside the capture basin — the blind
-       controller's failure is then the missing knowledge if no surviving control tracks the target on the
-       expected ground (the least eq. (16) cost of the survivors, planned on the old ground, above 1 %),
-       else a planner defect.
+       run: recovering within ``FIG18_WORST`` jumps shows the cell inside the capture basin.  The start
+       apex is the target, so a memoryless controller blind to the step applies at it one control that
+       must both survive the drop (the first jump) and hold the target once back at it on the new ground
+       (J <= 1 %); if no surviving control has a planned expected-ground cost <= 1 %, no such controller
+       can recover the cell: the missing knowledge ("information").  A surviving control that holds the
+       target while the controller misses the cell is a planner defect ("planner").  When the informed
+       controller does not recover either, the grid cannot tell ("undetermined").
 
-    Returns a dict: ``verdict`` ("outside", "information", "planner"), ``survivors`` (of the grid),
+    Returns a dict: ``verdict`` ("outside", "information", "planner", "undetermined"), ``survivors`` (of the grid),
     ``informed_jumps`` (None if not run / not recovered), ``best_tracking`` [%] (least expected-ground cost
     of a survivor) and ``text``.
     """
@@ -148,20 +151,25 @@ def classify_failure(plant, pm, y: float, dx: float, dh: float, quick: bool = Fa
     )
     k = recovery_jumps(log.cost, MAX_JUMPS)
     out["informed_jumps"] = k
-    if k is not None and k <= FIG18_WORST and out["best_tracking"] > 1.0:
+    if k is None or k > FIG18_WORST:
+        out["verdict"] = "undetermined"
+        out["text"] = (
+            f"{n_alive} controls survive the landing, but the controller that knows the step does not recover "
+            "either: the grid cannot tell whether any controller could"
+        )
+    elif out["best_tracking"] > 1.0:
         out["verdict"] = "information"
         out["text"] = (
             f"inside the basin (knowing the step, the controller recovers in {k} jumps), but none of the {n_alive} "
-            f"controls that survive the landing tracks the target on the expected ground (least J "
-            f"{out['best_tracking']:.1f} %): no controller that does not know the step could"
+            f"controls that survive the landing holds the target on the expected ground (least J "
+            f"{out['best_tracking']:.1f} %): no memoryless controller blind to the step can"
         )
     else:
         out["verdict"] = "planner"
         out["text"] = (
-            f"{n_alive} controls survive the landing, the least J on the expected ground is "
-            f"{out['best_tracking']:.2f} %; knowing the step: "
-            + (f"recovers in {k} jumps" if k is not None else "does not recover either")
-            + ": a controller could — a planner defect"
+            f"a control survives the landing and holds the target on the expected ground (J "
+            f"{out['best_tracking']:.2f} %), and knowing the step the controller recovers in {k} jumps: a planner "
+            "defect"
         )
     return out
 
@@ -351,10 +359,13 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
     if info:
         why.append(
             f"{len(info)} miss(es) inside the capture basin (knowing the step, the controller recovers) but no control "
-            "that survives the landing tracks the target on the expected ground, so a controller that plans for the "
-            "expected ground cannot survive the step unseen: "
+            "that survives the landing holds the target on the expected ground, so no memoryless controller blind to "
+            "the step can recover them: "
             + "; ".join(f"(y {c['y']:g}, ẋ {c['dx']:.2f}, Δh {c['dh']:+.1f})" for c in info[:6])
         )
+    undetermined = [c for c in classes if c["verdict"] == "undetermined"]
+    if undetermined:
+        why.append(f"{len(undetermined)} miss(es) the grid cannot decide (the informed controller fails too)")
     if defects:
         why.append(
             f"{len(defects)} planner defect(s): "
@@ -364,8 +375,9 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
         f"robust controller (beyond the paper): cells recovering within {FIG18_WORST} jumps, the rest classified",
         f"every cell within {FIG18_WORST} jumps (Fig. 18)",
         f"{n_fast} of {n_valid} ({share:.1%}); misses: outside the capture basin {by.get('outside', 0)}, "
-        f"needs knowledge of the step {by.get('information', 0)}, planner defects {by.get('planner', 0)}",
-        holds=share >= RECOVER_SHARE and not defects and not info,
+        f"needs knowledge of the step {by.get('information', 0)}, planner defects {by.get('planner', 0)}, "
+        f"undetermined {by.get('undetermined', 0)}",
+        holds=share >= RECOVER_SHARE and not defects and not info and not undetermined,
         criterion=f">= {RECOVER_SHARE:.0%} of the valid cells recover within {FIG18_WORST} jumps and every other "
         "cell is outside the capture basin (no control survives its first landing)",
         why_not="; ".join(why),
@@ -459,6 +471,6 @@ def aslip_terrain_recovery(quick: bool = False) -> StudyResult:
         f"{SURVIVAL_GRID[0]}x{SURVIVAL_GRID[1]}x{SURVIVAL_GRID[2]} grid of the control box through the viability "
         "tools' transition map (no survivor: outside every capture basin), then a run of the same controller "
         "knowing the step (recovers: inside the basin) and the least expected-ground cost of the survivors "
-        "(above 1 %: no controller blind to the step could track and survive).",
+        "(above 1 %: no memoryless controller blind to the step can both survive the drop and hold the target).",
     ]
     return res
