@@ -880,6 +880,21 @@ def touchdown_replan(
 
     Returns (control executed, J with the planned control (no margin), J with the returned one)
     [-, %, %].
+
+    Parameters
+    ----------
+    planning_map : TerrainTrackingMap
+        The planning map (an active-SLIP map; the compiled path on the approximate maps).
+    apex : tuple of float
+        The apex (x, y, ẋ) before the touchdown, in world coordinates.
+    control : tuple of float
+        The flight plan (θ_TD, ℓ_c1, ℓ_c2); θ_TD is kept.
+    ground : float
+        The ground the touchdown revealed [m].
+    target : tuple of float
+        (y_des above ``ground``, ẋ_des).
+    n_scan : int, optional
+        Scan points per stance control, in [2, 65] (default 7).
     """
     n_scan = check_int("n_scan", n_scan, 2, 65, "touchdown_replan, scan points per stance control")
     u = np.array(check_vector("control", control, 3, "the flight plan's (theta_td, lc1, lc2)"))
