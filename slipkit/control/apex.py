@@ -1073,6 +1073,10 @@ def run_jumps(
     )
 
 
+#: the controls an update at touchdown re-chooses, by update mode (the recourse of a banded plan)
+RECOURSE = {"": (), "lc2": (2,), "touchdown": (1, 2)}
+
+
 def _update_mode(stance_update: Any) -> str:
     """``run_jumps``' ``stance_update`` as "" (none), "lc2" or "touchdown"."""
     if isinstance(stance_update, (bool, np.bool_)):
@@ -1106,7 +1110,7 @@ def _run_on_terrain(
     robust = getattr(controller, "solver", None) == "lm" and bool(getattr(controller, "_compiled", False))
     if isinstance(band, str):
         band = band_for(estimate, ell0) if robust else None
-    recourse = {"": (), "lc2": (2,), "touchdown": (1, 2)}[mode]
+    recourse = RECOURSE[mode]
     # the touchdown re-plan keeps the map's margins; the flight plan keeps them too, so that the two agree
     safe = mode == "touchdown" and robust
     apex = [x0]

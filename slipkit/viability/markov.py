@@ -196,7 +196,7 @@ class ControllerPolicy:
     """
 
     def __init__(self, controller: Any, target: Any, stance_update: bool | str = False, band: Any = None) -> None:
-        from ..control.apex import _update_mode
+        from ..control.apex import RECOURSE, _update_mode
         from ..terrain import Band
 
         if not hasattr(controller, "control_for"):
@@ -210,7 +210,7 @@ class ControllerPolicy:
         self.mode = mode
         self.band = band
         self._plan_kw: dict[str, Any] = (
-            dict(band=band, recourse={"": (), "lc2": (2,), "touchdown": (1, 2)}[mode], safe=mode == "touchdown")
+            dict(band=band, recourse=RECOURSE[mode], safe=mode == "touchdown")
             if (band is not None or mode == "touchdown")
             else {}
         )
